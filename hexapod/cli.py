@@ -1,0 +1,59 @@
+"""The ``hexapod`` command: scenarios, benchmarks and (later) the launcher."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+from pathlib import Path
+
+from scenarios.registry import ScenarioOptions, run_scenario, scenario_names
+
+
+def _cmd_scenario(args: argparse.Namespace) -> int:
+    names = scenario_names()
+    if args.name not in names:
+        print(f"unknown scenario {args.name!r}; known: {', '.join(names)}", file=sys.stderr)
+        return 2
+    options = ScenarioOptions(seed=args.seed, plot_path=Path(args.plot) if args.plot else None)
+    result = run_scenario(args.name, options)
+    if args.json:
+        print(json.dumps(result.to_json(), indent=2))
+    else:
+        print(f"scenario {result.name}: {'PASSED' if result.passed else 'FAILED'}")
+        for key, value in result.metrics.items():
+            print(f"  {key}: {value}")
+        for c in result.criteria:
+            print(f"  [{'ok' if c.passed else 'FAIL'}] {c.name}: {c.detail}")
+    return 0 if result.passed else 1
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="hexapod", description=__doc__)
+    parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("scenario", help="run a headless, scored scenario")
+    p.add_argument("name", help="scenario name (hexapod scenario --list)")
+    p.add_argument("--json", action="store_true", help="print metrics as JSON")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--plot", metavar="FILE.png", help="write a figure of the run")
+    p.set_defaults(func=_cmd_scenario)
+
+    p = sub.add_parser("scenarios", help="list the scenarios")
+    p.set_defaults(func=lambda a: print("\n".join(f"{k:24s} {v}" for k, v in scenario_names().items())) or 0)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    logging.basicConfig(
+        level=logging.DEBUG if args.verbose else logging.INFO,
+        format="%(asctime)s %(levelname)s %(name)s: %(message)s",
+    )
+    return int(args.func(args))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

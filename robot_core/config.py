@@ -1,0 +1,290 @@
+"""Typed, frozen, validated configuration: the one place for the robot's and the thesis's numbers.
+
+Every component receives its part of :class:`RobotConfig` explicitly; nothing reads globals.
+Units are SI and carried by the field names (``_m``, ``_rad``, ``_s``, ``_hz``). Frames follow
+``docs/conventions.md``: body x forward, y left, z up; a leg frame has its origin on the coxa
+axis, x pointing radially out along the mount yaw, z up.
+
+``load_config(path)`` reads a TOML file whose tables mirror these dataclasses and overrides the
+defaults; unknown keys and invalid values are refused with a :class:`ConfigError` that names
+them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TypeVar
+
+from robot_core.errors import ConfigError
+from robot_core.model import N_LEGS
+
+
+def _require(condition: bool, message: str) -> None:
+    if not condition:
+        raise ConfigError(message)
+
+
+@dataclass(frozen=True)
+class LegGeometry:
+    """Segment lengths and joint limits of one PhantomX AX Mark II leg (all legs are equal)."""
+
+    coxa_m: float = 0.052
+    femur_m: float = 0.066
+    tibia_m: float = 0.133
+    coxa_limits_rad: tuple[float, float] = (math.radians(-75.0), math.radians(75.0))
+    femur_limits_rad: tuple[float, float] = (math.radians(-100.0), math.radians(100.0))
+    tibia_limits_rad: tuple[float, float] = (math.radians(-102.0), math.radians(67.0))
+
+    def __post_init__(self) -> None:
+        for name in ("coxa_m", "femur_m", "tibia_m"):
+            _require(getattr(self, name) > 0.0, f"leg.{name} must be > 0")
+        for name in ("coxa_limits_rad", "femur_limits_rad", "tibia_limits_rad"):
+            lo, hi = getattr(self, name)
+            _require(lo < hi, f"leg.{name} must be (low, high) with low < high")
+
+    @property
+    def limits_rad(self) -> tuple[tuple[float, float], tuple[float, float], tuple[float, float]]:
+        """Joint limits in joint order (coxa, femur, tibia)."""
+        return (self.coxa_limits_rad, self.femur_limits_rad, self.tibia_limits_rad)
+
+
+@dataclass(frozen=True)
+class BodyGeometry:
+    """Body plate and the six coxa mounts, in the body frame, in leg order RF RM RR LF LM LR."""
+
+    length_m: float = 0.25
+    width_m: float = 0.125
+    thickness_m: float = 0.03
+    mount_xy_m: tuple[tuple[float, float], ...] = (
+        (0.12, -0.06),
+        (0.0, -0.10),
+        (-0.12, -0.06),
+        (0.12, 0.06),
+        (0.0, 0.10),
+        (-0.12, 0.06),
+    )
+    mount_yaw_rad: tuple[float, ...] = (
+        math.radians(-45.0),
+        math.radians(-90.0),
+        math.radians(-135.0),
+        math.radians(45.0),
+        math.radians(90.0),
+        math.radians(135.0),
+    )
+
+    def __post_init__(self) -> None:
+        _require(len(self.mount_xy_m) == N_LEGS, "body.mount_xy_m needs six (x, y) pairs")
+        _require(len(self.mount_yaw_rad) == N_LEGS, "body.mount_yaw_rad needs six angles")
+        _require(
+            self.length_m > 0 and self.width_m > 0 and self.thickness_m > 0,
+            "body dimensions must be > 0",
+        )
+
+
+@dataclass(frozen=True)
+class MassProperties:
+    """Masses used by the simulator (the real robot is ≈ 1.5–2 kg in total)."""
+
+    body_kg: float = 0.75
+    coxa_kg: float = 0.06
+    femur_kg: float = 0.07
+    tibia_kg: float = 0.045
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            _require(getattr(self, f.name) > 0.0, f"mass.{f.name} must be > 0")
+
+    @property
+    def total_kg(self) -> float:
+        return self.body_kg + N_LEGS * (self.coxa_kg + self.femur_kg + self.tibia_kg)
+
+
+@dataclass(frozen=True)
+class ServoConfig:
+    """AX-12A actuator limits."""
+
+    stall_torque_nm: float = 1.5
+    no_load_speed_rad_s: float = 59.0 * 2.0 * math.pi / 60.0
+    resolution_rad: float = math.radians(300.0) / 1024.0
+
+    def __post_init__(self) -> None:
+        _require(self.stall_torque_nm > 0, "servo.stall_torque_nm must be > 0")
+        _require(self.no_load_speed_rad_s > 0, "servo.no_load_speed_rad_s must be > 0")
+
+
+@dataclass(frozen=True)
+class StanceConfig:
+    """The standing pose: where each foot rests relative to its coxa, and how high the body is."""
+
+    foot_radius_m: float = 0.15
+    """Horizontal distance from the coxa axis to the foot, along the mount yaw."""
+    body_height_m: float = 0.09
+    """Height of the coxa joints above the feet while standing."""
+
+    def __post_init__(self) -> None:
+        _require(self.foot_radius_m > 0, "stance.foot_radius_m must be > 0")
+        _require(self.body_height_m > 0, "stance.body_height_m must be > 0")
+
+
+@dataclass(frozen=True)
+class GaitConfig:
+    """Leg operation (thesis 3.7): 40 Hz, leg queue, half-ellipse swing."""
+
+    rate_hz: float = 40.0
+    pattern: str = "tripod"
+    swing_duration_s: float = 0.25
+    step_height_m: float = 0.03
+    max_forward_m_s: float = 0.12
+    max_sideways_m_s: float = 0.08
+    max_yaw_rate_rad_s: float = 0.6
+    max_linear_accel_m_s2: float = 0.6
+    max_yaw_accel_rad_s2: float = 3.0
+    settle_tolerance_m: float = 0.004
+    """A stopped robot steps a foot back to its neutral point when it is farther than this."""
+
+    def __post_init__(self) -> None:
+        _require(self.rate_hz > 0, "gait.rate_hz must be > 0")
+        _require(
+            self.pattern in ("tripod", "ripple", "wave"),
+            f"gait.pattern must be tripod, ripple or wave, not {self.pattern!r}",
+        )
+        _require(self.swing_duration_s * self.rate_hz >= 2, "gait.swing_duration_s too short")
+        _require(0 < self.step_height_m < 0.1, "gait.step_height_m must be in (0, 0.1)")
+        for name in (
+            "max_forward_m_s",
+            "max_sideways_m_s",
+            "max_yaw_rate_rad_s",
+            "max_linear_accel_m_s2",
+            "max_yaw_accel_rad_s2",
+            "settle_tolerance_m",
+        ):
+            _require(getattr(self, name) > 0, f"gait.{name} must be > 0")
+
+    @property
+    def period_s(self) -> float:
+        return 1.0 / self.rate_hz
+
+    @property
+    def swing_ticks(self) -> int:
+        return max(2, round(self.swing_duration_s * self.rate_hz))
+
+
+@dataclass(frozen=True)
+class SafetyConfig:
+    """Dead-man and command limits."""
+
+    teleop_deadman_s: float = 0.5
+    max_teleop_ttl_s: float = 2.0
+
+    def __post_init__(self) -> None:
+        _require(self.teleop_deadman_s > 0, "safety.teleop_deadman_s must be > 0")
+        _require(self.max_teleop_ttl_s >= self.teleop_deadman_s, "safety.max_teleop_ttl_s too low")
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """PyBullet stand-in: fixed physics step, control step a whole multiple of it."""
+
+    physics_rate_hz: float = 240.0
+    position_gain: float = 0.25
+    velocity_gain: float = 1.0
+    foot_friction: float = 1.0
+    floor_friction: float = 1.0
+    foot_contact_stiffness: float = 4000.0
+    foot_contact_damping: float = 80.0
+
+    def __post_init__(self) -> None:
+        _require(self.physics_rate_hz > 0, "sim.physics_rate_hz must be > 0")
+        _require(0 < self.position_gain <= 1.0, "sim.position_gain must be in (0, 1]")
+
+    def substeps(self, control_rate_hz: float) -> int:
+        """Physics steps per control step; refuses a control step that is not a whole multiple."""
+        ratio = self.physics_rate_hz / control_rate_hz
+        n = round(ratio)
+        if n < 1 or abs(ratio - n) > 1e-9:
+            raise ConfigError(
+                f"control rate {control_rate_hz} Hz is not a whole fraction of the "
+                f"physics rate {self.physics_rate_hz} Hz"
+            )
+        return n
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    """Everything robot-core and the simulator need to know about the robot."""
+
+    robot_id: str = "hexapod"
+    leg: LegGeometry = field(default_factory=LegGeometry)
+    body: BodyGeometry = field(default_factory=BodyGeometry)
+    mass: MassProperties = field(default_factory=MassProperties)
+    servo: ServoConfig = field(default_factory=ServoConfig)
+    stance: StanceConfig = field(default_factory=StanceConfig)
+    gait: GaitConfig = field(default_factory=GaitConfig)
+    safety: SafetyConfig = field(default_factory=SafetyConfig)
+    sim: SimConfig = field(default_factory=SimConfig)
+
+    def __post_init__(self) -> None:
+        _require(
+            bool(self.robot_id)
+            and all(c.isalnum() or c in "-_" for c in self.robot_id),
+            f"robot_id must be non-empty letters, digits, '-' or '_', not {self.robot_id!r}",
+        )
+
+
+T = TypeVar("T")
+
+
+def _build(cls: type[T], values: dict[str, Any], where: str) -> T:
+    known = {f.name: f for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
+    unknown = set(values) - set(known)
+    if unknown:
+        raise ConfigError(f"unknown key(s) in [{where}]: {', '.join(sorted(unknown))}")
+    kwargs: dict[str, Any] = {}
+    defaults = cls()
+    for name, value in values.items():
+        current = getattr(defaults, name)
+        if dataclasses.is_dataclass(current):
+            if not isinstance(value, dict):
+                raise ConfigError(f"[{where}.{name}] must be a table")
+            kwargs[name] = _build(type(current), value, f"{where}.{name}" if where else name)
+        elif isinstance(current, tuple):
+            kwargs[name] = _tuplify(value)
+        elif isinstance(current, float) and isinstance(value, int):
+            kwargs[name] = float(value)
+        elif not isinstance(value, type(current)):
+            raise ConfigError(
+                f"{where}.{name} must be {type(current).__name__}, not {type(value).__name__}"
+            )
+        else:
+            kwargs[name] = value
+    try:
+        return cls(**kwargs)
+    except TypeError as exc:  # pragma: no cover - guarded by the unknown-key check
+        raise ConfigError(f"[{where}]: {exc}") from exc
+
+
+def _tuplify(value: Any) -> Any:
+    if isinstance(value, list):
+        return tuple(_tuplify(v) for v in value)
+    return value
+
+
+def config_from_dict(values: dict[str, Any]) -> RobotConfig:
+    """Defaults overridden by ``values`` (nested dicts mirroring the dataclasses), validated."""
+    return _build(RobotConfig, values, "")
+
+
+def load_config(path: Path | str | None = None) -> RobotConfig:
+    """The default configuration, overridden by the TOML file at ``path`` if one is given."""
+    if path is None:
+        return RobotConfig()
+    try:
+        with open(path, "rb") as fh:
+            values = tomllib.load(fh)
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise ConfigError(f"cannot read config {path}: {exc}") from exc
+    return config_from_dict(values)

@@ -1,0 +1,22 @@
+"""The hardware protocol robot-core drives, its typed readings and commands, and the backend lookup."""
+
+from robot_core.hardware.interface import (
+    GroundTruth,
+    Hardware,
+    HardwareInfo,
+    ImuReading,
+    JointCommand,
+    SensorFrame,
+)
+from robot_core.hardware.registry import available_backends, create_hardware
+
+__all__ = [
+    "GroundTruth",
+    "Hardware",
+    "HardwareInfo",
+    "ImuReading",
+    "JointCommand",
+    "SensorFrame",
+    "available_backends",
+    "create_hardware",
+]

@@ -1,0 +1,64 @@
+"""The one key registry of the bus. Every key is built here, never inline.
+
+All keys of a robot live under ``hexapod/<robot_id>/``; a fleet is more robot ids on one
+Zenoh network. See ``docs/bus.md`` for the table of keys, payloads and rates.
+"""
+
+from __future__ import annotations
+
+from typing import Final
+
+ROOT: Final = "hexapod"
+
+
+def _check(robot_id: str) -> str:
+    if not robot_id or not all(c.isalnum() or c in "-_" for c in robot_id):
+        raise ValueError(f"robot id must be letters, digits, '-' or '_', not {robot_id!r}")
+    return robot_id
+
+
+def robot_prefix(robot_id: str) -> str:
+    return f"{ROOT}/{_check(robot_id)}"
+
+
+def state(robot_id: str) -> str:
+    """RobotState, ≥ 20 Hz."""
+    return f"{robot_prefix(robot_id)}/state"
+
+
+def events(robot_id: str) -> str:
+    """Event, when something happens."""
+    return f"{robot_prefix(robot_id)}/events"
+
+
+def cmd_teleop(robot_id: str) -> str:
+    """TeleopCommand."""
+    return f"{robot_prefix(robot_id)}/cmd/teleop"
+
+
+def cmd_mode(robot_id: str) -> str:
+    """ModeCommand."""
+    return f"{robot_prefix(robot_id)}/cmd/mode"
+
+
+def cmd_estop(robot_id: str) -> str:
+    """EStopCommand."""
+    return f"{robot_prefix(robot_id)}/cmd/estop"
+
+
+def liveliness(robot_id: str) -> str:
+    """Liveliness token held by a running robot-core."""
+    return f"{robot_prefix(robot_id)}/alive"
+
+
+def liveliness_all() -> str:
+    """Selector matching every robot's liveliness token."""
+    return f"{ROOT}/*/alive"
+
+
+def robot_id_from_key(key: str) -> str:
+    """The robot id in a key under ``hexapod/<robot_id>/``."""
+    parts = str(key).split("/")
+    if len(parts) < 2 or parts[0] != ROOT:
+        raise ValueError(f"{key!r} is not a hexapod key")
+    return parts[1]

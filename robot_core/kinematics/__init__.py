@@ -1,0 +1,24 @@
+"""Leg and body kinematics: pure functions of the geometry, no time and no I/O."""
+
+from robot_core.kinematics.body import (
+    NEUTRAL_POSTURE,
+    BodyKinematics,
+    BodyPosture,
+    neutral_feet,
+    rotation_rpy,
+    standing_joint_angles,
+)
+from robot_core.kinematics.leg import leg_fk, leg_ik, leg_segment_points, within_limits
+
+__all__ = [
+    "NEUTRAL_POSTURE",
+    "BodyKinematics",
+    "BodyPosture",
+    "leg_fk",
+    "leg_ik",
+    "leg_segment_points",
+    "neutral_feet",
+    "rotation_rpy",
+    "standing_joint_angles",
+    "within_limits",
+]

@@ -1,0 +1,138 @@
+"""Body kinematics: the six coxa mounts, feet in the body frame, and whole-robot IK/FK.
+
+``p_body_feet`` is a (6, 3) array of foot positions in the body frame (origin at the body
+centre in the plane of the coxa joints, x forward, y left, z up). A body posture offset
+(roll, pitch, height) rotates and lifts the body over feet that stay where they are; mode 6
+(balancing) uses it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from robot_core.config import BodyGeometry, LegGeometry, RobotConfig, StanceConfig
+from robot_core.errors import UnreachableTarget
+from robot_core.kinematics.leg import leg_fk, leg_ik, leg_segment_points
+from robot_core.model import N_LEGS
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class BodyPosture:
+    """Body attitude and height relative to the nominal stance (the feet stay put)."""
+
+    roll_rad: float = 0.0
+    pitch_rad: float = 0.0
+    dz_m: float = 0.0
+
+
+NEUTRAL_POSTURE = BodyPosture()
+
+
+def rotation_rpy(roll: float, pitch: float, yaw: float) -> FloatArray:
+    """R = Rz(yaw) · Ry(pitch) · Rx(roll)."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def mount_transforms(body: BodyGeometry) -> tuple[FloatArray, FloatArray]:
+    """Per leg: rotation ``R_body_leg`` (6, 3, 3) and origin ``t_body_leg`` (6, 3)."""
+    rotations = np.array([rotation_rpy(0.0, 0.0, yaw) for yaw in body.mount_yaw_rad])
+    origins = np.array([[x, y, 0.0] for x, y in body.mount_xy_m])
+    return rotations, origins
+
+
+def neutral_feet(body: BodyGeometry, stance: StanceConfig) -> FloatArray:
+    """Standing foot positions in the body frame, shape (6, 3)."""
+    feet = np.zeros((N_LEGS, 3))
+    for i, ((x, y), yaw) in enumerate(zip(body.mount_xy_m, body.mount_yaw_rad)):
+        feet[i] = (
+            x + stance.foot_radius_m * math.cos(yaw),
+            y + stance.foot_radius_m * math.sin(yaw),
+            -stance.body_height_m,
+        )
+    return feet
+
+
+class BodyKinematics:
+    """Whole-robot IK/FK for one configuration (precomputes the mount transforms)."""
+
+    def __init__(self, config: RobotConfig) -> None:
+        self.leg: LegGeometry = config.leg
+        self.body: BodyGeometry = config.body
+        self.R_body_leg, self.t_body_leg = mount_transforms(config.body)
+        self.neutral_feet: FloatArray = neutral_feet(config.body, config.stance)
+
+    def body_to_leg(self, leg: int, p_body: FloatArray) -> FloatArray:
+        """A body-frame point in leg ``leg``'s frame."""
+        return np.asarray(self.R_body_leg[leg].T @ (p_body - self.t_body_leg[leg]))
+
+    def leg_to_body(self, leg: int, p_leg: FloatArray) -> FloatArray:
+        """A leg-frame point in the body frame."""
+        return np.asarray(self.R_body_leg[leg] @ p_leg + self.t_body_leg[leg])
+
+    def ik(self, p_body_feet: FloatArray, posture: BodyPosture = NEUTRAL_POSTURE) -> FloatArray:
+        """Joint angles (18,) that put the feet at ``p_body_feet`` under ``posture``.
+
+        Raises :class:`UnreachableTarget` naming the first leg that cannot reach.
+        """
+        feet = self._apply_posture(p_body_feet, posture)
+        q = np.empty(3 * N_LEGS)
+        for leg in range(N_LEGS):
+            try:
+                q[3 * leg : 3 * leg + 3] = leg_ik(self.leg, self.body_to_leg(leg, feet[leg]))
+            except UnreachableTarget as exc:
+                raise UnreachableTarget(f"leg {leg}: {exc}", leg=leg) from exc
+        return q
+
+    def fk(self, q_rad: FloatArray, posture: BodyPosture = NEUTRAL_POSTURE) -> FloatArray:
+        """Foot positions (6, 3) in the (posture-free) body frame for joint angles (18,)."""
+        feet = np.array(
+            [self.leg_to_body(leg, leg_fk(self.leg, q_rad[3 * leg : 3 * leg + 3])) for leg in range(N_LEGS)]
+        )
+        return self._remove_posture(feet, posture)
+
+    def segment_points(self, q_rad: FloatArray) -> FloatArray:
+        """Body-frame joint and foot points for drawing, shape (6, 4, 3)."""
+        return np.array(
+            [
+                [self.leg_to_body(leg, p) for p in leg_segment_points(self.leg, q_rad[3 * leg : 3 * leg + 3])]
+                for leg in range(N_LEGS)
+            ]
+        )
+
+    def _posture_transform(self, posture: BodyPosture) -> tuple[FloatArray, FloatArray]:
+        R = rotation_rpy(posture.roll_rad, posture.pitch_rad, 0.0)
+        return R, np.array([0.0, 0.0, posture.dz_m])
+
+    def _apply_posture(self, feet: FloatArray, posture: BodyPosture) -> FloatArray:
+        if posture == NEUTRAL_POSTURE:
+            return feet
+        # The tilted, lifted body sees world-fixed feet at R^T (p - t).
+        R, t = self._posture_transform(posture)
+        return np.asarray((feet - t) @ R)
+
+    def _remove_posture(self, feet: FloatArray, posture: BodyPosture) -> FloatArray:
+        if posture == NEUTRAL_POSTURE:
+            return feet
+        R, t = self._posture_transform(posture)
+        return np.asarray(feet @ R.T + t)
+
+
+def standing_joint_angles(config: RobotConfig) -> FloatArray:
+    """Joint angles (18,) of the nominal standing pose."""
+    kin = BodyKinematics(config)
+    return kin.ik(kin.neutral_feet)

@@ -1,0 +1,102 @@
+"""Analytic 3-DOF leg kinematics (coxa, femur, tibia) in the leg frame.
+
+Leg frame: origin on the coxa axis, x radially out along the mount yaw, z up, y = z × x.
+Joint angles (see ``docs/conventions.md``):
+
+- coxa ``q0``: rotation about the leg's z axis; 0 points the leg along x, positive is
+  counter-clockwise seen from above.
+- femur ``q1``: 0 is a horizontal femur; positive lifts the knee.
+- tibia ``q2``: 0 is the tibia at a right angle to the femur, pointing down when the femur is
+  horizontal; positive opens the knee (the foot swings outwards).
+
+The IK returns the knee-up solution, the only one the PhantomX's limits allow.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import numpy.typing as npt
+
+from robot_core.config import LegGeometry
+from robot_core.errors import UnreachableTarget
+
+FloatArray = npt.NDArray[np.float64]
+
+_EPS = 1e-9
+
+
+def leg_fk(geometry: LegGeometry, q_rad: FloatArray) -> FloatArray:
+    """Foot position ``p_leg_foot`` (m) for joint angles ``q_rad`` = (coxa, femur, tibia)."""
+    q0, q1, q2 = float(q_rad[0]), float(q_rad[1]), float(q_rad[2])
+    tibia_dir = q1 - math.pi / 2.0 + q2
+    r = geometry.coxa_m + geometry.femur_m * math.cos(q1) + geometry.tibia_m * math.cos(tibia_dir)
+    z = geometry.femur_m * math.sin(q1) + geometry.tibia_m * math.sin(tibia_dir)
+    return np.array([r * math.cos(q0), r * math.sin(q0), z])
+
+
+def leg_segment_points(geometry: LegGeometry, q_rad: FloatArray) -> FloatArray:
+    """Leg-frame positions of coxa joint, femur joint, knee and foot, shape (4, 3) — for drawing."""
+    q0, q1, q2 = float(q_rad[0]), float(q_rad[1]), float(q_rad[2])
+    c, s = math.cos(q0), math.sin(q0)
+    tibia_dir = q1 - math.pi / 2.0 + q2
+    radial = [
+        (0.0, 0.0),
+        (geometry.coxa_m, 0.0),
+        (geometry.coxa_m + geometry.femur_m * math.cos(q1), geometry.femur_m * math.sin(q1)),
+    ]
+    r_knee, z_knee = radial[2]
+    radial.append(
+        (
+            r_knee + geometry.tibia_m * math.cos(tibia_dir),
+            z_knee + geometry.tibia_m * math.sin(tibia_dir),
+        )
+    )
+    return np.array([[r * c, r * s, z] for r, z in radial])
+
+
+def leg_ik(geometry: LegGeometry, p_leg_foot: FloatArray, check_limits: bool = True) -> FloatArray:
+    """Joint angles (coxa, femur, tibia) that put the foot at ``p_leg_foot``.
+
+    Raises :class:`UnreachableTarget` when the point is out of reach of the segments or, with
+    ``check_limits``, when the solution violates a joint limit.
+    """
+    x, y, z = float(p_leg_foot[0]), float(p_leg_foot[1]), float(p_leg_foot[2])
+    if not all(math.isfinite(v) for v in (x, y, z)):
+        raise UnreachableTarget(f"foot target {(x, y, z)} is not finite")
+    r_xy = math.hypot(x, y)
+    if r_xy < _EPS:
+        raise UnreachableTarget("foot target lies on the coxa axis (coxa angle undefined)")
+    q0 = math.atan2(y, x)
+    r = r_xy - geometry.coxa_m
+    d2 = r * r + z * z
+    d = math.sqrt(d2)
+    f, t = geometry.femur_m, geometry.tibia_m
+    if d > f + t + _EPS or d < abs(t - f) - _EPS or d < _EPS:
+        raise UnreachableTarget(
+            f"foot target ({x:.4f}, {y:.4f}, {z:.4f}) m is {d:.4f} m from the femur joint; "
+            f"reach is [{abs(t - f):.4f}, {f + t:.4f}] m"
+        )
+    # Interior knee angle (between femur and tibia) by the law of cosines.
+    cos_knee = np.clip((f * f + t * t - d2) / (2.0 * f * t), -1.0, 1.0)
+    knee = math.acos(cos_knee)
+    cos_alpha = np.clip((f * f + d2 - t * t) / (2.0 * f * d), -1.0, 1.0)
+    alpha = math.acos(cos_alpha)
+    q1 = math.atan2(z, r) + alpha
+    q2 = knee - math.pi / 2.0
+    q = np.array([q0, q1, q2])
+    if check_limits:
+        for name, value, (lo, hi) in zip(("coxa", "femur", "tibia"), q, geometry.limits_rad):
+            if not lo - 1e-9 <= value <= hi + 1e-9:
+                raise UnreachableTarget(
+                    f"foot target ({x:.4f}, {y:.4f}, {z:.4f}) m needs {name} "
+                    f"{math.degrees(value):.1f}°, outside [{math.degrees(lo):.1f}°, "
+                    f"{math.degrees(hi):.1f}°]"
+                )
+    return q
+
+
+def within_limits(geometry: LegGeometry, q_rad: FloatArray) -> bool:
+    """True when all three angles lie inside the joint limits."""
+    return all(lo <= v <= hi for v, (lo, hi) in zip(q_rad, geometry.limits_rad))

@@ -1,0 +1,196 @@
+"""The message schema: every message on the bus, as frozen, versioned structs.
+
+Each message carries ``schema`` (bumped on an incompatible change), ``stamp_s`` (sender time,
+seconds) and ``seq`` (per-sender sequence number). :mod:`robot_core.codec` is the one codec.
+Large arrays travel as :class:`ArrayBlob` (bytes + shape + dtype).
+
+Units are SI and carried by the names; poses are in the world frame of
+``docs/conventions.md`` (x forward at start, y left, z up, yaw counter-clockwise).
+"""
+
+from __future__ import annotations
+
+from enum import IntEnum
+from typing import Final
+
+import msgspec
+import numpy as np
+import numpy.typing as npt
+
+SCHEMA_VERSION: Final = 1
+
+
+class Mode(IntEnum):
+    """The six modes of the thesis's remote (Table 3.3)."""
+
+    WALK = 1
+    OBSTACLE_CHECK = 2
+    SENSOR_TOUCH = 3
+    OBSTACLE_STOP = 4
+    PLANNING = 5
+    BALANCING = 6
+
+
+#: Remote button of each mode, as labelled on the thesis's remote (Table 3.3).
+MODE_BUTTONS: Final[dict[Mode, str]] = {
+    Mode.WALK: "L6",
+    Mode.OBSTACLE_CHECK: "L5",
+    Mode.SENSOR_TOUCH: "L4",
+    Mode.OBSTACLE_STOP: "R3",
+    Mode.PLANNING: "R2",
+    Mode.BALANCING: "R1",
+}
+BUTTON_MODES: Final[dict[str, Mode]] = {button: mode for mode, button in MODE_BUTTONS.items()}
+
+#: Human names of the modes, as in Table 3.3.
+MODE_TITLES: Final[dict[Mode, str]] = {
+    Mode.WALK: "Normal walking",
+    Mode.OBSTACLE_CHECK: "Check for obstacle",
+    Mode.SENSOR_TOUCH: "Sensor touch",
+    Mode.OBSTACLE_STOP: "Obstacle stop",
+    Mode.PLANNING: "Planning",
+    Mode.BALANCING: "Balancing",
+}
+
+
+class Message(msgspec.Struct, frozen=True, kw_only=True, tag=True):
+    """Base of every bus message."""
+
+    schema: int = SCHEMA_VERSION
+    stamp_s: float = 0.0
+    seq: int = 0
+
+
+class ArrayBlob(msgspec.Struct, frozen=True):
+    """A numpy array as raw bytes, shape and dtype string (e.g. ``"<f4"``)."""
+
+    data: bytes
+    shape: tuple[int, ...]
+    dtype: str
+
+    @classmethod
+    def from_array(cls, array: npt.NDArray[np.generic]) -> ArrayBlob:
+        contiguous = np.ascontiguousarray(array)
+        return cls(contiguous.tobytes(), tuple(contiguous.shape), contiguous.dtype.str)
+
+    def to_array(self) -> npt.NDArray[np.generic]:
+        return np.frombuffer(self.data, dtype=np.dtype(self.dtype)).reshape(self.shape)
+
+
+# --- commands (console → robot) -------------------------------------------------------------
+
+
+class TeleopCommand(Message, frozen=True, kw_only=True):
+    """A body velocity request. Stale after ``ttl_s``: robot-core then stops (dead-man)."""
+
+    forward_m_s: float = 0.0
+    sideways_m_s: float = 0.0
+    yaw_rate_rad_s: float = 0.0
+    ttl_s: float = 0.5
+    source: str = "api"
+
+
+class ModeCommand(Message, frozen=True, kw_only=True):
+    """Switch to a mode (pressing one of the six buttons)."""
+
+    mode: int
+
+
+class EStopCommand(Message, frozen=True, kw_only=True):
+    """Engage (latched) or release the emergency stop."""
+
+    engaged: bool
+    source: str = "api"
+
+
+Command = TeleopCommand | ModeCommand | EStopCommand
+
+
+# --- state (robot → console) ----------------------------------------------------------------
+
+
+class Pose2D(msgspec.Struct, frozen=True):
+    x_m: float
+    y_m: float
+    yaw_rad: float
+
+
+class Pose3D(msgspec.Struct, frozen=True):
+    x_m: float
+    y_m: float
+    z_m: float
+    roll_rad: float
+    pitch_rad: float
+    yaw_rad: float
+
+
+class Twist2D(msgspec.Struct, frozen=True):
+    forward_m_s: float = 0.0
+    sideways_m_s: float = 0.0
+    yaw_rate_rad_s: float = 0.0
+
+
+class ImuState(msgspec.Struct, frozen=True):
+    roll_rad: float
+    pitch_rad: float
+    yaw_rad: float
+    angular_velocity_rad_s: tuple[float, float, float]
+    linear_acceleration_m_s2: tuple[float, float, float]
+
+
+class ModeAvailability(msgspec.Struct, frozen=True):
+    mode: int
+    button: str
+    title: str
+    available: bool
+    reason: str = ""
+
+
+class RobotState(Message, frozen=True, kw_only=True):
+    """Everything the console shows about one robot, published at ≥ 20 Hz."""
+
+    robot_id: str
+    mode: int
+    mode_status: str
+    """What the active mode is doing, in words ("walking", "not available yet: …")."""
+    modes: tuple[ModeAvailability, ...]
+    estop: bool
+    deadman_tripped: bool
+    pose_odom: Pose2D
+    pose_truth: Pose3D | None
+    joint_positions_rad: tuple[float, ...]
+    joint_targets_rad: tuple[float, ...]
+    foot_contacts: tuple[bool, ...]
+    foot_force_n: tuple[float, ...]
+    swinging_legs: tuple[int, ...]
+    imu: ImuState
+    command: Twist2D
+    """The body velocity the gait is executing now (after limits and ramps)."""
+    requested: Twist2D
+    """The last valid request (teleop or a mode), before ramps."""
+    fallen: bool
+    collisions: tuple[str, ...]
+    tick: int
+
+
+class Event(Message, frozen=True, kw_only=True):
+    """Something that happened: a mode switch, an e-stop, a dead-man trip, a refused command."""
+
+    robot_id: str
+    kind: str
+    text: str
+
+
+class Heartbeat(Message, frozen=True, kw_only=True):
+    robot_id: str
+    backend: str
+
+
+ALL_MESSAGES: Final[tuple[type[Message], ...]] = (
+    TeleopCommand,
+    ModeCommand,
+    EStopCommand,
+    RobotState,
+    Event,
+    Heartbeat,
+)
