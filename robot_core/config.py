@@ -143,6 +143,10 @@ class GaitConfig:
     max_yaw_rate_rad_s: float = 0.6
     max_linear_accel_m_s2: float = 0.6
     max_yaw_accel_rad_s2: float = 3.0
+    double_support_s: float = 0.05
+    """Tripod: all six feet stay down this long between two swings (load transfer)."""
+    max_stroke_m: float = 0.06
+    """Longest distance a foot travels on the ground in one stance (slower patterns walk slower)."""
     settle_tolerance_m: float = 0.004
     """A stopped robot steps a foot back to its neutral point when it is farther than this."""
 
@@ -154,6 +158,7 @@ class GaitConfig:
         )
         _require(self.swing_duration_s * self.rate_hz >= 2, "gait.swing_duration_s too short")
         _require(0 < self.step_height_m < 0.1, "gait.step_height_m must be in (0, 0.1)")
+        _require(self.double_support_s >= 0, "gait.double_support_s must be ≥ 0")
         for name in (
             "max_forward_m_s",
             "max_sideways_m_s",
@@ -161,6 +166,7 @@ class GaitConfig:
             "max_linear_accel_m_s2",
             "max_yaw_accel_rad_s2",
             "settle_tolerance_m",
+            "max_stroke_m",
         ):
             _require(getattr(self, name) > 0, f"gait.{name} must be > 0")
 
@@ -190,16 +196,25 @@ class SimConfig:
     """PyBullet stand-in: fixed physics step, control step a whole multiple of it."""
 
     physics_rate_hz: float = 240.0
-    position_gain: float = 0.25
-    velocity_gain: float = 1.0
+    position_gain: float = 0.1
+    velocity_gain: float = 0.3
     foot_friction: float = 1.0
     floor_friction: float = 1.0
     foot_contact_stiffness: float = 4000.0
     foot_contact_damping: float = 80.0
+    foot_radius_m: float = 0.01
+    """Radius of the simulated foot sphere, centred on the FK foot point."""
+    settle_s: float = 0.25
+    """Physics time a reset lets the robot settle on its feet before the first reading."""
+    solver_iterations: int = 50
+    """Constraint-solver iterations per physics step (PyBullet's default is 50)."""
 
     def __post_init__(self) -> None:
         _require(self.physics_rate_hz > 0, "sim.physics_rate_hz must be > 0")
         _require(0 < self.position_gain <= 1.0, "sim.position_gain must be in (0, 1]")
+        _require(0 < self.foot_radius_m < 0.05, "sim.foot_radius_m must be in (0, 0.05)")
+        _require(self.settle_s >= 0, "sim.settle_s must be >= 0")
+        _require(self.solver_iterations >= 1, "sim.solver_iterations must be >= 1")
 
     def substeps(self, control_rate_hz: float) -> int:
         """Physics steps per control step; refuses a control step that is not a whole multiple."""

@@ -46,6 +46,26 @@ def cmd_estop(robot_id: str) -> str:
     return f"{robot_prefix(robot_id)}/cmd/estop"
 
 
+def sim_scene(robot_id: str) -> str:
+    """SceneInfo of the simulated world, about once a second (sim backends only)."""
+    return f"{robot_prefix(robot_id)}/sim/scene"
+
+
+def state_all() -> str:
+    """Selector matching every robot's state key."""
+    return f"{ROOT}/*/state"
+
+
+def events_all() -> str:
+    """Selector matching every robot's events key."""
+    return f"{ROOT}/*/events"
+
+
+def sim_scene_all() -> str:
+    """Selector matching every robot's scene key."""
+    return f"{ROOT}/*/sim/scene"
+
+
 def liveliness(robot_id: str) -> str:
     """Liveliness token held by a running robot-core."""
     return f"{robot_prefix(robot_id)}/alive"

@@ -186,6 +186,28 @@ class Heartbeat(Message, frozen=True, kw_only=True):
     backend: str
 
 
+# --- scene (robot → console, sim only) ------------------------------------------------------
+
+
+class SceneBox(msgspec.Struct, frozen=True):
+    """A box obstacle in the world frame: centre, full size (x, y, z) and yaw about z."""
+
+    name: str
+    center_m: tuple[float, float, float]
+    size_m: tuple[float, float, float]
+    yaw_rad: float = 0.0
+    color_rgb: tuple[int, int, int] = (160, 160, 160)
+
+
+class SceneInfo(Message, frozen=True, kw_only=True):
+    """What the simulated world looks like, for drawing it: the floor and the obstacles."""
+
+    robot_id: str
+    scene: str
+    floor_size_m: tuple[float, float] = (8.0, 8.0)
+    boxes: tuple[SceneBox, ...] = ()
+
+
 ALL_MESSAGES: Final[tuple[type[Message], ...]] = (
     TeleopCommand,
     ModeCommand,
@@ -193,4 +215,5 @@ ALL_MESSAGES: Final[tuple[type[Message], ...]] = (
     RobotState,
     Event,
     Heartbeat,
+    SceneInfo,
 )

@@ -87,3 +87,13 @@ def run_scenario(name: str, options: ScenarioOptions) -> ScenarioResult:
         known = ", ".join(sorted(_REGISTRY))
         raise KeyError(f"unknown scenario {name!r}; known: {known}")
     return _REGISTRY[name][0](options)
+
+
+def at_most(name: str, value: float, limit: float, unit: str) -> Criterion:
+    """``value ≤ limit``, with both in the detail."""
+    return Criterion(name, bool(value <= limit), f"{value:.4g} {unit} (limit ≤ {limit:.4g} {unit})")
+
+
+def at_least(name: str, value: float, limit: float, unit: str) -> Criterion:
+    """``value ≥ limit``, with both in the detail."""
+    return Criterion(name, bool(value >= limit), f"{value:.4g} {unit} (limit ≥ {limit:.4g} {unit})")

@@ -1,0 +1,263 @@
+"""Benchmark: D* Lite incremental replanning vs A* from scratch vs networkx / pyastar2d.
+
+Scenario (the thesis's planning test 3, repeated): a 200 × 200 planning map (0.1 m cells) with
+random obstacle blobs; the robot walks from one corner towards the other along the D* Lite
+path, a few cells per step, and at every step the map changes locally near the path ahead of
+it (a new blob on the path, or a previously seen blob disappearing). Every planner sees the same
+maps, starts and goal. Timed: D* Lite ``update_cells`` + ``plan`` (the whole incremental
+replan); A* ``plan`` from scratch; networkx ``astar_path`` on an equivalent graph (graph edits
+not timed); pyastar2d ``astar_path`` if installed (C++, its own diagonal and corner rules).
+
+Run ``python -m benchmarks.planning`` (``--quick`` for a short run); ``run(quick)`` returns the
+numbers as a dict for ``hexapod bench``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import statistics
+import time
+from collections.abc import Callable
+from typing import Any
+
+import networkx as nx
+import numpy as np
+import numpy.typing as npt
+
+from robot_core.planning import (
+    DIAGONAL_COST,
+    FREE,
+    LETHAL,
+    ORTHOGONAL_COST,
+    AStarPlanner,
+    Cell,
+    DStarLitePlanner,
+    PathFound,
+    octile,
+)
+
+logger = logging.getLogger(__name__)
+
+SIZE = 200
+
+
+def _disc(center: Cell, radius: int, size: int) -> list[Cell]:
+    r0, c0 = center
+    out = []
+    for r in range(max(r0 - radius, 0), min(r0 + radius + 1, size)):
+        for c in range(max(c0 - radius, 0), min(c0 + radius + 1, size)):
+            if (r - r0) ** 2 + (c - c0) ** 2 <= radius * radius:
+                out.append((r, c))
+    return out
+
+
+def make_map(rng: np.random.Generator, size: int = SIZE, blobs: int = 60) -> npt.NDArray[np.uint8]:
+    """A planning map with random lethal discs of radius 2–7 cells."""
+    grid = np.full((size, size), FREE, dtype=np.uint8)
+    for _ in range(blobs):
+        center = (int(rng.integers(size)), int(rng.integers(size)))
+        for r, c in _disc(center, int(rng.integers(2, 8)), size):
+            grid[r, c] = LETHAL
+    return grid
+
+
+def _nx_graph(grid: npt.NDArray[np.uint8]) -> nx.Graph:
+    h, w = grid.shape
+    free = grid < LETHAL
+    graph = nx.Graph()
+    for r in range(h):
+        for c in range(w):
+            if free[r, c]:
+                graph.add_node((r, c))
+    for r in range(h):
+        for c in range(w):
+            _nx_add_edges(graph, free, r, c)
+    return graph
+
+
+def _nx_add_edges(graph: nx.Graph, free: npt.NDArray[np.bool_], r: int, c: int) -> None:
+    h, w = free.shape
+    if not free[r, c]:
+        return
+    for dr, dc in ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)):
+        rr, cc = r + dr, c + dc
+        if not (0 <= rr < h and 0 <= cc < w) or not free[rr, cc]:
+            continue
+        if dr and dc and not (free[rr, c] and free[r, cc]):
+            continue
+        graph.add_edge((r, c), (rr, cc), weight=DIAGONAL_COST if dr and dc else ORTHOGONAL_COST)
+
+
+def _nx_apply(graph: nx.Graph, grid: npt.NDArray[np.uint8], cells: list[Cell]) -> None:
+    """Make the networkx graph match ``grid`` around the changed cells."""
+    h, w = grid.shape
+    free = grid < LETHAL
+    region = {
+        (rr, cc)
+        for r, c in cells
+        for rr in range(max(r - 1, 0), min(r + 2, h))
+        for cc in range(max(c - 1, 0), min(c + 2, w))
+    }
+    for node in region:
+        if graph.has_node(node):
+            graph.remove_node(node)
+    for r, c in region:
+        if free[r, c]:
+            graph.add_node((r, c))
+    for r, c in region:
+        _nx_add_edges(graph, free, r, c)
+
+
+def _timed(fn: Callable[[], Any]) -> tuple[Any, float]:
+    t0 = time.perf_counter()
+    out = fn()
+    return out, (time.perf_counter() - t0) * 1000.0
+
+
+def _summary(values: list[float]) -> dict[str, float]:
+    if not values:
+        return {"median": float("nan"), "p95": float("nan"), "n": 0}
+    ordered = sorted(values)
+    p95 = ordered[min(len(ordered) - 1, int(round(0.95 * (len(ordered) - 1))))]
+    return {"median": statistics.median(ordered), "p95": p95, "n": len(ordered)}
+
+
+def run(quick: bool = False, seed: int = 1) -> dict[str, Any]:
+    """Run the benchmark; return per-planner median/p95 ms and expansions, and the ratios."""
+    try:
+        import pyastar2d  # type: ignore[import-not-found]
+    except ImportError:  # pragma: no cover - optional
+        pyastar2d = None
+    rng = np.random.default_rng(seed)
+    episodes = 2 if quick else 6
+    steps_per_episode = 15 if quick else 40
+    times: dict[str, list[float]] = {"dstar_lite": [], "astar": [], "networkx": [], "pyastar2d": []}
+    expansions: dict[str, list[float]] = {"dstar_lite": [], "astar": []}
+    initial_ms: list[float] = []
+    mismatches = 0
+    for _ in range(episodes):
+        grid = make_map(rng)
+        start: Cell = (5, 5)
+        goal: Cell = (SIZE - 6, SIZE - 6)
+        for cell in _disc(start, 4, SIZE) + _disc(goal, 4, SIZE):
+            grid[cell] = FREE
+        dstar, astar = DStarLitePlanner(), AStarPlanner()
+        dstar.set_map(grid)
+        astar.set_map(grid)
+        graph = _nx_graph(grid)
+        result, ms = _timed(lambda: dstar.plan(start, goal))  # noqa: B023
+        initial_ms.append(ms)
+        if not isinstance(result, PathFound):
+            continue
+        blobs: list[list[Cell]] = []
+        for _step in range(steps_per_episode):
+            if not isinstance(result, PathFound) or len(result.cells) < 25:
+                break
+            start = result.cells[3]
+            ahead = result.cells[int(rng.integers(8, min(25, len(result.cells) - 1)))]
+            if blobs and rng.random() < 0.3:
+                cells = blobs.pop(int(rng.integers(len(blobs))))
+                value = FREE
+            else:
+                cells = [
+                    c
+                    for c in _disc(ahead, int(rng.integers(1, 4)), SIZE)
+                    if octile(*c, *start) > 2000 and c != goal
+                ]
+                value = LETHAL
+                blobs.append(cells)
+            for cell in cells:
+                grid[cell] = value
+            changes = [(cell, value) for cell in cells]
+
+            def dstar_replan(changes: list[tuple[Cell, int]] = changes, s: Cell = start) -> Any:
+                dstar.update_cells(changes)
+                return dstar.plan(s, goal)
+
+            result, ms = _timed(dstar_replan)
+            times["dstar_lite"].append(ms)
+            expansions["dstar_lite"].append(dstar.stats.last_expansions)
+            astar.update_cells(changes)
+            reference, ms = _timed(lambda s=start: astar.plan(s, goal))  # type: ignore[misc]
+            times["astar"].append(ms)
+            expansions["astar"].append(astar.stats.last_expansions)
+            if getattr(reference, "cost", None) != getattr(result, "cost", None):
+                mismatches += 1
+            _nx_apply(graph, grid, cells)
+
+            def nx_plan(s: Cell = start) -> Any:
+                return nx.astar_path(
+                    graph, s, goal, heuristic=lambda a, b: octile(*a, *b), weight="weight"
+                )
+
+            try:
+                _, ms = _timed(nx_plan)
+                times["networkx"].append(ms)
+            except nx.NetworkXNoPath:
+                pass
+            if pyastar2d is not None:
+                weights = np.where(grid < LETHAL, 1.0, np.inf).astype(np.float32)
+                _, ms = _timed(
+                    lambda w=weights, s=start: pyastar2d.astar_path(w, s, goal, allow_diagonal=True)
+                )
+                times["pyastar2d"].append(ms)
+    summary: dict[str, Any] = {
+        "map": f"{SIZE}x{SIZE}",
+        "replans": len(times["dstar_lite"]),
+        "cost_mismatches_dstar_vs_astar": mismatches,
+        "dstar_initial_plan_ms": _summary(initial_ms),
+        "ms": {k: _summary(v) for k, v in times.items() if v},
+        "expansions": {k: _summary(v) for k, v in expansions.items()},
+    }
+    d_ms = summary["ms"]["dstar_lite"]["median"]
+    d_exp = summary["expansions"]["dstar_lite"]["median"]
+    summary["ratios_vs_dstar_lite"] = {
+        k: {"median_ms": v["median"] / d_ms} for k, v in summary["ms"].items() if k != "dstar_lite"
+    }
+    summary["ratios_vs_dstar_lite"]["astar"]["median_expansions"] = (
+        summary["expansions"]["astar"]["median"] / max(d_exp, 1.0)
+    )
+    summary["targets"] = {
+        "dstar_median_ms_le_5": d_ms <= 5.0,
+        "astar_over_dstar_ge_10": summary["ratios_vs_dstar_lite"]["astar"]["median_ms"] >= 10.0,
+    }
+    return summary
+
+
+def format_table(summary: dict[str, Any]) -> str:
+    """The benchmark result as a plain-text table."""
+    lines = [
+        f"planning benchmark, {summary['map']} map, {summary['replans']} local-change replans "
+        f"(D* Lite vs A* cost mismatches: {summary['cost_mismatches_dstar_vs_astar']})",
+        f"D* Lite initial full plan: median {summary['dstar_initial_plan_ms']['median']:.1f} ms",
+        f"{'planner':<26}{'median ms':>10}{'p95 ms':>10}{'med exp':>10}{'p95 exp':>10}{'x D*':>8}",
+    ]
+    labels = {
+        "dstar_lite": "D* Lite (update + replan)",
+        "astar": "A* from scratch (ours)",
+        "networkx": "networkx astar_path",
+        "pyastar2d": "pyastar2d (C++)",
+    }
+    for key, stats in summary["ms"].items():
+        exp = summary["expansions"].get(key)
+        exp_cols = f"{exp['median']:>10.0f}{exp['p95']:>10.0f}" if exp else f"{'n/a':>10}{'n/a':>10}"
+        ratio = summary["ratios_vs_dstar_lite"].get(key, {}).get("median_ms", 1.0)
+        lines.append(
+            f"{labels[key]:<26}{stats['median']:>10.2f}{stats['p95']:>10.2f}{exp_cols}{ratio:>8.1f}"
+        )
+    lines.append(f"targets: {summary['targets']}")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    """Command-line entry: print the table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0] if __doc__ else None)
+    parser.add_argument("--quick", action="store_true", help="fewer episodes and steps")
+    parser.add_argument("--seed", type=int, default=1)
+    args = parser.parse_args()
+    print(format_table(run(quick=args.quick, seed=args.seed)))  # noqa: T201
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,208 @@
+"""The robot-core node: one robot's control loop on the bus.
+
+It subscribes the robot's command keys, decodes each payload with the codec and hands the
+command to :class:`~robot_core.runtime.loop.ControlLoop` (which validates and applies it on
+its own thread at the next tick); it publishes ``RobotState`` every tick (40 Hz), every
+``Event``, and — with a simulator — the scene about once a second; and it holds the robot's
+liveliness token for as long as it runs.
+
+Run it as ``python -m robot_core.bus.node`` or ``hexapod core``. SIGINT and SIGTERM stop the
+loop; the Zenoh session is closed in ``finally`` so no Zenoh thread outlives the process.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import logging
+import signal
+import sys
+import threading
+import time
+from collections.abc import Callable, Sequence
+from types import FrameType
+from typing import Protocol
+
+import zenoh
+
+from robot_core import codec, keys
+from robot_core.bus.remote import wall_stamp_attachment
+from robot_core.bus.scene import scene_info
+from robot_core.bus.session import (
+    Endpoints,
+    add_endpoint_arguments,
+    endpoints_from_args,
+    open_session,
+)
+from robot_core.config import load_config
+from robot_core.errors import HexapodError
+from robot_core.messages import (
+    Command,
+    EStopCommand,
+    Event,
+    ModeCommand,
+    RobotState,
+    SceneInfo,
+    TeleopCommand,
+)
+
+log = logging.getLogger(__name__)
+
+#: Ticks between two publications of the scene (40 ticks ≈ 1 s at 40 Hz).
+SCENE_EVERY_TICKS = 40
+
+
+class CommandSink(Protocol):
+    """Where decoded commands go: :meth:`ControlLoop.submit` (thread-safe, never blocks)."""
+
+    def submit(self, command: Command) -> None: ...
+
+
+class RobotNode:
+    """Connects one robot's control loop to a Zenoh session.
+
+    Declare with :meth:`open`, feed :meth:`on_tick` from the loop, and :meth:`close` in
+    ``finally``. Command callbacks run on Zenoh threads and only decode and enqueue.
+    """
+
+    def __init__(
+        self,
+        session: zenoh.Session,
+        robot_id: str,
+        sink: CommandSink,
+        scene: SceneInfo | None = None,
+    ) -> None:
+        self.robot_id = robot_id
+        self._session = session
+        self._sink = sink
+        self._scene = scene
+        self._ticks = 0
+        self._scene_seq = 0
+        self._state_pub = session.declare_publisher(keys.state(robot_id), express=True)
+        self._events_pub = session.declare_publisher(keys.events(robot_id))
+        self._scene_pub = session.declare_publisher(keys.sim_scene(robot_id))
+        commands: Sequence[tuple[str, type[Command]]] = (
+            (keys.cmd_teleop(robot_id), TeleopCommand),
+            (keys.cmd_mode(robot_id), ModeCommand),
+            (keys.cmd_estop(robot_id), EStopCommand),
+        )
+        self._subscribers = [
+            session.declare_subscriber(key, self._command_callback(kind)) for key, kind in commands
+        ]
+        self._token = session.liveliness().declare_token(keys.liveliness(robot_id))
+        log.info("robot %s on the bus (token %s)", robot_id, keys.liveliness(robot_id))
+
+    def _command_callback(self, kind: type[Command]) -> Callable[[zenoh.Sample], None]:
+        def on_sample(sample: zenoh.Sample) -> None:
+            try:
+                command = codec.decode(sample.payload.to_bytes(), kind)
+            except codec.DecodeError as exc:
+                log.warning("refused payload on %s: %s", sample.key_expr, exc)
+                self._publish_event("refused", f"undecodable command on {sample.key_expr}: {exc}")
+                return
+            self._sink.submit(command)
+
+        return on_sample
+
+    def _publish_event(self, kind: str, text: str) -> None:
+        event = Event(robot_id=self.robot_id, kind=kind, text=text, stamp_s=time.time())
+        self._events_pub.put(codec.encode(event))
+
+    def on_tick(self, state: RobotState, events: list[Event]) -> None:
+        """Publish this tick's state and events (and, now and then, the scene)."""
+        self._state_pub.put(codec.encode(state), attachment=wall_stamp_attachment(time.time()))
+        for event in events:
+            log.info("event %s: %s", event.kind, event.text)
+            self._events_pub.put(codec.encode(event))
+        if self._scene is not None and self._ticks % SCENE_EVERY_TICKS == 0:
+            self._scene_seq += 1
+            scene = dataclasses.replace(self._scene, stamp_s=time.time(), seq=self._scene_seq)
+            self._scene_pub.put(codec.encode(scene))
+        self._ticks += 1
+
+    def close(self) -> None:
+        """Undeclare the subscribers first (no command arrives after this), then the rest."""
+        for entity in (*self._subscribers, self._token, self._state_pub, self._events_pub):
+            try:
+                entity.undeclare()
+            except zenoh.ZError as exc:
+                log.debug("undeclare failed: %s", exc)
+        self._scene_pub.undeclare()
+
+
+def install_stop_signals(stop: threading.Event) -> None:
+    """Set ``stop`` on SIGINT and SIGTERM (call from the main thread)."""
+
+    def handler(signum: int, _frame: FrameType | None) -> None:
+        log.info("%s: stopping", signal.Signals(signum).name)
+        stop.set()
+
+    signal.signal(signal.SIGINT, handler)
+    signal.signal(signal.SIGTERM, handler)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="hexapod core", description="Run robot-core for one robot on the Zenoh bus."
+    )
+    add_core_arguments(parser)
+    return parser
+
+
+def add_core_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``hexapod core`` (shared with the launcher's CLI)."""
+    parser.add_argument("--robot-id", default=None, help="robot id (default: from the config)")
+    parser.add_argument("--config", default=None, metavar="FILE.toml", help="robot config")
+    parser.add_argument("--hardware", default="sim", help="hardware backend: sim or fake")
+    parser.add_argument("--scene", default="room", help="sim scene (sim backend only)")
+    parser.add_argument("--seed", type=int, default=None, help="sim seed")
+    add_endpoint_arguments(parser)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run robot-core until SIGINT/SIGTERM; returns the exit code."""
+    # Imported here so that importing this module (e.g. for its parser) stays light.
+    from robot_core.hardware import create_hardware
+    from robot_core.runtime.core import RobotCore
+    from robot_core.runtime.loop import ControlLoop
+
+    stop = threading.Event()
+    install_stop_signals(stop)
+    try:
+        config = load_config(args.config)
+        if args.robot_id:
+            config = dataclasses.replace(config, robot_id=args.robot_id)
+        endpoints = endpoints_from_args(args, Endpoints.robot_default())
+        options = {"scene": args.scene} if args.hardware == "sim" else {}
+        hardware = create_hardware(args.hardware, config, **options)
+    except (HexapodError, ValueError) as exc:
+        log.error("%s", exc)
+        return 2
+    core = RobotCore(config, hardware)
+    session: zenoh.Session | None = None
+    node: RobotNode | None = None
+    try:
+        core.reset(seed=args.seed)
+        loop = ControlLoop(core, realtime=True)
+        session = open_session(endpoints)
+        node = RobotNode(session, config.robot_id, loop, scene_info(hardware, config.robot_id))
+        log.info("robot-core %s running on %s hardware", config.robot_id, args.hardware)
+        loop.run(stop, node.on_tick)
+    finally:
+        if node is not None:
+            node.close()
+        if session is not None:
+            session.close()
+        core.close()
+        log.info("robot-core %s stopped", config.robot_id)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s")
+    return run(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,273 @@
+"""Leg operation (thesis 3.7): body velocity → stance-foot motion, leg queue, swing trajectories.
+
+``gait_step(state, request, params)`` is a pure function. Per tick of ``dt = 1 / rate_hz``:
+
+1. the executed body twist ramps toward the request within the acceleration limits (a stop
+   request with ``immediate=True`` — e-stop, dead-man — zeroes it at once);
+2. every stance foot moves in the body frame by the inverse of the body's motion, so it stays
+   put on the ground while the body advances;
+3. every swinging foot advances along its half ellipse toward its touchdown target, recomputed
+   from the current twist (a foot lands half a stance stroke ahead of its neutral point);
+4. the leg queue orders the stance legs by how far behind their touchdown targets they are and
+   lifts the first ones the pattern allows (no two neighbours in the air together).
+
+A stopped robot steps any foot that is off its neutral point back to it, so "stop" ends in
+the standing pose.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+import numpy.typing as npt
+
+from robot_core.config import GaitConfig
+from robot_core.gait.pattern import PATTERNS, GaitPattern, may_lift
+from robot_core.gait.trajectory import half_ellipse
+from robot_core.model import N_LEGS, Leg
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+
+_STILL = 1e-6
+
+
+@dataclass(frozen=True)
+class Twist:
+    """Body velocity in the body frame: forward (x), sideways (y, left) and yaw rate (z, CCW)."""
+
+    forward_m_s: float = 0.0
+    sideways_m_s: float = 0.0
+    yaw_rate_rad_s: float = 0.0
+
+    def is_zero(self) -> bool:
+        return (
+            abs(self.forward_m_s) < _STILL
+            and abs(self.sideways_m_s) < _STILL
+            and abs(self.yaw_rate_rad_s) < _STILL
+        )
+
+
+ZERO_TWIST = Twist()
+
+
+@dataclass(frozen=True)
+class GaitParams:
+    """What the engine needs: the gait config, the pattern and the neutral feet (body frame)."""
+
+    config: GaitConfig
+    pattern: GaitPattern
+    neutral_feet: FloatArray
+
+    @classmethod
+    def from_config(cls, config: GaitConfig, neutral_feet: FloatArray) -> GaitParams:
+        return cls(config, PATTERNS[config.pattern], np.array(neutral_feet, dtype=float))
+
+    @property
+    def stance_duration_s(self) -> float:
+        swing = self.config.swing_duration_s
+        return swing * self.pattern.stance_to_swing_ratio + self.double_support_ticks * self.config.period_s
+
+    @property
+    def double_support_ticks(self) -> int:
+        """Ticks a group pattern keeps all feet down between two swings."""
+        if not self.pattern.groups:
+            return 0
+        return round(self.config.double_support_s * self.config.rate_hz)
+
+
+@dataclass(frozen=True)
+class GaitRequest:
+    twist: Twist = ZERO_TWIST
+    immediate: bool = False
+    """Zero the executed twist at once instead of ramping (e-stop, dead-man)."""
+
+
+@dataclass(frozen=True)
+class GaitState:
+    feet: FloatArray
+    """Commanded foot positions, body frame, (6, 3)."""
+    swing_tick: npt.NDArray[np.int64]
+    """Ticks into the current swing per leg; -1 for a foot on the ground."""
+    lift_off: FloatArray
+    """Where each swinging foot left the ground, body frame, (6, 3)."""
+    twist: Twist
+    """The twist executed in the last tick."""
+    ticks_since_liftoff: int
+    ticks_since_touchdown: int
+    tick: int
+
+    @property
+    def swinging(self) -> BoolArray:
+        return np.asarray(self.swing_tick >= 0)
+
+    @property
+    def stance(self) -> BoolArray:
+        return np.asarray(self.swing_tick < 0)
+
+
+def initial_state(params: GaitParams) -> GaitState:
+    """Standing on the neutral feet, still."""
+    return GaitState(
+        feet=params.neutral_feet.copy(),
+        swing_tick=np.full(N_LEGS, -1, dtype=np.int64),
+        lift_off=params.neutral_feet.copy(),
+        twist=ZERO_TWIST,
+        ticks_since_liftoff=10**6,
+        ticks_since_touchdown=10**6,
+        tick=0,
+    )
+
+
+def clamp_twist(twist: Twist, params: GaitParams) -> Twist:
+    """The twist limited to the gait's maximum speeds (each axis, then jointly), and slowed so
+    that no stance foot travels farther than ``max_stroke_m`` while it is on the ground."""
+    config = params.config
+    fx = _clip(twist.forward_m_s, config.max_forward_m_s)
+    fy = _clip(twist.sideways_m_s, config.max_sideways_m_s)
+    wz = _clip(twist.yaw_rate_rad_s, config.max_yaw_rate_rad_s)
+    # Joint limit: the normalised magnitude may not exceed one (feet share one stroke budget).
+    norm = math.sqrt(
+        (fx / config.max_forward_m_s) ** 2
+        + (fy / config.max_sideways_m_s) ** 2
+        + (wz / config.max_yaw_rate_rad_s) ** 2
+    )
+    if norm > 1.0:
+        fx, fy, wz = fx / norm, fy / norm, wz / norm
+    feet = params.neutral_feet
+    foot_speed = np.hypot(fx - wz * feet[:, 1], fy + wz * feet[:, 0]).max()
+    stroke = float(foot_speed) * params.stance_duration_s
+    if stroke > config.max_stroke_m:
+        scale = config.max_stroke_m / stroke
+        fx, fy, wz = fx * scale, fy * scale, wz * scale
+    return Twist(fx, fy, wz)
+
+
+def ramp_twist(current: Twist, target: Twist, config: GaitConfig, dt: float) -> Twist:
+    """Move ``current`` toward ``target`` within the acceleration limits."""
+    dv = config.max_linear_accel_m_s2 * dt
+    dw = config.max_yaw_accel_rad_s2 * dt
+    return Twist(
+        _approach(current.forward_m_s, target.forward_m_s, dv),
+        _approach(current.sideways_m_s, target.sideways_m_s, dv),
+        _approach(current.yaw_rate_rad_s, target.yaw_rate_rad_s, dw),
+    )
+
+
+def move_with_body(points: FloatArray, twist: Twist, dt: float) -> FloatArray:
+    """Body-frame coordinates of world-fixed ``points`` (N, 3) after the body moved ``dt``."""
+    dx, dy, dyaw = twist.forward_m_s * dt, twist.sideways_m_s * dt, twist.yaw_rate_rad_s * dt
+    c, s = math.cos(-dyaw), math.sin(-dyaw)
+    x = points[:, 0] - dx
+    y = points[:, 1] - dy
+    out = points.copy()
+    out[:, 0] = c * x - s * y
+    out[:, 1] = s * x + c * y
+    return out
+
+
+def touchdown_targets(params: GaitParams, twist: Twist) -> FloatArray:
+    """Where each foot should land (body frame): half a stance stroke ahead of neutral."""
+    half = 0.5 * params.stance_duration_s
+    ahead = Twist(-twist.forward_m_s, -twist.sideways_m_s, -twist.yaw_rate_rad_s)
+    return move_with_body(params.neutral_feet, ahead, half)
+
+
+def gait_step(state: GaitState, request: GaitRequest, params: GaitParams) -> GaitState:
+    """One tick of leg operation."""
+    cfg = params.config
+    dt = cfg.period_s
+    target_twist = clamp_twist(request.twist, params)
+    if request.immediate and target_twist.is_zero():
+        twist = ZERO_TWIST
+    else:
+        twist = ramp_twist(state.twist, target_twist, cfg, dt)
+
+    feet = state.feet.copy()
+    swing_tick = state.swing_tick.copy()
+    lift_off = state.lift_off.copy()
+    stance = swing_tick < 0
+
+    # 2. Stance feet stay on the ground while the body moves.
+    if not twist.is_zero():
+        feet[stance] = move_with_body(feet[stance], twist, dt)
+
+    # 3. Swinging feet follow their half ellipse toward the current touchdown targets.
+    targets = touchdown_targets(params, twist)
+    n_swing = cfg.swing_ticks
+    ticks_since_touchdown = state.ticks_since_touchdown + 1
+    for leg in np.flatnonzero(~stance):
+        swing_tick[leg] += 1
+        u = swing_tick[leg] / n_swing
+        feet[leg] = half_ellipse(lift_off[leg], targets[leg], cfg.step_height_m, u)
+        if swing_tick[leg] >= n_swing:
+            swing_tick[leg] = -1
+            ticks_since_touchdown = 0
+
+    # 4. The leg queue: lift the legs farthest behind, as the pattern allows.
+    ticks_since_liftoff = state.ticks_since_liftoff + 1
+    lifted = _leg_queue(
+        feet, swing_tick, targets, twist, request, params, ticks_since_liftoff, ticks_since_touchdown
+    )
+    for leg in lifted:
+        swing_tick[leg] = 0
+        lift_off[leg] = feet[leg]
+    if lifted:
+        ticks_since_liftoff = 0
+
+    return replace(
+        state,
+        feet=feet,
+        swing_tick=swing_tick,
+        lift_off=lift_off,
+        twist=twist,
+        ticks_since_liftoff=ticks_since_liftoff,
+        ticks_since_touchdown=ticks_since_touchdown,
+        tick=state.tick + 1,
+    )
+
+
+def _leg_queue(
+    feet: FloatArray,
+    swing_tick: npt.NDArray[np.int64],
+    targets: FloatArray,
+    twist: Twist,
+    request: GaitRequest,
+    params: GaitParams,
+    ticks_since_liftoff: int,
+    ticks_since_touchdown: int,
+) -> list[Leg]:
+    moving = not twist.is_zero() or not clamp_twist(request.twist, params).is_zero()
+    lag = np.linalg.norm(feet[:, :2] - targets[:, :2], axis=1)
+    tolerance = params.config.settle_tolerance_m
+    swinging = {Leg(int(i)) for i in np.flatnonzero(swing_tick >= 0)}
+    queue = [Leg(int(i)) for i in np.argsort(-lag, kind="stable") if swing_tick[i] < 0]
+    queue = [leg for leg in queue if moving or lag[leg] > tolerance]
+    if not queue:
+        return []
+    pattern = params.pattern
+    if pattern.groups:
+        if swinging or ticks_since_touchdown < params.double_support_ticks:
+            return []
+        first = queue[0]
+        group = next(g for g in pattern.groups if first in g)
+        return [leg for leg in Leg if leg in group and (moving or lag[leg] > tolerance)]
+    lifted: list[Leg] = []
+    for leg in queue:
+        if may_lift(pattern, leg, swinging, ticks_since_liftoff, params.config.swing_ticks):
+            lifted.append(leg)
+            swinging.add(leg)
+            ticks_since_liftoff = 0
+    return lifted
+
+
+def _clip(value: float, limit: float) -> float:
+    return max(-limit, min(limit, value))
+
+
+def _approach(current: float, target: float, step: float) -> float:
+    if abs(target - current) <= step:
+        return target
+    return current + math.copysign(step, target - current)

@@ -1,0 +1,252 @@
+"""D* Lite (Koenig & Likhachev 2002, the optimized version of their Fig. 4) on the planning map.
+
+The search runs backwards from the goal; ``g``/``rhs`` are costs-to-goal in integer cost units.
+Keys ``[min(g, rhs) + h(s_start, s) + k_m; min(g, rhs)]`` are packed into one integer
+``k1 · 2**42 + k2`` (lexicographic order preserved, one int compare per heap operation). The
+queue is a binary heap with lazy deletion: ``_qkey[s]`` is the key ``s`` is queued under, or
+``-1``; heap entries whose key differs are stale and skipped.
+
+Incremental use (thesis Algorithm 3, lines 24–35): when the robot has moved, ``k_m`` grows by
+``h(s_last, s_start)``; map changes mark the cells whose edges changed (a cell and its 8
+neighbours) and their ``rhs`` is recomputed from their current successors, then
+``ComputeShortestPath`` repairs only what the change made inconsistent. A new goal
+re-initialises the search. A new map (``set_map``) does too.
+
+Path extraction walks from the start to the successor minimising ``c(s, s') + g(s')``; ties go
+to the successor that keeps the previous step's direction (fewer zig-zags). It is capped at
+``max_path_cells`` and refuses to revisit a cell, so it cannot oscillate between two cells; a
+failure there is reported as ``NoPath(EXTRACTION_FAILED)`` rather than looping.
+"""
+
+from __future__ import annotations
+
+import heapq
+
+from robot_core.planning.base import GraphPlannerBase
+from robot_core.planning.grid import DIAGONAL_COST, INF, ORTHOGONAL_COST, Cell, PlannerConfig
+from robot_core.planning.types import NoPath, NoPathReason, PathFound, PlanResult
+
+_SHIFT = 42
+_DIAG_EXTRA = DIAGONAL_COST - ORTHOGONAL_COST
+
+
+class DStarLitePlanner(GraphPlannerBase):
+    """Incremental D* Lite planner; call :meth:`plan` again after every move or map change."""
+
+    def __init__(self, config: PlannerConfig | None = None) -> None:
+        super().__init__(config)
+        self._initialised = False
+        self._goal = -1
+        self._s_last = -1
+        self._km = 0
+        self._g: list[int] = []
+        self._rhs: list[int] = []
+        self._qkey: list[int] = []
+        self._heap: list[tuple[int, int]] = []
+        self._pending: set[int] = set()
+
+    # -- hooks from GraphPlannerBase -------------------------------------------------------
+
+    def _map_replaced(self) -> None:
+        self._initialised = False
+        self._pending.clear()
+
+    def _edges_changed(self, touched: set[int]) -> None:
+        if self._initialised:
+            self._pending |= touched
+
+    # -- public -----------------------------------------------------------------------------
+
+    @property
+    def km(self) -> int:
+        """The key modifier ``k_m`` (cost units); grows as the start moves."""
+        return self._km
+
+    def plan(self, start: Cell, goal: Cell) -> PlanResult:
+        """Shortest path from ``start`` to ``goal``, reusing the previous search when possible."""
+        refusal = self._refuse(start, goal)
+        self.stats.plans += 1
+        self.stats.last_expansions = 0
+        if refusal is not None:
+            return refusal
+        graph = self._require_graph()
+        s = graph.index(start)
+        t = graph.index(goal)
+        if not self._initialised or t != self._goal:
+            self._initialise(s, t)
+        elif s != self._s_last:
+            self._km += self._h(self._s_last, s)
+            self._s_last = s
+        if self._pending:
+            self._apply_pending(s)
+        expansions = self._compute_shortest_path(s)
+        self.stats.last_expansions = expansions
+        self.stats.expansions += expansions
+        if self._rhs[s] >= INF and self._g[s] >= INF:
+            return NoPath(NoPathReason.UNREACHABLE, f"no path from {start} to {goal}")
+        return self._extract(s, t)
+
+    # -- internals --------------------------------------------------------------------------
+
+    def _h(self, a: int, b: int) -> int:
+        w = self._require_graph().width
+        ar, ac = divmod(a, w)
+        br, bc = divmod(b, w)
+        dr = ar - br if ar > br else br - ar
+        dc = ac - bc if ac > bc else bc - ac
+        if dr > dc:
+            return ORTHOGONAL_COST * dr + _DIAG_EXTRA * dc
+        return ORTHOGONAL_COST * dc + _DIAG_EXTRA * dr
+
+    def _key(self, u: int, s: int) -> int:
+        m = min(self._g[u], self._rhs[u])
+        return ((m + self._h(s, u) + self._km) << _SHIFT) + m
+
+    def _initialise(self, s: int, t: int) -> None:
+        n = self._require_graph().size
+        self._g = [INF] * n
+        self._rhs = [INF] * n
+        self._qkey = [-1] * n
+        self._km = 0
+        self._goal = t
+        self._s_last = s
+        self._rhs[t] = 0
+        key = self._key(t, s)
+        self._qkey[t] = key
+        self._heap = [(key, t)]
+        self._pending.clear()
+        self._initialised = True
+        self.stats.reinitialisations += 1
+
+    def _update_vertex(self, u: int, s: int) -> None:
+        if self._g[u] != self._rhs[u]:
+            key = self._key(u, s)
+            if self._qkey[u] != key:
+                self._qkey[u] = key
+                heapq.heappush(self._heap, (key, u))
+        else:
+            self._qkey[u] = -1
+
+    def _apply_pending(self, s: int) -> None:
+        adj = self._require_graph().adj
+        g, rhs, goal = self._g, self._rhs, self._goal
+        for u in self._pending:
+            if u != goal:
+                best = INF
+                for v, c in adj[u]:
+                    gv = g[v]
+                    if gv < INF and c + gv < best:
+                        best = c + gv
+                rhs[u] = best
+            self._update_vertex(u, s)
+        self._pending.clear()
+
+    def _compute_shortest_path(self, s: int) -> int:
+        graph = self._require_graph()
+        adj = graph.adj
+        w = graph.width
+        g, rhs, qkey, heap, goal = self._g, self._rhs, self._qkey, self._heap, self._goal
+        km = self._km
+        sr, sc = divmod(s, w)
+        heappush, heappop = heapq.heappush, heapq.heappop
+        shift = _SHIFT
+        diag_extra = _DIAG_EXTRA
+        expansions = 0
+
+        def key_of(u: int) -> int:
+            gu, ru = g[u], rhs[u]
+            m = gu if gu < ru else ru
+            r, c = divmod(u, w)
+            dr = r - sr if r > sr else sr - r
+            dc = c - sc if c > sc else sc - c
+            hh = 1000 * dr + diag_extra * dc if dr > dc else 1000 * dc + diag_extra * dr
+            return ((m + hh + km) << shift) + m
+
+        def update(u: int) -> None:
+            gu, ru = g[u], rhs[u]
+            if gu != ru:
+                m = gu if gu < ru else ru
+                r, c = divmod(u, w)
+                dr = r - sr if r > sr else sr - r
+                dc = c - sc if c > sc else sc - c
+                hh = 1000 * dr + diag_extra * dc if dr > dc else 1000 * dc + diag_extra * dr
+                key = ((m + hh + km) << shift) + m
+                if qkey[u] != key:
+                    qkey[u] = key
+                    heappush(heap, (key, u))
+            else:
+                qkey[u] = -1
+
+        while heap:
+            top_key, u = heap[0]
+            if qkey[u] != top_key:
+                heappop(heap)
+                continue
+            gs, rs = g[s], rhs[s]
+            ms = gs if gs < rs else rs
+            k_start = ((ms + km) << shift) + ms
+            if not (top_key < k_start or rs > gs):
+                break
+            k_new = key_of(u)
+            if top_key < k_new:
+                qkey[u] = k_new
+                heappop(heap)
+                heappush(heap, (k_new, u))
+                continue
+            heappop(heap)
+            qkey[u] = -1
+            expansions += 1
+            gu, ru = g[u], rhs[u]
+            if gu > ru:
+                g[u] = ru
+                for v, c in adj[u]:
+                    if v != goal and c + ru < rhs[v]:
+                        rhs[v] = c + ru
+                        update(v)
+            else:
+                g[u] = INF
+                for v, c in adj[u]:
+                    if v != goal and rhs[v] == c + gu:
+                        best = INF
+                        for x, cx in adj[v]:
+                            gx = g[x]
+                            if gx < INF and cx + gx < best:
+                                best = cx + gx
+                        rhs[v] = best
+                        update(v)
+                update(u)
+        return expansions
+
+    def _extract(self, s: int, t: int) -> PlanResult:
+        graph = self._require_graph()
+        adj, g = graph.adj, self._g
+        cap = self.config.max_path_cells or graph.size
+        path = [s]
+        seen = {s}
+        cost = 0
+        u = s
+        prev_step = 0
+        while u != t:
+            if len(path) >= cap:
+                return NoPath(NoPathReason.EXTRACTION_FAILED, f"path longer than {cap} cells")
+            best = INF
+            best_v = -1
+            best_c = 0
+            for v, c in adj[u]:
+                gv = g[v]
+                if gv >= INF:
+                    continue
+                total = c + gv
+                if total < best or (total == best and v - u == prev_step):
+                    best, best_v, best_c = total, v, c
+            if best_v < 0 or best_v in seen:
+                return NoPath(
+                    NoPathReason.EXTRACTION_FAILED,
+                    f"path extraction stuck at {graph.cell(u)} (inconsistent search state)",
+                )
+            prev_step = best_v - u
+            cost += best_c
+            u = best_v
+            path.append(u)
+            seen.add(u)
+        return PathFound(tuple(graph.cell(i) for i in path), cost)

@@ -1,0 +1,208 @@
+"""The planning map as a graph: cost constants, traversability and the 8-connected edges.
+
+Cells are ``(row, col)`` of the planning map (200 × 200 at 0.1 m in the robot, thesis 3.10);
+grid ↔ world conversion belongs to mapping. Internally a cell is the flat index
+``row * width + col``.
+
+Edge costs are integers: 1000 for an orthogonal step and 1414 for a diagonal one (one cell is
+0.1 m, so 1000 cost units are one cell side). Integer costs make ties exact: float sums such as
+``0.1 + 0.2`` tie-break differently depending on the order of additions, which makes D* Lite's
+path extraction wander. The heuristic is the integer octile distance
+``1000·max(|Δr|, |Δc|) + 414·min(|Δr|, |Δc|)``: admissible and consistent for these costs.
+
+Corner cutting: a diagonal step is allowed only when *both* orthogonal cells it passes between
+are traversable, so a path never touches a lethal cell, not even at its corner. This also means a
+diagonal line of single lethal cells is a wall.
+
+The graph is symmetric (an edge u→v exists iff v→u exists, with the same cost), so predecessors
+equal successors.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from robot_core.errors import ConfigError
+
+FREE = 0
+"""Planning-map value of a free cell. Values ``FREE ≤ v < LETHAL`` are traversable."""
+LETHAL = 254
+"""Planning-map value of an obstacle or margin cell: never traversed."""
+UNKNOWN = 255
+"""Planning-map value of a never-observed cell; traversable iff ``unknown_is_traversable``."""
+
+ORTHOGONAL_COST = 1000
+DIAGONAL_COST = 1414
+INF = 1 << 40
+"""Integer infinity for path costs (larger than any finite path cost on any practical map)."""
+
+Cell = tuple[int, int]
+"""A planning-map cell ``(row, col)``."""
+
+_OFFSETS: tuple[tuple[int, int, int], ...] = (
+    (-1, 0, ORTHOGONAL_COST),
+    (1, 0, ORTHOGONAL_COST),
+    (0, -1, ORTHOGONAL_COST),
+    (0, 1, ORTHOGONAL_COST),
+    (-1, -1, DIAGONAL_COST),
+    (-1, 1, DIAGONAL_COST),
+    (1, -1, DIAGONAL_COST),
+    (1, 1, DIAGONAL_COST),
+)
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """Parameters shared by every grid planner.
+
+    ``unknown_is_traversable``: plan through never-seen cells (the thesis does: the robot plans
+    into unseen space and replans when the camera shows an obstacle there).
+    ``max_path_cells``: cap on path extraction; 0 means ``width · height`` (a simple path can
+    never be longer than the number of cells).
+    """
+
+    unknown_is_traversable: bool = True
+    max_path_cells: int = 0
+
+    def __post_init__(self) -> None:
+        if self.max_path_cells < 0:
+            raise ConfigError("planner.max_path_cells must be >= 0 (0 = number of cells)")
+
+
+def octile(r0: int, c0: int, r1: int, c1: int) -> int:
+    """Integer octile distance between two cells, in cost units (1000 per cell side)."""
+    dr = abs(r0 - r1)
+    dc = abs(c0 - c1)
+    if dr > dc:
+        return ORTHOGONAL_COST * dr + (DIAGONAL_COST - ORTHOGONAL_COST) * dc
+    return ORTHOGONAL_COST * dc + (DIAGONAL_COST - ORTHOGONAL_COST) * dr
+
+
+def value_traversable(value: int, unknown_is_traversable: bool) -> bool:
+    """Whether one planning-map value may be entered (see :func:`traversable_mask`)."""
+    if value == UNKNOWN:
+        return unknown_is_traversable
+    return 0 <= value < LETHAL
+
+
+def traversable_mask(grid: npt.NDArray[np.generic], unknown_is_traversable: bool) -> npt.NDArray[np.bool_]:
+    """Boolean mask of traversable cells for a planning map.
+
+    ``grid`` is either a ``uint8`` cost map with :data:`FREE` / :data:`LETHAL` / :data:`UNKNOWN`
+    or a ``bool`` map where ``True`` means lethal.
+    """
+    if grid.ndim != 2:
+        raise ValueError(f"planning map must be 2-D, got shape {grid.shape}")
+    if grid.dtype == np.bool_:
+        return ~grid.astype(np.bool_)
+    values = grid.astype(np.int64)
+    mask = values < LETHAL
+    if unknown_is_traversable:
+        mask |= values == UNKNOWN
+    return mask
+
+
+class GridGraph:
+    """Traversability plus precomputed adjacency lists of the 8-connected planning map.
+
+    ``adj[i]`` lists ``(j, cost)`` for every edge out of flat cell ``i`` under the
+    corner-cutting rule above; it is empty for a lethal cell. A change of one cell changes the
+    edges of that cell and of its 8 neighbours only (diagonals between two neighbours pass its
+    corner), so :meth:`apply_changes` rebuilds at most 9 lists per changed cell.
+    """
+
+    def __init__(self, grid: npt.NDArray[np.generic], config: PlannerConfig) -> None:
+        self.config = config
+        mask = traversable_mask(grid, config.unknown_is_traversable)
+        self.height, self.width = (int(mask.shape[0]), int(mask.shape[1]))
+        self.size = self.height * self.width
+        self.mask = mask.copy()
+        self.trav: list[bool] = mask.ravel().tolist()
+        self.adj: list[list[tuple[int, int]]] = [[] for _ in range(self.size)]
+        for i in range(self.size):
+            self._rebuild(i)
+
+    def _rebuild(self, i: int) -> None:
+        trav = self.trav
+        if not trav[i]:
+            self.adj[i] = []
+            return
+        w, h = self.width, self.height
+        r, c = divmod(i, w)
+        out: list[tuple[int, int]] = []
+        for dr, dc, cost in _OFFSETS:
+            rr, cc = r + dr, c + dc
+            if not (0 <= rr < h and 0 <= cc < w):
+                continue
+            j = rr * w + cc
+            if not trav[j]:
+                continue
+            if dr and dc and not (trav[rr * w + c] and trav[r * w + cc]):
+                continue
+            out.append((j, cost))
+        self.adj[i] = out
+
+    def in_bounds(self, cell: Cell) -> bool:
+        """Whether ``cell`` lies on the map."""
+        return 0 <= cell[0] < self.height and 0 <= cell[1] < self.width
+
+    def index(self, cell: Cell) -> int:
+        """Flat index of an in-bounds cell."""
+        return cell[0] * self.width + cell[1]
+
+    def cell(self, i: int) -> Cell:
+        """``(row, col)`` of a flat index."""
+        r, c = divmod(i, self.width)
+        return (r, c)
+
+    def is_traversable(self, cell: Cell) -> bool:
+        """Whether an in-bounds cell may be entered."""
+        return self.trav[cell[0] * self.width + cell[1]]
+
+    def diff(self, grid: npt.NDArray[np.generic]) -> list[Cell]:
+        """Cells whose traversability differs between this graph and a new planning map."""
+        mask = traversable_mask(grid, self.config.unknown_is_traversable)
+        if mask.shape != self.mask.shape:
+            raise ValueError(f"map shape changed from {self.mask.shape} to {mask.shape}")
+        rows, cols = np.nonzero(mask != self.mask)
+        return list(zip(rows.tolist(), cols.tolist(), strict=True))
+
+    def apply_changes(self, changes: Iterable[tuple[Cell, bool]]) -> set[int]:
+        """Set the traversability of cells; return the flat cells whose edges changed.
+
+        ``changes`` yields ``((row, col), traversable)``. Cells whose value does not change are
+        ignored; out-of-map cells raise ``ValueError``.
+        """
+        w, h = self.width, self.height
+        touched: set[int] = set()
+        for (r, c), value in changes:
+            if not (0 <= r < h and 0 <= c < w):
+                raise ValueError(f"cell {(r, c)} is outside the {h}×{w} map")
+            i = r * w + c
+            if self.trav[i] == value:
+                continue
+            self.trav[i] = value
+            self.mask[r, c] = value
+            for rr in range(max(r - 1, 0), min(r + 2, h)):
+                for cc in range(max(c - 1, 0), min(c + 2, w)):
+                    touched.add(rr * w + cc)
+        for i in touched:
+            self._rebuild(i)
+        return touched
+
+    def path_cost(self, cells: list[Cell]) -> int:
+        """Cost of a cell path along graph edges; ``INF`` if a step is not an edge."""
+        total = 0
+        for a, b in zip(cells, cells[1:], strict=False):
+            j = self.index(b)
+            for k, cost in self.adj[self.index(a)]:
+                if k == j:
+                    total += cost
+                    break
+            else:
+                return INF
+        return total

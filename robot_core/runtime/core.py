@@ -1,0 +1,268 @@
+"""RobotCore: one robot's control step — commands in, gait and IK, hardware step, state out.
+
+``RobotCore`` owns the robot's state between ticks and its clock (the hardware's stamps);
+it never sleeps and never touches the bus, so the same object runs paced in real time by
+:class:`~robot_core.runtime.loop.ControlLoop` or as fast as possible in scenarios.
+
+Every command is validated before it changes anything: an invalid one raises
+:class:`~robot_core.errors.InvalidCommand` and leaves the robot as it was. Every joint target
+is checked against the joint limits before it reaches the hardware.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Mapping
+
+import numpy as np
+import numpy.typing as npt
+
+from robot_core.config import RobotConfig
+from robot_core.errors import InvalidCommand, JointLimitViolation, UnreachableTarget
+from robot_core.gait import GaitParams, GaitRequest, GaitState, Twist, gait_step, initial_state
+from robot_core.hardware import Hardware, JointCommand, SensorFrame
+from robot_core.kinematics import BodyKinematics
+from robot_core.messages import (
+    MODE_BUTTONS,
+    MODE_TITLES,
+    Command,
+    EStopCommand,
+    Event,
+    Mode,
+    ModeAvailability,
+    ModeCommand,
+    RobotState,
+    TeleopCommand,
+)
+from robot_core.modes import (
+    ModeBehaviour,
+    ModeInputs,
+    ModeMachine,
+    ModeOutput,
+    TeleopInput,
+    default_behaviours,
+)
+from robot_core.modes.teleop import accept
+from robot_core.odometry import Pose2, body_motion_from_feet, integrate
+from robot_core.runtime.state import build_state
+
+log = logging.getLogger(__name__)
+
+FloatArray = npt.NDArray[np.float64]
+
+#: A foot counts as on the ground above this normal force (N). Later: the FSR threshold.
+CONTACT_FORCE_N = 0.5
+
+
+class RobotCore:
+    def __init__(
+        self,
+        config: RobotConfig,
+        hardware: Hardware,
+        behaviours: Mapping[Mode, ModeBehaviour] | None = None,
+    ) -> None:
+        period = hardware.info.control_period_s
+        if not math.isclose(period, config.gait.period_s, rel_tol=1e-9):
+            raise ValueError(
+                f"hardware control period {period} s differs from the gait's {config.gait.period_s} s"
+            )
+        self.config = config
+        self.hardware = hardware
+        self.kinematics = BodyKinematics(config)
+        self.gait_params = GaitParams.from_config(config.gait, self.kinematics.neutral_feet)
+        self.modes = ModeMachine(behaviours or default_behaviours())
+        self.gait: GaitState = initial_state(self.gait_params)
+        self.pose = Pose2()
+        self.teleop: TeleopInput | None = None
+        self.deadman_tripped = False
+        self.joint_targets: FloatArray = self.kinematics.ik(self.gait.feet)
+        self.frame: SensorFrame | None = None
+        self.output = ModeOutput(Twist(), "starting")
+        self._events: list[Event] = []
+        self._seq = 0
+        self._state: RobotState | None = None
+
+    # --- lifecycle ------------------------------------------------------------------------
+
+    def reset(self, seed: int | None = None) -> RobotState:
+        """Stand the robot up at the origin, in mode 1, e-stop released."""
+        self.gait = initial_state(self.gait_params)
+        self.joint_targets = self.kinematics.ik(self.gait.feet)
+        self.frame = self.hardware.reset(self.joint_targets.copy(), seed=seed)
+        self.pose = Pose2()
+        self.teleop = None
+        self.deadman_tripped = False
+        self.modes = ModeMachine(self.modes.behaviours)
+        self.output = self.modes.step(ModeInputs(self.now_s, None))
+        self._state = self._publish_state()
+        return self._state
+
+    def close(self) -> None:
+        self.hardware.close()
+
+    @property
+    def now_s(self) -> float:
+        return self.frame.stamp_s if self.frame is not None else 0.0
+
+    @property
+    def state(self) -> RobotState:
+        if self._state is None:
+            raise RuntimeError("RobotCore.reset() has not been called")
+        return self._state
+
+    def drain_events(self) -> list[Event]:
+        events, self._events = self._events, []
+        return events
+
+    # --- commands -------------------------------------------------------------------------
+
+    def submit(self, command: Command) -> None:
+        """Apply a command now. Raises :class:`InvalidCommand` (and changes nothing) if invalid."""
+        if isinstance(command, TeleopCommand):
+            self._teleop(command)
+        elif isinstance(command, ModeCommand):
+            transition = self.modes.press(command.mode)
+            self.record_event("mode", transition.text)
+        elif isinstance(command, EStopCommand):
+            if command.engaged != self.modes.estop:
+                self.record_event("estop", self.modes.set_estop(command.engaged).text)
+            if command.engaged:
+                self.teleop = None
+        else:
+            raise InvalidCommand(f"not a command: {type(command).__name__}")
+
+    def _teleop(self, command: TeleopCommand) -> None:
+        twist = validate_teleop(command, self.config)
+        if self.modes.estop:
+            raise InvalidCommand("e-stop is engaged: release it before driving")
+        accepted = accept(
+            self.teleop,
+            twist,
+            command.seq,
+            command.ttl_s,
+            self.config.safety.teleop_deadman_s,
+            self.now_s,
+            command.source,
+        )
+        if accepted is not None:
+            self.teleop = accepted
+            if self.deadman_tripped:
+                self.deadman_tripped = False
+
+    # --- the control step -----------------------------------------------------------------
+
+    def tick(self) -> RobotState:
+        """One control period: mode → gait → IK → hardware → odometry → state."""
+        if self.frame is None:
+            raise RuntimeError("RobotCore.reset() has not been called")
+        now = self.now_s
+        teleop = self._fresh_teleop(now)
+        self.output = self.modes.step(ModeInputs(now, teleop))
+        request = GaitRequest(self.output.twist, immediate=self.output.immediate)
+        if self.modes.estop:
+            # Frozen: the gait does not advance, the joints hold their targets.
+            targets = self.joint_targets
+        else:
+            previous = self.gait
+            self.gait = gait_step(previous, request, self.gait_params)
+            targets = self._solve_ik(previous)
+            dx, dy, dyaw = body_motion_from_feet(previous.feet, self.gait.feet, previous.stance)
+            self.pose = integrate(self.pose, dx, dy, dyaw)
+        self.joint_targets = targets
+        self.frame = self.hardware.step(JointCommand(now, targets.copy()))
+        self._state = self._publish_state()
+        return self._state
+
+    def _fresh_teleop(self, now: float) -> Twist | None:
+        if self.teleop is None:
+            return None
+        if self.teleop.fresh(now):
+            return self.teleop.twist
+        if not self.teleop.twist.is_zero() and not self.deadman_tripped:
+            self.deadman_tripped = True
+            self.record_event("deadman", f"teleop went stale at t={now:.3f} s: stopping")
+        self.teleop = None
+        return None
+
+    def _solve_ik(self, previous: GaitState) -> FloatArray:
+        try:
+            targets = self.kinematics.ik(self.gait.feet)
+            check_joint_limits(targets, self.config)
+        except (UnreachableTarget, JointLimitViolation) as exc:
+            # Keep the last reachable pose rather than send a bad target.
+            log.warning("gait asked for an unreachable pose, holding: %s", exc)
+            self.record_event("ik", f"unreachable foot target held back: {exc}")
+            self.gait = previous
+            return self.joint_targets
+        return targets
+
+    # --- output ---------------------------------------------------------------------------
+
+    def record_event(self, kind: str, text: str) -> None:
+        self._seq += 1
+        self._events.append(
+            Event(robot_id=self.config.robot_id, kind=kind, text=text, stamp_s=self.now_s, seq=self._seq)
+        )
+
+    def mode_availability(self) -> tuple[ModeAvailability, ...]:
+        return tuple(
+            ModeAvailability(
+                mode=int(mode),
+                button=MODE_BUTTONS[mode],
+                title=MODE_TITLES[mode],
+                available=behaviour.available,
+                reason=behaviour.reason,
+            )
+            for mode, behaviour in sorted(self.modes.behaviours.items())
+        )
+
+    def _publish_state(self) -> RobotState:
+        assert self.frame is not None
+        self._seq += 1
+        return build_state(
+            robot_id=self.config.robot_id,
+            seq=self._seq,
+            frame=self.frame,
+            gait=self.gait,
+            pose=self.pose,
+            mode=self.modes.mode,
+            estop=self.modes.estop,
+            output=self.output,
+            requested=self.teleop.twist if self.teleop is not None else self.output.twist,
+            deadman_tripped=self.deadman_tripped,
+            joint_targets=self.joint_targets,
+            modes=self.mode_availability(),
+            contact_force_n=CONTACT_FORCE_N,
+        )
+
+
+def validate_teleop(command: TeleopCommand, config: RobotConfig) -> Twist:
+    """The command's twist, or :class:`InvalidCommand` saying which value is out of range."""
+    gait = config.gait
+    checks = (
+        ("forward_m_s", command.forward_m_s, gait.max_forward_m_s),
+        ("sideways_m_s", command.sideways_m_s, gait.max_sideways_m_s),
+        ("yaw_rate_rad_s", command.yaw_rate_rad_s, gait.max_yaw_rate_rad_s),
+    )
+    for name, value, limit in checks:
+        if not math.isfinite(value) or abs(value) > limit + 1e-9:
+            raise InvalidCommand(f"teleop {name} must be within ±{limit}, not {value}")
+    ttl_max = config.safety.max_teleop_ttl_s
+    if not math.isfinite(command.ttl_s) or not 0.0 < command.ttl_s <= ttl_max:
+        raise InvalidCommand(f"teleop ttl_s must be in (0, {ttl_max}], not {command.ttl_s}")
+    if command.seq < 0:
+        raise InvalidCommand(f"teleop seq must be ≥ 0, not {command.seq}")
+    return Twist(command.forward_m_s, command.sideways_m_s, command.yaw_rate_rad_s)
+
+
+def check_joint_limits(q_rad: FloatArray, config: RobotConfig) -> None:
+    """Raise :class:`JointLimitViolation` naming the first joint outside its limits."""
+    limits = config.leg.limits_rad
+    for i, value in enumerate(q_rad):
+        lo, hi = limits[i % 3]
+        if not (math.isfinite(value) and lo - 1e-9 <= value <= hi + 1e-9):
+            raise JointLimitViolation(
+                f"joint {i} target {math.degrees(value):.1f}° outside "
+                f"[{math.degrees(lo):.1f}°, {math.degrees(hi):.1f}°]"
+            )

@@ -1,0 +1,87 @@
+"""Build the published :class:`~robot_core.messages.RobotState` from robot-core's internals."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import numpy.typing as npt
+
+from robot_core.gait import GaitState, Twist
+from robot_core.hardware import SensorFrame
+from robot_core.messages import ImuState, Mode, ModeAvailability, Pose2D, Pose3D, RobotState, Twist2D
+from robot_core.modes import ModeOutput
+from robot_core.odometry import Pose2
+
+
+def quaternion_to_rpy(q: tuple[float, float, float, float]) -> tuple[float, float, float]:
+    """Roll, pitch, yaw (rad) of a unit quaternion (x, y, z, w), Z-Y-X convention."""
+    x, y, z, w = q
+    roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    pitch = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
+    yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return roll, pitch, yaw
+
+
+def _twist(t: Twist) -> Twist2D:
+    return Twist2D(t.forward_m_s, t.sideways_m_s, t.yaw_rate_rad_s)
+
+
+def _floats(a: npt.NDArray[np.float64]) -> tuple[float, ...]:
+    return tuple(float(v) for v in a)
+
+
+def build_state(
+    *,
+    robot_id: str,
+    seq: int,
+    frame: SensorFrame,
+    gait: GaitState,
+    pose: Pose2,
+    mode: Mode,
+    estop: bool,
+    output: ModeOutput,
+    requested: Twist,
+    deadman_tripped: bool,
+    joint_targets: npt.NDArray[np.float64],
+    modes: tuple[ModeAvailability, ...],
+    contact_force_n: float,
+) -> RobotState:
+    roll, pitch, yaw = quaternion_to_rpy(frame.imu.quaternion_xyzw)
+    truth = frame.ground_truth
+    pose_truth = None
+    collisions: tuple[str, ...] = ()
+    if truth is not None:
+        t_roll, t_pitch, t_yaw = quaternion_to_rpy(truth.quaternion_xyzw)
+        pose_truth = Pose3D(*truth.position_m, t_roll, t_pitch, t_yaw)
+        collisions = truth.non_foot_contacts
+    tilt = math.degrees(math.acos(max(-1.0, min(1.0, math.cos(roll) * math.cos(pitch)))))
+    return RobotState(
+        stamp_s=frame.stamp_s,
+        seq=seq,
+        robot_id=robot_id,
+        mode=int(mode),
+        mode_status=output.status,
+        modes=modes,
+        estop=estop,
+        deadman_tripped=deadman_tripped,
+        pose_odom=Pose2D(pose.x_m, pose.y_m, pose.yaw_rad),
+        pose_truth=pose_truth,
+        joint_positions_rad=_floats(frame.joint_positions_rad),
+        joint_targets_rad=_floats(joint_targets),
+        foot_contacts=tuple(bool(f > contact_force_n) for f in frame.foot_force_n),
+        foot_force_n=_floats(frame.foot_force_n),
+        swinging_legs=tuple(int(i) for i in np.flatnonzero(gait.swinging)),
+        imu=ImuState(
+            roll,
+            pitch,
+            yaw,
+            frame.imu.angular_velocity_rad_s,
+            frame.imu.linear_acceleration_m_s2,
+        ),
+        command=_twist(gait.twist),
+        requested=_twist(requested),
+        fallen=tilt > 45.0 or any("body" in name for name in collisions),
+        collisions=collisions,
+        tick=gait.tick,
+    )

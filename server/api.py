@@ -1,0 +1,211 @@
+"""The REST API and the state WebSocket (OpenAPI at ``/docs``).
+
+Every route that names a robot answers 404 when that robot is not online; every body is
+validated before anything is published (422 with a message that says what was wrong).
+Commands are answered with 202: they were published, robot-core decides what happens (its
+state and events say so).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import json
+import logging
+import time
+from typing import Annotated, Any
+
+from fastapi import APIRouter, Depends, HTTPException, Request, WebSocket, WebSocketDisconnect
+from fastapi.responses import Response
+
+from robot_core import codec
+from server.console import Console, RobotNotFound
+from server.stream import ChangeHub
+from server.validation import (
+    InvalidRequest,
+    ModeRequest,
+    TeleopRequest,
+    estop_command,
+    mode_command,
+    teleop_command,
+)
+
+log = logging.getLogger(__name__)
+
+router = APIRouter(prefix="/api")
+
+#: How often the WebSocket re-checks online status when nothing arrives (s).
+WS_IDLE_CHECK_S = 0.25
+
+
+def get_console(request: Request) -> Console:
+    console: Console = request.app.state.console
+    return console
+
+
+ConsoleDep = Annotated[Console, Depends(get_console)]
+
+
+def _online(console: Console, robot_id: str) -> str:
+    try:
+        return console.require_online(robot_id)
+    except RobotNotFound as exc:
+        raise HTTPException(status_code=404, detail=str(exc)) from None
+
+
+def _invalid(exc: InvalidRequest) -> HTTPException:
+    return HTTPException(status_code=422, detail=str(exc))
+
+
+@router.get("/info", summary="Limits, modes and the 3D view's port")
+def info(console: ConsoleDep) -> dict[str, Any]:
+    return console.info()
+
+
+@router.get("/robots", summary="Robots online (by their liveliness tokens)")
+def robots(console: ConsoleDep) -> dict[str, Any]:
+    listed = []
+    for robot_id in console.directory.online():
+        sample = console.directory.latest(robot_id)
+        listed.append(
+            {
+                "robot_id": robot_id,
+                "online_since_s": console.directory.online_since(robot_id),
+                "mode": sample.state.mode if sample else None,
+                "estop": sample.state.estop if sample else None,
+                "state_age_s": time.time() - sample.received_wall_s if sample else None,
+            }
+        )
+    return {"robots": listed}
+
+
+@router.get("/robots/{robot_id}/state", summary="The robot's latest state")
+def state(robot_id: str, console: ConsoleDep) -> Response:
+    _online(console, robot_id)
+    sample = console.directory.latest(robot_id)
+    if sample is None:
+        raise HTTPException(status_code=503, detail=f"robot {robot_id!r} has sent no state yet")
+    return Response(content=json.dumps(codec.to_builtins(sample.state)), media_type="application/json")
+
+
+@router.get("/robots/{robot_id}/events", summary="The robot's last events, oldest first")
+def events(robot_id: str, console: ConsoleDep) -> dict[str, Any]:
+    _online(console, robot_id)
+    return {"events": [codec.to_builtins(e) for e in console.directory.events(robot_id)]}
+
+
+@router.post("/robots/{robot_id}/mode", status_code=202, summary="Press a mode button")
+def mode(robot_id: str, body: ModeRequest, console: ConsoleDep) -> dict[str, object]:
+    _online(console, robot_id)
+    try:
+        command = mode_command(body, console.directory.next_seq())
+    except InvalidRequest as exc:
+        raise _invalid(exc) from None
+    return console.send(robot_id, command)
+
+
+@router.post("/robots/{robot_id}/teleop", status_code=202, summary="Drive (until ttl_s runs out)")
+def teleop(robot_id: str, body: TeleopRequest, console: ConsoleDep) -> dict[str, object]:
+    _online(console, robot_id)
+    try:
+        command = teleop_command(body, console.limits, console.directory.next_seq())
+    except InvalidRequest as exc:
+        raise _invalid(exc) from None
+    return console.send(robot_id, command)
+
+
+@router.post("/robots/{robot_id}/estop", status_code=202, summary="Engage the e-stop (latched)")
+def estop(robot_id: str, console: ConsoleDep) -> dict[str, object]:
+    _online(console, robot_id)
+    return console.send(robot_id, estop_command(True, console.directory.next_seq()))
+
+
+@router.post("/robots/{robot_id}/estop/release", status_code=202, summary="Release the e-stop")
+def estop_release(robot_id: str, console: ConsoleDep) -> dict[str, object]:
+    _online(console, robot_id)
+    return console.send(robot_id, estop_command(False, console.directory.next_seq()))
+
+
+@router.websocket("/robots/{robot_id}/ws")
+async def state_stream(websocket: WebSocket, robot_id: str) -> None:
+    """Streams ``{"type": "state", ...}`` for every new state, ``{"type": "online", ...}`` on
+    changes and ``{"type": "event", ...}`` for events; answers ``{"type": "ping", "t": …}``
+    with a ``pong`` carrying the same ``t`` (the page measures its latency with it).
+
+    Any robot id may be watched, online or not: the page stays connected while a robot
+    restarts and shows it offline meanwhile."""
+    console: Console = websocket.app.state.console
+    hub = console.hub
+    await websocket.accept()
+    if hub is None:
+        await websocket.close(code=1011, reason="server is starting")
+        return
+    sender = _Sender(websocket)
+    wake = hub.watch(robot_id)
+    reader = asyncio.create_task(_answer_pings(sender))
+    try:
+        await _stream(console, hub, robot_id, sender, wake, reader)
+    except (WebSocketDisconnect, RuntimeError):
+        pass
+    finally:
+        hub.unwatch(robot_id, wake)
+        reader.cancel()
+        with contextlib.suppress(asyncio.CancelledError, WebSocketDisconnect, RuntimeError):
+            await reader
+
+
+class _Sender:
+    """Serialises sends from the streaming loop and the ping answerer."""
+
+    def __init__(self, websocket: WebSocket) -> None:
+        self.websocket = websocket
+        self._lock = asyncio.Lock()
+
+    async def send(self, text: str) -> None:
+        async with self._lock:
+            await self.websocket.send_text(text)
+
+
+async def _stream(
+    console: Console,
+    hub: ChangeHub,
+    robot_id: str,
+    sender: _Sender,
+    wake: asyncio.Event,
+    reader: asyncio.Task[None],
+) -> None:
+    directory = console.directory
+    online: bool | None = None
+    last_seq: int | None = None
+    last_received = 0.0
+    event_mark, _ = directory.events_since(robot_id, 0)
+    while not reader.done():
+        wake.clear()
+        now_online = directory.is_online(robot_id)
+        if now_online != online:
+            online = now_online
+            await sender.send(json.dumps({"type": "online", "robot_id": robot_id, "online": online}))
+        sample = directory.latest(robot_id)
+        if (
+            online
+            and sample is not None
+            and (sample.state.seq, sample.received_wall_s) != (last_seq, last_received)
+        ):
+            last_seq, last_received = sample.state.seq, sample.received_wall_s
+            await sender.send(hub.state_json(sample).decode())
+        event_mark, new_events = directory.events_since(robot_id, event_mark)
+        for event in new_events:
+            await sender.send(json.dumps({"type": "event", "event": codec.to_builtins(event)}))
+        with contextlib.suppress(TimeoutError):
+            await asyncio.wait_for(wake.wait(), WS_IDLE_CHECK_S)
+
+
+async def _answer_pings(sender: _Sender) -> None:
+    while True:
+        text = await sender.websocket.receive_text()
+        try:
+            message = json.loads(text)
+        except json.JSONDecodeError:
+            continue
+        if isinstance(message, dict) and message.get("type") == "ping":
+            await sender.send(json.dumps({"type": "pong", "t": message.get("t")}))

@@ -1,0 +1,157 @@
+"""The server process: FastAPI (REST, WebSocket, the web remote) and the Viser 3D view.
+
+``python -m server`` or ``hexapod server``. The Zenoh session, the robot directory and the
+3D view live exactly as long as the app (FastAPI lifespan), so Ctrl-C and SIGTERM close them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import logging
+import sys
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import uvicorn
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+from fastapi.staticfiles import StaticFiles
+
+from robot_core.bus.remote import RobotDirectory
+from robot_core.bus.session import Endpoints, add_endpoint_arguments, endpoints_from_args, open_session
+from robot_core.config import RobotConfig, load_config
+from robot_core.errors import HexapodError
+from server.api import router
+from server.console import Console
+from server.stream import ChangeHub
+
+log = logging.getLogger(__name__)
+
+WEB_DIR = Path(__file__).resolve().parent.parent / "web"
+DEFAULT_HTTP_PORT = 8000
+DEFAULT_VISER_PORT = 8080
+
+
+@dataclass(frozen=True)
+class ServerSettings:
+    """Where the server listens and which Zenoh peers it talks to."""
+
+    endpoints: Endpoints = field(default_factory=Endpoints.console_default)
+    config: RobotConfig = field(default_factory=RobotConfig)
+    host: str = "127.0.0.1"
+    port: int = DEFAULT_HTTP_PORT
+    viser_port: int | None = DEFAULT_VISER_PORT
+    """None: no 3D view (API tests)."""
+    web_dir: Path = WEB_DIR
+
+
+def _describe(error: dict[str, object]) -> str:
+    where = ".".join(str(part) for part in error.get("loc", ()) if part != "body") or "body"
+    return f"{where}: {error.get('msg', 'invalid')}"
+
+
+async def _validation_error(_request: Request, exc: Exception) -> JSONResponse:
+    """422 with one readable sentence (and FastAPI's error list for programs)."""
+    assert isinstance(exc, RequestValidationError)
+    errors = list(exc.errors())
+    detail = "; ".join(_describe(e) for e in errors) or "invalid request"
+    return JSONResponse(
+        status_code=422,
+        content={"detail": detail, "errors": [{k: e.get(k) for k in ("loc", "msg", "type")} for e in errors]},
+    )
+
+
+def create_app(settings: ServerSettings) -> FastAPI:
+    """The FastAPI app; its lifespan opens (and closes) the bus and the 3D view."""
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        session = open_session(settings.endpoints)
+        directory = RobotDirectory(session)
+        console = Console(directory, settings.config)
+        console.hub = ChangeHub(directory, asyncio.get_running_loop())
+        view = None
+        try:
+            if settings.viser_port is not None:
+                from server.view3d import View3D
+
+                view = View3D(directory, settings.config, settings.host, settings.viser_port)
+                console.viser_port = view.port
+            app.state.console = console
+            app.state.view = view
+            yield
+        finally:
+            if view is not None:
+                view.close()
+            console.hub.close()
+            directory.close()
+            session.close()
+            log.info("server stopped: bus closed")
+
+    app = FastAPI(
+        title="Hexapod mission console",
+        version="0.1.0",
+        description="REST + WebSocket API of the PhantomX hexapod console. "
+        "Commands are validated here and published on the Zenoh bus; robot-core acts on them.",
+        lifespan=lifespan,
+    )
+    app.add_exception_handler(RequestValidationError, _validation_error)
+    app.include_router(router)
+    app.mount("/", StaticFiles(directory=settings.web_dir, html=True), name="web")
+    return app
+
+
+def add_server_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``hexapod server``."""
+    parser.add_argument("--host", default="127.0.0.1", help="HTTP (and 3D view) address; 0.0.0.0 for a LAN")
+    parser.add_argument("--port", type=int, default=DEFAULT_HTTP_PORT, help="HTTP port")
+    parser.add_argument("--viser-port", type=int, default=DEFAULT_VISER_PORT, help="3D view port")
+    parser.add_argument("--config", default=None, metavar="FILE.toml", help="robot config (limits, geometry)")
+    add_endpoint_arguments(parser)
+
+
+def settings_from_args(args: argparse.Namespace) -> ServerSettings:
+    return ServerSettings(
+        endpoints=endpoints_from_args(args, Endpoints.console_default()),
+        config=load_config(args.config),
+        host=args.host,
+        port=args.port,
+        viser_port=args.viser_port,
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Serve until SIGINT/SIGTERM (uvicorn handles both); returns the exit code."""
+    try:
+        settings = settings_from_args(args)
+    except (HexapodError, ValueError) as exc:
+        log.error("%s", exc)
+        return 2
+    app = create_app(settings)
+    config = uvicorn.Config(
+        app,
+        host=settings.host,
+        port=settings.port,
+        log_level="warning",
+        timeout_graceful_shutdown=1,
+        ws_ping_interval=None,
+    )
+    log.info("remote on http://%s:%d/ (API docs at /docs)", settings.host, settings.port)
+    uvicorn.Server(config).run()
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="hexapod server", description="Run the console server.")
+    add_server_arguments(parser)
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s")
+    return run(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

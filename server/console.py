@@ -1,0 +1,76 @@
+"""What the web layer needs from the bus: the directory, the limits and the 3D view's port.
+
+The server holds no robot logic: :class:`Console` validates a request, turns it into a
+command message and publishes it; robot-core decides what the robot does.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+from robot_core import codec, keys
+from robot_core.bus.remote import RobotDirectory, command_key
+from robot_core.config import RobotConfig
+from robot_core.messages import MODE_BUTTONS, MODE_TITLES, Command
+from server.stream import ChangeHub
+from server.validation import Limits
+
+log = logging.getLogger(__name__)
+
+
+class RobotNotFound(LookupError):
+    """The robot id is malformed or no robot with that id is online (HTTP 404)."""
+
+
+@dataclass
+class Console:
+    """The bus side of the server, shared by the REST routes and the WebSocket."""
+
+    directory: RobotDirectory
+    config: RobotConfig
+    hub: ChangeHub | None = None
+    viser_port: int | None = None
+    limits: Limits = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.limits = Limits.from_config(self.config)
+
+    def require_online(self, robot_id: str) -> str:
+        """``robot_id`` if it is online; :class:`RobotNotFound` (with who is online) otherwise."""
+        try:
+            keys.robot_prefix(robot_id)
+        except ValueError as exc:
+            raise RobotNotFound(str(exc)) from None
+        if not self.directory.is_online(robot_id):
+            online = ", ".join(self.directory.online()) or "none"
+            raise RobotNotFound(f"robot {robot_id!r} is not online (online: {online})")
+        return robot_id
+
+    def send(self, robot_id: str, command: Command) -> dict[str, object]:
+        """Publish ``command`` to an online robot; the API's description of what was sent."""
+        self.require_online(robot_id)
+        self.directory.send(robot_id, command)
+        log.debug("sent %s to %s", type(command).__name__, robot_id)
+        return {
+            "robot_id": robot_id,
+            "key": command_key(robot_id, command),
+            "command": codec.to_builtins(command),
+        }
+
+    def info(self) -> dict[str, object]:
+        """Static facts for the web page: limits, the modes and where the 3D view is served."""
+        return {
+            "viser_port": self.viser_port,
+            "limits": {
+                "max_forward_m_s": self.limits.max_forward_m_s,
+                "max_sideways_m_s": self.limits.max_sideways_m_s,
+                "max_yaw_rate_rad_s": self.limits.max_yaw_rate_rad_s,
+                "max_ttl_s": self.limits.max_ttl_s,
+            },
+            "modes": [
+                {"mode": int(mode), "button": button, "title": MODE_TITLES[mode]}
+                for mode, button in MODE_BUTTONS.items()
+            ],
+            "default_robot_id": self.config.robot_id,
+        }

@@ -1,0 +1,115 @@
+"""Request bodies of the REST API and their checks: invalid input never becomes a message.
+
+Limits come from the robot configuration the server was started with (the same TOML as
+robot-core's ``--config``); robot-core checks every command again on arrival.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import time
+from dataclasses import dataclass
+from typing import Annotated
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from robot_core.config import RobotConfig
+from robot_core.messages import (
+    BUTTON_MODES,
+    MODE_BUTTONS,
+    EStopCommand,
+    Mode,
+    ModeCommand,
+    TeleopCommand,
+)
+
+_SOURCE = re.compile(r"^[A-Za-z0-9_.-]{1,32}$")
+
+
+class InvalidRequest(ValueError):
+    """A request that is well-formed JSON but asks for something out of range (HTTP 422)."""
+
+
+class ModeRequest(BaseModel):
+    """Press one of the six buttons: give the mode number (1–6) or the button (L6 … R1)."""
+
+    model_config = ConfigDict(extra="forbid")
+    mode: int | None = Field(default=None, description="mode number 1–6", examples=[1])
+    button: str | None = Field(default=None, description="L6, L5, L4, R3, R2 or R1", examples=["L6"])
+
+
+class TeleopRequest(BaseModel):
+    """A body velocity request, good for ``ttl_s`` seconds (robot-core's dead-man)."""
+
+    model_config = ConfigDict(extra="forbid")
+    forward_m_s: float = Field(default=0.0, examples=[0.1])
+    sideways_m_s: float = 0.0
+    yaw_rate_rad_s: float = 0.0
+    ttl_s: Annotated[float, Field(description="time-to-live (s)")] = 0.5
+    source: str = Field(default="api", description="who drives: api, keyboard, joystick, gamepad")
+
+
+@dataclass(frozen=True)
+class Limits:
+    """What the server accepts, from the robot configuration."""
+
+    max_forward_m_s: float
+    max_sideways_m_s: float
+    max_yaw_rate_rad_s: float
+    max_ttl_s: float
+
+    @classmethod
+    def from_config(cls, config: RobotConfig) -> Limits:
+        return cls(
+            max_forward_m_s=config.gait.max_forward_m_s,
+            max_sideways_m_s=config.gait.max_sideways_m_s,
+            max_yaw_rate_rad_s=config.gait.max_yaw_rate_rad_s,
+            max_ttl_s=config.safety.max_teleop_ttl_s,
+        )
+
+
+def mode_command(request: ModeRequest, seq: int) -> ModeCommand:
+    """The :class:`ModeCommand` of ``request``; :class:`InvalidRequest` says what is wrong."""
+    buttons = ", ".join(MODE_BUTTONS.values())
+    if (request.mode is None) == (request.button is None):
+        raise InvalidRequest(f"give exactly one of 'mode' (1–6) or 'button' ({buttons})")
+    if request.button is not None:
+        mode = BUTTON_MODES.get(request.button.upper())
+        if mode is None:
+            raise InvalidRequest(f"unknown button {request.button!r}; buttons are {buttons}")
+    else:
+        try:
+            mode = Mode(request.mode)
+        except ValueError:
+            raise InvalidRequest(f"unknown mode {request.mode}; modes are 1–6") from None
+    return ModeCommand(mode=int(mode), stamp_s=time.time(), seq=seq)
+
+
+def teleop_command(request: TeleopRequest, limits: Limits, seq: int) -> TeleopCommand:
+    """The :class:`TeleopCommand` of ``request``; :class:`InvalidRequest` names the bad value."""
+    checks = (
+        ("forward_m_s", request.forward_m_s, limits.max_forward_m_s, "m/s"),
+        ("sideways_m_s", request.sideways_m_s, limits.max_sideways_m_s, "m/s"),
+        ("yaw_rate_rad_s", request.yaw_rate_rad_s, limits.max_yaw_rate_rad_s, "rad/s"),
+    )
+    for name, value, limit, unit in checks:
+        if not math.isfinite(value) or abs(value) > limit + 1e-9:
+            raise InvalidRequest(f"{name} must be within ±{limit:g} {unit}, not {value:g}")
+    if not math.isfinite(request.ttl_s) or not 0.0 < request.ttl_s <= limits.max_ttl_s:
+        raise InvalidRequest(f"ttl_s must be in (0, {limits.max_ttl_s:g}] s, not {request.ttl_s:g}")
+    if not _SOURCE.match(request.source):
+        raise InvalidRequest("source must be 1–32 letters, digits, '.', '_' or '-'")
+    return TeleopCommand(
+        forward_m_s=request.forward_m_s,
+        sideways_m_s=request.sideways_m_s,
+        yaw_rate_rad_s=request.yaw_rate_rad_s,
+        ttl_s=request.ttl_s,
+        source=request.source,
+        stamp_s=time.time(),
+        seq=seq,
+    )
+
+
+def estop_command(engaged: bool, seq: int, source: str = "api") -> EStopCommand:
+    return EStopCommand(engaged=engaged, source=source, stamp_s=time.time(), seq=seq)

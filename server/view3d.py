@@ -1,0 +1,225 @@
+"""The 3D view (Viser): the floor, the scene's obstacles and every online robot.
+
+Each robot is drawn as its body plate and 18 leg segments (coxa, femur, tibia of six legs)
+posed from the joint angles in its state with :meth:`BodyKinematics.segment_points`; a tibia
+turns green while its foot is on the ground. The body sits at the simulator's ground-truth
+pose when the state has one, else at the odometry pose. The obstacles are those of the
+``SceneInfo`` robot-core publishes (the first online robot's, when several share the view).
+
+Viser serves its own page and websocket on its own port; the remote embeds it in an iframe.
+Updates run on one thread at up to :data:`UPDATE_HZ`, woken by the directory's listener.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import threading
+
+import numpy as np
+import numpy.typing as npt
+import viser
+
+from robot_core.bus.remote import RobotDirectory
+from robot_core.config import RobotConfig
+from robot_core.kinematics.body import BodyKinematics
+from robot_core.messages import RobotState, SceneInfo
+
+log = logging.getLogger(__name__)
+
+UPDATE_HZ = 30.0
+LEG_THICKNESS_M = 0.014
+FLOOR_RGB = (236, 238, 242)
+BODY_RGB = (38, 42, 54)
+NOSE_RGB = (255, 166, 0)
+COXA_RGB = (90, 96, 112)
+FEMUR_RGB = (232, 110, 34)
+TIBIA_RGB = (206, 210, 220)
+TIBIA_CONTACT_RGB = (46, 200, 110)
+
+Wxyz = tuple[float, float, float, float]
+
+
+def quaternion_wxyz(roll: float, pitch: float, yaw: float) -> Wxyz:
+    """Quaternion (w, x, y, z) of R = Rz(yaw) · Ry(pitch) · Rx(roll)."""
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
+    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+    return (
+        cr * cp * cy + sr * sp * sy,
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+    )
+
+
+def body_pose(state: RobotState, standing_height_m: float) -> tuple[tuple[float, float, float], Wxyz]:
+    """World position and orientation of the body frame: ground truth if known, else odometry."""
+    truth = state.pose_truth
+    if truth is not None:
+        return (truth.x_m, truth.y_m, truth.z_m), quaternion_wxyz(
+            truth.roll_rad, truth.pitch_rad, truth.yaw_rad
+        )
+    odom = state.pose_odom
+    return (odom.x_m, odom.y_m, standing_height_m), quaternion_wxyz(0.0, 0.0, odom.yaw_rad)
+
+
+def leg_segments(kinematics: BodyKinematics, state: RobotState) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.uint8]]:
+    """The 18 leg segments in the body frame, (18, 2, 3) points and colours."""
+    points = kinematics.segment_points(np.asarray(state.joint_positions_rad, dtype=np.float64))
+    segments = np.stack([points[:, :-1], points[:, 1:]], axis=2).reshape(-1, 2, 3)
+    colors = np.empty((len(segments), 2, 3), dtype=np.uint8)
+    for leg in range(points.shape[0]):
+        on_ground = leg < len(state.foot_contacts) and state.foot_contacts[leg]
+        colors[3 * leg + 0] = COXA_RGB
+        colors[3 * leg + 1] = FEMUR_RGB
+        colors[3 * leg + 2] = TIBIA_CONTACT_RGB if on_ground else TIBIA_RGB
+    return segments.astype(np.float32), colors
+
+
+class _RobotDrawing:
+    """The scene nodes of one robot."""
+
+    def __init__(self, server: viser.ViserServer, robot_id: str, config: RobotConfig) -> None:
+        body = config.body
+        root = f"/robots/{robot_id}"
+        self.frame = server.scene.add_frame(root, show_axes=False)
+        server.scene.add_box(
+            f"{root}/body", color=BODY_RGB, dimensions=(body.length_m, body.width_m, body.thickness_m)
+        )
+        server.scene.add_box(
+            f"{root}/nose",
+            color=NOSE_RGB,
+            dimensions=(0.03, 0.05, body.thickness_m * 1.05),
+            position=(body.length_m / 2 - 0.015, 0.0, 0.0),
+        )
+        self.label = server.scene.add_label(f"{root}/label", robot_id, position=(0.0, 0.0, 0.12))
+        kinematics = BodyKinematics(config)
+        self.kinematics = kinematics
+        zero = np.zeros((18, 2, 3), dtype=np.float32)
+        self.legs = server.scene.add_line_segments(
+            f"{root}/legs", zero, np.full((18, 2, 3), 200, dtype=np.uint8), thickness=LEG_THICKNESS_M
+        )
+        self.standing_height_m = config.stance.body_height_m
+        self.seq: int | None = None
+
+    def update(self, state: RobotState) -> None:
+        position, wxyz = body_pose(state, self.standing_height_m)
+        points, colors = leg_segments(self.kinematics, state)
+        self.frame.position = position
+        self.frame.wxyz = wxyz
+        self.legs.points = points
+        self.legs.colors = colors
+        self.frame.visible = True
+        self.seq = state.seq
+
+
+class View3D:
+    """A Viser server that draws what the directory knows; :meth:`close` stops it."""
+
+    def __init__(self, directory: RobotDirectory, config: RobotConfig, host: str, port: int) -> None:
+        self._directory = directory
+        self._config = config
+        self.server = viser.ViserServer(host=host, port=port, label="Hexapod", verbose=False)
+        self.port = self.server.get_port()
+        self.server.gui.configure_theme(
+            control_layout="collapsible", show_logo=False, show_share_button=False, brand_color=(37, 99, 235)
+        )
+        self.server.scene.set_up_direction("+z")
+        self.server.initial_camera.position = (-1.1, -1.5, 1.1)
+        self.server.initial_camera.look_at = (0.2, 0.0, 0.0)
+        self.server.initial_camera.up = (0.0, 0.0, 1.0)
+        self._floor(SceneInfo(robot_id="-", scene="none"))
+        self._robots: dict[str, _RobotDrawing] = {}
+        self._scene_of: str | None = None
+        self._scene_key: object = None
+        self._wake = threading.Event()
+        self._stop = threading.Event()
+        self._lock = threading.Lock()
+        directory.add_listener(self._on_change)
+        self._thread = threading.Thread(target=self._run, name="view3d", daemon=True)
+        self._thread.start()
+        log.info("3D view on port %d", self.port)
+
+    def _on_change(self, _robot_id: str, _what: str) -> None:
+        self._wake.set()
+
+    def _floor(self, scene: SceneInfo) -> None:
+        width, depth = scene.floor_size_m
+        self.server.scene.add_grid(
+            "/floor",
+            width=width,
+            height=depth,
+            cell_size=0.25,
+            section_size=1.0,
+            plane_color=FLOOR_RGB,
+            plane_opacity=1.0,
+            cell_color=(205, 210, 220),
+            section_color=(160, 168, 185),
+            position=(0.0, 0.0, -0.001),
+        )
+
+    def _draw_scene(self, scene: SceneInfo | None) -> None:
+        key = None if scene is None else (scene.scene, scene.floor_size_m, scene.boxes)
+        if key == self._scene_key:
+            return
+        self._scene_key = key
+        self.server.scene.remove_by_name("/obstacles")
+        if scene is None:
+            return
+        self._floor(scene)
+        self.server.scene.add_frame("/obstacles", show_axes=False)
+        for box in scene.boxes:
+            self.server.scene.add_box(
+                f"/obstacles/{box.name}",
+                color=box.color_rgb,
+                dimensions=box.size_m,
+                position=box.center_m,
+                wxyz=quaternion_wxyz(0.0, 0.0, box.yaw_rad),
+            )
+
+    def robot_position(self, robot_id: str) -> tuple[float, float, float] | None:
+        """Where the view currently draws ``robot_id`` (None if it is not drawn)."""
+        with self._lock:
+            drawing = self._robots.get(robot_id)
+            if drawing is None or not drawing.frame.visible:
+                return None
+            x, y, z = (float(v) for v in drawing.frame.position)
+            return (x, y, z)
+
+    def _run(self) -> None:
+        period = 1.0 / UPDATE_HZ
+        while not self._stop.is_set():
+            self._wake.wait(timeout=0.5)
+            self._wake.clear()
+            try:
+                self._refresh()
+            except Exception:  # keep drawing whatever one bad state did
+                log.exception("3D view update failed")
+            self._stop.wait(period)
+
+    def _refresh(self) -> None:
+        online = self._directory.online()
+        scene_robot = next((r for r in online if self._directory.scene(r) is not None), None)
+        self._draw_scene(self._directory.scene(scene_robot) if scene_robot else None)
+        with self._lock:
+            for robot_id, drawing in self._robots.items():
+                if robot_id not in online:
+                    drawing.frame.visible = False
+            for robot_id in online:
+                sample = self._directory.latest(robot_id)
+                if sample is None:
+                    continue
+                drawing = self._robots.get(robot_id)
+                if drawing is None:
+                    drawing = self._robots[robot_id] = _RobotDrawing(self.server, robot_id, self._config)
+                if drawing.seq != sample.state.seq:
+                    with self.server.atomic():
+                        drawing.update(sample.state)
+
+    def close(self) -> None:
+        self._directory.remove_listener(self._on_change)
+        self._stop.set()
+        self._wake.set()
+        self._thread.join(timeout=2.0)
+        self.server.stop()

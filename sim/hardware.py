@@ -1,0 +1,280 @@
+"""``SimHardware``: the :class:`~robot_core.hardware.Hardware` protocol on PyBullet (DIRECT mode).
+
+Time: physics runs at a fixed ``config.sim.physics_rate_hz`` step; one :meth:`SimHardware.step`
+is one control period ``1 / config.gait.rate_hz``, a whole number of physics substeps
+(``config.sim.substeps``). ``stamp_s`` is sim time since the last reset (0 at the reset frame).
+
+Actuators: each joint is PyBullet POSITION_CONTROL towards the commanded angle with the AX-12A
+stall torque as force limit, ``config.sim.position_gain``/``velocity_gain``, and the servo's
+no-load speed as the joint velocity limit. Targets are held until the next command.
+
+Sensors, in the frames of :mod:`robot_core.hardware.interface`:
+
+- joints: angles (rad) and rates (rad/s) in joint order, as the joint encoders read them;
+- IMU: body quaternion (x, y, z, w) in the world frame; angular rate in the body frame;
+  specific force ``R_world_body^T (a - g)`` in the body frame, with the base acceleration ``a``
+  finite-differenced over the control period (≈ (0, 0, +9.81) m/s² at rest);
+- feet: normal force (N) on each foot sphere, averaged over the substeps of the period;
+- ground truth: body pose and linear velocity (world), and ``non_foot_contacts``: every robot
+  link other than a foot that touched anything (floor or box) during the period.
+
+Everything is deterministic: a reset rebuilds the simulation, so the same seed and the same
+commands give identical frames, in one instance or in two.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pybullet as p
+
+from robot_core.config import RobotConfig
+from robot_core.errors import HardwareError
+from robot_core.hardware import (
+    GroundTruth,
+    HardwareInfo,
+    ImuReading,
+    JointCommand,
+    SensorFrame,
+)
+from robot_core.hardware.commands import checked_positions
+from robot_core.hardware.interface import FloatArray
+from robot_core.kinematics import BodyKinematics, standing_joint_angles
+from robot_core.model import N_JOINTS, N_LEGS
+from sim.model import RobotHandles, load_robot, robot_urdf
+from sim.scenes import Scene, get_scene
+from sim.sensors import DEPTH_KEY, JOINT_TORQUE_KEY, SimSensor
+from sim.world import SimWorld
+
+log = logging.getLogger(__name__)
+
+GRAVITY_M_S2 = 9.81
+SPAWN_CLEARANCE_M = 1e-4
+"""Gap (m) between the lowest foot sphere and the floor when the robot is placed."""
+
+
+class SimHardware:
+    """A simulated PhantomX in its own PyBullet DIRECT client.
+
+    ``world`` (:class:`~sim.world.SimWorld`) adds and removes boxes at runtime; ``client_id``
+    and ``robot_id`` let sensor plug-ins query PyBullet (``robot_id`` changes on every reset).
+    """
+
+    def __init__(
+        self,
+        config: RobotConfig,
+        scene: str | Scene = "empty",
+        sensors: Sequence[SimSensor] = (),
+        seed: int | None = None,
+    ) -> None:
+        self.config = config
+        self.period_s = config.gait.period_s
+        self.substeps = config.sim.substeps(config.gait.rate_hz)
+        self.physics_dt_s = 1.0 / config.sim.physics_rate_hz
+        self.sensors: list[SimSensor] = list(sensors)
+        self._kinematics = BodyKinematics(config)
+        keys = frozenset().union(*(s.extras_keys for s in self.sensors))
+        self._info = HardwareInfo(
+            name="sim",
+            control_period_s=self.period_s,
+            has_ground_truth=True,
+            has_depth_camera=DEPTH_KEY in keys,
+            has_foot_sensors=True,
+        )
+        self._tmpdir = tempfile.TemporaryDirectory(prefix="hexapod_sim_")
+        self._urdf_path = Path(self._tmpdir.name) / "hexapod.urdf"
+        self._urdf_path.write_text(robot_urdf(config))
+        self.client_id: int = p.connect(p.DIRECT)
+        if self.client_id < 0:
+            raise HardwareError("cannot start a PyBullet DIRECT client")
+        self._closed = False
+        scene_data = get_scene(scene) if isinstance(scene, str) else scene
+        self.world = SimWorld(self.client_id, scene_data, config.sim.floor_friction)
+        n = N_JOINTS
+        self._forces = [config.servo.stall_torque_nm] * n
+        self._kp = [config.sim.position_gain] * n
+        self._kd = [config.sim.velocity_gain] * n
+        self._zero_velocity = [0.0] * n
+        self.robot: RobotHandles
+        self.rng = np.random.default_rng(seed)
+        self._step_count = 0
+        self._prev_velocity = np.zeros(3)
+        self.reset(standing_joint_angles(config), seed)
+
+    # -- Hardware protocol -----------------------------------------------------------------
+
+    @property
+    def info(self) -> HardwareInfo:
+        return self._info
+
+    @property
+    def robot_id(self) -> int:
+        """PyBullet body id of the robot (valid until the next reset)."""
+        return self.robot.body_id
+
+    def reset(self, joint_positions_rad: FloatArray, seed: int | None = None) -> SensorFrame:
+        """Rebuild the world, stand the robot at the origin in ``joint_positions_rad``, settle.
+
+        The body is placed level, facing +x, so that the lowest foot sphere touches the floor
+        (or the body plate rests on it if the pose lifts every foot). The robot then holds the
+        pose for ``config.sim.settle_s`` before the returned frame (``stamp_s`` = 0).
+        """
+        self._check_open()
+        q = checked_positions(self.config.leg, joint_positions_rad)
+        cid = self.client_id
+        self.rng = np.random.default_rng(seed)
+        p.resetSimulation(physicsClientId=cid)
+        p.setPhysicsEngineParameter(
+            fixedTimeStep=self.physics_dt_s, deterministicOverlappingPairs=1,
+            numSolverIterations=self.config.sim.solver_iterations,
+            physicsClientId=cid,
+        )
+        p.setGravity(0.0, 0.0, -GRAVITY_M_S2, physicsClientId=cid)
+        self.world.build()
+        self.robot = load_robot(cid, self._urdf_path, (0.0, 0.0, self.spawn_height_m(q)))
+        self._configure_dynamics()
+        for joint, angle in zip(self.robot.joint_indices, q):
+            p.resetJointState(self.robot_id, joint, float(angle), 0.0, physicsClientId=cid)
+        self._set_targets(q)
+        self._prev_velocity = np.zeros(3)
+        settle_ticks = math.ceil(self.config.sim.settle_s / self.period_s - 1e-9)
+        forces, contacts = np.zeros(N_LEGS), ()
+        for _ in range(settle_ticks):
+            self._prev_velocity = self._base_velocity()[0]
+            forces, contacts = self._advance()
+        self._step_count = 0
+        for sensor in self.sensors:
+            sensor.reset(self)
+        return self._read(forces, contacts)
+
+    def step(self, command: JointCommand) -> SensorFrame:
+        """Hold ``command``'s targets for one control period and read every sensor."""
+        self._check_open()
+        q = checked_positions(self.config.leg, command.positions_rad)
+        self._set_targets(q)
+        self._prev_velocity = self._base_velocity()[0]
+        forces, contacts = self._advance()
+        self._step_count += 1
+        return self._read(forces, contacts)
+
+    def close(self) -> None:
+        """Disconnect the PyBullet client and delete the URDF; harmless when repeated."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            p.disconnect(physicsClientId=self.client_id)
+        except p.error:  # the client is already gone
+            log.debug("PyBullet client %d was already disconnected", self.client_id)
+        self._tmpdir.cleanup()
+
+    def __enter__(self) -> SimHardware:
+        return self
+
+    def __exit__(self, *_: object) -> None:
+        self.close()
+
+    # -- helpers ------------------------------------------------------------------------------
+
+    @property
+    def stamp_s(self) -> float:
+        """Sim time (s) since the last reset."""
+        return self._step_count * self.period_s
+
+    def spawn_height_m(self, q: FloatArray) -> float:
+        """Body height (m) at which the pose ``q`` rests on the floor (see :meth:`reset`)."""
+        lowest_foot = float(np.min(self._kinematics.fk(q)[:, 2]))
+        on_feet = -lowest_foot + self.config.sim.foot_radius_m
+        on_belly = self.config.body.thickness_m / 2.0
+        return max(on_feet, on_belly) + SPAWN_CLEARANCE_M
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise HardwareError("the simulator is closed")
+
+    def _configure_dynamics(self) -> None:
+        cid, body, sim = self.client_id, self.robot_id, self.config.sim
+        for joint in self.robot.joint_indices:
+            p.changeDynamics(
+                body, joint, maxJointVelocity=self.config.servo.no_load_speed_rad_s,
+                physicsClientId=cid,
+            )
+        for foot in self.robot.foot_links:
+            p.changeDynamics(
+                body, foot, lateralFriction=sim.foot_friction,
+                contactStiffness=sim.foot_contact_stiffness,
+                contactDamping=sim.foot_contact_damping, frictionAnchor=True,
+                physicsClientId=cid,
+            )
+
+    def _set_targets(self, q: FloatArray) -> None:
+        p.setJointMotorControlArray(
+            self.robot_id, self.robot.joint_indices, p.POSITION_CONTROL,
+            targetPositions=q.tolist(), targetVelocities=self._zero_velocity,
+            forces=self._forces, positionGains=self._kp, velocityGains=self._kd,
+            physicsClientId=self.client_id,
+        )
+
+    def _advance(self) -> tuple[FloatArray, tuple[str, ...]]:
+        """Run one control period of physics; mean foot forces (N) and non-foot contacts."""
+        cid, body = self.client_id, self.robot_id
+        slot = {link: i for i, link in enumerate(self.robot.foot_links)}
+        forces = [0.0] * N_LEGS
+        touched: set[int] = set()
+        for _ in range(self.substeps):
+            p.stepSimulation(physicsClientId=cid)
+            for contact in p.getContactPoints(bodyA=body, physicsClientId=cid):
+                link = contact[3]
+                i = slot.get(link)
+                if i is None:
+                    touched.add(link)
+                else:
+                    forces[i] += contact[9]
+        names = tuple(sorted(self.robot.link_names[link] for link in touched))
+        return np.asarray(forces) / self.substeps, names
+
+    def _base_velocity(self) -> tuple[FloatArray, FloatArray]:
+        linear, angular = p.getBaseVelocity(self.robot_id, physicsClientId=self.client_id)
+        return np.asarray(linear), np.asarray(angular)
+
+    def _read(self, foot_forces: FloatArray, contacts: tuple[str, ...]) -> SensorFrame:
+        cid, body = self.client_id, self.robot_id
+        states = p.getJointStates(body, self.robot.joint_indices, physicsClientId=cid)
+        q = np.array([s[0] for s in states])
+        dq = np.array([s[1] for s in states])
+        torque = np.array([s[3] for s in states])
+        position, quat = p.getBasePositionAndOrientation(body, physicsClientId=cid)
+        linear, angular = self._base_velocity()
+        R = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
+        acceleration = (linear - self._prev_velocity) / self.period_s
+        specific_force = R.T @ (acceleration + np.array([0.0, 0.0, GRAVITY_M_S2]))
+        gyro = R.T @ angular
+        quaternion = (float(quat[0]), float(quat[1]), float(quat[2]), float(quat[3]))
+        frame = SensorFrame(
+            stamp_s=self.stamp_s,
+            joint_positions_rad=q,
+            joint_velocities_rad_s=dq,
+            imu=ImuReading(
+                quaternion_xyzw=quaternion,
+                angular_velocity_rad_s=(float(gyro[0]), float(gyro[1]), float(gyro[2])),
+                linear_acceleration_m_s2=(
+                    float(specific_force[0]), float(specific_force[1]), float(specific_force[2])
+                ),
+            ),
+            foot_force_n=foot_forces,
+            ground_truth=GroundTruth(
+                position_m=(float(position[0]), float(position[1]), float(position[2])),
+                quaternion_xyzw=quaternion,
+                linear_velocity_m_s=(float(linear[0]), float(linear[1]), float(linear[2])),
+                non_foot_contacts=contacts,
+            ),
+            extras={JOINT_TORQUE_KEY: torque},
+        )
+        for sensor in self.sensors:
+            frame.extras.update(sensor.read(self, frame))
+        return frame

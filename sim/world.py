@@ -1,0 +1,127 @@
+"""A :class:`~sim.scenes.Scene` built in a PyBullet client: the floor and named boxes.
+
+Boxes can be added and removed by name at any time, also while the robot runs. The world keeps
+its boxes as data (their spawn poses), so :meth:`SimWorld.build` re-creates the same world after
+``resetSimulation``: a box added at runtime stays part of the world until it is removed, and a
+dynamic box comes back at its spawn pose on a reset.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import pybullet as p
+
+from sim.scenes import Box, Scene
+
+log = logging.getLogger(__name__)
+
+FLOOR_NAME = "floor"
+_FLOOR_VISUAL_HALF_M = (25.0, 25.0, 0.001)
+_FLOOR_COLOR = (0.75, 0.75, 0.72, 1.0)
+
+
+class SimWorld:
+    """The floor and the boxes of one scene in the PyBullet client ``client_id``."""
+
+    def __init__(self, client_id: int, scene: Scene, floor_friction: float) -> None:
+        self.client_id = client_id
+        self.scene = scene
+        self.floor_friction = (
+            scene.floor_friction if scene.floor_friction is not None else floor_friction
+        )
+        self.floor_id = -1
+        self._boxes: dict[str, Box] = {box.name: box for box in scene.boxes}
+        self._body_ids: dict[str, int] = {}
+
+    # -- building ---------------------------------------------------------------------------
+
+    def build(self) -> None:
+        """Create the floor and every box in the client (call after ``resetSimulation``)."""
+        self._body_ids.clear()
+        cid = self.client_id
+        collision = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid)
+        visual = p.createVisualShape(
+            p.GEOM_BOX, halfExtents=_FLOOR_VISUAL_HALF_M, rgbaColor=_FLOOR_COLOR,
+            visualFramePosition=(0.0, 0.0, -_FLOOR_VISUAL_HALF_M[2]), physicsClientId=cid,
+        )
+        self.floor_id = p.createMultiBody(
+            baseMass=0.0, baseCollisionShapeIndex=collision, baseVisualShapeIndex=visual,
+            physicsClientId=cid,
+        )
+        p.changeDynamics(
+            self.floor_id, -1, lateralFriction=self.floor_friction, physicsClientId=cid
+        )
+        for box in self._boxes.values():
+            self._body_ids[box.name] = self._create(box)
+
+    def _create(self, box: Box) -> int:
+        cid = self.client_id
+        half = tuple(s / 2.0 for s in box.size_m)
+        collision = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=cid)
+        visual = p.createVisualShape(
+            p.GEOM_BOX, halfExtents=half, rgbaColor=box.color, physicsClientId=cid
+        )
+        body = p.createMultiBody(
+            baseMass=box.mass_kg, baseCollisionShapeIndex=collision,
+            baseVisualShapeIndex=visual, basePosition=box.center_m,
+            baseOrientation=(0.0, 0.0, math.sin(box.yaw_rad / 2), math.cos(box.yaw_rad / 2)),
+            physicsClientId=cid,
+        )
+        p.changeDynamics(body, -1, lateralFriction=self.floor_friction, physicsClientId=cid)
+        return int(body)
+
+    # -- runtime changes ----------------------------------------------------------------------
+
+    def add_box(self, box: Box) -> int:
+        """Add ``box`` now; returns its PyBullet body id. Names are unique."""
+        if box.name in self._boxes or box.name == FLOOR_NAME:
+            raise ValueError(f"a box named {box.name!r} is already in the world")
+        self._boxes[box.name] = box
+        self._body_ids[box.name] = self._create(box)
+        log.debug("added box %s at %s", box.name, box.center_m)
+        return self._body_ids[box.name]
+
+    def remove_box(self, name: str) -> None:
+        """Remove the box called ``name`` now."""
+        if name not in self._boxes:
+            raise KeyError(f"no box named {name!r}; boxes: {', '.join(self.box_names())}")
+        del self._boxes[name]
+        body = self._body_ids.pop(name, None)
+        if body is not None:
+            p.removeBody(body, physicsClientId=self.client_id)
+        log.debug("removed box %s", name)
+
+    # -- queries ------------------------------------------------------------------------------
+
+    def box_names(self) -> tuple[str, ...]:
+        """Names of the boxes currently in the world, in insertion order."""
+        return tuple(self._boxes)
+
+    def box(self, name: str) -> Box:
+        """The box called ``name`` as it was spawned."""
+        return self._boxes[name]
+
+    def body_id(self, name: str) -> int:
+        """PyBullet body id of the box (or ``"floor"``) called ``name``."""
+        if name == FLOOR_NAME:
+            return self.floor_id
+        return self._body_ids[name]
+
+    def name_of(self, body_id: int) -> str | None:
+        """Name of the floor or box with PyBullet id ``body_id``; ``None`` for other bodies."""
+        if body_id == self.floor_id:
+            return FLOOR_NAME
+        for name, body in self._body_ids.items():
+            if body == body_id:
+                return name
+        return None
+
+    def box_pose(self, name: str) -> tuple[tuple[float, float, float], float]:
+        """Current centre (m, world) and yaw (rad) of box ``name`` (dynamic boxes move)."""
+        pos, quat = p.getBasePositionAndOrientation(
+            self._body_ids[name], physicsClientId=self.client_id
+        )
+        yaw = p.getEulerFromQuaternion(quat)[2]
+        return (float(pos[0]), float(pos[1]), float(pos[2])), float(yaw)

@@ -1,0 +1,280 @@
+"""D* Lite and A* against an independent Dijkstra, plus the known D* Lite failure cases."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from robot_core.errors import ConfigError
+from robot_core.planning import (
+    FREE,
+    LETHAL,
+    UNKNOWN,
+    AStarPlanner,
+    DStarLitePlanner,
+    NoPath,
+    NoPathReason,
+    PathFound,
+    PlannerConfig,
+)
+from tests.planning.oracle import check_path, reference_cost
+
+PLANNERS = [DStarLitePlanner, AStarPlanner]
+
+
+@st.composite
+def grids(draw: st.DrawFn, max_side: int = 12) -> np.ndarray:
+    h = draw(st.integers(2, max_side))
+    w = draw(st.integers(2, max_side))
+    density = draw(st.sampled_from([0.0, 0.15, 0.3, 0.45]))
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    return np.where(rng.random((h, w)) < density, LETHAL, FREE).astype(np.uint8)
+
+
+def _cell(draw: st.DrawFn, grid: np.ndarray) -> tuple[int, int]:
+    return (draw(st.integers(0, grid.shape[0] - 1)), draw(st.integers(0, grid.shape[1] - 1)))
+
+
+def _assert_optimal(result: object, grid: np.ndarray, start, goal) -> None:
+    free = grid < LETHAL
+    expected = reference_cost(free, start, goal)
+    if expected is None:
+        assert isinstance(result, NoPath), result
+        return
+    assert isinstance(result, PathFound), (result, expected)
+    assert check_path(free, result.cells, start, goal) == result.cost == expected
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data())
+def test_static_cost_equals_dijkstra(data: st.DataObject) -> None:
+    grid = data.draw(grids())
+    start, goal = _cell(data.draw, grid), _cell(data.draw, grid)
+    for cls in PLANNERS:
+        planner = cls()
+        planner.set_map(grid)
+        _assert_optimal(planner.plan(start, goal), grid, start, goal)
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data())
+def test_dstar_incremental_stays_optimal(data: st.DataObject) -> None:
+    """Random cell changes and start moves (along the path or jumps), one D* Lite instance."""
+    grid = data.draw(grids())
+    start, goal = _cell(data.draw, grid), _cell(data.draw, grid)
+    dstar = DStarLitePlanner()
+    dstar.set_map(grid)
+    for _ in range(data.draw(st.integers(1, 8))):
+        result = dstar.plan(start, goal)
+        _assert_optimal(result, grid, start, goal)
+        n_changes = data.draw(st.integers(0, 6))
+        changes = []
+        for _ in range(n_changes):
+            cell = _cell(data.draw, grid)
+            value = data.draw(st.sampled_from([FREE, LETHAL]))
+            grid[cell] = value
+            changes.append((cell, value))
+        if data.draw(st.booleans()):
+            dstar.update_cells(changes)
+        else:
+            dstar.update_map(grid.copy())
+        if isinstance(result, PathFound) and len(result.cells) > 1 and data.draw(st.booleans()):
+            start = result.cells[data.draw(st.integers(1, len(result.cells) - 1))]
+        elif data.draw(st.booleans()):
+            start = _cell(data.draw, grid)
+    _assert_optimal(dstar.plan(start, goal), grid, start, goal)
+    assert dstar.stats.reinitialisations <= 1  # the goal never changed
+
+
+def test_dstar_full_size_moving_robot_matches_astar() -> None:
+    rng = np.random.default_rng(7)
+    grid = np.where(rng.random((200, 200)) < 0.2, LETHAL, FREE).astype(np.uint8)
+    start, goal = (2, 2), (197, 197)
+    grid[start] = grid[goal] = FREE
+    dstar, astar = DStarLitePlanner(), AStarPlanner()
+    dstar.set_map(grid)
+    astar.set_map(grid)
+    incremental, scratch = 0, 0
+    for step in range(10):
+        result = dstar.plan(start, goal)
+        reference = astar.plan(start, goal)
+        if step > 0:
+            incremental += dstar.stats.last_expansions
+            scratch += astar.stats.last_expansions
+        assert isinstance(result, PathFound) == isinstance(reference, PathFound)
+        if not isinstance(result, PathFound):
+            break
+        assert isinstance(reference, PathFound) and result.cost == reference.cost
+        start = result.cells[min(5, len(result.cells) - 1)]
+        ahead = result.cells[min(15, len(result.cells) - 1)]
+        changes = [((ahead[0] + dr, ahead[1] + dc), LETHAL) for dr in (-1, 0, 1) for dc in (-1, 0, 1)]
+        changes = [(c, v) for c, v in changes if 0 <= c[0] < 200 and 0 <= c[1] < 200 and c != goal]
+        dstar.update_cells(changes)
+        astar.update_cells(changes)
+    assert dstar.stats.reinitialisations == 1
+    assert 0 < incremental * 5 < scratch, "local changes must replan with far fewer expansions"
+
+
+@pytest.mark.parametrize("cls", PLANNERS)
+def test_one_cell_wall_with_gap(cls) -> None:
+    grid = np.zeros((9, 9), np.uint8)
+    grid[:, 4] = LETHAL
+    grid[6, 4] = FREE
+    planner = cls()
+    planner.set_map(grid)
+    result = planner.plan((1, 1), (1, 7))
+    assert isinstance(result, PathFound) and (6, 4) in result.cells
+    _assert_optimal(result, grid, (1, 1), (1, 7))
+
+
+def test_one_cell_wall_added_then_opened_incrementally() -> None:
+    """The 'false no path' bug: a one-cell wall appears, then a one-cell gap opens in it."""
+    grid = np.zeros((10, 10), np.uint8)
+    dstar = DStarLitePlanner()
+    dstar.set_map(grid)
+    start, goal = (5, 0), (5, 9)
+    assert isinstance(dstar.plan(start, goal), PathFound)
+    dstar.update_cells(((r, 5), LETHAL) for r in range(10))
+    blocked = dstar.plan(start, goal)
+    assert isinstance(blocked, NoPath) and blocked.reason is NoPathReason.UNREACHABLE
+    dstar.update_cells([((0, 5), FREE)])
+    grid[:, 5] = LETHAL
+    grid[0, 5] = FREE
+    result = dstar.plan(start, goal)
+    _assert_optimal(result, grid, start, goal)
+    assert isinstance(result, PathFound) and (0, 5) in result.cells
+
+
+@pytest.mark.parametrize("cls", PLANNERS)
+def test_diagonal_one_cell_wall_blocks(cls) -> None:
+    """Corner-cutting policy: no diagonal step between two lethal orthogonal neighbours."""
+    n = 8
+    grid = np.zeros((n, n), np.uint8)
+    for i in range(n):
+        grid[i, n - 1 - i] = LETHAL
+    planner = cls()
+    planner.set_map(grid)
+    result = planner.plan((0, 0), (n - 1, n - 1))
+    assert isinstance(result, NoPath) and result.reason is NoPathReason.UNREACHABLE
+
+
+@pytest.mark.parametrize("cls", PLANNERS)
+def test_no_diagonal_past_a_single_lethal_corner(cls) -> None:
+    grid = np.zeros((2, 2), np.uint8)
+    grid[0, 1] = LETHAL
+    planner = cls()
+    planner.set_map(grid)
+    result = planner.plan((0, 0), (1, 1))
+    assert isinstance(result, PathFound)
+    assert result.cells == ((0, 0), (1, 0), (1, 1)) and result.cost == 2000
+
+
+def _pocket_grid() -> np.ndarray:
+    grid = np.zeros((12, 12), np.uint8)
+    grid[3:9, 3] = grid[3:9, 8] = LETHAL
+    grid[3, 3:9] = grid[8, 3:9] = LETHAL
+    return grid
+
+
+@pytest.mark.parametrize("cls", PLANNERS)
+@pytest.mark.parametrize(("start", "goal"), [((0, 0), (5, 5)), ((5, 5), (11, 11))])
+def test_enclosed_pocket_is_unreachable(cls, start, goal) -> None:
+    planner = cls()
+    planner.set_map(_pocket_grid())
+    result = planner.plan(start, goal)
+    assert isinstance(result, NoPath) and result.reason is NoPathReason.UNREACHABLE
+
+
+def test_pocket_opened_and_closed_incrementally() -> None:
+    grid = _pocket_grid()
+    dstar = DStarLitePlanner()
+    dstar.set_map(grid)
+    start, goal = (0, 0), (5, 5)
+    assert isinstance(dstar.plan(start, goal), NoPath)
+    grid[8, 6] = FREE
+    assert dstar.update_map(grid.copy()) == 1
+    _assert_optimal(dstar.plan(start, goal), grid, start, goal)
+    grid[8, 6] = LETHAL
+    dstar.update_cells([((8, 6), LETHAL)])
+    assert isinstance(dstar.plan(start, goal), NoPath)
+
+
+@pytest.mark.parametrize("cls", PLANNERS)
+def test_typed_refusals(cls) -> None:
+    grid = np.zeros((5, 5), np.uint8)
+    grid[0, 0] = LETHAL
+    grid[4, 4] = LETHAL
+    planner = cls()
+    assert planner.plan((1, 1), (2, 2)) == NoPath(NoPathReason.NO_MAP, "no planning map has been set")
+    planner.set_map(grid)
+    cases = {
+        ((0, 0), (2, 2)): NoPathReason.START_OCCUPIED,
+        ((2, 2), (4, 4)): NoPathReason.GOAL_OCCUPIED,
+        ((-1, 2), (2, 2)): NoPathReason.START_OUT_OF_MAP,
+        ((2, 2), (2, 5)): NoPathReason.GOAL_OUT_OF_MAP,
+    }
+    for (s, g), reason in cases.items():
+        result = planner.plan(s, g)
+        assert isinstance(result, NoPath) and result.reason is reason
+    assert planner.plan((2, 2), (2, 2)) == PathFound(((2, 2),), 0)
+
+
+@pytest.mark.parametrize("cls", PLANNERS)
+def test_unknown_cells_follow_the_parameter(cls) -> None:
+    grid = np.zeros((5, 5), np.uint8)
+    grid[:, 2] = UNKNOWN
+    through = cls()
+    through.set_map(grid)
+    assert isinstance(through.plan((2, 0), (2, 4)), PathFound)
+    careful = cls(PlannerConfig(unknown_is_traversable=False))
+    careful.set_map(grid)
+    assert isinstance(careful.plan((2, 0), (2, 4)), NoPath)
+
+
+def test_bool_map_means_true_is_lethal() -> None:
+    grid = np.zeros((4, 4), bool)
+    grid[:, 1] = True
+    dstar = DStarLitePlanner()
+    dstar.set_map(grid)
+    assert isinstance(dstar.plan((0, 0), (0, 3)), NoPath)
+
+
+def test_goal_change_reinitialises() -> None:
+    grid = np.zeros((10, 10), np.uint8)
+    dstar = DStarLitePlanner()
+    dstar.set_map(grid)
+    dstar.plan((0, 0), (9, 9))
+    dstar.plan((1, 1), (9, 9))
+    assert dstar.stats.reinitialisations == 1 and dstar.km > 0
+    result = dstar.plan((1, 1), (0, 9))
+    assert dstar.stats.reinitialisations == 2 and dstar.km == 0
+    _assert_optimal(result, grid, (1, 1), (0, 9))
+
+
+def test_extraction_cap_reports_instead_of_looping() -> None:
+    grid = np.zeros((1, 30), np.uint8)
+    dstar = DStarLitePlanner(PlannerConfig(max_path_cells=10))
+    dstar.set_map(grid)
+    result = dstar.plan((0, 0), (0, 29))
+    assert isinstance(result, NoPath) and result.reason is NoPathReason.EXTRACTION_FAILED
+
+
+@pytest.mark.timeout(5)
+def test_extraction_refuses_two_cell_oscillation() -> None:
+    """Corrupt g so that two cells point at each other: extraction must stop and say so."""
+    grid = np.zeros((1, 6), np.uint8)
+    dstar = DStarLitePlanner()
+    dstar.set_map(grid)
+    assert isinstance(dstar.plan((0, 0), (0, 5)), PathFound)
+    # cells 1 and 2 each look best to the other; cell 3 looks worse than both.
+    dstar._g[1], dstar._g[2], dstar._g[3] = 10, 10, 10**6
+    result = dstar._extract(1, 5)
+    assert isinstance(result, NoPath) and result.reason is NoPathReason.EXTRACTION_FAILED
+
+
+def test_config_validation() -> None:
+    with pytest.raises(ConfigError):
+        PlannerConfig(max_path_cells=-1)
