@@ -19,6 +19,7 @@ import logging
 import statistics
 import time
 from collections.abc import Callable
+from functools import partial
 from typing import Any
 
 import networkx as nx
@@ -109,6 +110,17 @@ def _nx_apply(graph: nx.Graph, grid: npt.NDArray[np.uint8], cells: list[Cell]) -
         _nx_add_edges(graph, free, r, c)
 
 
+def _replan(
+    planner: DStarLitePlanner, changes: list[tuple[Cell, int]], start: Cell, goal: Cell
+) -> Any:
+    planner.update_cells(changes)
+    return planner.plan(start, goal)
+
+
+def _nx_h(a: Cell, b: Cell) -> int:
+    return octile(a[0], a[1], b[0], b[1])
+
+
 def _timed(fn: Callable[[], Any]) -> tuple[Any, float]:
     t0 = time.perf_counter()
     out = fn()
@@ -119,14 +131,14 @@ def _summary(values: list[float]) -> dict[str, float]:
     if not values:
         return {"median": float("nan"), "p95": float("nan"), "n": 0}
     ordered = sorted(values)
-    p95 = ordered[min(len(ordered) - 1, int(round(0.95 * (len(ordered) - 1))))]
+    p95 = ordered[min(len(ordered) - 1, round(0.95 * (len(ordered) - 1)))]
     return {"median": statistics.median(ordered), "p95": p95, "n": len(ordered)}
 
 
 def run(quick: bool = False, seed: int = 1) -> dict[str, Any]:
     """Run the benchmark; return per-planner median/p95 ms and expansions, and the ratios."""
     try:
-        import pyastar2d  # type: ignore[import-not-found]
+        import pyastar2d
     except ImportError:  # pragma: no cover - optional
         pyastar2d = None
     rng = np.random.default_rng(seed)
@@ -146,7 +158,7 @@ def run(quick: bool = False, seed: int = 1) -> dict[str, Any]:
         dstar.set_map(grid)
         astar.set_map(grid)
         graph = _nx_graph(grid)
-        result, ms = _timed(lambda: dstar.plan(start, goal))  # noqa: B023
+        result, ms = _timed(partial(dstar.plan, start, goal))
         initial_ms.append(ms)
         if not isinstance(result, PathFound):
             continue
@@ -170,36 +182,27 @@ def run(quick: bool = False, seed: int = 1) -> dict[str, Any]:
             for cell in cells:
                 grid[cell] = value
             changes = [(cell, value) for cell in cells]
-
-            def dstar_replan(changes: list[tuple[Cell, int]] = changes, s: Cell = start) -> Any:
-                dstar.update_cells(changes)
-                return dstar.plan(s, goal)
-
-            result, ms = _timed(dstar_replan)
+            result, ms = _timed(partial(_replan, dstar, changes, start, goal))
             times["dstar_lite"].append(ms)
             expansions["dstar_lite"].append(dstar.stats.last_expansions)
             astar.update_cells(changes)
-            reference, ms = _timed(lambda s=start: astar.plan(s, goal))  # type: ignore[misc]
+            reference, ms = _timed(partial(astar.plan, start, goal))
             times["astar"].append(ms)
             expansions["astar"].append(astar.stats.last_expansions)
             if getattr(reference, "cost", None) != getattr(result, "cost", None):
                 mismatches += 1
             _nx_apply(graph, grid, cells)
-
-            def nx_plan(s: Cell = start) -> Any:
-                return nx.astar_path(
-                    graph, s, goal, heuristic=lambda a, b: octile(*a, *b), weight="weight"
-                )
-
             try:
-                _, ms = _timed(nx_plan)
+                _, ms = _timed(
+                    partial(nx.astar_path, graph, start, goal, heuristic=_nx_h, weight="weight")
+                )
                 times["networkx"].append(ms)
             except nx.NetworkXNoPath:
                 pass
             if pyastar2d is not None:
                 weights = np.where(grid < LETHAL, 1.0, np.inf).astype(np.float32)
                 _, ms = _timed(
-                    lambda w=weights, s=start: pyastar2d.astar_path(w, s, goal, allow_diagonal=True)
+                    partial(pyastar2d.astar_path, weights, start, goal, allow_diagonal=True)
                 )
                 times["pyastar2d"].append(ms)
     summary: dict[str, Any] = {
@@ -215,9 +218,8 @@ def run(quick: bool = False, seed: int = 1) -> dict[str, Any]:
     summary["ratios_vs_dstar_lite"] = {
         k: {"median_ms": v["median"] / d_ms} for k, v in summary["ms"].items() if k != "dstar_lite"
     }
-    summary["ratios_vs_dstar_lite"]["astar"]["median_expansions"] = (
-        summary["expansions"]["astar"]["median"] / max(d_exp, 1.0)
-    )
+    a_exp = summary["expansions"]["astar"]["median"]
+    summary["ratios_vs_dstar_lite"]["astar"]["median_expansions"] = a_exp / max(d_exp, 1.0)
     summary["targets"] = {
         "dstar_median_ms_le_5": d_ms <= 5.0,
         "astar_over_dstar_ge_10": summary["ratios_vs_dstar_lite"]["astar"]["median_ms"] >= 10.0,
@@ -241,7 +243,9 @@ def format_table(summary: dict[str, Any]) -> str:
     }
     for key, stats in summary["ms"].items():
         exp = summary["expansions"].get(key)
-        exp_cols = f"{exp['median']:>10.0f}{exp['p95']:>10.0f}" if exp else f"{'n/a':>10}{'n/a':>10}"
+        exp_cols = (
+            f"{exp['median']:>10.0f}{exp['p95']:>10.0f}" if exp else f"{'n/a':>10}{'n/a':>10}"
+        )
         ratio = summary["ratios_vs_dstar_lite"].get(key, {}).get("median_ms", 1.0)
         lines.append(
             f"{labels[key]:<26}{stats['median']:>10.2f}{stats['p95']:>10.2f}{exp_cols}{ratio:>8.1f}"
@@ -256,7 +260,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="fewer episodes and steps")
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args()
-    print(format_table(run(quick=args.quick, seed=args.seed)))  # noqa: T201
+    print(format_table(run(quick=args.quick, seed=args.seed)))
 
 
 if __name__ == "__main__":

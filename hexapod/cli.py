@@ -29,6 +29,32 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
     return 0 if result.passed else 1
 
 
+def _cmd_bench(args: argparse.Namespace) -> int:
+    import benchmarks
+
+    names = benchmarks.available()
+    if args.only:
+        unknown = set(args.only) - set(names)
+        if unknown:
+            print(
+                f"unknown benchmark(s) {sorted(unknown)}; known: {', '.join(names)}",
+                file=sys.stderr,
+            )
+            return 2
+        names = args.only
+    results = {}
+    for name in names:
+        results[name] = benchmarks.run(name, quick=args.quick)
+        if not args.json:
+            print(f"[{name}]")
+            for key, value in results[name].items():
+                print(f"  {key:40s} {value}")
+            sys.stdout.flush()
+    if args.json:
+        print(json.dumps(results, indent=2))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="hexapod", description=__doc__)
     parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
@@ -41,8 +67,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="FILE.png", help="write a figure of the run")
     p.set_defaults(func=_cmd_scenario)
 
+    p = sub.add_parser("bench", help="print measured performance figures")
+    p.add_argument("--only", nargs="+", metavar="NAME", help="control, planning, mapping, latency")
+    p.add_argument("--quick", action="store_true", help="shorter runs")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_bench)
+
     p = sub.add_parser("scenarios", help="list the scenarios")
-    p.set_defaults(func=lambda a: print("\n".join(f"{k:24s} {v}" for k, v in scenario_names().items())) or 0)
+    p.set_defaults(
+        func=lambda a: print("\n".join(f"{k:24s} {v}" for k, v in scenario_names().items())) or 0
+    )
     return parser
 
 

@@ -41,10 +41,10 @@ def decode(payload: bytes | bytearray | memoryview, message_type: type[M]) -> M:
         raise DecodeError(f"not a valid {message_type.__name__}: {exc}") from exc
     if message.schema != SCHEMA_VERSION:
         raise DecodeError(
-            f"{message_type.__name__} has schema {message.schema}, this build speaks {SCHEMA_VERSION}"
+            f"{message_type.__name__} has schema {message.schema}, "
+            f"this build speaks {SCHEMA_VERSION}"
         )
-    assert isinstance(message, message_type)
-    return message
+    return message  # type: ignore[return-value]
 
 
 def to_builtins(message: Message) -> object:

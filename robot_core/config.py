@@ -244,8 +244,7 @@ class RobotConfig:
 
     def __post_init__(self) -> None:
         _require(
-            bool(self.robot_id)
-            and all(c.isalnum() or c in "-_" for c in self.robot_id),
+            bool(self.robot_id) and all(c.isalnum() or c in "-_" for c in self.robot_id),
             f"robot_id must be non-empty letters, digits, '-' or '_', not {self.robot_id!r}",
         )
 

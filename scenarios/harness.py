@@ -73,7 +73,9 @@ class Driver:
         self.recorder = recorder
         self.seq = 0
 
-    def drive(self, forward: float = 0.0, sideways: float = 0.0, yaw_rate: float = 0.0) -> RobotState:
+    def drive(
+        self, forward: float = 0.0, sideways: float = 0.0, yaw_rate: float = 0.0
+    ) -> RobotState:
         self.seq += 1
         self.core.submit(
             TeleopCommand(

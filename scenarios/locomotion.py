@@ -8,7 +8,14 @@ import numpy as np
 
 from robot_core.config import RobotConfig
 from scenarios.harness import Driver, Recorder, simulated_robot
-from scenarios.registry import Criterion, ScenarioOptions, ScenarioResult, at_least, at_most, scenario
+from scenarios.registry import (
+    Criterion,
+    ScenarioOptions,
+    ScenarioResult,
+    at_least,
+    at_most,
+    scenario,
+)
 
 WALK_SECONDS = 20.0
 TURN_ANGLE_RAD = math.pi / 2
@@ -17,7 +24,9 @@ TURN_TIMEOUT_S = 15.0
 
 def _no_fall(rec: Recorder) -> Criterion:
     ok = not rec.fallen and not rec.collisions
-    return Criterion("no fall", ok, f"fallen={rec.fallen}, non-foot contacts={sorted(rec.collisions)}")
+    return Criterion(
+        "no fall", ok, f"fallen={rec.fallen}, non-foot contacts={sorted(rec.collisions)}"
+    )
 
 
 @scenario("walk", "full forward speed for 20 s on flat floor: distance, tilt, drift, odometry")

@@ -8,6 +8,7 @@ dynamic box comes back at its spawn pose on a reset.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 
@@ -27,13 +28,18 @@ class SimWorld:
 
     def __init__(self, client_id: int, scene: Scene, floor_friction: float) -> None:
         self.client_id = client_id
-        self.scene = scene
+        self._scene = scene
         self.floor_friction = (
             scene.floor_friction if scene.floor_friction is not None else floor_friction
         )
         self.floor_id = -1
         self._boxes: dict[str, Box] = {box.name: box for box in scene.boxes}
         self._body_ids: dict[str, int] = {}
+
+    @property
+    def scene(self) -> Scene:
+        """The scene as it is now: the original one with its boxes added and removed since."""
+        return dataclasses.replace(self._scene, boxes=tuple(self._boxes.values()))
 
     # -- building ---------------------------------------------------------------------------
 

@@ -1,9 +1,9 @@
 """The scene description robot-core publishes for drawing: a backend's boxes as a SceneInfo.
 
 robot-core never imports the simulator. A backend that knows its world exposes it as a
-``scene`` attribute shaped like :class:`SceneLike` (``sim``'s ``Scene`` is one: a name and
-boxes with centre, size, yaw and an RGBA colour in 0..1); a backend without one (a real robot,
-the fake) publishes no scene.
+``scene`` attribute, or a ``world.scene`` attribute (``sim``'s ``SimHardware.world.scene``),
+shaped like :class:`SceneLike`: a name and boxes with centre, size, yaw and an RGBA colour in
+0..1. A backend without one (a real robot, the fake) publishes no scene.
 """
 
 from __future__ import annotations
@@ -65,6 +65,8 @@ def scene_message(scene: SceneLike, robot_id: str) -> SceneInfo:
 def scene_info(hardware: object, robot_id: str) -> SceneInfo | None:
     """The scene of ``hardware`` if the backend exposes one (see the module doc), else None."""
     scene = getattr(hardware, "scene", None)
+    if scene is None:
+        scene = getattr(getattr(hardware, "world", None), "scene", None)
     if scene is None or not hasattr(scene, "boxes") or not hasattr(scene, "name"):
         return None
     return scene_message(scene, robot_id)

@@ -9,13 +9,15 @@ hexapod is commanded like the thesis's: forward speed and rotation, no sideways 
 
 Frames: poses and paths are in the world frame (x forward at start, y left, metres); yaw is
 counter-clockwise from +x, radians; a positive yaw rate turns left. The follower knows nothing
-of time: the caller passes ``dt_s``.
+of time: the caller passes ``dt`` (s).
 
 Path input: a sequence of world ``(x, y)`` waypoints (or an ``(N, 2)`` array); ``None`` means the
 planner reported no path (status ``NO_PATH``, the robot stops); an empty path means no goal
-(``IDLE``). A path that differs from the previous call's is a replan and restarts the waypoint
-search from its first point. Stopping sets forward speed to 0 at once; the yaw rate decays
-through the filter (at most ``max_yaw_accel_rad_s2``), so every output obeys the filter bound.
+(``IDLE``). A path that differs from the previous call's is a replan: the waypoint search
+restarts at the path point nearest the robot (a replanned path normally starts at the robot's
+cell, so this is its first point), then the switching rule advances as usual. Stopping sets
+forward speed to 0 at once; the yaw rate decays through the filter (at most
+``max_yaw_accel_rad_s2``), so every output obeys the filter bound.
 """
 
 from __future__ import annotations
@@ -125,7 +127,7 @@ class PathFollower:
             return self._stop(FollowerStatus.IDLE, dt)
         if path != self._path:
             self._path = path
-            self._index = 0
+            self._index = _nearest(path, pose_x, pose_y)
         cfg = self.config
         last = len(path) - 1
         gx, gy = path[last]
@@ -152,7 +154,13 @@ class PathFollower:
         return FollowerOutput(0.0, yaw_rate, status, self._index, 0.0, goal_dist)
 
 
-def _as_points(path: Sequence[tuple[float, float]] | npt.NDArray[np.float64]) -> tuple[tuple[float, float], ...]:
+def _nearest(path: tuple[tuple[float, float], ...], x: float, y: float) -> int:
+    return min(range(len(path)), key=lambda i: math.hypot(path[i][0] - x, path[i][1] - y))
+
+
+def _as_points(
+    path: Sequence[tuple[float, float]] | npt.NDArray[np.float64],
+) -> tuple[tuple[float, float], ...]:
     array = np.asarray(path, dtype=np.float64)
     if array.size == 0:
         return ()

@@ -4,6 +4,7 @@ The thesis saw a replan swing the rotation signal from +max to −max in one 10 
 proposed a low-pass filter. Here the target yaw rate is first low-passed with time constant
 ``tau_s`` (exact discretisation ``α = 1 − exp(−dt / tau_s)``), then its change per step is
 limited to ``max_yaw_accel_rad_s2 · dt``, then it is clamped to ``±max_yaw_rate_rad_s``.
+Within 1e-4 rad/s of the target the low-pass snaps to it, so a stop reaches exactly 0.
 
 Bound (tested): for any input sequence and any ``dt > 0``, consecutive outputs satisfy
 ``|ω_k − ω_{k−1}| ≤ max_yaw_accel_rad_s2 · dt_k`` and ``|ω_k| ≤ max_yaw_rate_rad_s``.
@@ -16,6 +17,8 @@ import math
 from dataclasses import dataclass
 
 from robot_core.errors import ConfigError
+
+_SETTLE_RAD_S = 1e-4
 
 
 @dataclass(frozen=True)
@@ -61,6 +64,8 @@ class RotationFilter:
         target = max(-m, min(m, target_rad_s)) if math.isfinite(target_rad_s) else 0.0
         alpha = 1.0 if cfg.tau_s == 0.0 else 1.0 - math.exp(-dt_s / cfg.tau_s)
         smoothed = self._value + alpha * (target - self._value)
+        if abs(smoothed - target) < _SETTLE_RAD_S:
+            smoothed = target  # settle exactly (a stop must reach 0, not approach it forever)
         max_delta = cfg.max_yaw_accel_rad_s2 * dt_s
         delta = max(-max_delta, min(max_delta, smoothed - self._value))
         self._value = max(-m, min(m, self._value + delta))

@@ -68,7 +68,10 @@ class GaitParams:
     @property
     def stance_duration_s(self) -> float:
         swing = self.config.swing_duration_s
-        return swing * self.pattern.stance_to_swing_ratio + self.double_support_ticks * self.config.period_s
+        return (
+            swing * self.pattern.stance_to_swing_ratio
+            + self.double_support_ticks * self.config.period_s
+        )
 
     @property
     def double_support_ticks(self) -> int:
@@ -209,11 +212,18 @@ def gait_step(state: GaitState, request: GaitRequest, params: GaitParams) -> Gai
     # 4. The leg queue: lift the legs farthest behind, as the pattern allows.
     ticks_since_liftoff = state.ticks_since_liftoff + 1
     lifted = _leg_queue(
-        feet, swing_tick, targets, twist, request, params, ticks_since_liftoff, ticks_since_touchdown
+        feet,
+        swing_tick,
+        targets,
+        twist,
+        request,
+        params,
+        ticks_since_liftoff,
+        ticks_since_touchdown,
     )
-    for leg in lifted:
-        swing_tick[leg] = 0
-        lift_off[leg] = feet[leg]
+    for lifted_leg in lifted:
+        swing_tick[lifted_leg] = 0
+        lift_off[lifted_leg] = feet[lifted_leg]
     if lifted:
         ticks_since_liftoff = 0
 

@@ -1,4 +1,4 @@
-"""The hardware protocol robot-core drives, its typed readings and commands, and the backend lookup."""
+"""The hardware protocol robot-core drives, its typed readings and commands, the backend lookup."""
 
 from robot_core.hardware.interface import (
     GroundTruth,

@@ -58,7 +58,7 @@ def mount_transforms(body: BodyGeometry) -> tuple[FloatArray, FloatArray]:
 def neutral_feet(body: BodyGeometry, stance: StanceConfig) -> FloatArray:
     """Standing foot positions in the body frame, shape (6, 3)."""
     feet = np.zeros((N_LEGS, 3))
-    for i, ((x, y), yaw) in enumerate(zip(body.mount_xy_m, body.mount_yaw_rad)):
+    for i, ((x, y), yaw) in enumerate(zip(body.mount_xy_m, body.mount_yaw_rad, strict=True)):
         feet[i] = (
             x + stance.foot_radius_m * math.cos(yaw),
             y + stance.foot_radius_m * math.sin(yaw),
@@ -101,7 +101,10 @@ class BodyKinematics:
     def fk(self, q_rad: FloatArray, posture: BodyPosture = NEUTRAL_POSTURE) -> FloatArray:
         """Foot positions (6, 3) in the (posture-free) body frame for joint angles (18,)."""
         feet = np.array(
-            [self.leg_to_body(leg, leg_fk(self.leg, q_rad[3 * leg : 3 * leg + 3])) for leg in range(N_LEGS)]
+            [
+                self.leg_to_body(leg, leg_fk(self.leg, q_rad[3 * leg : 3 * leg + 3]))
+                for leg in range(N_LEGS)
+            ]
         )
         return self._remove_posture(feet, posture)
 
@@ -109,7 +112,10 @@ class BodyKinematics:
         """Body-frame joint and foot points for drawing, shape (6, 4, 3)."""
         return np.array(
             [
-                [self.leg_to_body(leg, p) for p in leg_segment_points(self.leg, q_rad[3 * leg : 3 * leg + 3])]
+                [
+                    self.leg_to_body(leg, p)
+                    for p in leg_segment_points(self.leg, q_rad[3 * leg : 3 * leg + 3])
+                ]
                 for leg in range(N_LEGS)
             ]
         )

@@ -27,9 +27,7 @@ class ModeTransition:
 
 
 class ModeMachine:
-    def __init__(
-        self, behaviours: Mapping[Mode, ModeBehaviour], initial: Mode = Mode.WALK
-    ) -> None:
+    def __init__(self, behaviours: Mapping[Mode, ModeBehaviour], initial: Mode = Mode.WALK) -> None:
         missing = set(Mode) - set(behaviours)
         if missing:
             raise ValueError(f"no behaviour for modes {sorted(int(m) for m in missing)}")

@@ -24,10 +24,11 @@ from robot_core.perception.ransop import RansopConfig, fit_floor_ransop
 class FloorConfig:
     """Floor fit selection and the plausibility gate against the prior."""
 
-    method: Literal["ransac", "ransop", "prior"] = "ransac"
+    method: Literal["ransac", "ransop", "prior"] = "ransop"
     """``prior`` skips fitting and always uses the mount/IMU plane."""
     ransac: RansacConfig = field(default_factory=RansacConfig)
-    ransop: RansopConfig = field(default_factory=RansopConfig)
+    ransop: RansopConfig = field(default_factory=lambda: RansopConfig(sample_sets=1000))
+    """The thesis's production advice (4.1): the 1000 sample sets of its cluttered Test 3."""
     max_tilt_deg: float = 10.0
     max_offset_m: float = 0.10
 

@@ -125,17 +125,27 @@ def random_triples(n_points: int, k: int, rng: np.random.Generator) -> npt.NDArr
 def refine_plane(
     points: FloatArray, plane: Plane, threshold_m: float, up: FloatArray | None = None
 ) -> tuple[Plane, npt.NDArray[np.bool_]]:
-    """Least-squares refit on the points within ``threshold_m / 2`` of ``plane``, twice; the
-    plane and its inliers (within ``threshold_m``). Keeps ``plane`` if the refit loses inliers."""
-    inliers = np.abs(plane.signed_distance(points)) < threshold_m
-    best, best_inliers = plane, inliers
+    """Least-squares refit of ``plane`` on its close points; the plane and its inliers.
+
+    First on the points within ``threshold_m / 2``, then on those within 2.5 robust σ
+    (1.4826 · median |residual|, at least 2 mm) of that fit, so the foot of a wall or a box
+    does not tilt the floor. Inliers are the points within ``threshold_m``. Keeps the previous
+    plane if a refit keeps fewer than half of its inliers (it slid off the model).
+    """
+    best = plane
+    best_inliers = np.abs(plane.signed_distance(points)) < threshold_m
+    band = 0.5 * threshold_m
     current = plane
     for _ in range(2):
-        close = np.abs(current.signed_distance(points)) < 0.5 * threshold_m
+        residual = np.abs(current.signed_distance(points))
+        close = residual < band
         if close.sum() < 3:
             break
         current = fit_plane_lsq(points[close], up)
-        current_inliers = np.abs(current.signed_distance(points)) < threshold_m
-        if current_inliers.sum() >= best_inliers.sum():
-            best, best_inliers = current, current_inliers
+        residual = np.abs(current.signed_distance(points))
+        inliers = residual < threshold_m
+        if 2 * inliers.sum() < best_inliers.sum():
+            break
+        best, best_inliers = current, inliers
+        band = max(2.5 * 1.4826 * float(np.median(residual[close])), 0.002)
     return best, best_inliers

@@ -17,6 +17,7 @@ Coordinates: a cell ``(row, col)`` is the square ``[row, row+1] × [col, col+1]`
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Iterator, Sequence
 
 import numpy as np
@@ -85,6 +86,6 @@ def shorten_path(cells: Sequence[Cell], traversable: npt.NDArray[np.bool_]) -> l
 def polyline_length(cells: Sequence[Cell]) -> float:
     """Euclidean length of a cell polyline through cell centres, in cells."""
     total = 0.0
-    for (r0, c0), (r1, c1) in zip(cells, cells[1:], strict=False):
+    for (r0, c0), (r1, c1) in itertools.pairwise(cells):
         total += float(np.hypot(r1 - r0, c1 - c0))
     return total

@@ -40,7 +40,11 @@ class AStarPlanner(GraphPlannerBase):
             r, c = divmod(i, w)
             dr = r - gr if r > gr else gr - r
             dc = c - gc if c > gc else gc - c
-            return ORTHOGONAL_COST * dr + _DIAG_EXTRA * dc if dr > dc else ORTHOGONAL_COST * dc + _DIAG_EXTRA * dr
+            return (
+                ORTHOGONAL_COST * dr + _DIAG_EXTRA * dc
+                if dr > dc
+                else ORTHOGONAL_COST * dc + _DIAG_EXTRA * dr
+            )
 
         # Heap entries (f, -g, index): ties on f go to the larger g.
         heap: list[tuple[int, int, int]] = [(h(s), 0, s)]

@@ -29,7 +29,9 @@ class GraphPlannerBase:
         graph = self._require_graph()
         unknown = self.config.unknown_is_traversable
         pending = [(cell, value_traversable(int(v), unknown)) for cell, v in changes]
-        changed = sum(1 for cell, t in pending if graph.in_bounds(cell) and graph.is_traversable(cell) != t)
+        changed = sum(
+            1 for cell, t in pending if graph.in_bounds(cell) and graph.is_traversable(cell) != t
+        )
         touched = graph.apply_changes(pending)
         if touched:
             self._edges_changed(touched)

@@ -20,6 +20,7 @@ equal successors.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -89,7 +90,9 @@ def value_traversable(value: int, unknown_is_traversable: bool) -> bool:
     return 0 <= value < LETHAL
 
 
-def traversable_mask(grid: npt.NDArray[np.generic], unknown_is_traversable: bool) -> npt.NDArray[np.bool_]:
+def traversable_mask(
+    grid: npt.NDArray[np.generic], unknown_is_traversable: bool
+) -> npt.NDArray[np.bool_]:
     """Boolean mask of traversable cells for a planning map.
 
     ``grid`` is either a ``uint8`` cost map with :data:`FREE` / :data:`LETHAL` / :data:`UNKNOWN`
@@ -197,7 +200,7 @@ class GridGraph:
     def path_cost(self, cells: list[Cell]) -> int:
         """Cost of a cell path along graph edges; ``INF`` if a step is not an edge."""
         total = 0
-        for a, b in zip(cells, cells[1:], strict=False):
+        for a, b in itertools.pairwise(cells):
             j = self.index(b)
             for k, cost in self.adj[self.index(a)]:
                 if k == j:

@@ -65,7 +65,8 @@ class RobotCore:
         period = hardware.info.control_period_s
         if not math.isclose(period, config.gait.period_s, rel_tol=1e-9):
             raise ValueError(
-                f"hardware control period {period} s differs from the gait's {config.gait.period_s} s"
+                f"hardware control period {period} s differs from the gait's "
+                f"{config.gait.period_s} s"
             )
         self.config = config
         self.hardware = hardware
@@ -202,7 +203,13 @@ class RobotCore:
     def record_event(self, kind: str, text: str) -> None:
         self._seq += 1
         self._events.append(
-            Event(robot_id=self.config.robot_id, kind=kind, text=text, stamp_s=self.now_s, seq=self._seq)
+            Event(
+                robot_id=self.config.robot_id,
+                kind=kind,
+                text=text,
+                stamp_s=self.now_s,
+                seq=self._seq,
+            )
         )
 
     def mode_availability(self) -> tuple[ModeAvailability, ...]:

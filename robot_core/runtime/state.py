@@ -9,7 +9,15 @@ import numpy.typing as npt
 
 from robot_core.gait import GaitState, Twist
 from robot_core.hardware import SensorFrame
-from robot_core.messages import ImuState, Mode, ModeAvailability, Pose2D, Pose3D, RobotState, Twist2D
+from robot_core.messages import (
+    ImuState,
+    Mode,
+    ModeAvailability,
+    Pose2D,
+    Pose3D,
+    RobotState,
+    Twist2D,
+)
 from robot_core.modes import ModeOutput
 from robot_core.odometry import Pose2
 

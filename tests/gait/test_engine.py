@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import itertools
 
 import numpy as np
 import pytest
@@ -72,7 +73,7 @@ def test_tripod_keeps_three_feet_down_and_alternates_groups() -> None:
         if lifted:
             groups_seen.append(lifted)
     assert len(groups_seen) > 10
-    for a, b in zip(groups_seen, groups_seen[1:]):
+    for a, b in itertools.pairwise(groups_seen):
         assert a != b and not (a & b), "tripod groups must alternate"
 
 

@@ -18,7 +18,9 @@ KIN = BodyKinematics(CONFIG)
 def test_standing_pose_is_symmetric_and_within_limits() -> None:
     q = standing_joint_angles(CONFIG).reshape(6, 3)
     np.testing.assert_allclose(q[:, 0], 0.0, atol=1e-12)  # coxas straight out
-    np.testing.assert_allclose(q[:, 1:], np.broadcast_to(q[0, 1:], (6, 2)), atol=1e-9)  # every leg alike
+    np.testing.assert_allclose(
+        q[:, 1:], np.broadcast_to(q[0, 1:], (6, 2)), atol=1e-9
+    )  # every leg alike
     feet = KIN.neutral_feet
     # Footprint of the thesis: about 45 × 50 cm.
     assert 0.40 <= np.ptp(feet[:, 0]) <= 0.50

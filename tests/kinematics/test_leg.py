@@ -70,9 +70,7 @@ def test_fk_then_ik_round_trip(q: tuple[float, float, float]) -> None:
 
 
 @settings(max_examples=300, deadline=None)
-@given(
-    st.floats(0.08, 0.25), st.floats(-1.2, 1.2), st.floats(-0.15, 0.05)
-)
+@given(st.floats(0.08, 0.25), st.floats(-1.2, 1.2), st.floats(-0.15, 0.05))
 def test_ik_then_fk_over_workspace(radius: float, angle: float, z: float) -> None:
     p = np.array([radius * math.cos(angle), radius * math.sin(angle), z])
     try:

@@ -19,7 +19,12 @@ def machine() -> ModeMachine:
 
 def test_buttons_match_table_3_3() -> None:
     assert {b: int(m) for b, m in BUTTON_MODES.items()} == {
-        "L6": 1, "L5": 2, "L4": 3, "R3": 4, "R2": 5, "R1": 6,
+        "L6": 1,
+        "L5": 2,
+        "L4": 3,
+        "R3": 4,
+        "R2": 5,
+        "R1": 6,
     }
     assert set(MODE_BUTTONS) == set(Mode)
 
@@ -41,7 +46,9 @@ def test_every_mode_can_be_selected_from_every_mode(mode: Mode) -> None:
         assert (t.previous, t.current, m.mode) == (start, mode, mode)
 
 
-@pytest.mark.parametrize("mode", [Mode.OBSTACLE_CHECK, Mode.SENSOR_TOUCH, Mode.PLANNING, Mode.BALANCING])
+@pytest.mark.parametrize(
+    "mode", [Mode.OBSTACLE_CHECK, Mode.SENSOR_TOUCH, Mode.PLANNING, Mode.BALANCING]
+)
 def test_unavailable_modes_hold_still_and_say_so(mode: Mode) -> None:
     m = machine()
     transition = m.press(int(mode))

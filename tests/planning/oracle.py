@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import networkx as nx
 import numpy as np
 
@@ -42,7 +44,7 @@ def check_path(free: np.ndarray, cells: tuple[Cell, ...], start: Cell, goal: Cel
     assert cells[0] == start and cells[-1] == goal
     assert len(set(cells)) == len(cells), "path revisits a cell"
     cost = 0
-    for (r0, c0), (r1, c1) in zip(cells, cells[1:]):
+    for (r0, c0), (r1, c1) in itertools.pairwise(cells):
         dr, dc = r1 - r0, c1 - c0
         assert max(abs(dr), abs(dc)) == 1, f"step {(r0, c0)}->{(r1, c1)} is not a grid move"
         assert free[r1, c1], f"path enters lethal cell {(r1, c1)}"

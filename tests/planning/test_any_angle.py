@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from fractions import Fraction
 
 import numpy as np
@@ -83,7 +84,7 @@ def test_shortened_path_never_crosses_lethal_cells(grid, data) -> None:
     assert short[0] == start and short[-1] == goal
     indices = [result.cells.index(c) for c in short]
     assert indices == sorted(indices), "shortened path must be a subsequence"
-    for a, b in zip(short, short[1:]):
+    for a, b in itertools.pairwise(short):
         assert _segment_clear_by_sampling(free, a, b), (a, b)
     assert polyline_length(short) <= polyline_length(result.cells) + 1e-9
 

@@ -110,7 +110,9 @@ def test_dstar_full_size_moving_robot_matches_astar() -> None:
         assert isinstance(reference, PathFound) and result.cost == reference.cost
         start = result.cells[min(5, len(result.cells) - 1)]
         ahead = result.cells[min(15, len(result.cells) - 1)]
-        changes = [((ahead[0] + dr, ahead[1] + dc), LETHAL) for dr in (-1, 0, 1) for dc in (-1, 0, 1)]
+        changes = [
+            ((ahead[0] + dr, ahead[1] + dc), LETHAL) for dr in (-1, 0, 1) for dc in (-1, 0, 1)
+        ]
         changes = [(c, v) for c, v in changes if 0 <= c[0] < 200 and 0 <= c[1] < 200 and c != goal]
         dstar.update_cells(changes)
         astar.update_cells(changes)
@@ -208,7 +210,9 @@ def test_typed_refusals(cls) -> None:
     grid[0, 0] = LETHAL
     grid[4, 4] = LETHAL
     planner = cls()
-    assert planner.plan((1, 1), (2, 2)) == NoPath(NoPathReason.NO_MAP, "no planning map has been set")
+    assert planner.plan((1, 1), (2, 2)) == NoPath(
+        NoPathReason.NO_MAP, "no planning map has been set"
+    )
     planner.set_map(grid)
     cases = {
         ((0, 0), (2, 2)): NoPathReason.START_OCCUPIED,

@@ -1,0 +1,161 @@
+"""The conformance checks every ``Hardware`` backend must pass (fake, sim, a real driver).
+
+Each check takes a factory that builds a fresh backend and the config it was built with; a
+check closes what it opens. ``CHECKS`` lists them for parametrized tests.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from robot_core.config import RobotConfig
+from robot_core.hardware import Hardware, JointCommand, SensorFrame
+from robot_core.kinematics import BodyKinematics, BodyPosture, standing_joint_angles
+
+Factory = Callable[[], Hardware]
+
+TRACK_STEPS = 20
+"""Control periods (0.5 s at 40 Hz) a backend gets to reach a small posture change."""
+TRACK_TOLERANCE_RAD = 0.02
+HOLD_STEPS = 40
+
+
+def _check_frame(frame: SensorFrame) -> None:
+    assert frame.joint_positions_rad.shape == (18,)
+    assert frame.joint_velocities_rad_s.shape == (18,)
+    assert frame.foot_force_n.shape == (6,)
+    for array in (frame.joint_positions_rad, frame.joint_velocities_rad_s, frame.foot_force_n):
+        assert np.all(np.isfinite(array))
+    assert np.all(frame.foot_force_n >= 0.0)
+    values = (
+        *frame.imu.quaternion_xyzw,
+        *frame.imu.angular_velocity_rad_s,
+        *frame.imu.linear_acceleration_m_s2,
+    )
+    assert len(values) == 10 and all(math.isfinite(v) for v in values)
+    assert abs(np.linalg.norm(frame.imu.quaternion_xyzw) - 1.0) < 1e-6
+    assert math.isfinite(frame.stamp_s)
+
+
+def _posed(config: RobotConfig) -> np.ndarray:
+    """A small posture change from standing: body 1.5 cm lower and rolled 3°."""
+    kin = BodyKinematics(config)
+    return kin.ik(kin.neutral_feet, BodyPosture(roll_rad=math.radians(3.0), dz_m=-0.015))
+
+
+def check_info(factory: Factory, config: RobotConfig) -> None:
+    hw = factory()
+    try:
+        assert isinstance(hw, Hardware)
+        assert hw.info.name
+        assert math.isclose(hw.info.control_period_s, config.gait.period_s)
+    finally:
+        hw.close()
+
+
+def check_reset_frame(factory: Factory, config: RobotConfig) -> None:
+    hw = factory()
+    try:
+        q = standing_joint_angles(config)
+        frame = hw.reset(q, seed=0)
+        _check_frame(frame)
+        assert frame.stamp_s == 0.0
+        assert np.allclose(frame.joint_positions_rad, q, atol=0.02)
+        assert math.isclose(sum(frame.foot_force_n), config.mass.total_kg * 9.81, rel_tol=0.1)
+        assert frame.imu.linear_acceleration_m_s2[2] > 9.0
+    finally:
+        hw.close()
+
+
+def check_stamp_advances_one_period(factory: Factory, config: RobotConfig) -> None:
+    hw = factory()
+    try:
+        q = standing_joint_angles(config)
+        previous = hw.reset(q, seed=0).stamp_s
+        for k in range(10):
+            frame = hw.step(JointCommand(k * config.gait.period_s, q))
+            _check_frame(frame)
+            assert abs(frame.stamp_s - previous - config.gait.period_s) < 1e-9
+            previous = frame.stamp_s
+        assert hw.reset(q, seed=0).stamp_s == 0.0
+    finally:
+        hw.close()
+
+
+def check_tracks_and_holds(factory: Factory, config: RobotConfig) -> None:
+    hw = factory()
+    try:
+        hw.reset(standing_joint_angles(config), seed=0)
+        target = _posed(config)
+        for _ in range(TRACK_STEPS):
+            frame = hw.step(JointCommand(0.0, target))
+        assert np.abs(frame.joint_positions_rad - target).max() < TRACK_TOLERANCE_RAD
+        for _ in range(HOLD_STEPS):
+            frame = hw.step(JointCommand(0.0, target))
+            assert np.abs(frame.joint_positions_rad - target).max() < TRACK_TOLERANCE_RAD
+        assert np.abs(frame.joint_velocities_rad_s).max() < 0.05
+    finally:
+        hw.close()
+
+
+def check_rejects_bad_commands(factory: Factory, config: RobotConfig) -> None:
+    hw = factory()
+    try:
+        q = standing_joint_angles(config)
+        hw.reset(q, seed=0)
+        for bad in (np.zeros(17), np.full(18, np.nan), np.full(18, 3.0)):
+            try:
+                hw.step(JointCommand(0.0, bad))
+            except ValueError:
+                continue
+            raise AssertionError(f"accepted the command {bad}")
+    finally:
+        hw.close()
+
+
+def check_close_idempotent(factory: Factory, config: RobotConfig) -> None:
+    hw = factory()
+    hw.close()
+    hw.close()
+    try:
+        hw.step(JointCommand(0.0, standing_joint_angles(config)))
+    except RuntimeError:
+        return
+    raise AssertionError("step after close did not raise")
+
+
+def check_deterministic(factory: Factory, config: RobotConfig) -> None:
+    def run(hw: Hardware) -> list[SensorFrame]:
+        frames = [hw.reset(standing_joint_angles(config), seed=7)]
+        target = _posed(config)
+        frames += [hw.step(JointCommand(0.0, target)) for _ in range(15)]
+        return frames
+
+    a, b = factory(), factory()
+    try:
+        runs = (run(a), run(b), run(a))
+    finally:
+        a.close()
+        b.close()
+    for other in runs[1:]:
+        for fa, fb in zip(runs[0], other):
+            assert fa.stamp_s == fb.stamp_s
+            assert np.array_equal(fa.joint_positions_rad, fb.joint_positions_rad)
+            assert np.array_equal(fa.joint_velocities_rad_s, fb.joint_velocities_rad_s)
+            assert np.array_equal(fa.foot_force_n, fb.foot_force_n)
+            assert fa.imu == fb.imu
+            assert fa.ground_truth == fb.ground_truth
+
+
+CHECKS: tuple[Callable[[Factory, RobotConfig], None], ...] = (
+    check_info,
+    check_reset_frame,
+    check_stamp_advances_one_period,
+    check_tracks_and_holds,
+    check_rejects_bad_commands,
+    check_close_idempotent,
+    check_deterministic,
+)

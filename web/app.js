@@ -1,0 +1,260 @@
+// The hexapod remote: mode buttons, e-stop, teleop and the 3D view, driven by the robot's
+// reported state (never by the click). Talks to the server's REST API and state WebSocket.
+
+import { TeleopController, TTL_S, bindGamepad, bindJoystick, bindKeyboard } from "./teleop.js";
+
+const $ = (id) => document.getElementById(id);
+const LEGS = ["RF", "RM", "RR", "LF", "LM", "LR"];
+const STALE_S = 1.0;
+
+// Exposed for tests and the latency benchmark.
+const hexapod = (window.hexapod = { state: null, online: false, rttMs: null, ages: [], sent: 0 });
+
+let info = null;
+let robotId = null;
+let socket = null;
+let lastStateAt = 0;
+let estop = false;
+
+// --- REST --------------------------------------------------------------------------------------
+
+async function post(path, body) {
+  const response = await fetch(`/api/robots/${encodeURIComponent(robotId)}/${path}`, {
+    method: "POST",
+    headers: { "Content-Type": "application/json" },
+    body: JSON.stringify(body ?? {}),
+    keepalive: true,
+  });
+  if (!response.ok) {
+    let detail = `${response.status}`;
+    try { detail = (await response.json()).detail ?? detail; } catch { /* not JSON */ }
+    toast(`${path}: ${detail}`);
+  }
+  return response.ok;
+}
+
+let toastTimer = null;
+function toast(text) {
+  const el = $("toast");
+  el.textContent = text;
+  el.hidden = false;
+  clearTimeout(toastTimer);
+  toastTimer = setTimeout(() => (el.hidden = true), 3500);
+}
+
+// --- modes -------------------------------------------------------------------------------------
+
+function buildModes() {
+  const pad = $("modes");
+  pad.replaceChildren();
+  // Left column L6 L5 L4, right column R3 R2 R1, as on the thesis's remote.
+  for (const m of info.modes) {
+    const b = document.createElement("button");
+    b.type = "button";
+    b.className = "mode";
+    b.dataset.mode = m.mode;
+    b.dataset.button = m.button;
+    b.innerHTML = `<span class="btn">${m.button}</span><span class="num">mode ${m.mode}</span><span class="name">${m.title}</span>`;
+    b.addEventListener("click", () => pressMode(m, b));
+    pad.append(b);
+  }
+}
+
+async function pressMode(m, button) {
+  button.classList.add("pending");
+  setTimeout(() => button.classList.remove("pending"), 1500);
+  await post("mode", { button: m.button });
+}
+
+// --- e-stop ------------------------------------------------------------------------------------
+
+async function engageEstop() {
+  teleop.enabled = false;
+  teleop.releaseAll();
+  // Re-send until the robot reports it (the bus is reliable; this covers a lost HTTP request).
+  for (let i = 0; i < 5 && !(hexapod.state && hexapod.state.estop); i++) {
+    await post("estop");
+    await new Promise((r) => setTimeout(r, 300));
+  }
+}
+
+async function releaseEstop() {
+  await post("estop/release");
+}
+
+// --- teleop ------------------------------------------------------------------------------------
+
+const teleop = new TeleopController((axes) => {
+  if (!robotId || !info || estop) return;
+  const l = info.limits;
+  hexapod.sent += 1;
+  post("teleop", {
+    forward_m_s: axes.forward * l.max_forward_m_s,
+    sideways_m_s: axes.sideways * l.max_sideways_m_s,
+    yaw_rate_rad_s: axes.yaw * l.max_yaw_rate_rad_s,
+    ttl_s: TTL_S,
+    source: "web",
+  });
+});
+teleop.onChange = (_axes, source) => {
+  $("teleop-src").textContent = source === "idle" ? "idle" : `driving: ${source}`;
+  $("teleop-src").classList.toggle("on", source !== "idle");
+};
+
+// --- state -------------------------------------------------------------------------------------
+
+const fmt = (v, d = 2) => (v >= 0 ? " " : "") + v.toFixed(d);
+const deg = (r) => ((r * 180) / Math.PI).toFixed(1) + "°";
+
+function render(state) {
+  hexapod.state = state;
+  estop = state.estop;
+  teleop.enabled = !estop;
+  const modeInfo = info.modes.find((m) => m.mode === state.mode);
+  for (const b of document.querySelectorAll(".mode")) {
+    const mode = Number(b.dataset.mode);
+    b.classList.toggle("active", mode === state.mode);
+    const avail = state.modes.find((m) => m.mode === mode);
+    b.classList.toggle("unavailable", !!avail && !avail.available);
+    b.title = avail && !avail.available ? `not available: ${avail.reason}` : "";
+    if (mode === state.mode) b.classList.remove("pending");
+  }
+  $("ov-mode").textContent = modeInfo ? `${modeInfo.button} · ${state.mode} · ${modeInfo.title}` : `${state.mode}`;
+  $("ov-status").textContent = state.mode_status;
+
+  $("estop-banner").hidden = !state.estop;
+  $("estop").classList.toggle("engaged", state.estop);
+  $("estop").querySelector(".estop-title").textContent = state.estop ? "ENGAGED" : "E-STOP";
+  $("estop-release").hidden = !state.estop;
+
+  $("v-fwd").textContent = fmt(state.command.forward_m_s);
+  $("v-side").textContent = fmt(state.command.sideways_m_s);
+  $("v-yaw").textContent = fmt(state.command.yaw_rate_rad_s);
+
+  const o = state.pose_odom;
+  $("t-pose").textContent = `x ${fmt(o.x_m)} m  y ${fmt(o.y_m)} m  yaw ${deg(o.yaw_rad)}`;
+  const t = state.pose_truth;
+  $("t-truth").textContent = t ? `x ${fmt(t.x_m)} m  y ${fmt(t.y_m)} m  z ${fmt(t.z_m, 3)} m` : "–";
+  $("t-imu").textContent = `roll ${deg(state.imu.roll_rad)}  pitch ${deg(state.imu.pitch_rad)}`;
+  const dm = $("t-deadman");
+  dm.textContent = state.deadman_tripped ? "tripped: teleop went stale" : "ok";
+  dm.className = state.deadman_tripped ? "bad" : "good";
+  const feet = $("feet");
+  if (!feet.children.length) {
+    for (const name of LEGS) { const d = document.createElement("div"); d.className = "foot"; d.textContent = name; feet.append(d); }
+  }
+  [...feet.children].forEach((d, i) => d.classList.toggle("contact", !!state.foot_contacts[i]));
+}
+
+function addEvent(event) {
+  const li = document.createElement("li");
+  li.innerHTML = `<b></b><span></span>`;
+  li.querySelector("b").textContent = event.kind;
+  li.querySelector("span").textContent = event.text;
+  const list = $("events");
+  list.prepend(li);
+  while (list.children.length > 30) list.lastChild.remove();
+  if (event.kind === "refused") toast(event.text);
+}
+
+// --- connection --------------------------------------------------------------------------------
+
+function setConn() {
+  const el = $("conn");
+  const fresh = performance.now() / 1000 - lastStateAt < STALE_S;
+  const wsOpen = socket && socket.readyState === WebSocket.OPEN;
+  let text, cls;
+  if (!wsOpen) { text = "server offline"; cls = "offline"; }
+  else if (!hexapod.online) { text = `${robotId}: offline`; cls = "offline"; }
+  else if (!fresh) { text = `${robotId}: no state`; cls = "stale"; }
+  else { text = `online · ${hexapod.rttMs === null ? "–" : hexapod.rttMs.toFixed(0)} ms`; cls = "online"; }
+  el.className = `conn ${cls}`;
+  el.dataset.status = cls;
+  $("conn-text").textContent = text;
+}
+
+function connect() {
+  const proto = location.protocol === "https:" ? "wss" : "ws";
+  const ws = new WebSocket(`${proto}://${location.host}/api/robots/${encodeURIComponent(robotId)}/ws`);
+  socket = ws;
+  ws.onmessage = (msg) => {
+    const data = JSON.parse(msg.data);
+    if (data.type === "state") {
+      lastStateAt = performance.now() / 1000;
+      if (data.published_s) {
+        hexapod.ages.push(Date.now() / 1000 - data.published_s);
+        if (hexapod.ages.length > 5000) hexapod.ages.splice(0, 1000);
+      }
+      render(data.state);
+    } else if (data.type === "online") {
+      hexapod.online = data.online;
+    } else if (data.type === "event") {
+      addEvent(data.event);
+    } else if (data.type === "pong") {
+      hexapod.rttMs = performance.now() - data.t;
+    }
+    setConn();
+  };
+  ws.onclose = () => {
+    if (socket === ws) { hexapod.online = false; setConn(); setTimeout(connect, 700); }
+  };
+}
+
+setInterval(() => {
+  if (socket && socket.readyState === WebSocket.OPEN) socket.send(JSON.stringify({ type: "ping", t: performance.now() }));
+  setConn();
+}, 1000);
+
+// --- robots ------------------------------------------------------------------------------------
+
+async function refreshRobots() {
+  try {
+    const { robots } = await (await fetch("/api/robots")).json();
+    const select = $("robot");
+    const ids = robots.map((r) => r.robot_id);
+    if (robotId && !ids.includes(robotId)) ids.unshift(robotId);
+    if ([...select.options].map((o) => o.value).join() !== ids.join()) {
+      select.replaceChildren(...ids.map((id) => new Option(id, id, false, id === robotId)));
+    }
+  } catch { /* server offline: the WebSocket status says so */ }
+}
+
+function selectRobot(id) {
+  if (id === robotId) return;
+  teleop.releaseAll();
+  robotId = id;
+  hexapod.state = null;
+  const url = new URL(location.href);
+  url.searchParams.set("robot", id);
+  history.replaceState(null, "", url);
+  if (socket) { const old = socket; socket = null; old.close(); }
+  $("events").replaceChildren();
+  connect();
+}
+
+async function main() {
+  info = await (await fetch("/api/info")).json();
+  buildModes();
+  const wanted = new URLSearchParams(location.search).get("robot");
+  selectRobot(wanted || info.default_robot_id);
+  $("robot").addEventListener("change", (e) => selectRobot(e.target.value));
+  await refreshRobots();
+  setInterval(refreshRobots, 2000);
+
+  if (info.viser_port) {
+    $("view3d").src = `${location.protocol}//${location.hostname}:${info.viser_port}/`;
+  }
+  $("estop").addEventListener("click", engageEstop);
+  $("estop-release").addEventListener("click", releaseEstop);
+  window.addEventListener("keydown", (e) => {
+    if (e.code === "Space" && !e.repeat) { e.preventDefault(); engageEstop(); }
+  });
+  bindKeyboard(teleop);
+  bindJoystick(teleop, $("joystick"), $("strafe"));
+  bindGamepad(teleop, (id) => {
+    $("gamepad").textContent = id ? `gamepad: ${id.slice(0, 28)}` : "no gamepad";
+    $("gamepad").classList.toggle("on", !!id);
+  }, engageEstop);
+}
+
+main();
