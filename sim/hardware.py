@@ -130,7 +130,8 @@ class SimHardware:
         self.rng = np.random.default_rng(seed)
         p.resetSimulation(physicsClientId=cid)
         p.setPhysicsEngineParameter(
-            fixedTimeStep=self.physics_dt_s, deterministicOverlappingPairs=1,
+            fixedTimeStep=self.physics_dt_s,
+            deterministicOverlappingPairs=1,
             numSolverIterations=self.config.sim.solver_iterations,
             physicsClientId=cid,
         )
@@ -201,22 +202,32 @@ class SimHardware:
         cid, body, sim = self.client_id, self.robot_id, self.config.sim
         for joint in self.robot.joint_indices:
             p.changeDynamics(
-                body, joint, maxJointVelocity=self.config.servo.no_load_speed_rad_s,
+                body,
+                joint,
+                maxJointVelocity=self.config.servo.no_load_speed_rad_s,
                 physicsClientId=cid,
             )
         for foot in self.robot.foot_links:
             p.changeDynamics(
-                body, foot, lateralFriction=sim.foot_friction,
+                body,
+                foot,
+                lateralFriction=sim.foot_friction,
                 contactStiffness=sim.foot_contact_stiffness,
-                contactDamping=sim.foot_contact_damping, frictionAnchor=True,
+                contactDamping=sim.foot_contact_damping,
+                frictionAnchor=True,
                 physicsClientId=cid,
             )
 
     def _set_targets(self, q: FloatArray) -> None:
         p.setJointMotorControlArray(
-            self.robot_id, self.robot.joint_indices, p.POSITION_CONTROL,
-            targetPositions=q.tolist(), targetVelocities=self._zero_velocity,
-            forces=self._forces, positionGains=self._kp, velocityGains=self._kd,
+            self.robot_id,
+            self.robot.joint_indices,
+            p.POSITION_CONTROL,
+            targetPositions=q.tolist(),
+            targetVelocities=self._zero_velocity,
+            forces=self._forces,
+            positionGains=self._kp,
+            velocityGains=self._kd,
             physicsClientId=self.client_id,
         )
 
@@ -263,7 +274,9 @@ class SimHardware:
                 quaternion_xyzw=quaternion,
                 angular_velocity_rad_s=(float(gyro[0]), float(gyro[1]), float(gyro[2])),
                 linear_acceleration_m_s2=(
-                    float(specific_force[0]), float(specific_force[1]), float(specific_force[2])
+                    float(specific_force[0]),
+                    float(specific_force[1]),
+                    float(specific_force[2]),
                 ),
             ),
             foot_force_n=foot_forces,

@@ -69,7 +69,10 @@ def _box_inertia(mass: float, sx: float, sy: float, sz: float) -> tuple[float, f
 
 
 def _box_link(
-    name: str, mass: float, center: tuple[float, float, float], size: tuple[float, float, float],
+    name: str,
+    mass: float,
+    center: tuple[float, float, float],
+    size: tuple[float, float, float],
     color: str,
 ) -> str:
     ixx, iyy, izz = _box_inertia(mass, *size)
@@ -77,7 +80,7 @@ def _box_link(
     geometry = f'<geometry><box size="{_v(*size)}"/></geometry>'
     return (
         f"  <link name={quoteattr(name)}>\n"
-        f"    <inertial>{origin}<mass value=\"{mass:.9g}\"/>"
+        f'    <inertial>{origin}<mass value="{mass:.9g}"/>'
         f'<inertia ixx="{ixx:.9g}" ixy="0" ixz="0" iyy="{iyy:.9g}" iyz="0" izz="{izz:.9g}"/>'
         f"</inertial>\n"
         f"    <visual>{origin}{geometry}<material name={quoteattr(name + '_mat')}>"
@@ -103,13 +106,19 @@ def _sphere_link(name: str, mass: float, radius: float, color: str) -> str:
 
 
 def _joint(
-    name: str, parent: str, child: str, xyz: tuple[float, float, float], yaw: float,
-    axis: str | None, limits: tuple[float, float] = (0.0, 0.0), effort: float = 0.0,
+    name: str,
+    parent: str,
+    child: str,
+    xyz: tuple[float, float, float],
+    yaw: float,
+    axis: str | None,
+    limits: tuple[float, float] = (0.0, 0.0),
+    effort: float = 0.0,
     velocity: float = 0.0,
 ) -> str:
     kind = "fixed" if axis is None else "revolute"
     text = (
-        f"  <joint name={quoteattr(name)} type=\"{kind}\">\n"
+        f'  <joint name={quoteattr(name)} type="{kind}">\n'
         f"    <parent link={quoteattr(parent)}/><child link={quoteattr(child)}/>\n"
         f'    <origin xyz="{_v(*xyz)}" rpy="0 0 {yaw:.17g}"/>\n'
     )
@@ -130,10 +139,13 @@ def robot_urdf(config: RobotConfig) -> str:
     if tibia_box_len <= 0.0:
         raise ValueError("tibia too short for its foot sphere")
     parts = [
-        f"<?xml version=\"1.0\"?>\n<robot name={quoteattr(config.robot_id)}>\n",
+        f'<?xml version="1.0"?>\n<robot name={quoteattr(config.robot_id)}>\n',
         _box_link(
-            BODY_LINK, mass.body_kg, (0.0, 0.0, 0.0),
-            (body.length_m, body.width_m, body.thickness_m), _COLORS["body"],
+            BODY_LINK,
+            mass.body_kg,
+            (0.0, 0.0, 0.0),
+            (body.length_m, body.width_m, body.thickness_m),
+            _COLORS["body"],
         ),
     ]
     for i, leg_name in enumerate(LEG_NAMES):
@@ -141,29 +153,59 @@ def robot_urdf(config: RobotConfig) -> str:
         mx, my = body.mount_xy_m[i]
         parts += [
             _box_link(
-                coxa, mass.coxa_kg, (leg.coxa_m / 2.0, 0.0, 0.0),
-                (leg.coxa_m, *COXA_SECTION_M), _COLORS["coxa"],
+                coxa,
+                mass.coxa_kg,
+                (leg.coxa_m / 2.0, 0.0, 0.0),
+                (leg.coxa_m, *COXA_SECTION_M),
+                _COLORS["coxa"],
             ),
             _box_link(
-                femur, mass.femur_kg, (leg.femur_m / 2.0, 0.0, 0.0),
-                (leg.femur_m, *FEMUR_SECTION_M), _COLORS["femur"],
+                femur,
+                mass.femur_kg,
+                (leg.femur_m / 2.0, 0.0, 0.0),
+                (leg.femur_m, *FEMUR_SECTION_M),
+                _COLORS["femur"],
             ),
             _box_link(
-                tibia, mass.tibia_kg - FOOT_MASS_KG, (0.0, 0.0, -tibia_box_len / 2.0),
-                (*TIBIA_SECTION_M, tibia_box_len), _COLORS["tibia"],
+                tibia,
+                mass.tibia_kg - FOOT_MASS_KG,
+                (0.0, 0.0, -tibia_box_len / 2.0),
+                (*TIBIA_SECTION_M, tibia_box_len),
+                _COLORS["tibia"],
             ),
             _sphere_link(foot, FOOT_MASS_KG, config.sim.foot_radius_m, _COLORS["foot"]),
             _joint(
-                JOINT_NAMES[3 * i], BODY_LINK, coxa, (mx, my, 0.0), body.mount_yaw_rad[i],
-                "0 0 1", leg.coxa_limits_rad, effort, velocity,
+                JOINT_NAMES[3 * i],
+                BODY_LINK,
+                coxa,
+                (mx, my, 0.0),
+                body.mount_yaw_rad[i],
+                "0 0 1",
+                leg.coxa_limits_rad,
+                effort,
+                velocity,
             ),
             _joint(
-                JOINT_NAMES[3 * i + 1], coxa, femur, (leg.coxa_m, 0.0, 0.0), 0.0,
-                "0 -1 0", leg.femur_limits_rad, effort, velocity,
+                JOINT_NAMES[3 * i + 1],
+                coxa,
+                femur,
+                (leg.coxa_m, 0.0, 0.0),
+                0.0,
+                "0 -1 0",
+                leg.femur_limits_rad,
+                effort,
+                velocity,
             ),
             _joint(
-                JOINT_NAMES[3 * i + 2], femur, tibia, (leg.femur_m, 0.0, 0.0), 0.0,
-                "0 -1 0", leg.tibia_limits_rad, effort, velocity,
+                JOINT_NAMES[3 * i + 2],
+                femur,
+                tibia,
+                (leg.femur_m, 0.0, 0.0),
+                0.0,
+                "0 -1 0",
+                leg.tibia_limits_rad,
+                effort,
+                velocity,
             ),
             _joint(f"{leg_name}_foot_mount", tibia, foot, (0.0, 0.0, -leg.tibia_m), 0.0, None),
         ]
@@ -187,13 +229,18 @@ class RobotHandles:
 
 
 def load_robot(
-    client_id: int, urdf_path: Path, base_position_m: tuple[float, float, float] = (0, 0, 0),
+    client_id: int,
+    urdf_path: Path,
+    base_position_m: tuple[float, float, float] = (0, 0, 0),
     fixed_base: bool = False,
 ) -> RobotHandles:
     """Load the URDF at ``urdf_path`` into ``client_id`` with the body at ``base_position_m``."""
     body_id = p.loadURDF(
-        str(urdf_path), basePosition=base_position_m, baseOrientation=(0, 0, 0, 1),
-        useFixedBase=fixed_base, flags=p.URDF_USE_INERTIA_FROM_FILE,
+        str(urdf_path),
+        basePosition=base_position_m,
+        baseOrientation=(0, 0, 0, 1),
+        useFixedBase=fixed_base,
+        flags=p.URDF_USE_INERTIA_FROM_FILE,
         physicsClientId=client_id,
     )
     names: dict[int, str] = {-1: BODY_LINK}

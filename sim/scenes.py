@@ -82,7 +82,10 @@ class Scene:
 
 
 def walls(
-    name: str, size_x_m: float, size_y_m: float, height_m: float = 0.5,
+    name: str,
+    size_x_m: float,
+    size_y_m: float,
+    height_m: float = 0.5,
     thickness_m: float = 0.1,
 ) -> tuple[Box, ...]:
     """Four walls whose inner faces enclose a ``size_x_m`` × ``size_y_m`` room at the origin."""

@@ -49,11 +49,16 @@ class SimWorld:
         cid = self.client_id
         collision = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid)
         visual = p.createVisualShape(
-            p.GEOM_BOX, halfExtents=_FLOOR_VISUAL_HALF_M, rgbaColor=_FLOOR_COLOR,
-            visualFramePosition=(0.0, 0.0, -_FLOOR_VISUAL_HALF_M[2]), physicsClientId=cid,
+            p.GEOM_BOX,
+            halfExtents=_FLOOR_VISUAL_HALF_M,
+            rgbaColor=_FLOOR_COLOR,
+            visualFramePosition=(0.0, 0.0, -_FLOOR_VISUAL_HALF_M[2]),
+            physicsClientId=cid,
         )
         self.floor_id = p.createMultiBody(
-            baseMass=0.0, baseCollisionShapeIndex=collision, baseVisualShapeIndex=visual,
+            baseMass=0.0,
+            baseCollisionShapeIndex=collision,
+            baseVisualShapeIndex=visual,
             physicsClientId=cid,
         )
         p.changeDynamics(
@@ -70,8 +75,10 @@ class SimWorld:
             p.GEOM_BOX, halfExtents=half, rgbaColor=box.color, physicsClientId=cid
         )
         body = p.createMultiBody(
-            baseMass=box.mass_kg, baseCollisionShapeIndex=collision,
-            baseVisualShapeIndex=visual, basePosition=box.center_m,
+            baseMass=box.mass_kg,
+            baseCollisionShapeIndex=collision,
+            baseVisualShapeIndex=visual,
+            basePosition=box.center_m,
             baseOrientation=(0.0, 0.0, math.sin(box.yaw_rad / 2), math.cos(box.yaw_rad / 2)),
             physicsClientId=cid,
         )

@@ -126,7 +126,8 @@ class OccupancyMap:
     ) -> tuple[FloatArray, FloatArray]:
         """World xy (N, 2) of the hits and of the floor returns among points (N, 3)."""
         pts = np.asarray(points_world, dtype=np.float64).reshape(-1, 3)
-        h = floor_world.signed_distance(pts)  # NaN/inf in any coordinate makes h non-finite
+        with np.errstate(invalid="ignore", over="ignore"):
+            h = floor_world.signed_distance(pts)  # NaN/inf in a coordinate makes h non-finite
         finite = np.isfinite(h)
         if not finite.all():
             pts, h = pts[finite], h[finite]

@@ -75,7 +75,7 @@ class DStarLitePlanner(GraphPlannerBase):
         if not self._initialised or t != self._goal:
             self._initialise(s, t)
         elif s != self._s_last:
-            pass
+            self._km += self._h(self._s_last, s)
             self._s_last = s
         if self._pending:
             self._apply_pending(s)

@@ -1,8 +1,9 @@
 """The planning map as a graph: cost constants, traversability and the 8-connected edges.
 
-Cells are ``(row, col)`` of the planning map (200 × 200 at 0.1 m in the robot, thesis 3.10);
-grid ↔ world conversion belongs to mapping. Internally a cell is the flat index
-``row * width + col``.
+Cells are ``(row, col)`` index pairs of the planning-map array, ``grid[row, col]`` (200 × 200 at
+0.1 m in the robot, thesis 3.10; mapping's map is indexed ``plan[ix, iy]``, so there a cell is
+``(ix, iy)``). Grid ↔ world conversion belongs to mapping. Internally a cell is the flat index
+``row * width + col``. Nothing here depends on which array axis is world x.
 
 Edge costs are integers: 1000 for an orthogonal step and 1414 for a diagonal one (one cell is
 0.1 m, so 1000 cost units are one cell side). Integer costs make ties exact: float sums such as
@@ -30,9 +31,11 @@ import numpy.typing as npt
 from robot_core.errors import ConfigError
 
 FREE = 0
-"""Planning-map value of a free cell. Values ``FREE ≤ v < LETHAL`` are traversable."""
+"""Planning-map value of a free cell. Values ``FREE ≤ v < MARGIN`` are traversable."""
+MARGIN = 253
+"""Planning-map value of a safety-margin cell around an obstacle (thesis Fig. 3.9): lethal."""
 LETHAL = 254
-"""Planning-map value of an obstacle or margin cell: never traversed."""
+"""Planning-map value of an obstacle cell: lethal (never traversed), like every v ≥ MARGIN."""
 UNKNOWN = 255
 """Planning-map value of a never-observed cell; traversable iff ``unknown_is_traversable``."""
 
@@ -87,7 +90,7 @@ def value_traversable(value: int, unknown_is_traversable: bool) -> bool:
     """Whether one planning-map value may be entered (see :func:`traversable_mask`)."""
     if value == UNKNOWN:
         return unknown_is_traversable
-    return 0 <= value < LETHAL
+    return 0 <= value < MARGIN
 
 
 def traversable_mask(
@@ -95,15 +98,16 @@ def traversable_mask(
 ) -> npt.NDArray[np.bool_]:
     """Boolean mask of traversable cells for a planning map.
 
-    ``grid`` is either a ``uint8`` cost map with :data:`FREE` / :data:`LETHAL` / :data:`UNKNOWN`
-    or a ``bool`` map where ``True`` means lethal.
+    ``grid`` is either a ``uint8`` cost map with :data:`FREE` / :data:`MARGIN` / :data:`LETHAL` /
+    :data:`UNKNOWN` (the codes of ``robot_core.mapping.grid.PlanCell``) or a ``bool`` map where
+    ``True`` means lethal.
     """
     if grid.ndim != 2:
         raise ValueError(f"planning map must be 2-D, got shape {grid.shape}")
     if grid.dtype == np.bool_:
         return ~grid.astype(np.bool_)
     values = grid.astype(np.int64)
-    mask = values < LETHAL
+    mask = values < MARGIN
     if unknown_is_traversable:
         mask |= values == UNKNOWN
     return mask

@@ -11,6 +11,7 @@ is checked against the joint limits before it reaches the hardware.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 from collections.abc import Mapping
@@ -20,7 +21,15 @@ import numpy.typing as npt
 
 from robot_core.config import RobotConfig
 from robot_core.errors import InvalidCommand, JointLimitViolation, UnreachableTarget
-from robot_core.gait import GaitParams, GaitRequest, GaitState, Twist, gait_step, initial_state
+from robot_core.gait import (
+    ZERO_TWIST,
+    GaitParams,
+    GaitRequest,
+    GaitState,
+    Twist,
+    gait_step,
+    initial_state,
+)
 from robot_core.hardware import Hardware, JointCommand, SensorFrame
 from robot_core.kinematics import BodyKinematics
 from robot_core.messages import (
@@ -160,9 +169,12 @@ class RobotCore:
         now = self.now_s
         teleop = self._fresh_teleop(now)
         self.output = self.modes.step(ModeInputs(now, teleop))
-        request = GaitRequest(self.output.twist, immediate=self.output.immediate)
+        # A tripped dead-man stops at once, like the e-stop, rather than ramping down.
+        immediate = self.output.immediate or self.deadman_tripped
+        request = GaitRequest(self.output.twist, immediate=immediate)
         if self.modes.estop:
             # Frozen: the gait does not advance, the joints hold their targets.
+            self.gait = dataclasses.replace(self.gait, twist=ZERO_TWIST)
             targets = self.joint_targets
         else:
             previous = self.gait

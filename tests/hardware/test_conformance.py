@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from robot_core.config import RobotConfig
-from robot_core.hardware import available_backends, create_hardware
+from robot_core.errors import HardwareError
+from robot_core.hardware import JointCommand, available_backends, create_hardware
 from robot_core.hardware.fake import FakeHardware
 from robot_core.kinematics import standing_joint_angles
 from tests.hardware.conformance import CHECKS
@@ -40,12 +41,10 @@ def test_fake_joints_respect_servo_speed() -> None:
     fake.reset(q)
     target = q.copy()
     target[0] += 1.0
-    from robot_core.hardware import JointCommand
-
     frame = fake.step(JointCommand(0.0, target))
     assert frame.joint_velocities_rad_s[0] == pytest.approx(CONFIG.servo.no_load_speed_rad_s)
 
 
 def test_fake_refuses_options() -> None:
-    with pytest.raises(ValueError):
+    with pytest.raises(HardwareError):
         create_hardware("fake", CONFIG, scene="room")

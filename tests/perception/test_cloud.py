@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from robot_core.errors import ConfigError
@@ -35,7 +35,7 @@ def test_points_lie_on_the_plane_and_reproject(w, h, fov, tilt_x, tilt_y, dist, 
     n = np.array([math.sin(tilt_x), math.sin(tilt_y), 1.0])
     n /= np.linalg.norm(n)
     depth = plane_depth(k, n, dist)
-    assert (depth > 0).all()
+    assume(bool((depth > 0).all()))  # the plane is in front of every pixel
     pts = depth_to_points(depth, k, decimation)
     rows, cols = len(range(0, h, decimation)), len(range(0, w, decimation))
     assert pts.shape == (rows * cols, 3)

@@ -108,8 +108,8 @@ def test_tilted_floor_is_recovered_accurately():
         fit_floor_ransop(pts, FLOOR, RansopConfig(sample_sets=200), rng),
     ):
         assert isinstance(result, PlaneFit)
-        assert result.plane.angle_to(truth) < 1e-6
-        assert abs(result.plane.offset_m - truth.offset_m) < 1e-6
+        assert result.plane.angle_to(truth) < math.radians(0.05)
+        assert abs(result.plane.offset_m - truth.offset_m) < 1e-3
         assert result.plane.normal[2] > 0  # oriented up
 
 

@@ -266,19 +266,41 @@ def test_extraction_cap_reports_instead_of_looping() -> None:
     assert isinstance(result, NoPath) and result.reason is NoPathReason.EXTRACTION_FAILED
 
 
-@pytest.mark.timeout(5)
+@pytest.mark.timeout(10)
 def test_extraction_refuses_two_cell_oscillation() -> None:
-    """Corrupt g so that two cells point at each other: extraction must stop and say so."""
+    """Corrupt g so that two cells point at each other: extraction must stop and say so.
+
+    The cap is set out of reach, so only the revisit guard can stop the oscillation.
+    """
     grid = np.zeros((1, 6), np.uint8)
-    dstar = DStarLitePlanner()
+    dstar = DStarLitePlanner(PlannerConfig(max_path_cells=10**9))
     dstar.set_map(grid)
     assert isinstance(dstar.plan((0, 0), (0, 5)), PathFound)
     # cells 1 and 2 each look best to the other; cell 3 looks worse than both.
     dstar._g[1], dstar._g[2], dstar._g[3] = 10, 10, 10**6
     result = dstar._extract(1, 5)
     assert isinstance(result, NoPath) and result.reason is NoPathReason.EXTRACTION_FAILED
+    assert "stuck" in result.detail
 
 
 def test_config_validation() -> None:
     with pytest.raises(ConfigError):
         PlannerConfig(max_path_cells=-1)
+
+
+def test_map_codes_match_mapping_and_margin_is_lethal() -> None:
+    from robot_core.mapping.grid import PlanCell
+    from robot_core.planning import MARGIN
+
+    assert (FREE, MARGIN, LETHAL, UNKNOWN) == (
+        PlanCell.FREE,
+        PlanCell.MARGIN,
+        PlanCell.OBSTACLE,
+        PlanCell.UNKNOWN,
+    )
+    for value, passable in ((FREE, True), (100, True), (MARGIN, False), (LETHAL, False)):
+        grid = np.zeros((3, 3), np.uint8)
+        grid[:, 1] = value
+        planner = DStarLitePlanner()
+        planner.set_map(grid)
+        assert isinstance(planner.plan((1, 0), (1, 2)), PathFound) == passable, value
