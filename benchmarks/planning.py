@@ -36,6 +36,7 @@ from robot_core.planning import (
     DStarLitePlanner,
     PathFound,
     octile,
+    shorten_path,
 )
 
 logger = logging.getLogger(__name__)
@@ -147,6 +148,7 @@ def run(quick: bool = False, seed: int = 1) -> dict[str, Any]:
     times: dict[str, list[float]] = {"dstar_lite": [], "astar": [], "networkx": [], "pyastar2d": []}
     expansions: dict[str, list[float]] = {"dstar_lite": [], "astar": []}
     initial_ms: list[float] = []
+    shorten_ms: list[float] = []
     mismatches = 0
     for _ in range(episodes):
         grid = make_map(rng)
@@ -162,6 +164,9 @@ def run(quick: bool = False, seed: int = 1) -> dict[str, Any]:
         initial_ms.append(ms)
         if not isinstance(result, PathFound):
             continue
+        assert dstar.graph is not None
+        _, ms = _timed(partial(shorten_path, result.cells, dstar.graph.mask))
+        shorten_ms.append(ms)
         blobs: list[list[Cell]] = []
         for _step in range(steps_per_episode):
             if not isinstance(result, PathFound) or len(result.cells) < 25:
@@ -210,6 +215,7 @@ def run(quick: bool = False, seed: int = 1) -> dict[str, Any]:
         "replans": len(times["dstar_lite"]),
         "cost_mismatches_dstar_vs_astar": mismatches,
         "dstar_initial_plan_ms": _summary(initial_ms),
+        "any_angle_shorten_ms": _summary(shorten_ms),
         "ms": {k: _summary(v) for k, v in times.items() if v},
         "expansions": {k: _summary(v) for k, v in expansions.items()},
     }
@@ -218,11 +224,14 @@ def run(quick: bool = False, seed: int = 1) -> dict[str, Any]:
     summary["ratios_vs_dstar_lite"] = {
         k: {"median_ms": v["median"] / d_ms} for k, v in summary["ms"].items() if k != "dstar_lite"
     }
+    paired = [a / max(d, 1e-6) for a, d in zip(times["astar"], times["dstar_lite"], strict=True)]
+    summary["ratios_vs_dstar_lite"]["astar"]["median_of_paired_ms"] = statistics.median(paired)
     a_exp = summary["expansions"]["astar"]["median"]
     summary["ratios_vs_dstar_lite"]["astar"]["median_expansions"] = a_exp / max(d_exp, 1.0)
     summary["targets"] = {
         "dstar_median_ms_le_5": d_ms <= 5.0,
         "astar_over_dstar_ge_10": summary["ratios_vs_dstar_lite"]["astar"]["median_ms"] >= 10.0,
+        "astar_over_dstar_paired_ge_10": statistics.median(paired) >= 10.0,
     }
     return summary
 
@@ -232,7 +241,8 @@ def format_table(summary: dict[str, Any]) -> str:
     lines = [
         f"planning benchmark, {summary['map']} map, {summary['replans']} local-change replans "
         f"(D* Lite vs A* cost mismatches: {summary['cost_mismatches_dstar_vs_astar']})",
-        f"D* Lite initial full plan: median {summary['dstar_initial_plan_ms']['median']:.1f} ms",
+        f"D* Lite initial full plan: median {summary['dstar_initial_plan_ms']['median']:.1f} ms; "
+        f"any-angle shortening of it: median {summary['any_angle_shorten_ms']['median']:.1f} ms",
         f"{'planner':<26}{'median ms':>10}{'p95 ms':>10}{'med exp':>10}{'p95 exp':>10}{'x D*':>8}",
     ]
     labels = {
@@ -250,6 +260,12 @@ def format_table(summary: dict[str, Any]) -> str:
         lines.append(
             f"{labels[key]:<26}{stats['median']:>10.2f}{stats['p95']:>10.2f}{exp_cols}{ratio:>8.1f}"
         )
+    astar_ratios = summary["ratios_vs_dstar_lite"]["astar"]
+    lines.append(
+        f"A* / D* Lite: ratio of medians {astar_ratios['median_ms']:.1f}×, median of per-replan "
+        f"ratios {astar_ratios['median_of_paired_ms']:.1f}×, expansions "
+        f"{astar_ratios['median_expansions']:.0f}×"
+    )
     lines.append(f"targets: {summary['targets']}")
     return "\n".join(lines)
 

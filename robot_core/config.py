@@ -143,6 +143,10 @@ class GaitConfig:
     max_yaw_rate_rad_s: float = 0.6
     max_linear_accel_m_s2: float = 0.6
     max_yaw_accel_rad_s2: float = 3.0
+    probe_depth_m: float = 0.03
+    """Mode 3: how far below the swing's end a foot feels for the ground (thesis 3.15: 3 cm)."""
+    probe_duration_s: float = 0.25
+    """Mode 3: duration of the extended trajectory down (moving state 1)."""
     double_support_s: float = 0.05
     """Tripod: all six feet stay down this long between two swings (load transfer)."""
     max_stroke_m: float = 0.06
@@ -159,6 +163,8 @@ class GaitConfig:
         _require(self.swing_duration_s * self.rate_hz >= 2, "gait.swing_duration_s too short")
         _require(0 < self.step_height_m < 0.1, "gait.step_height_m must be in (0, 0.1)")
         _require(self.double_support_s >= 0, "gait.double_support_s must be ≥ 0")
+        _require(0 < self.probe_depth_m <= 0.06, "gait.probe_depth_m must be in (0, 0.06]")
+        _require(self.probe_duration_s * self.rate_hz >= 2, "gait.probe_duration_s too short")
         for name in (
             "max_forward_m_s",
             "max_sideways_m_s",
@@ -177,6 +183,10 @@ class GaitConfig:
     @property
     def swing_ticks(self) -> int:
         return max(2, round(self.swing_duration_s * self.rate_hz))
+
+    @property
+    def probe_ticks(self) -> int:
+        return max(2, round(self.probe_duration_s * self.rate_hz))
 
 
 @dataclass(frozen=True)

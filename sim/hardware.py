@@ -139,12 +139,13 @@ class SimHardware:
         self.world.build()
         self.robot = load_robot(cid, self._urdf_path, (0.0, 0.0, self.spawn_height_m(q)))
         self._configure_dynamics()
-        for joint, angle in zip(self.robot.joint_indices, q):
+        for joint, angle in zip(self.robot.joint_indices, q, strict=True):
             p.resetJointState(self.robot_id, joint, float(angle), 0.0, physicsClientId=cid)
         self._set_targets(q)
         self._prev_velocity = np.zeros(3)
         settle_ticks = math.ceil(self.config.sim.settle_s / self.period_s - 1e-9)
-        forces, contacts = np.zeros(N_LEGS), ()
+        forces: FloatArray = np.zeros(N_LEGS)
+        contacts: tuple[str, ...] = ()
         for _ in range(settle_ticks):
             self._prev_velocity = self._base_velocity()[0]
             forces, contacts = self._advance()

@@ -199,7 +199,9 @@ class RobotDirectory:
                 self._online.setdefault(robot_id, time.time())
             else:
                 self._online.pop(robot_id, None)
-        log.info("robot %s %s", robot_id, "online" if sample.kind == zenoh.SampleKind.PUT else "offline")
+        log.info(
+            "robot %s %s", robot_id, "online" if sample.kind == zenoh.SampleKind.PUT else "offline"
+        )
         self._notify(robot_id, "online")
 
     def _on_state(self, sample: zenoh.Sample) -> None:

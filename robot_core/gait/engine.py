@@ -18,7 +18,7 @@ the standing pose.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -86,6 +86,8 @@ class GaitRequest:
     twist: Twist = ZERO_TWIST
     immediate: bool = False
     """Zero the executed twist at once instead of ramping (e-stop, dead-man)."""
+    contacts: tuple[bool, ...] | None = None
+    """Sensed ground contact per foot. When given, swings feel for the ground (mode 3)."""
 
 
 @dataclass(frozen=True)
@@ -101,6 +103,20 @@ class GaitState:
     ticks_since_liftoff: int
     ticks_since_touchdown: int
     tick: int
+    moving_state: npt.NDArray[np.int64] = field(
+        default_factory=lambda: np.zeros(N_LEGS, dtype=np.int64)
+    )
+    """Per swinging leg, the thesis's moving state (3.15, Fig. 3.19): 0 normal swing,
+    1 extended trajectory down, 2 back up, 3 back along the swing to the lift-off point."""
+    probe_start: FloatArray = field(default_factory=lambda: np.zeros((N_LEGS, 3)))
+    """Where each probing leg's swing ended (start of moving state 1)."""
+    no_ground: tuple[int, ...] = ()
+    """Legs that found no ground and came back to their lift-off point in this tick."""
+
+    @property
+    def probing(self) -> bool:
+        """Some leg is feeling for the ground below its swing (moving states 1–3)."""
+        return bool(np.any((self.swing_tick >= 0) & (self.moving_state > 0)))
 
     @property
     def swinging(self) -> BoolArray:
@@ -188,26 +204,34 @@ def gait_step(state: GaitState, request: GaitRequest, params: GaitParams) -> Gai
     else:
         twist = ramp_twist(state.twist, target_twist, cfg, dt)
 
+    if state.probing:
+        # A leg feeling for the ground below its swing holds the body still.
+        twist = ZERO_TWIST
+
     feet = state.feet.copy()
-    swing_tick = state.swing_tick.copy()
-    lift_off = state.lift_off.copy()
-    stance = swing_tick < 0
+    swing = _Swing(
+        state.swing_tick.copy(),
+        state.moving_state.copy(),
+        state.lift_off.copy(),
+        state.probe_start.copy(),
+    )
+    stance = swing.tick < 0
 
     # 2. Stance feet stay on the ground while the body moves.
     if not twist.is_zero():
         feet[stance] = move_with_body(feet[stance], twist, dt)
 
-    # 3. Swinging feet follow their half ellipse toward the current touchdown targets.
+    # 3. Swinging feet follow their trajectories toward the current touchdown targets.
     targets = touchdown_targets(params, twist)
-    n_swing = cfg.swing_ticks
     ticks_since_touchdown = state.ticks_since_touchdown + 1
+    no_ground: list[int] = []
     for leg in np.flatnonzero(~stance):
-        swing_tick[leg] += 1
-        u = swing_tick[leg] / n_swing
-        feet[leg] = half_ellipse(lift_off[leg], targets[leg], cfg.step_height_m, u)
-        if swing_tick[leg] >= n_swing:
-            swing_tick[leg] = -1
+        landed = _advance_swing(int(leg), feet, swing, targets, request.contacts, params)
+        if landed:
             ticks_since_touchdown = 0
+            if landed == "no ground":
+                no_ground.append(int(leg))
+    swing_tick, lift_off = swing.tick, swing.lift_off
 
     # 4. The leg queue: lift the legs farthest behind, as the pattern allows.
     ticks_since_liftoff = state.ticks_since_liftoff + 1
@@ -220,9 +244,11 @@ def gait_step(state: GaitState, request: GaitRequest, params: GaitParams) -> Gai
         params,
         ticks_since_liftoff,
         ticks_since_touchdown,
+        swing.moving_state,
     )
     for lifted_leg in lifted:
         swing_tick[lifted_leg] = 0
+        swing.moving_state[lifted_leg] = 0
         lift_off[lifted_leg] = feet[lifted_leg]
     if lifted:
         ticks_since_liftoff = 0
@@ -236,7 +262,93 @@ def gait_step(state: GaitState, request: GaitRequest, params: GaitParams) -> Gai
         ticks_since_liftoff=ticks_since_liftoff,
         ticks_since_touchdown=ticks_since_touchdown,
         tick=state.tick + 1,
+        moving_state=swing.moving_state,
+        probe_start=swing.probe_start,
+        no_ground=tuple(no_ground),
     )
+
+
+@dataclass
+class _Swing:
+    """The mutable per-leg swing bookkeeping of one :func:`gait_step`."""
+
+    tick: npt.NDArray[np.int64]
+    moving_state: npt.NDArray[np.int64]
+    lift_off: FloatArray
+    probe_start: FloatArray
+
+
+#: Fraction of the swing after which a sensed contact ends it (the descending half).
+_CONTACT_FROM_PHASE = 0.5
+
+
+def _advance_swing(
+    leg: int,
+    feet: FloatArray,
+    swing: _Swing,
+    targets: FloatArray,
+    contacts: tuple[bool, ...] | None,
+    params: GaitParams,
+) -> str:
+    """Advance one swinging leg by a tick; returns "" (still swinging), "landed" or "no ground".
+
+    Without sensing (``contacts`` None) a swing is the plain half ellipse. With sensing it is
+    the thesis's flow (Fig. 3.19): a contact in the descending half of moving state 0 or
+    anywhere in moving state 1 ends the swing where the foot is; no contact by the end of
+    state 0 extends the trajectory straight down (state 1); none by the end of that runs it
+    back up (state 2) and back along the ellipse to the lift-off point (state 3), faster.
+    """
+    cfg = params.config
+    n_swing = cfg.swing_ticks
+    n_probe = cfg.probe_ticks
+    swing.tick[leg] += 1
+    t = int(swing.tick[leg])
+    state = int(swing.moving_state[leg])
+    touching = contacts is not None and contacts[leg]
+
+    def finish(result: str) -> str:
+        swing.tick[leg] = -1
+        swing.moving_state[leg] = 0
+        return result
+
+    def enter(next_state: int) -> None:
+        swing.moving_state[leg] = next_state
+        swing.tick[leg] = 0
+
+    if state == 0:
+        u = t / n_swing
+        if touching and u > _CONTACT_FROM_PHASE:
+            return finish("landed")  # early contact: the foot stays where it is (a stone)
+        feet[leg] = half_ellipse(swing.lift_off[leg], targets[leg], cfg.step_height_m, u)
+        if t < n_swing:
+            return ""
+        if contacts is None or touching:
+            return finish("landed")
+        if t == n_swing:
+            return ""  # on target: wait one tick for the sensor reading taken there
+        swing.probe_start[leg] = feet[leg]
+        enter(1)
+        return ""
+    if state == 1:
+        if touching:
+            return finish("landed")
+        feet[leg] = swing.probe_start[leg] - [0.0, 0.0, cfg.probe_depth_m * min(1.0, t / n_probe)]
+        if t >= n_probe:
+            enter(2)
+        return ""
+    fast = max(1, n_probe // 2) if state == 2 else max(1, n_swing // 2)
+    u = min(1.0, t / fast)
+    if state == 2:
+        depth = cfg.probe_depth_m * (1.0 - u)
+        feet[leg] = swing.probe_start[leg] - [0.0, 0.0, depth]
+        if u >= 1.0:
+            enter(3)
+        return ""
+    feet[leg] = half_ellipse(swing.probe_start[leg], swing.lift_off[leg], cfg.step_height_m, u)
+    if u >= 1.0:
+        feet[leg] = swing.lift_off[leg]
+        return finish("no ground")
+    return ""
 
 
 def _leg_queue(
@@ -248,6 +360,7 @@ def _leg_queue(
     params: GaitParams,
     ticks_since_liftoff: int,
     ticks_since_touchdown: int,
+    moving_state: npt.NDArray[np.int64],
 ) -> list[Leg]:
     moving = not twist.is_zero() or not clamp_twist(request.twist, params).is_zero()
     lag = np.linalg.norm(feet[:, :2] - targets[:, :2], axis=1)
@@ -255,7 +368,8 @@ def _leg_queue(
     swinging = {Leg(int(i)) for i in np.flatnonzero(swing_tick >= 0)}
     queue = [Leg(int(i)) for i in np.argsort(-lag, kind="stable") if swing_tick[i] < 0]
     queue = [leg for leg in queue if moving or lag[leg] > tolerance]
-    if not queue:
+    probing = bool(np.any((swing_tick >= 0) & (moving_state > 0)))
+    if not queue or probing:
         return []
     pattern = params.pattern
     if pattern.groups:

@@ -16,7 +16,9 @@ def half_ellipse(p_start: FloatArray, p_end: FloatArray, height_m: float, u: flo
     The horizontal motion is the ellipse's cosine projection (slow at lift-off and touchdown),
     the height its sine: ``height_m`` above the straight line between the two ends at mid-swing.
     """
-    u = min(1.0, max(0.0, u))
+    if u >= 1.0:
+        return np.array(p_end, dtype=float)
+    u = max(0.0, u)
     s = 0.5 * (1.0 - math.cos(math.pi * u))
     p = p_start + (p_end - p_start) * s
     p = p.copy()

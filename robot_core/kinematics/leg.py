@@ -87,7 +87,9 @@ def leg_ik(geometry: LegGeometry, p_leg_foot: FloatArray, check_limits: bool = T
     q2 = knee - math.pi / 2.0
     q = np.array([q0, q1, q2])
     if check_limits:
-        for name, value, (lo, hi) in zip(("coxa", "femur", "tibia"), q, geometry.limits_rad, strict=True):
+        for name, value, (lo, hi) in zip(
+            ("coxa", "femur", "tibia"), q, geometry.limits_rad, strict=True
+        ):
             if not lo - 1e-9 <= value <= hi + 1e-9:
                 raise UnreachableTarget(
                     f"foot target ({x:.4f}, {y:.4f}, {z:.4f}) m needs {name} "

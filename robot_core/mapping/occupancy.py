@@ -59,7 +59,10 @@ class MappingConfig:
         if not (self.log_odds_hit > 0 > self.log_odds_free):
             raise ConfigError("mapping: need log_odds_hit > 0 > log_odds_free")
         if not (
-            self.log_odds_min <= self.free_threshold < 0 < self.occupied_threshold
+            self.log_odds_min
+            <= self.free_threshold
+            < 0
+            < self.occupied_threshold
             <= self.log_odds_max
         ):
             raise ConfigError("mapping: need min <= free_threshold < 0 < occupied_threshold <= max")

@@ -88,8 +88,10 @@ class DepthMapper:
         if not all(math.isfinite(v) for v in pose_values):
             depth_to_points(depth_m, self._intrinsics, self.cfg.decimation)  # shape check
             return FrameReport(
-                NoFloor("non-finite pose"), self._floor_world(self._current(), pose),
-                _EMPTY_STATS, skipped="non-finite pose",
+                NoFloor("non-finite pose"),
+                self._floor_world(self._current(), pose),
+                _EMPTY_STATS,
+                skipped="non-finite pose",
             )
         pts, origin = self.points_level(depth_m, pose)
         result = fit_floor(pts, self.floor.prior, self.cfg.floor, self.rng)

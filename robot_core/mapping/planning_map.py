@@ -34,7 +34,9 @@ def inflate(obstacles: npt.NDArray[np.bool_], margin_cells: int) -> npt.NDArray[
     if margin_cells == 0:
         return obstacles.copy()
     kernel = np.ones((2 * margin_cells + 1, 2 * margin_cells + 1), dtype=np.uint8)
-    grown = cv2.dilate(obstacles.astype(np.uint8), kernel, borderType=cv2.BORDER_CONSTANT, borderValue=0)
+    grown = cv2.dilate(
+        obstacles.astype(np.uint8), kernel, borderType=cv2.BORDER_CONSTANT, borderValue=0
+    )
     return np.asarray(grown.astype(bool))
 
 

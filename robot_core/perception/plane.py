@@ -80,9 +80,7 @@ def triple_planes(
     """
     n = np.cross(p1 - p0, p2 - p0)
     norm = np.linalg.norm(n, axis=1)
-    scale = np.maximum(
-        np.linalg.norm(p1 - p0, axis=1) * np.linalg.norm(p2 - p0, axis=1), 1e-300
-    )
+    scale = np.maximum(np.linalg.norm(p1 - p0, axis=1) * np.linalg.norm(p2 - p0, axis=1), 1e-300)
     valid = norm > 1e-6 * scale
     n = n / np.where(norm > 0, norm, 1.0)[:, None]
     if up is not None:

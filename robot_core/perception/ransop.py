@@ -67,7 +67,9 @@ class RansopConfig:
             raise ConfigError("ransop.min_points must be >= 3 and <= max_fit_points")
 
 
-def sample_success_probability(inlier_ratio: float, sample_sets: int, sample_size: int = 3) -> float:
+def sample_success_probability(
+    inlier_ratio: float, sample_sets: int, sample_size: int = 3
+) -> float:
     """``P(y ≥ 1)`` of Eq. 2.5: at least one all-inlier sample among ``sample_sets``."""
     if not 0.0 <= inlier_ratio <= 1.0:
         raise ValueError("inlier_ratio must be in [0, 1]")
@@ -92,9 +94,7 @@ def fit_floor_ransop(
     n_prior = prior.normal / np.linalg.norm(prior.normal)
     validation = pts[rng.integers(0, used, size=cfg.validation_points)]
     idx = random_triples(used, cfg.sample_sets, rng)
-    normals, offsets, valid = triple_planes(
-        pts[idx[:, 0]], pts[idx[:, 1]], pts[idx[:, 2]], n_prior
-    )
+    normals, offsets, valid = triple_planes(pts[idx[:, 0]], pts[idx[:, 1]], pts[idx[:, 2]], n_prior)
     dist = np.abs(validation @ normals.T + offsets)  # (V, K)
     near = dist < cfg.distance_threshold_m
     cost = np.where(near, dist, cfg.penalty_m).sum(axis=0)

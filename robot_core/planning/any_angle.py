@@ -53,9 +53,13 @@ def touched_cells(a: Cell, b: Cell) -> Iterator[Cell]:
 
 def line_of_sight(traversable: npt.NDArray[np.bool_], a: Cell, b: Cell) -> bool:
     """Whether the centre-to-centre segment ``a``–``b`` touches only traversable, on-map cells."""
-    h, w = traversable.shape
+    return _los(traversable.tolist(), a, b)
+
+
+def _los(rows: list[list[bool]], a: Cell, b: Cell) -> bool:
+    h, w = len(rows), len(rows[0])
     for r, c in touched_cells(a, b):
-        if not (0 <= r < h and 0 <= c < w) or not traversable[r, c]:
+        if not (0 <= r < h and 0 <= c < w) or not rows[r][c]:
             return False
     return True
 
@@ -72,11 +76,12 @@ def shorten_path(cells: Sequence[Cell], traversable: npt.NDArray[np.bool_]) -> l
     n = len(cells)
     if n <= 2:
         return list(cells)
+    rows = traversable.tolist()
     out = [cells[0]]
     i = 0
     while i < n - 1:
         j = i + 1
-        while j + 1 < n and line_of_sight(traversable, cells[i], cells[j + 1]):
+        while j + 1 < n and _los(rows, cells[i], cells[j + 1]):
             j += 1
         out.append(cells[j])
         i = j

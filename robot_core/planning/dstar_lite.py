@@ -229,16 +229,16 @@ class DStarLitePlanner(GraphPlannerBase):
         while u != t:
             if len(path) >= cap:
                 return NoPath(NoPathReason.EXTRACTION_FAILED, f"path longer than {cap} cells")
-            best = INF
+            best = INF  # c + g(v) >= INF for every v with g(v) = INF, so those never win
             best_v = -1
             best_c = 0
+            want = u + prev_step
             for v, c in adj[u]:
-                gv = g[v]
-                if gv >= INF:
-                    continue
-                total = c + gv
-                if total < best or (total == best and v - u == prev_step):
+                total = c + g[v]
+                if total < best:
                     best, best_v, best_c = total, v, c
+                elif total == best and v == want:
+                    best_v, best_c = v, c
             if best_v < 0 or best_v in seen:
                 return NoPath(
                     NoPathReason.EXTRACTION_FAILED,

@@ -141,7 +141,7 @@ def check_deterministic(factory: Factory, config: RobotConfig) -> None:
         a.close()
         b.close()
     for other in runs[1:]:
-        for fa, fb in zip(runs[0], other):
+        for fa, fb in zip(runs[0], other, strict=True):
             assert fa.stamp_s == fb.stamp_s
             assert np.array_equal(fa.joint_positions_rad, fb.joint_positions_rad)
             assert np.array_equal(fa.joint_velocities_rad_s, fb.joint_velocities_rad_s)

@@ -64,10 +64,13 @@ def test_a_ray_through_an_old_obstacle_clears_it():
         occ.integrate(column(1.52, 0.02), ORIGIN, FLOOR)
     assert occ.states()[cell(1.52, 0.02)] == CellState.OCCUPIED
     wall_behind = np.vstack([column(3.02, 0.025 + 0.05 * k) for k in range(-4, 5)])
-    for _ in range(3):
+    # Saturated at +2.0, each frame's ray takes 0.7 off: occupied, occupied, unknown, free.
+    seen = []
+    for _ in range(4):
         occ.integrate(wall_behind, ORIGIN, FLOOR)
+        seen.append(CellState(occ.states()[cell(1.52, 0.02)]))
+    assert seen == [CellState.OCCUPIED, CellState.OCCUPIED, CellState.UNKNOWN, CellState.FREE]
     s = occ.states()
-    assert s[cell(1.52, 0.02)] == CellState.FREE
     assert s[cell(3.02, 0.02)] == CellState.OCCUPIED
 
 

@@ -35,7 +35,10 @@ def fixed_robot(urdf_path):
 
 def _angles(draw_unit: list[float]) -> np.ndarray:
     return np.array(
-        [lo + u * (hi - lo) for u, (lo, hi) in zip(draw_unit, CONFIG.leg.limits_rad * 6)]
+        [
+            lo + u * (hi - lo)
+            for u, (lo, hi) in zip(draw_unit, CONFIG.leg.limits_rad * 6, strict=True)
+        ]
     )
 
 
@@ -44,7 +47,7 @@ def _angles(draw_unit: list[float]) -> np.ndarray:
 def test_foot_links_match_fk(fixed_robot, unit) -> None:
     cid, robot = fixed_robot
     q = _angles(unit)
-    for joint, angle in zip(robot.joint_indices, q):
+    for joint, angle in zip(robot.joint_indices, q, strict=True):
         p.resetJointState(robot.body_id, joint, float(angle), physicsClientId=cid)
     states = p.getLinkStates(
         robot.body_id,
