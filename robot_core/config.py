@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from robot_core.errors import ConfigError
-from robot_core.model import N_LEGS
+from robot_core.model import LEG_NAMES, N_LEGS
 
 
 def _require(condition: bool, message: str) -> None:
@@ -239,6 +239,68 @@ class SimConfig:
 
 
 @dataclass(frozen=True)
+class FsrConfig:
+    """Force-sensing resistors under the feet and the ADC that reads them (thesis 2.2, 3.15).
+
+    Sensor: Interlink FSR 400 series (5 mm active area, the thesis's part). Its resistance
+    falls with force as the power law ``R = curve_r_at_1n_ohm · (F / 1 N)^(−curve_exponent)``
+    above the actuation force, and is open (``open_ohm``) below it. The defaults fit the
+    typical "resistance vs force" curve of the Interlink FSR 400 Series Data Sheet
+    (PDS-10004-C) through ≈ 100 kΩ at 0.2 N and ≈ 3 kΩ at 10 N; the data sheet gives the
+    actuation force (~0.2 N) and the non-actuated resistance (> 10 MΩ).
+
+    Circuit (thesis Figure 2.2): FSR from ``supply_v`` to the analog input, ``divider_ohm``
+    (R_M = 10 kΩ) from the input to ground, so ``V = supply_v · R_M / (R_M + R_fsr)``. The
+    BeagleBone Black's analog inputs take at most 1.8 V, so the divider is fed from its
+    1.8 V ADC reference (VDD_ADC); the 12-bit ADC spans 0…``adc_reference_v``.
+    """
+
+    legs: tuple[str, ...] = LEG_NAMES
+    """Feet that carry a sensor (the thesis fitted RF and LF; we fit all six)."""
+    supply_v: float = 1.8
+    divider_ohm: float = 10_000.0
+    curve_r_at_1n_ohm: float = 23_650.0
+    """FSR resistance (Ω) at 1 N on the fitted power law."""
+    curve_exponent: float = 0.896
+    """Power-law exponent n of ``R ∝ F^−n`` (dimensionless)."""
+    actuation_force_n: float = 0.2
+    """Below this force the sensor is open (``open_ohm``)."""
+    open_ohm: float = 10e6
+    adc_bits: int = 12
+    adc_reference_v: float = 1.8
+    noise_v: float = 0.002
+    """Standard deviation (V) of the Gaussian noise on the analog input (≈ 4.5 LSB)."""
+    contact_threshold_v: float = 0.1
+    """Thesis 3.15: the foot is on the ground when its input reads above this voltage."""
+
+    def __post_init__(self) -> None:
+        unknown = [leg for leg in self.legs if leg not in LEG_NAMES]
+        _require(not unknown, f"fsr.legs: unknown leg(s) {unknown}; legs are {LEG_NAMES}")
+        _require(len(set(self.legs)) == len(self.legs), "fsr.legs must not repeat a leg")
+        for name in (
+            "supply_v",
+            "divider_ohm",
+            "curve_r_at_1n_ohm",
+            "curve_exponent",
+            "actuation_force_n",
+            "open_ohm",
+            "adc_reference_v",
+        ):
+            _require(getattr(self, name) > 0, f"fsr.{name} must be > 0")
+        _require(1 <= self.adc_bits <= 24, "fsr.adc_bits must be in [1, 24]")
+        _require(self.noise_v >= 0, "fsr.noise_v must be >= 0")
+        _require(
+            0 < self.contact_threshold_v < min(self.supply_v, self.adc_reference_v),
+            "fsr.contact_threshold_v must be between 0 and the supply/reference voltage",
+        )
+
+    @property
+    def adc_max_counts(self) -> int:
+        """Full-scale ADC reading (4095 for 12 bits)."""
+        return int(2**self.adc_bits - 1)
+
+
+@dataclass(frozen=True)
 class RobotConfig:
     """Everything robot-core and the simulator need to know about the robot."""
 
@@ -251,6 +313,7 @@ class RobotConfig:
     gait: GaitConfig = field(default_factory=GaitConfig)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     sim: SimConfig = field(default_factory=SimConfig)
+    fsr: FsrConfig = field(default_factory=FsrConfig)
 
     def __post_init__(self) -> None:
         _require(

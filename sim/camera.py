@@ -181,4 +181,3 @@ class DepthCamera:
         else:
             keep = np.clip((hi - angle) / (hi - lo), 0.0, 1.0)
         return np.where(self._rng.random(depth.shape) < keep, depth, 0.0)
-

@@ -73,11 +73,15 @@ class GridSpec:
         Indices of points outside the grid are clipped to the edge; use the mask.
         """
         xy = np.asarray(xy_m, dtype=np.float64).reshape(-1, 2)
+        n = self.size_cells
         with np.errstate(invalid="ignore"):
-            f = np.floor((xy - self.min_m) / self.resolution_m)
-            inside = np.all((f >= 0) & (f < self.size_cells), axis=1)
-        f = np.nan_to_num(f, nan=0.0, posinf=self.size_cells - 1, neginf=0.0)
-        cells = np.clip(f, 0, self.size_cells - 1).astype(np.intp)
+            f = np.floor((xy - self.min_m) * (1.0 / self.resolution_m))
+            fx, fy = f[:, 0], f[:, 1]
+            inside = (fx >= 0) & (fx < n) & (fy >= 0) & (fy < n)
+        if not inside.all():
+            f = np.nan_to_num(f, nan=0.0, posinf=n - 1, neginf=0.0)
+            np.clip(f, 0, n - 1, out=f)
+        cells = f.astype(np.intp)
         return cells, inside
 
     def cell_to_world(self, cells: npt.ArrayLike) -> FloatArray:

@@ -100,7 +100,7 @@ def trace_rays(mask: npt.NDArray[np.uint8], origin_cell: FloatArray, end_cells: 
     # OpenCV points are (column, row) = (iy, ix) with pixel centres on integers.
     segs[:, 0, :] = np.round((origin_cell[::-1] - 0.5) * scale)
     segs[:, 1, :] = np.round((end_cells[:, ::-1] - 0.5) * scale)
-    cv2.polylines(mask, segs, False, 1, lineType=cv2.LINE_8, shift=_SHIFT)
+    cv2.polylines(mask, list(segs), False, 1, lineType=cv2.LINE_8, shift=_SHIFT)
 
 
 class OccupancyMap:

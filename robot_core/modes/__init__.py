@@ -1,5 +1,6 @@
 """The six modes of the thesis's remote (Table 3.3), the e-stop above them, and the teleop input."""
 
+from robot_core.modes.balancing import BalanceConfig, Balancing
 from robot_core.modes.behaviours import (
     ModeBehaviour,
     ModeInputs,
@@ -7,12 +8,15 @@ from robot_core.modes.behaviours import (
     NotAvailable,
     ObstacleStop,
     TeleopWalk,
-    default_behaviours,
 )
+from robot_core.modes.defaults import default_behaviours
 from robot_core.modes.machine import ModeMachine, ModeTransition
+from robot_core.modes.sensor_touch import SensorTouch, TouchPhase, backoff_twist
 from robot_core.modes.teleop import TeleopInput
 
 __all__ = [
+    "BalanceConfig",
+    "Balancing",
     "ModeBehaviour",
     "ModeInputs",
     "ModeMachine",
@@ -20,7 +24,10 @@ __all__ = [
     "ModeTransition",
     "NotAvailable",
     "ObstacleStop",
+    "SensorTouch",
     "TeleopInput",
     "TeleopWalk",
+    "TouchPhase",
+    "backoff_twist",
     "default_behaviours",
 ]

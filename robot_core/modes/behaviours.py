@@ -1,24 +1,41 @@
-"""What each mode does with its inputs: a body twist request and a status line.
+"""What each mode does with its inputs: a body twist request, a posture, a status line.
 
-A behaviour is a small object with ``availability`` (can it run on this robot, and if not,
-why) and ``step(inputs) -> ModeOutput``. Modes that later work fills in are
-:class:`NotAvailable`: they hold the robot still and say so in the state; they never fake.
+A behaviour is a small object with ``available`` / ``reason`` (can it run on this robot, and
+if not, why), ``reset()`` (called when its button is pressed) and ``step(inputs) ->
+ModeOutput``. A mode this build cannot run is :class:`NotAvailable`: it holds the robot
+still and says so in the state; it never fakes.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 from robot_core.gait.engine import ZERO_TWIST, Twist
+from robot_core.kinematics import NEUTRAL_POSTURE, BodyPosture
 from robot_core.messages import Mode
 
 
 @dataclass(frozen=True)
 class ModeInputs:
+    """What robot-core knows at the start of a tick, for the active mode to act on."""
+
     now_s: float
     teleop: Twist | None
     """The fresh teleop request, or None when there is none (or it went stale)."""
+    contacts: tuple[bool, ...] = (True,) * 6
+    """Sensed ground contact per foot (FSR voltage over the threshold)."""
+    no_ground: tuple[int, ...] = ()
+    """Legs whose swing found no ground in the last tick (mode 3's gait reports it)."""
+    executed: Twist = ZERO_TWIST
+    """The twist the gait executed in the last tick."""
+    roll_rad: float = 0.0
+    pitch_rad: float = 0.0
+    """Body attitude from the IMU."""
+    roll_rate_rad_s: float = 0.0
+    pitch_rate_rad_s: float = 0.0
+    obstacle_ahead: bool | None = None
+    """Whether the camera sees an obstacle in the corridor ahead (None: no perception)."""
 
 
 @dataclass(frozen=True)
@@ -26,6 +43,14 @@ class ModeOutput:
     twist: Twist
     status: str
     immediate: bool = False
+    """Stop at once rather than ramp (only meaningful with a zero twist)."""
+    sense_ground: bool = False
+    """Let the gait feel for the ground with the foot sensors (mode 3)."""
+    posture: BodyPosture = NEUTRAL_POSTURE
+    switch_to: Mode | None = None
+    """Hand over to another mode (mode 2 ⇄ mode 4)."""
+    events: tuple[tuple[str, str], ...] = field(default=())
+    """(kind, text) events to publish."""
 
 
 class ModeBehaviour(Protocol):
@@ -37,6 +62,10 @@ class ModeBehaviour(Protocol):
         """Why the mode is not available (empty when it is)."""
         ...
 
+    def reset(self, handed_over_from: Mode | None = None) -> None:
+        """Start afresh: its button was pressed, or another mode handed over to it."""
+        ...
+
     def step(self, inputs: ModeInputs) -> ModeOutput: ...
 
 
@@ -45,6 +74,9 @@ class TeleopWalk:
 
     available = True
     reason = ""
+
+    def reset(self, handed_over_from: Mode | None = None) -> None:
+        pass
 
     def step(self, inputs: ModeInputs) -> ModeOutput:
         if inputs.teleop is None:
@@ -55,33 +87,41 @@ class TeleopWalk:
 
 
 class ObstacleStop:
-    """Mode 4 (R3): stop and stand. Mode 2 switches here when it sees an obstacle."""
+    """Mode 4 (R3): stop and stand. Mode 2 hands over here when it sees an obstacle and takes
+    back when the way is clear; pressed by hand, it just stops."""
 
     available = True
     reason = ""
 
+    def __init__(self) -> None:
+        self.from_mode_2 = False
+
+    def reset(self, handed_over_from: Mode | None = None) -> None:
+        self.from_mode_2 = handed_over_from is Mode.OBSTACLE_CHECK
+
     def step(self, inputs: ModeInputs) -> ModeOutput:
+        if self.from_mode_2 and inputs.obstacle_ahead is False:
+            self.from_mode_2 = False
+            return ModeOutput(
+                ZERO_TWIST,
+                "way clear: back to mode 2",
+                switch_to=Mode.OBSTACLE_CHECK,
+                events=(("obstacle", "way ahead clear: back to mode 2"),),
+            )
+        if self.from_mode_2:
+            return ModeOutput(ZERO_TWIST, "stopped: obstacle ahead", immediate=True)
         return ModeOutput(ZERO_TWIST, "stopped (obstacle stop)")
 
 
-@dataclass(frozen=True)
+@dataclass
 class NotAvailable:
-    """A mode this build cannot run yet: it holds still and its state says why."""
+    """A mode this build cannot run: it holds still and its state says why."""
 
     reason: str
     available: bool = False
 
+    def reset(self, handed_over_from: Mode | None = None) -> None:
+        pass
+
     def step(self, inputs: ModeInputs) -> ModeOutput:
         return ModeOutput(ZERO_TWIST, f"not available yet: {self.reason}", immediate=True)
-
-
-def default_behaviours() -> dict[Mode, ModeBehaviour]:
-    """The behaviours of the six modes in this build."""
-    return {
-        Mode.WALK: TeleopWalk(),
-        Mode.OBSTACLE_CHECK: NotAvailable("needs the depth camera and obstacle detection"),
-        Mode.SENSOR_TOUCH: NotAvailable("needs the foot force sensors"),
-        Mode.OBSTACLE_STOP: ObstacleStop(),
-        Mode.PLANNING: NotAvailable("needs mapping and the D* Lite planner"),
-        Mode.BALANCING: NotAvailable("needs IMU balancing through body IK"),
-    }

@@ -1,9 +1,10 @@
 """The mode machine: which of the six modes is active, and the e-stop that always wins.
 
-Pressing a button selects its mode whatever the current one (as on the thesis's remote); a
-mode that is not available can still be selected and then holds the robot still while its
-state says why. The e-stop is latched: while engaged it overrides every mode with an
-immediate stop, and only an explicit release clears it. Releasing does not restart motion:
+Pressing a button selects its mode whatever the current one (as on the thesis's remote) and
+restarts it; a mode that is not available can still be selected and then holds the robot
+still while its state says why. A mode may hand over to another (mode 2 → mode 4 on an
+obstacle, and back when the way is clear). The e-stop is latched: while engaged it overrides
+every mode with an immediate stop, and only an explicit release clears it. Releasing does not restart motion:
 the mode runs again from fresh inputs.
 """
 
@@ -43,6 +44,7 @@ class ModeMachine:
             raise InvalidCommand(f"mode must be 1–6, not {mode!r}") from None
         previous, self.mode = self.mode, selected
         behaviour = self.behaviours[selected]
+        behaviour.reset()
         note = "" if behaviour.available else f" (not available yet: {behaviour.reason})"
         return ModeTransition(previous, selected, self.estop, f"mode {int(selected)}{note}")
 
@@ -54,4 +56,8 @@ class ModeMachine:
     def step(self, inputs: ModeInputs) -> ModeOutput:
         if self.estop:
             return ModeOutput(ZERO_TWIST, "e-stop engaged", immediate=True)
-        return self.behaviours[self.mode].step(inputs)
+        output = self.behaviours[self.mode].step(inputs)
+        if output.switch_to is not None and output.switch_to is not self.mode:
+            previous, self.mode = self.mode, output.switch_to
+            self.behaviours[self.mode].reset(handed_over_from=previous)
+        return output

@@ -100,11 +100,12 @@ def fit_plane_lsq(points: FloatArray, up: FloatArray | None = None) -> Plane:
 
 
 def fit_sample(points: npt.ArrayLike, max_points: int, rng: np.random.Generator) -> FloatArray:
-    """At most ``max_points`` random rows (without replacement) of a (N, 3) array, keeping
-    only rows whose coordinates are all finite, as float64."""
+    """At most ``max_points`` random rows of a (N, 3) array (drawn with replacement when there
+    are more, which is cheaper and as good for a fit), keeping only rows whose coordinates are
+    all finite, as float64."""
     arr = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     if arr.shape[0] > max_points:
-        arr = arr[rng.choice(arr.shape[0], size=max_points, replace=False)]
+        arr = arr[rng.integers(0, arr.shape[0], size=max_points)]
     return arr[np.isfinite(arr).all(axis=1)]
 
 

@@ -17,6 +17,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from robot_core.errors import ConfigError
 from robot_core.perception.plane import (
@@ -62,7 +63,7 @@ class RansacConfig:
 
 def _best_plane(
     pts: FloatArray, cfg: RansacConfig, up: FloatArray, rng: np.random.Generator
-) -> tuple[Plane, FloatArray] | None:
+) -> tuple[Plane, npt.NDArray[np.bool_]] | None:
     """The best of ``cfg.iterations`` 3-point hypotheses, refit; with its inlier mask."""
     idx = random_triples(pts.shape[0], cfg.iterations, rng)
     normals, offsets, valid = triple_planes(pts[idx[:, 0]], pts[idx[:, 1]], pts[idx[:, 2]], up)

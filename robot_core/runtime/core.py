@@ -20,6 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from robot_core.config import RobotConfig
+from robot_core.contact import foot_contacts
 from robot_core.errors import InvalidCommand, JointLimitViolation, UnreachableTarget
 from robot_core.gait import (
     ZERO_TWIST,
@@ -31,7 +32,7 @@ from robot_core.gait import (
     initial_state,
 )
 from robot_core.hardware import Hardware, JointCommand, SensorFrame
-from robot_core.kinematics import BodyKinematics
+from robot_core.kinematics import NEUTRAL_POSTURE, BodyKinematics, BodyPosture
 from robot_core.messages import (
     MODE_BUTTONS,
     MODE_TITLES,
@@ -54,14 +55,15 @@ from robot_core.modes import (
 )
 from robot_core.modes.teleop import accept
 from robot_core.odometry import Pose2, body_motion_from_feet, integrate
-from robot_core.runtime.state import build_state
+from robot_core.runtime.state import build_state, quaternion_to_rpy
 
 log = logging.getLogger(__name__)
 
 FloatArray = npt.NDArray[np.float64]
 
-#: A foot counts as on the ground above this normal force (N). Later: the FSR threshold.
-CONTACT_FORCE_N = 0.5
+#: Largest change of the body posture (roll, pitch) in one tick: servos never get a jump.
+POSTURE_STEP_RAD = math.radians(1.0)
+POSTURE_STEP_M = 0.002
 
 
 class RobotCore:
@@ -81,7 +83,9 @@ class RobotCore:
         self.hardware = hardware
         self.kinematics = BodyKinematics(config)
         self.gait_params = GaitParams.from_config(config.gait, self.kinematics.neutral_feet)
-        self.modes = ModeMachine(behaviours or default_behaviours())
+        self.modes = ModeMachine(
+            behaviours or default_behaviours(config, hardware.info.has_foot_sensors)
+        )
         self.gait: GaitState = initial_state(self.gait_params)
         self.pose = Pose2()
         self.teleop: TeleopInput | None = None
@@ -104,7 +108,8 @@ class RobotCore:
         self.teleop = None
         self.deadman_tripped = False
         self.modes = ModeMachine(self.modes.behaviours)
-        self.output = self.modes.step(ModeInputs(self.now_s, None))
+        self.posture = NEUTRAL_POSTURE
+        self.output = self.modes.step(self._mode_inputs(None))
         self._state = self._publish_state()
         return self._state
 
@@ -168,10 +173,13 @@ class RobotCore:
             raise RuntimeError("RobotCore.reset() has not been called")
         now = self.now_s
         teleop = self._fresh_teleop(now)
-        self.output = self.modes.step(ModeInputs(now, teleop))
+        self.output = self.modes.step(self._mode_inputs(teleop))
+        for kind, text in self.output.events:
+            self.record_event(kind, text)
         # A tripped dead-man stops at once, like the e-stop, rather than ramping down.
         immediate = self.output.immediate or self.deadman_tripped
-        request = GaitRequest(self.output.twist, immediate=immediate)
+        contacts = foot_contacts(self.frame) if self.output.sense_ground else None
+        request = GaitRequest(self.output.twist, immediate=immediate, contacts=contacts)
         if self.modes.estop:
             # Frozen: the gait does not advance, the joints hold their targets.
             self.gait = dataclasses.replace(self.gait, twist=ZERO_TWIST)
@@ -187,6 +195,22 @@ class RobotCore:
         self._state = self._publish_state()
         return self._state
 
+    def _mode_inputs(self, teleop: Twist | None) -> ModeInputs:
+        assert self.frame is not None
+        roll, pitch, _ = quaternion_to_rpy(self.frame.imu.quaternion_xyzw)
+        gyro = self.frame.imu.angular_velocity_rad_s
+        return ModeInputs(
+            now_s=self.now_s,
+            teleop=teleop,
+            contacts=foot_contacts(self.frame),
+            no_ground=self.gait.no_ground,
+            executed=self.gait.twist,
+            roll_rad=roll,
+            pitch_rad=pitch,
+            roll_rate_rad_s=gyro[0],
+            pitch_rate_rad_s=gyro[1],
+        )
+
     def _fresh_teleop(self, now: float) -> Twist | None:
         if self.teleop is None:
             return None
@@ -199,8 +223,9 @@ class RobotCore:
         return None
 
     def _solve_ik(self, previous: GaitState) -> FloatArray:
+        self.posture = approach_posture(self.posture, self.output.posture, POSTURE_STEP_RAD)
         try:
-            targets = self.kinematics.ik(self.gait.feet)
+            targets = self.kinematics.ik(self.gait.feet, self.posture)
             check_joint_limits(targets, self.config)
         except (UnreachableTarget, JointLimitViolation) as exc:
             # Keep the last reachable pose rather than send a bad target.
@@ -252,7 +277,7 @@ class RobotCore:
             deadman_tripped=self.deadman_tripped,
             joint_targets=self.joint_targets,
             modes=self.mode_availability(),
-            contact_force_n=CONTACT_FORCE_N,
+            contacts=foot_contacts(self.frame),
         )
 
 
@@ -285,3 +310,16 @@ def check_joint_limits(q_rad: FloatArray, config: RobotConfig) -> None:
                 f"joint {i} target {math.degrees(value):.1f}° outside "
                 f"[{math.degrees(lo):.1f}°, {math.degrees(hi):.1f}°]"
             )
+
+
+def approach_posture(current: BodyPosture, target: BodyPosture, step_rad: float) -> BodyPosture:
+    """``current`` moved toward ``target`` by at most ``step_rad`` per angle (and 2 mm in z)."""
+
+    def toward(a: float, b: float, step: float) -> float:
+        return b if abs(b - a) <= step else a + math.copysign(step, b - a)
+
+    return BodyPosture(
+        toward(current.roll_rad, target.roll_rad, step_rad),
+        toward(current.pitch_rad, target.pitch_rad, step_rad),
+        toward(current.dz_m, target.dz_m, POSTURE_STEP_M),
+    )

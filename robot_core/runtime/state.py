@@ -53,7 +53,7 @@ def build_state(
     deadman_tripped: bool,
     joint_targets: npt.NDArray[np.float64],
     modes: tuple[ModeAvailability, ...],
-    contact_force_n: float,
+    contacts: tuple[bool, ...],
 ) -> RobotState:
     roll, pitch, yaw = quaternion_to_rpy(frame.imu.quaternion_xyzw)
     truth = frame.ground_truth
@@ -77,7 +77,7 @@ def build_state(
         pose_truth=pose_truth,
         joint_positions_rad=_floats(frame.joint_positions_rad),
         joint_targets_rad=_floats(joint_targets),
-        foot_contacts=tuple(bool(f > contact_force_n) for f in frame.foot_force_n),
+        foot_contacts=contacts,
         foot_force_n=_floats(frame.foot_force_n),
         swinging_legs=tuple(int(i) for i in np.flatnonzero(gait.swinging)),
         imu=ImuState(

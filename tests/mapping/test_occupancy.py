@@ -112,5 +112,5 @@ def test_traced_rays_are_connected_and_include_both_ends():
     assert mask[5, 5] and mask[30, 17] and mask[5, 35]
     assert mask[5, 5:36].all()  # an axis-aligned ray covers every cell on it
     xs, ys = np.nonzero(mask[:, :])
-    diag = [(x, y) for x, y in zip(xs, ys) if y < 18 and x > 5]
+    diag = [(x, y) for x, y in zip(xs, ys, strict=True) if y < 18 and x > 5]
     assert len(diag) >= 25  # ≥ one cell per column of the 25-cell-long diagonal ray

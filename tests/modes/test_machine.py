@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from robot_core.config import RobotConfig
 from robot_core.errors import InvalidCommand
 from robot_core.gait import Twist
 from robot_core.messages import BUTTON_MODES, MODE_BUTTONS, Mode
@@ -14,7 +15,7 @@ FORWARD = Twist(0.1, 0.0, 0.0)
 
 
 def machine() -> ModeMachine:
-    return ModeMachine(default_behaviours())
+    return ModeMachine(default_behaviours(RobotConfig()))
 
 
 def test_buttons_match_table_3_3() -> None:
@@ -46,9 +47,7 @@ def test_every_mode_can_be_selected_from_every_mode(mode: Mode) -> None:
         assert (t.previous, t.current, m.mode) == (start, mode, mode)
 
 
-@pytest.mark.parametrize(
-    "mode", [Mode.OBSTACLE_CHECK, Mode.SENSOR_TOUCH, Mode.PLANNING, Mode.BALANCING]
-)
+@pytest.mark.parametrize("mode", [Mode.OBSTACLE_CHECK, Mode.PLANNING])
 def test_unavailable_modes_hold_still_and_say_so(mode: Mode) -> None:
     m = machine()
     transition = m.press(int(mode))

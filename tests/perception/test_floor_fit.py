@@ -99,7 +99,9 @@ def test_wall_and_floor_is_found_with_the_thesis_parameters(method):
 
 def test_tilted_floor_is_recovered_accurately():
     rng = np.random.default_rng(4)
-    R = np.array([[math.cos(0.05), 0, math.sin(0.05)], [0, 1, 0], [-math.sin(0.05), 0, math.cos(0.05)]])
+    R = np.array(
+        [[math.cos(0.05), 0, math.sin(0.05)], [0, 1, 0], [-math.sin(0.05), 0, math.cos(0.05)]]
+    )
     t = np.array([0.0, 0.0, 0.03])
     pts = wall_and_floor(rng) @ R.T + t
     truth = FLOOR.transformed(R, t)
@@ -127,7 +129,7 @@ def test_frames_without_a_floor_are_reported_not_raised():
         assert isinstance(fit_floor(cloud(20, 1.0, rng), FLOOR, cfg, rng), NoFloor)
         assert success(fit_floor(mixed, FLOOR, cfg, rng))
     # A table top 0.3 m up is a plane, but not the floor the mount implies.
-    table = cloud(800, 1.0, rng) + [0.0, 0.0, 0.3]
+    table = cloud(800, 1.0, rng) + np.array([0.0, 0.0, 0.3])
     assert isinstance(fit_floor(table, FLOOR, FloorConfig(method="ransop"), rng), NoFloor)
 
 

@@ -110,9 +110,7 @@ def test_invalid_commands_are_refused_and_change_nothing(core: RobotCore, comman
     assert core.state == before
 
 
-@pytest.mark.parametrize(
-    "mode", [Mode.OBSTACLE_CHECK, Mode.SENSOR_TOUCH, Mode.PLANNING, Mode.BALANCING]
-)
+@pytest.mark.parametrize("mode", [Mode.OBSTACLE_CHECK, Mode.PLANNING])
 def test_unavailable_modes_report_and_hold_still(core: RobotCore, mode: Mode) -> None:
     core.submit(ModeCommand(mode=int(mode)))
     state = walk(core, 1.0)
