@@ -55,6 +55,25 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_bus_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """``core``, ``server`` and ``demo``; each imports its part only when it runs."""
+    from hexapod import launcher
+    from robot_core.bus.session import add_endpoint_arguments
+
+    p = sub.add_parser("core", help="run robot-core for one robot on the Zenoh bus")
+    launcher.add_core_arguments(p)
+    p.set_defaults(func=launcher.run_core)
+
+    p = sub.add_parser("server", help="run the console server (REST, WebSocket, web remote, 3D view)")
+    launcher.add_server_arguments(p)
+    add_endpoint_arguments(p)
+    p.set_defaults(func=launcher.run_server)
+
+    p = sub.add_parser("demo", help="robot-core with the sim plus the server; prints the URL")
+    launcher.add_demo_arguments(p)
+    p.set_defaults(func=launcher.run_demo)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="hexapod", description=__doc__)
     parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
@@ -72,6 +91,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="shorter runs")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_bench)
+
+    _add_bus_commands(sub)
 
     p = sub.add_parser("scenarios", help="list the scenarios")
     p.set_defaults(

@@ -46,6 +46,31 @@ def cmd_estop(robot_id: str) -> str:
     return f"{robot_prefix(robot_id)}/cmd/estop"
 
 
+def cmd_goal(robot_id: str) -> str:
+    """GoalCommand, sent as a query; robot-core replies a CommandReply."""
+    return f"{robot_prefix(robot_id)}/cmd/goal"
+
+
+def cmd_sim_box(robot_id: str) -> str:
+    """SimBoxCommand, sent as a query; robot-core replies a CommandReply (sim backends only)."""
+    return f"{robot_prefix(robot_id)}/cmd/sim/box"
+
+
+def map_(robot_id: str) -> str:
+    """MapUpdate, on change, ≤ 5 Hz."""
+    return f"{robot_prefix(robot_id)}/map"
+
+
+def nav(robot_id: str) -> str:
+    """NavStatus, on change and at 2 Hz."""
+    return f"{robot_prefix(robot_id)}/nav"
+
+
+def depth(robot_id: str) -> str:
+    """DepthPreview, ≤ 5 Hz."""
+    return f"{robot_prefix(robot_id)}/depth"
+
+
 def sim_scene(robot_id: str) -> str:
     """SceneInfo of the simulated world, about once a second (sim backends only)."""
     return f"{robot_prefix(robot_id)}/sim/scene"

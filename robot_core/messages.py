@@ -13,6 +13,8 @@ from __future__ import annotations
 from enum import IntEnum
 from typing import Final
 
+import zlib
+
 import msgspec
 import numpy as np
 import numpy.typing as npt
@@ -62,19 +64,27 @@ class Message(msgspec.Struct, frozen=True, kw_only=True, tag=True):
 
 
 class ArrayBlob(msgspec.Struct, frozen=True):
-    """A numpy array as raw bytes, shape and dtype string (e.g. ``"<f4"``)."""
+    """A numpy array as raw bytes, shape and dtype string (e.g. ``"<f4"``), optionally
+    zlib-compressed (``compression="zlib"``: maps are mostly one value and shrink 20–100×)."""
 
     data: bytes
     shape: tuple[int, ...]
     dtype: str
+    compression: str = ""
 
     @classmethod
-    def from_array(cls, array: npt.NDArray[np.generic]) -> ArrayBlob:
+    def from_array(cls, array: npt.NDArray[np.generic], compress: bool = False) -> ArrayBlob:
         contiguous = np.ascontiguousarray(array)
-        return cls(contiguous.tobytes(), tuple(contiguous.shape), contiguous.dtype.str)
+        raw = contiguous.tobytes()
+        if compress:
+            return cls(zlib.compress(raw, 6), tuple(contiguous.shape), contiguous.dtype.str, "zlib")
+        return cls(raw, tuple(contiguous.shape), contiguous.dtype.str)
 
     def to_array(self) -> npt.NDArray[np.generic]:
-        return np.frombuffer(self.data, dtype=np.dtype(self.dtype)).reshape(self.shape)
+        if self.compression not in ("", "zlib"):
+            raise ValueError(f"unknown array compression {self.compression!r}")
+        raw = zlib.decompress(self.data) if self.compression == "zlib" else self.data
+        return np.frombuffer(raw, dtype=np.dtype(self.dtype)).reshape(self.shape)
 
 
 # --- commands (console → robot) -------------------------------------------------------------
@@ -103,7 +113,35 @@ class EStopCommand(Message, frozen=True, kw_only=True):
     source: str = "api"
 
 
-Command = TeleopCommand | ModeCommand | EStopCommand
+class GoalCommand(Message, frozen=True, kw_only=True):
+    """Set the navigation goal (world frame), or cancel it. Refused (with the reason) when the
+    goal lies outside the map or inside an obstacle; the current goal is then kept."""
+
+    x_m: float = 0.0
+    y_m: float = 0.0
+    cancel: bool = False
+    source: str = "api"
+
+
+class SimBoxCommand(Message, frozen=True, kw_only=True):
+    """Add or remove a box obstacle in the simulated world ("drop a box here")."""
+
+    action: str
+    """``"add"`` or ``"remove"``."""
+    name: str
+    center_m: tuple[float, float, float] = (0.0, 0.0, 0.15)
+    size_m: tuple[float, float, float] = (0.3, 0.3, 0.3)
+    yaw_rad: float = 0.0
+
+
+class CommandReply(Message, frozen=True, kw_only=True):
+    """robot-core's answer to a command sent as a query: accepted, or refused and why."""
+
+    ok: bool
+    reason: str = ""
+
+
+Command = TeleopCommand | ModeCommand | EStopCommand | GoalCommand | SimBoxCommand
 
 
 # --- state (robot → console) ----------------------------------------------------------------
@@ -208,6 +246,50 @@ class SceneInfo(Message, frozen=True, kw_only=True):
     boxes: tuple[SceneBox, ...] = ()
 
 
+# --- world model (robot → console) ----------------------------------------------------------
+
+
+class MapUpdate(Message, frozen=True, kw_only=True):
+    """The occupancy map (``CellState`` codes, ``[ix, iy]``) and the planning map
+    (``PlanCell`` codes), sent when they changed, at most 5 Hz. Grids are centred on the start:
+    cell (ix, iy) covers x ∈ [min_m + ix·res, min_m + (ix+1)·res), likewise y."""
+
+    robot_id: str
+    version: int
+    occupancy: ArrayBlob
+    occupancy_resolution_m: float
+    planning: ArrayBlob
+    planning_resolution_m: float
+    floor_found: bool = True
+    floor_normal: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    floor_offset_m: float = 0.0
+    """The fitted floor in the world frame: n·p + offset = 0."""
+
+
+class NavStatus(Message, frozen=True, kw_only=True):
+    """Mode 5: goal, planned path (world frame), the walked trail and the status line."""
+
+    robot_id: str
+    status: str
+    """``idle``, ``planning``, ``following``, ``no path``, ``goal reached``."""
+    detail: str = ""
+    goal_xy_m: tuple[float, float] | None = None
+    path_xy_m: tuple[tuple[float, float], ...] = ()
+    path_length_m: float = 0.0
+    replans: int = 0
+    route_changes: int = 0
+    trail_xy_m: tuple[tuple[float, float], ...] = ()
+
+
+class DepthPreview(Message, frozen=True, kw_only=True):
+    """A small depth image for the console: uint8, 0 = no return, 1–255 over the valid range."""
+
+    robot_id: str
+    image: ArrayBlob
+    min_range_m: float
+    max_range_m: float
+
+
 ALL_MESSAGES: Final[tuple[type[Message], ...]] = (
     TeleopCommand,
     ModeCommand,
@@ -216,4 +298,10 @@ ALL_MESSAGES: Final[tuple[type[Message], ...]] = (
     Event,
     Heartbeat,
     SceneInfo,
+    GoalCommand,
+    SimBoxCommand,
+    CommandReply,
+    MapUpdate,
+    NavStatus,
+    DepthPreview,
 )

@@ -1,28 +1,66 @@
 """PyBullet stand-in for the PhantomX: the URDF, scenes, the world and ``SimHardware``."""
 
 from sim.backend import create_hardware
+from sim.fsr import FSR_ADC_KEY, FSR_VOLTAGE_KEY, FsrSensor
 from sim.hardware import GRAVITY_M_S2, SimHardware
 from sim.model import RobotHandles, link_names, load_robot, robot_urdf
-from sim.scenes import Box, Scene, get_scene, register_scene, scene_names
-from sim.sensors import DEPTH_KEY, JOINT_TORQUE_KEY, SimSensor
+from sim.scenes import (
+    Box,
+    Platform,
+    RockMotion,
+    Scene,
+    TiltMotion,
+    get_scene,
+    register_scene,
+    scene_names,
+)
+from sim.sensors import (
+    DEPTH_KEY,
+    DEPTH_STAMP_KEY,
+    JOINT_TORQUE_KEY,
+    PLATFORM_RPY_KEY,
+    SimSensor,
+)
+from sim.terrain import (
+    obstacle_box_scene,
+    rock_platform_scene,
+    step_down_scene,
+    stone_scene,
+    table_scene,
+    tilt_platform_scene,
+)
 from sim.world import FLOOR_NAME, SimWorld
 
 __all__ = [
     "DEPTH_KEY",
+    "DEPTH_STAMP_KEY",
     "FLOOR_NAME",
+    "FSR_ADC_KEY",
+    "FSR_VOLTAGE_KEY",
     "GRAVITY_M_S2",
     "JOINT_TORQUE_KEY",
+    "PLATFORM_RPY_KEY",
     "Box",
+    "FsrSensor",
+    "Platform",
     "RobotHandles",
+    "RockMotion",
     "Scene",
     "SimHardware",
     "SimSensor",
     "SimWorld",
+    "TiltMotion",
     "create_hardware",
     "get_scene",
     "link_names",
     "load_robot",
+    "obstacle_box_scene",
     "register_scene",
     "robot_urdf",
+    "rock_platform_scene",
     "scene_names",
+    "step_down_scene",
+    "stone_scene",
+    "table_scene",
+    "tilt_platform_scene",
 ]

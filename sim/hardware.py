@@ -16,7 +16,13 @@ Sensors, in the frames of :mod:`robot_core.hardware.interface`:
   finite-differenced over the control period (≈ (0, 0, +9.81) m/s² at rest);
 - feet: normal force (N) on each foot sphere, averaged over the substeps of the period;
 - ground truth: body pose and linear velocity (world), and ``non_foot_contacts``: every robot
-  link other than a foot that touched anything (floor or box) during the period.
+  link other than a foot that touched anything (floor, box, platform) during the period; in a
+  scene with a platform, ``extras["platform_rpy_rad"]`` is the plate's true (roll, pitch, yaw).
+  :meth:`SimHardware.link_positions_m`, :meth:`~SimHardware.foot_positions_m` and
+  :meth:`~SimHardware.link_aabbs_m` give every link's place in the world on demand.
+
+The world's platform moves on its schedule in sim time (``stamp_s``), set before every physics
+substep; it is level while a reset settles.
 
 Everything is deterministic: a reset rebuilds the simulation, so the same seed and the same
 commands give identical frames, in one instance or in two.
@@ -48,7 +54,7 @@ from robot_core.kinematics import BodyKinematics, standing_joint_angles
 from robot_core.model import N_JOINTS, N_LEGS
 from sim.model import RobotHandles, load_robot, robot_urdf
 from sim.scenes import Scene, get_scene
-from sim.sensors import DEPTH_KEY, JOINT_TORQUE_KEY, SimSensor
+from sim.sensors import DEPTH_KEY, JOINT_TORQUE_KEY, PLATFORM_RPY_KEY, SimSensor
 from sim.world import SimWorld
 
 log = logging.getLogger(__name__)
@@ -120,9 +126,10 @@ class SimHardware:
     def reset(self, joint_positions_rad: FloatArray, seed: int | None = None) -> SensorFrame:
         """Rebuild the world, stand the robot at the origin in ``joint_positions_rad``, settle.
 
-        The body is placed level, facing +x, so that the lowest foot sphere touches the floor
-        (or the body plate rests on it if the pose lifts every foot). The robot then holds the
-        pose for ``config.sim.settle_s`` before the returned frame (``stamp_s`` = 0).
+        The body is placed level, facing +x, so that the lowest foot sphere touches the scene's
+        start surface (``Scene.start_height_m`` above the floor), or the body plate rests on it
+        if the pose lifts every foot. The robot then holds the pose for ``config.sim.settle_s``
+        before the returned frame (``stamp_s`` = 0).
         """
         self._check_open()
         q = checked_positions(self.config.leg, joint_positions_rad)
@@ -137,7 +144,8 @@ class SimHardware:
         )
         p.setGravity(0.0, 0.0, -GRAVITY_M_S2, physicsClientId=cid)
         self.world.build()
-        self.robot = load_robot(cid, self._urdf_path, (0.0, 0.0, self.spawn_height_m(q)))
+        spawn_z = self.world.start_height_m + self.spawn_height_m(q)
+        self.robot = load_robot(cid, self._urdf_path, (0.0, 0.0, spawn_z))
         self._configure_dynamics()
         for joint, angle in zip(self.robot.joint_indices, q, strict=True):
             p.resetJointState(self.robot_id, joint, float(angle), 0.0, physicsClientId=cid)
@@ -148,7 +156,7 @@ class SimHardware:
         contacts: tuple[str, ...] = ()
         for _ in range(settle_ticks):
             self._prev_velocity = self._base_velocity()[0]
-            forces, contacts = self._advance()
+            forces, contacts = self._advance(None)
         self._step_count = 0
         for sensor in self.sensors:
             sensor.reset(self)
@@ -160,7 +168,7 @@ class SimHardware:
         q = checked_positions(self.config.leg, command.positions_rad)
         self._set_targets(q)
         self._prev_velocity = self._base_velocity()[0]
-        forces, contacts = self._advance()
+        forces, contacts = self._advance(self.stamp_s)
         self._step_count += 1
         return self._read(forces, contacts)
 
@@ -194,6 +202,54 @@ class SimHardware:
         on_feet = -lowest_foot + self.config.sim.foot_radius_m
         on_belly = self.config.body.thickness_m / 2.0
         return max(on_feet, on_belly) + SPAWN_CLEARANCE_M
+
+    def link_positions_m(self) -> dict[str, FloatArray]:
+        """Ground truth: the world position (m) of every link frame, by URDF link name.
+
+        ``"body"`` is the body centre; ``"<LEG>_foot"`` the foot sphere's centre (the FK foot
+        point); the others are the joint origins of the links (see :mod:`sim.model`).
+        """
+        self._check_open()
+        cid, body = self.client_id, self.robot_id
+        out = {"body": self._body_origin_m()}
+        links = [i for i in self.robot.link_names if i >= 0]
+        states = p.getLinkStates(body, links, computeForwardKinematics=True, physicsClientId=cid)
+        for link, state in zip(links, states, strict=True):
+            out[self.robot.link_names[link]] = np.asarray(state[4], dtype=np.float64)
+        return out
+
+    def foot_positions_m(self) -> FloatArray:
+        """Ground truth: (6, 3) world positions (m) of the foot-sphere centres, leg order."""
+        self._check_open()
+        states = p.getLinkStates(
+            self.robot_id,
+            list(self.robot.foot_links),
+            computeForwardKinematics=True,
+            physicsClientId=self.client_id,
+        )
+        return np.array([s[4] for s in states], dtype=np.float64)
+
+    def link_aabbs_m(self) -> dict[str, tuple[FloatArray, FloatArray]]:
+        """Ground truth: every link's world axis-aligned bounding box (min, max corners, m).
+
+        The boxes enclose the collision shapes (PyBullet adds a small margin), so "no part of
+        the robot left the table top" is ``max over links of aabb_min.z > table height − ε``.
+        """
+        self._check_open()
+        out: dict[str, tuple[FloatArray, FloatArray]] = {}
+        for link, name in self.robot.link_names.items():
+            lo, hi = p.getAABB(self.robot_id, link, physicsClientId=self.client_id)
+            out[name] = (np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64))
+        return out
+
+    def _body_origin_m(self) -> FloatArray:
+        """World position (m) of the body link frame (PyBullet reports the inertial frame)."""
+        cid, body = self.client_id, self.robot_id
+        pos, orn = p.getBasePositionAndOrientation(body, physicsClientId=cid)
+        info = p.getDynamicsInfo(body, -1, physicsClientId=cid)
+        inv_pos, inv_orn = p.invertTransform(info[3], info[4])
+        origin, _ = p.multiplyTransforms(pos, orn, inv_pos, inv_orn)
+        return np.asarray(origin, dtype=np.float64)
 
     def _check_open(self) -> None:
         if self._closed:
@@ -232,13 +288,16 @@ class SimHardware:
             physicsClientId=self.client_id,
         )
 
-    def _advance(self) -> tuple[FloatArray, tuple[str, ...]]:
-        """Run one control period of physics; mean foot forces (N) and non-foot contacts."""
+    def _advance(self, start_s: float | None) -> tuple[FloatArray, tuple[str, ...]]:
+        """Run one control period of physics from sim time ``start_s`` (``None``: settling,
+        the platform stays level); mean foot forces (N) and non-foot contacts."""
         cid, body = self.client_id, self.robot_id
         slot = {link: i for i, link in enumerate(self.robot.foot_links)}
         forces = [0.0] * N_LEGS
         touched: set[int] = set()
-        for _ in range(self.substeps):
+        for k in range(self.substeps):
+            t_s = 0.0 if start_s is None else start_s + (k + 1) * self.physics_dt_s
+            self.world.drive(t_s)
             p.stepSimulation(physicsClientId=cid)
             for contact in p.getContactPoints(bodyA=body, physicsClientId=cid):
                 link = contact[3]
@@ -289,6 +348,8 @@ class SimHardware:
             ),
             extras={JOINT_TORQUE_KEY: torque},
         )
+        if self.world.platform is not None:
+            frame.extras[PLATFORM_RPY_KEY] = np.array(self.world.platform.rpy_rad())
         for sensor in self.sensors:
             frame.extras.update(sensor.read(self, frame))
         return frame

@@ -1,10 +1,12 @@
-"""Scenes as pure data: the floor and the boxes of a world, and the registry that names them.
+"""Scenes as pure data: the floor, the boxes and a moving platform, and the registry naming them.
 
 All coordinates are in the world frame (x forward at start, y left, z up; the robot starts at
-the origin facing +x). A :class:`Box` is a cuboid given by its centre, full size and yaw; a box
-of zero mass is static, any other mass makes it a dynamic body that can be pushed or dropped.
-Walls, platforms and table tops are all boxes. :mod:`sim.world` turns a scene into PyBullet
-bodies.
+the origin facing +x, standing on the scene's start surface at ``Scene.start_height_m``). A
+:class:`Box` is a cuboid given by its centre, full size and yaw; a box of zero mass is static,
+any other mass makes it a dynamic body that can be pushed or dropped. Walls, slabs, stones and
+table tops are all boxes. A :class:`Platform` is a plate that tilts about a pivot on its top
+surface following a :class:`TiltMotion` or :class:`RockMotion` (functions of sim time).
+:mod:`sim.world` turns a scene into PyBullet bodies; :mod:`sim.terrain` has the terrain scenes.
 
 Add a scene by building a :class:`Scene` and calling :func:`register_scene` (or adding it to
 ``_BUILTIN`` below); names are unique.
@@ -36,6 +38,8 @@ class Box:
     mass_kg: float = 0.0
     """0 for a static box; otherwise the box is dynamic."""
     color: Rgba = GREY
+    shiny: bool = False
+    """A mirror-like surface: the depth camera gets no return from it (thesis 2.3)."""
 
     def __post_init__(self) -> None:
         if not self.name:
@@ -63,16 +67,138 @@ class Box:
         return math.hypot(ox, oy)
 
 
+MAX_PLATFORM_TILT_RAD = math.radians(10.0)
+"""Largest roll or pitch (rad) a platform motion may reach."""
+
+
+def _smoothstep(u: float) -> tuple[float, float]:
+    """Cosine ramp 0 → 1 over u ∈ [0, 1] and its derivative d/du (zero at both ends)."""
+    if u <= 0.0:
+        return 0.0, 0.0
+    if u >= 1.0:
+        return 1.0, 0.0
+    return 0.5 - 0.5 * math.cos(math.pi * u), 0.5 * math.pi * math.sin(math.pi * u)
+
+
+@dataclass(frozen=True)
+class TiltMotion:
+    """Level until ``start_s``, then a cosine ramp to (roll, pitch) over ``ramp_s``, then held.
+
+    Angles (rad) are those of the platform in the world: ``R = R_y(pitch) · R_x(roll)``, i.e.
+    roll, pitch of the ZYX convention with zero yaw (pitch > 0 tips the +x edge down).
+    """
+
+    roll_rad: float = 0.0
+    pitch_rad: float = 0.0
+    start_s: float = 1.0
+    ramp_s: float = 3.0
+
+    def __post_init__(self) -> None:
+        _check_tilt(self.roll_rad, self.pitch_rad)
+        if self.start_s < 0.0 or self.ramp_s <= 0.0:
+            raise ConfigError("tilt motion: start_s must be >= 0 and ramp_s > 0")
+
+    def state(self, t_s: float) -> tuple[tuple[float, float], tuple[float, float]]:
+        """((roll, pitch) in rad, their rates in rad/s) at sim time ``t_s``."""
+        e, de = _smoothstep((t_s - self.start_s) / self.ramp_s)
+        rate = de / self.ramp_s
+        return (
+            (self.roll_rad * e, self.pitch_rad * e),
+            (self.roll_rad * rate, self.pitch_rad * rate),
+        )
+
+
+@dataclass(frozen=True)
+class RockMotion:
+    """Sinusoidal rocking: ``A · env(t) · sin(2π f (t − start_s) + phase)`` for roll and pitch.
+
+    The envelope ``env`` ramps from 0 to 1 over ``ramp_s`` after ``start_s`` (no jerk at the
+    start); pitch runs ``pitch_phase_rad`` ahead of roll.
+    """
+
+    roll_amplitude_rad: float = 0.0
+    pitch_amplitude_rad: float = math.radians(8.0)
+    frequency_hz: float = 0.2
+    pitch_phase_rad: float = 0.0
+    start_s: float = 1.0
+    ramp_s: float = 2.0
+
+    def __post_init__(self) -> None:
+        _check_tilt(self.roll_amplitude_rad, self.pitch_amplitude_rad)
+        if self.frequency_hz <= 0.0 or self.start_s < 0.0 or self.ramp_s <= 0.0:
+            raise ConfigError("rock motion: frequency_hz, ramp_s must be > 0, start_s >= 0")
+
+    def state(self, t_s: float) -> tuple[tuple[float, float], tuple[float, float]]:
+        """((roll, pitch) in rad, their rates in rad/s) at sim time ``t_s``."""
+        tau = t_s - self.start_s
+        if tau <= 0.0:
+            return (0.0, 0.0), (0.0, 0.0)
+        e, de = _smoothstep(tau / self.ramp_s)
+        de /= self.ramp_s
+        w = 2.0 * math.pi * self.frequency_hz
+        out: list[tuple[float, float]] = []
+        for amplitude, phase in (
+            (self.roll_amplitude_rad, 0.0),
+            (self.pitch_amplitude_rad, self.pitch_phase_rad),
+        ):
+            s, c = math.sin(w * tau + phase), math.cos(w * tau + phase)
+            out.append((amplitude * e * s, amplitude * (de * s + e * w * c)))
+        return (out[0][0], out[1][0]), (out[0][1], out[1][1])
+
+
+def _check_tilt(roll_rad: float, pitch_rad: float) -> None:
+    limit = MAX_PLATFORM_TILT_RAD + 1e-12
+    if not (abs(roll_rad) <= limit and abs(pitch_rad) <= limit):
+        raise ConfigError("platform tilt must stay within ±10° about each axis")
+
+
+@dataclass(frozen=True)
+class Platform:
+    """A plate that tilts about ``pivot_m``, the centre of its top surface (m, world).
+
+    ``size_m`` is its full (x, y, thickness); the pivot must be high enough that the tilted
+    plate clears the floor. The robot starting on it stands at ``pivot_m``'s height.
+    """
+
+    name: str
+    pivot_m: Vec3
+    size_m: Vec3
+    motion: TiltMotion | RockMotion
+    color: Rgba = WOOD
+
+    def __post_init__(self) -> None:
+        if min(self.size_m) <= 0.0:
+            raise ConfigError(f"platform {self.name!r}: every size must be > 0")
+        # Lowest point of the plate at the largest roll and pitch: a corner's drop plus the
+        # thickness (for R_y(p) R_x(r): |Δz| <= (a + b) sin(10°) + t).
+        half_x, half_y, thickness = self.size_m[0] / 2, self.size_m[1] / 2, self.size_m[2]
+        drop = (half_x + half_y) * math.sin(MAX_PLATFORM_TILT_RAD) + thickness
+        if self.pivot_m[2] < drop + 0.01:
+            raise ConfigError(f"platform {self.name!r}: pivot too low, a tilted edge hits the floor")
+
+
 @dataclass(frozen=True)
 class Scene:
-    """A floor (its friction; ``None`` means ``config.sim.floor_friction``) and boxes on it."""
+    """A floor (its friction; ``None`` means ``config.sim.floor_friction``), boxes, a platform.
+
+    The robot starts at the origin facing +x with its feet on a surface ``start_height_m``
+    above the floor (a slab, a table top, the platform's top). ``shiny_floor`` makes the
+    floor return no depth.
+    """
 
     name: str
     boxes: tuple[Box, ...] = ()
     floor_friction: float | None = None
     description: str = ""
+    start_height_m: float = 0.0
+    platform: Platform | None = None
+    shiny_floor: bool = False
 
     def __post_init__(self) -> None:
+        if self.start_height_m < 0.0 or not math.isfinite(self.start_height_m):
+            raise ConfigError(f"scene {self.name!r}: start_height_m must be finite and >= 0")
+        if self.platform is not None and self.platform.name in {b.name for b in self.boxes}:
+            raise ConfigError(f"scene {self.name!r}: the platform's name is also a box's")
         names = [box.name for box in self.boxes]
         duplicates = sorted({n for n in names if names.count(n) > 1})
         if duplicates:

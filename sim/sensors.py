@@ -9,7 +9,7 @@ change on every reset (the simulation is rebuilt), so a plug-in must look them u
 :meth:`SimSensor.reset`, not in its constructor.
 
 Extras keys are the plug-in's contract with robot-core; name them with units like every other
-field. :data:`DEPTH_KEY` is reserved for the depth camera.
+field. :data:`DEPTH_KEY` and :data:`DEPTH_STAMP_KEY` are reserved for the depth camera.
 """
 
 from __future__ import annotations
@@ -24,6 +24,10 @@ if TYPE_CHECKING:
 
 DEPTH_KEY = "depth_m"
 """Extras key of the depth image (H, W) in metres along the optical axis."""
+DEPTH_STAMP_KEY = "depth_stamp_s"
+"""Extras key of the capture time (s, backend time) of the depth image in the same frame."""
+PLATFORM_RPY_KEY = "platform_rpy_rad"
+"""Extras key the simulator fills in scenes with a platform: its true (roll, pitch, yaw) (rad)."""
 JOINT_TORQUE_KEY = "joint_torque_nm"
 """Extras key the simulator itself fills: the motor torque of each joint (N·m, joint order)."""
 

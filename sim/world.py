@@ -1,9 +1,10 @@
-"""A :class:`~sim.scenes.Scene` built in a PyBullet client: the floor and named boxes.
+"""A :class:`~sim.scenes.Scene` built in a PyBullet client: the floor, named boxes, a platform.
 
 Boxes can be added and removed by name at any time, also while the robot runs. The world keeps
 its boxes as data (their spawn poses), so :meth:`SimWorld.build` re-creates the same world after
 ``resetSimulation``: a box added at runtime stays part of the world until it is removed, and a
-dynamic box comes back at its spawn pose on a reset.
+dynamic box comes back at its spawn pose on a reset. The scene's platform (if any) is driven by
+:meth:`SimWorld.drive` before every physics substep, in lockstep with the simulation.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import math
 
 import pybullet as p
 
+from sim.platforms import PlatformBody
 from sim.scenes import Box, Scene
 
 log = logging.getLogger(__name__)
@@ -35,6 +37,8 @@ class SimWorld:
         self.floor_id = -1
         self._boxes: dict[str, Box] = {box.name: box for box in scene.boxes}
         self._body_ids: dict[str, int] = {}
+        self.platform: PlatformBody | None = None
+        """The scene's platform as built (``None`` without one); rebuilt by :meth:`build`."""
 
     @property
     def scene(self) -> Scene:
@@ -46,6 +50,7 @@ class SimWorld:
     def build(self) -> None:
         """Create the floor and every box in the client (call after ``resetSimulation``)."""
         self._body_ids.clear()
+        self.platform = None
         cid = self.client_id
         collision = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid)
         visual = p.createVisualShape(
@@ -66,6 +71,25 @@ class SimWorld:
         )
         for box in self._boxes.values():
             self._body_ids[box.name] = self._create(box)
+        if self._scene.platform is not None:
+            self.platform = PlatformBody(cid, self._scene.platform, self.floor_friction)
+
+    @property
+    def start_height_m(self) -> float:
+        """Height (m) of the surface the robot starts on (0 = the floor)."""
+        return self._scene.start_height_m
+
+    def drive(self, t_s: float) -> None:
+        """Move the platform (if any) to its schedule at sim time ``t_s`` (s since the reset)."""
+        if self.platform is not None:
+            self.platform.drive(t_s)
+
+    def shiny_body_ids(self) -> frozenset[int]:
+        """PyBullet ids of the bodies the depth camera gets no return from (valid until reset)."""
+        ids = {self._body_ids[name] for name, box in self._boxes.items() if box.shiny}
+        if self._scene.shiny_floor:
+            ids.add(self.floor_id)
+        return frozenset(ids)
 
     def _create(self, box: Box) -> int:
         cid = self.client_id
@@ -89,7 +113,12 @@ class SimWorld:
 
     def add_box(self, box: Box) -> int:
         """Add ``box`` now; returns its PyBullet body id. Names are unique."""
-        if box.name in self._boxes or box.name == FLOOR_NAME:
+        platform = self._scene.platform
+        if (
+            box.name in self._boxes
+            or box.name == FLOOR_NAME
+            or (platform is not None and box.name == platform.name)
+        ):
             raise ValueError(f"a box named {box.name!r} is already in the world")
         self._boxes[box.name] = box
         self._body_ids[box.name] = self._create(box)
@@ -126,6 +155,8 @@ class SimWorld:
         """Name of the floor or box with PyBullet id ``body_id``; ``None`` for other bodies."""
         if body_id == self.floor_id:
             return FLOOR_NAME
+        if self.platform is not None and body_id == self.platform.body_id:
+            return self.platform.platform.name
         for name, body in self._body_ids.items():
             if body == body_id:
                 return name

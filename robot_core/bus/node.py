@@ -23,6 +23,7 @@ from collections.abc import Callable, Sequence
 from types import FrameType
 from typing import Protocol
 
+import msgspec
 import zenoh
 
 from robot_core import codec, keys
@@ -116,7 +117,7 @@ class RobotNode:
             self._events_pub.put(codec.encode(event))
         if self._scene is not None and self._ticks % SCENE_EVERY_TICKS == 0:
             self._scene_seq += 1
-            scene = dataclasses.replace(self._scene, stamp_s=time.time(), seq=self._scene_seq)
+            scene = msgspec.structs.replace(self._scene, stamp_s=time.time(), seq=self._scene_seq)
             self._scene_pub.put(codec.encode(scene))
         self._ticks += 1
 

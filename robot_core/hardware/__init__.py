@@ -6,6 +6,7 @@ from robot_core.hardware.interface import (
     HardwareInfo,
     ImuReading,
     JointCommand,
+    SceneEditor,
     SensorFrame,
 )
 from robot_core.hardware.registry import available_backends, create_hardware
@@ -16,6 +17,7 @@ __all__ = [
     "HardwareInfo",
     "ImuReading",
     "JointCommand",
+    "SceneEditor",
     "SensorFrame",
     "available_backends",
     "create_hardware",

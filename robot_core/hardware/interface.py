@@ -93,3 +93,22 @@ class Hardware(Protocol):
     def close(self) -> None:
         """Release every resource; calling it twice is harmless."""
         ...
+
+
+@runtime_checkable
+class SceneEditor(Protocol):
+    """A backend whose world can be changed while it runs (the simulator): boxes by name."""
+
+    def add_box(
+        self,
+        name: str,
+        center_m: tuple[float, float, float],
+        size_m: tuple[float, float, float],
+        yaw_rad: float = 0.0,
+    ) -> None:
+        """Add a static box; raises ``ValueError`` for a taken name or a bad size."""
+        ...
+
+    def remove_box(self, name: str) -> None:
+        """Remove a box; raises ``ValueError`` naming the box when there is none."""
+        ...

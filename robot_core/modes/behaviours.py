@@ -11,9 +11,37 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Protocol
 
+import numpy as np
+import numpy.typing as npt
+
 from robot_core.gait.engine import ZERO_TWIST, Twist
 from robot_core.kinematics import NEUTRAL_POSTURE, BodyPosture
 from robot_core.messages import Mode
+from robot_core.odometry import Pose2
+
+
+class WorldView(Protocol):
+    """What modes may ask of robot-core's world model (read only)."""
+
+    @property
+    def version(self) -> int:
+        """Bumped on every map update."""
+        ...
+
+    def planning_map(self) -> npt.NDArray[np.uint8]: ...
+
+    def obstacle_ahead(self, pose: Pose2, corridor: CorridorConfig) -> bool: ...
+
+
+@dataclass(frozen=True)
+class CorridorConfig:
+    """Mode 2's look-ahead: obstacles in a corridor as wide as the robot, straight ahead."""
+
+    distance_m: float = 0.9
+    """How far ahead of the body centre an obstacle stops the robot."""
+    half_width_m: float = 0.3
+    start_m: float = 0.2
+    """Where the corridor starts ahead of the body centre (the body's own front)."""
 
 
 @dataclass(frozen=True)
@@ -34,8 +62,10 @@ class ModeInputs:
     """Body attitude from the IMU."""
     roll_rate_rad_s: float = 0.0
     pitch_rate_rad_s: float = 0.0
-    obstacle_ahead: bool | None = None
-    """Whether the camera sees an obstacle in the corridor ahead (None: no perception)."""
+    pose: Pose2 = field(default_factory=Pose2)
+    """The robot's planar pose (odometry)."""
+    world: WorldView | None = None
+    """The world model, when the robot has a depth camera."""
 
 
 @dataclass(frozen=True)
@@ -93,14 +123,18 @@ class ObstacleStop:
     available = True
     reason = ""
 
-    def __init__(self) -> None:
-        self.from_mode_2 = False
-
     def reset(self, handed_over_from: Mode | None = None) -> None:
         self.from_mode_2 = handed_over_from is Mode.OBSTACLE_CHECK
 
+    def __init__(self, corridor: CorridorConfig | None = None) -> None:
+        self.corridor = corridor or CorridorConfig()
+        self.from_mode_2 = False
+
     def step(self, inputs: ModeInputs) -> ModeOutput:
-        if self.from_mode_2 and inputs.obstacle_ahead is False:
+        clear = inputs.world is not None and not inputs.world.obstacle_ahead(
+            inputs.pose, self.corridor
+        )
+        if self.from_mode_2 and clear:
             self.from_mode_2 = False
             return ModeOutput(
                 ZERO_TWIST,

@@ -1,4 +1,4 @@
-"""The behaviours of the six modes in this build."""
+"""The behaviours of the six modes, given what the hardware can do."""
 
 from __future__ import annotations
 
@@ -6,22 +6,29 @@ from robot_core.config import RobotConfig
 from robot_core.messages import Mode
 from robot_core.modes.balancing import Balancing
 from robot_core.modes.behaviours import ModeBehaviour, NotAvailable, ObstacleStop, TeleopWalk
+from robot_core.modes.obstacle_check import ObstacleCheck
+from robot_core.modes.planning import PlanningMode
 from robot_core.modes.sensor_touch import SensorTouch
+from robot_core.navigation import Navigator
 
 
 def default_behaviours(
-    config: RobotConfig, has_foot_sensors: bool = True
+    config: RobotConfig,
+    has_foot_sensors: bool = True,
+    has_depth_camera: bool = False,
+    navigator: Navigator | None = None,
 ) -> dict[Mode, ModeBehaviour]:
-    sensor_touch: ModeBehaviour = (
-        SensorTouch(config.gait)
-        if has_foot_sensors
-        else NotAvailable("this hardware has no foot force sensors")
-    )
+    """Modes the hardware cannot support are :class:`NotAvailable` and say why."""
+    no_camera = "this hardware has no depth camera"
     return {
         Mode.WALK: TeleopWalk(),
-        Mode.OBSTACLE_CHECK: NotAvailable("needs the depth camera and obstacle detection"),
-        Mode.SENSOR_TOUCH: sensor_touch,
+        Mode.OBSTACLE_CHECK: ObstacleCheck() if has_depth_camera else NotAvailable(no_camera),
+        Mode.SENSOR_TOUCH: SensorTouch(config.gait)
+        if has_foot_sensors
+        else NotAvailable("this hardware has no foot force sensors"),
         Mode.OBSTACLE_STOP: ObstacleStop(),
-        Mode.PLANNING: NotAvailable("needs mapping and the D* Lite planner"),
+        Mode.PLANNING: PlanningMode(navigator or Navigator())
+        if has_depth_camera
+        else NotAvailable(no_camera),
         Mode.BALANCING: Balancing(),
     }

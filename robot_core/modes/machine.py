@@ -4,8 +4,8 @@ Pressing a button selects its mode whatever the current one (as on the thesis's 
 restarts it; a mode that is not available can still be selected and then holds the robot
 still while its state says why. A mode may hand over to another (mode 2 → mode 4 on an
 obstacle, and back when the way is clear). The e-stop is latched: while engaged it overrides
-every mode with an immediate stop, and only an explicit release clears it. Releasing does not restart motion:
-the mode runs again from fresh inputs.
+every mode with an immediate stop, and only an explicit release clears it. Releasing does
+not restart motion: the mode runs again from fresh inputs.
 """
 
 from __future__ import annotations

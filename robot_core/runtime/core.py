@@ -31,7 +31,7 @@ from robot_core.gait import (
     gait_step,
     initial_state,
 )
-from robot_core.hardware import Hardware, JointCommand, SensorFrame
+from robot_core.hardware import Hardware, JointCommand, SceneEditor, SensorFrame
 from robot_core.kinematics import NEUTRAL_POSTURE, BodyKinematics, BodyPosture
 from robot_core.messages import (
     MODE_BUTTONS,
@@ -39,10 +39,12 @@ from robot_core.messages import (
     Command,
     EStopCommand,
     Event,
+    GoalCommand,
     Mode,
     ModeAvailability,
     ModeCommand,
     RobotState,
+    SimBoxCommand,
     TeleopCommand,
 )
 from robot_core.modes import (
@@ -54,8 +56,11 @@ from robot_core.modes import (
     default_behaviours,
 )
 from robot_core.modes.teleop import accept
+from robot_core.navigation import Navigator
 from robot_core.odometry import Pose2, body_motion_from_feet, integrate
-from robot_core.runtime.state import build_state, quaternion_to_rpy
+from robot_core.perception.frames import quaternion_to_rpy
+from robot_core.runtime.state import build_state
+from robot_core.runtime.world_model import WorldModel
 
 log = logging.getLogger(__name__)
 
@@ -72,6 +77,7 @@ class RobotCore:
         config: RobotConfig,
         hardware: Hardware,
         behaviours: Mapping[Mode, ModeBehaviour] | None = None,
+        world: WorldModel | None = None,
     ) -> None:
         period = hardware.info.control_period_s
         if not math.isclose(period, config.gait.period_s, rel_tol=1e-9):
@@ -83,8 +89,16 @@ class RobotCore:
         self.hardware = hardware
         self.kinematics = BodyKinematics(config)
         self.gait_params = GaitParams.from_config(config.gait, self.kinematics.neutral_feet)
+        info = hardware.info
+        self.world = world
+        if self.world is None and info.has_depth_camera:
+            self.world = WorldModel(body_height_m=config.stance.body_height_m)
+        self.navigator = Navigator()
         self.modes = ModeMachine(
-            behaviours or default_behaviours(config, hardware.info.has_foot_sensors)
+            behaviours
+            or default_behaviours(
+                config, info.has_foot_sensors, self.world is not None, self.navigator
+            )
         )
         self.gait: GaitState = initial_state(self.gait_params)
         self.pose = Pose2()
@@ -108,6 +122,11 @@ class RobotCore:
         self.teleop = None
         self.deadman_tripped = False
         self.modes = ModeMachine(self.modes.behaviours)
+        for behaviour in self.modes.behaviours.values():
+            behaviour.reset()
+        self.navigator.cancel()
+        if self.world is not None:
+            self.world.reset()
         self.posture = NEUTRAL_POSTURE
         self.output = self.modes.step(self._mode_inputs(None))
         self._state = self._publish_state()
@@ -139,6 +158,10 @@ class RobotCore:
         elif isinstance(command, ModeCommand):
             transition = self.modes.press(command.mode)
             self.record_event("mode", transition.text)
+        elif isinstance(command, GoalCommand):
+            self._goal(command)
+        elif isinstance(command, SimBoxCommand):
+            self._sim_box(command)
         elif isinstance(command, EStopCommand):
             if command.engaged != self.modes.estop:
                 self.record_event("estop", self.modes.set_estop(command.engaged).text)
@@ -146,6 +169,33 @@ class RobotCore:
                 self.teleop = None
         else:
             raise InvalidCommand(f"not a command: {type(command).__name__}")
+
+    def _goal(self, command: GoalCommand) -> None:
+        if command.cancel:
+            self.navigator.cancel()
+            self.record_event("goal", "goal cancelled")
+            return
+        if self.world is None:
+            raise InvalidCommand("this robot has no depth camera, so no map to navigate in")
+        self.navigator.set_goal(command.x_m, command.y_m, self.world.planning_map())
+        self.record_event("goal", f"goal set to ({command.x_m:.2f}, {command.y_m:.2f}) m")
+
+    def _sim_box(self, command: SimBoxCommand) -> None:
+        if not isinstance(self.hardware, SceneEditor):
+            raise InvalidCommand(f"the {self.hardware.info.name} backend has no editable scene")
+        if command.action not in ("add", "remove"):
+            raise InvalidCommand(f"box action must be 'add' or 'remove', not {command.action!r}")
+        try:
+            if command.action == "add":
+                validate_box(command)
+                self.hardware.add_box(
+                    command.name, command.center_m, command.size_m, command.yaw_rad
+                )
+            else:
+                self.hardware.remove_box(command.name)
+        except ValueError as exc:
+            raise InvalidCommand(str(exc)) from exc
+        self.record_event("scene", f"box {command.name!r}: {command.action}")
 
     def _teleop(self, command: TeleopCommand) -> None:
         twist = validate_teleop(command, self.config)
@@ -192,6 +242,8 @@ class RobotCore:
             self.pose = integrate(self.pose, dx, dy, dyaw)
         self.joint_targets = targets
         self.frame = self.hardware.step(JointCommand(now, targets.copy()))
+        if self.world is not None:
+            self.world.integrate(self.frame, self.pose)
         self._state = self._publish_state()
         return self._state
 
@@ -209,6 +261,8 @@ class RobotCore:
             pitch_rad=pitch,
             roll_rate_rad_s=gyro[0],
             pitch_rate_rad_s=gyro[1],
+            pose=self.pose,
+            world=self.world,
         )
 
     def _fresh_teleop(self, now: float) -> Twist | None:
@@ -323,3 +377,14 @@ def approach_posture(current: BodyPosture, target: BodyPosture, step_rad: float)
         toward(current.pitch_rad, target.pitch_rad, step_rad),
         toward(current.dz_m, target.dz_m, POSTURE_STEP_M),
     )
+
+
+def validate_box(command: SimBoxCommand) -> None:
+    """Raise :class:`InvalidCommand` for a box with a bad name, centre or size."""
+    if not command.name or len(command.name) > 64:
+        raise InvalidCommand("box name must be 1–64 characters")
+    values = (*command.center_m, *command.size_m, command.yaw_rad)
+    if not all(math.isfinite(v) for v in values):
+        raise InvalidCommand("box centre, size and yaw must be finite numbers")
+    if not all(0.01 <= s <= 5.0 for s in command.size_m):
+        raise InvalidCommand(f"box size must be within 0.01–5 m per side, not {command.size_m}")

@@ -20,15 +20,7 @@ from robot_core.messages import (
 )
 from robot_core.modes import ModeOutput
 from robot_core.odometry import Pose2
-
-
-def quaternion_to_rpy(q: tuple[float, float, float, float]) -> tuple[float, float, float]:
-    """Roll, pitch, yaw (rad) of a unit quaternion (x, y, z, w), Z-Y-X convention."""
-    x, y, z, w = q
-    roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    pitch = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
-    yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return roll, pitch, yaw
+from robot_core.perception.frames import quaternion_to_rpy
 
 
 def _twist(t: Twist) -> Twist2D:

@@ -1,0 +1,119 @@
+"""``hexapod demo``: robot-core (with the sim) and the server as two processes on loopback.
+
+The launcher starts the parts as processes rather than importing them, so no layer rule bends
+for it: ``python -m robot_core.bus.node`` listens on a loopback Zenoh endpoint and
+``python -m server`` connects to it. It prints the URL once the server answers, and on Ctrl-C
+or SIGTERM stops both within :data:`STOP_TIMEOUT_S` (SIGTERM, then SIGKILL). If either part
+dies, the other is stopped too.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import signal
+import subprocess
+import sys
+import threading
+import time
+import urllib.error
+import urllib.request
+from collections.abc import Callable
+from types import FrameType
+
+from robot_core.bus.session import DEFAULT_PORT
+
+log = logging.getLogger(__name__)
+
+STOP_TIMEOUT_S = 1.5
+READY_TIMEOUT_S = 30.0
+
+
+def add_demo_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--host", default="127.0.0.1", help="HTTP address; 0.0.0.0 to serve a LAN")
+    parser.add_argument("--port", type=int, default=8000, help="HTTP port of the remote")
+    parser.add_argument("--viser-port", type=int, default=8080, help="port of the 3D view")
+    parser.add_argument("--zenoh-port", type=int, default=DEFAULT_PORT, help="loopback Zenoh port")
+    parser.add_argument("--scene", default="room", help="sim scene")
+    parser.add_argument("--hardware", default="sim", help="hardware backend (sim or fake)")
+    parser.add_argument("--robot-id", default=None, help="robot id (default: from the config)")
+    parser.add_argument("--config", default=None, metavar="FILE.toml", help="robot config")
+
+
+def child_commands(args: argparse.Namespace) -> tuple[list[str], list[str]]:
+    """The robot-core and server command lines of ``hexapod demo``."""
+    endpoint = f"tcp/127.0.0.1:{args.zenoh_port}"
+    common = [*(["--config", args.config] if args.config else [])]
+    core = [
+        sys.executable, "-m", "robot_core.bus.node", "--listen", endpoint,
+        "--hardware", args.hardware, "--scene", args.scene, *common,
+        *(["--robot-id", args.robot_id] if args.robot_id else []),
+    ]  # fmt: skip
+    server = [
+        sys.executable, "-m", "server", "--connect", endpoint, "--host", args.host,
+        "--port", str(args.port), "--viser-port", str(args.viser_port), *common,
+    ]  # fmt: skip
+    return core, server
+
+
+def wait_http(url: str, timeout_s: float, give_up: Callable[[], bool]) -> bool:
+    """True once ``url`` answers 200; False on timeout or as soon as ``give_up()`` is true."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline and not give_up():
+        try:
+            with urllib.request.urlopen(url, timeout=1.0) as response:
+                if response.status == 200:
+                    return True
+        except (urllib.error.URLError, OSError):
+            pass
+        time.sleep(0.1)
+    return False
+
+
+def stop_all(processes: list[subprocess.Popen[bytes]], timeout_s: float = STOP_TIMEOUT_S) -> None:
+    """SIGTERM every running process, SIGKILL what is left after ``timeout_s``."""
+    for process in processes:
+        if process.poll() is None:
+            process.send_signal(signal.SIGTERM)
+    deadline = time.monotonic() + timeout_s
+    for process in processes:
+        remaining = max(0.0, deadline - time.monotonic())
+        try:
+            process.wait(timeout=remaining)
+        except subprocess.TimeoutExpired:
+            log.warning("pid %d did not stop in time: killing it", process.pid)
+            process.kill()
+            process.wait()
+
+
+def run_demo(args: argparse.Namespace) -> int:
+    """Run the demo until Ctrl-C/SIGTERM or until a part exits; returns the exit code."""
+    stop = threading.Event()
+
+    def on_signal(signum: int, _frame: FrameType | None) -> None:
+        log.info("%s: stopping the demo", signal.Signals(signum).name)
+        stop.set()
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    core_cmd, server_cmd = child_commands(args)
+    processes: list[subprocess.Popen[bytes]] = []
+    try:
+        processes.append(subprocess.Popen(core_cmd))
+        processes.append(subprocess.Popen(server_cmd))
+        host = "127.0.0.1" if args.host in ("0.0.0.0", "") else args.host
+        url = f"http://{host}:{args.port}/"
+        def give_up() -> bool:
+            return stop.is_set() or any(p.poll() is not None for p in processes)
+
+        if wait_http(f"{url}api/info", READY_TIMEOUT_S, give_up):
+            log.info("remote ready: %s  (API docs: %sdocs) — Ctrl-C stops everything", url, url)
+        while not stop.is_set():
+            exited = [p for p in processes if p.poll() is not None]
+            if exited:
+                log.error("%s exited with %s: stopping", exited[0].args[2], exited[0].returncode)
+                return 1
+            stop.wait(0.2)
+        return 0
+    finally:
+        stop_all(processes)

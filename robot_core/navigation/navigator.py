@@ -1,0 +1,246 @@
+"""Goal navigation: D* Lite on the planning map, any-angle shortening, the thesis's follower.
+
+``Navigator.step`` is called every control tick with the time, the pose and the world's
+planning map; it replans when the map changed (at most ``replan_rate_hz``), runs the follower
+at its own rate (thesis: 10 Hz) and holds the follower's command between its steps. It owns
+no clock and no I/O: robot-core's mode 5 drives it.
+
+Cells are planning-map indices ``(ix, iy)`` (``plan[ix, iy]``, ix along world x); conversion
+to and from the world frame is :data:`robot_core.mapping.PLANNING_GRID`'s.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections import deque
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+import numpy.typing as npt
+
+from robot_core.control import FollowerConfig, FollowerStatus, PathFollower
+from robot_core.errors import ConfigError, InvalidCommand
+from robot_core.mapping import PLANNING_GRID
+from robot_core.mapping.grid import is_blocked
+from robot_core.odometry import Pose2
+from robot_core.planning import DStarLitePlanner, NoPath, PathFound, PlannerConfig, shorten_path
+
+Cell = tuple[int, int]
+
+
+class NavState(Enum):
+    IDLE = "idle"
+    PLANNING = "planning"
+    FOLLOWING = "following"
+    NO_PATH = "no path"
+    GOAL_REACHED = "goal reached"
+
+
+@dataclass(frozen=True)
+class NavigationConfig:
+    replan_rate_hz: float = 5.0
+    """Planning runs on every map update, at most this often (the thesis: 1 Hz)."""
+    follower: FollowerConfig = field(default_factory=FollowerConfig)
+    planner: PlannerConfig = field(default_factory=PlannerConfig)
+    start_search_cells: int = 4
+    """A start inside a margin cell (odometry drift) plans from the nearest free cell this near."""
+    trail_spacing_m: float = 0.05
+    trail_max_points: int = 4000
+    route_change_m: float = 0.3
+    """A new path counts as a changed route when it leaves the old one by more than this."""
+
+    def __post_init__(self) -> None:
+        if self.replan_rate_hz <= 0 or self.start_search_cells < 0:
+            raise ConfigError("navigation.replan_rate_hz must be > 0, start_search_cells ≥ 0")
+
+
+@dataclass(frozen=True)
+class NavOutput:
+    forward_m_s: float
+    yaw_rate_rad_s: float
+    state: NavState
+    detail: str = ""
+
+
+class Navigator:
+    def __init__(self, config: NavigationConfig | None = None) -> None:
+        self.config = config or NavigationConfig()
+        self.planner = DStarLitePlanner(self.config.planner)
+        self.follower = PathFollower(self.config.follower)
+        self.goal_xy: tuple[float, float] | None = None
+        self.path_xy: tuple[tuple[float, float], ...] = ()
+        self.path_length_m = 0.0
+        self.replans = 0
+        self.route_changes = 0
+        self.state = NavState.IDLE
+        self.detail = ""
+        self.trail: deque[tuple[float, float]] = deque(maxlen=self.config.trail_max_points)
+        self.version = 0
+        """Bumped whenever goal, path or state change (for publishing on change)."""
+        self._map_version: int | None = None
+        self._last_plan_s = -math.inf
+        self._last_follow_s = -math.inf
+        self._command = (0.0, 0.0)
+        self._has_map = False
+
+    # --- goal -----------------------------------------------------------------------------
+
+    def check_goal(self, x_m: float, y_m: float, plan: npt.NDArray[np.uint8]) -> Cell:
+        """The goal's cell, or :class:`InvalidCommand` saying why the goal is refused."""
+        if not (math.isfinite(x_m) and math.isfinite(y_m)):
+            raise InvalidCommand(f"goal ({x_m}, {y_m}) is not a finite point")
+        cells, inside = PLANNING_GRID.world_to_cell([[x_m, y_m]])
+        half = -PLANNING_GRID.min_m
+        if not inside[0]:
+            raise InvalidCommand(
+                f"goal ({x_m:.2f}, {y_m:.2f}) m is outside the map (±{half:.1f} m around the start)"
+            )
+        cell = (int(cells[0, 0]), int(cells[0, 1]))
+        if is_blocked(plan)[cell]:
+            raise InvalidCommand(
+                f"goal ({x_m:.2f}, {y_m:.2f}) m is inside an obstacle or its safety margin"
+            )
+        return cell
+
+    def set_goal(self, x_m: float, y_m: float, plan: npt.NDArray[np.uint8]) -> None:
+        """Set a new goal (validated first: a refused goal keeps the current one)."""
+        self.check_goal(x_m, y_m, plan)
+        self.goal_xy = (float(x_m), float(y_m))
+        self.path_xy = ()
+        self.path_length_m = 0.0
+        self.follower.reset()
+        self._last_plan_s = -math.inf
+        self._set_state(NavState.PLANNING, "new goal")
+
+    def cancel(self) -> None:
+        self.goal_xy = None
+        self.path_xy = ()
+        self.follower.reset()
+        self._command = (0.0, 0.0)
+        self._set_state(NavState.IDLE, "goal cancelled")
+
+    def pause(self) -> None:
+        """Leaving mode 5: stop commanding, keep the goal for when it comes back."""
+        self.follower.reset()
+        self._command = (0.0, 0.0)
+        self._last_plan_s = -math.inf
+
+    # --- the step -------------------------------------------------------------------------
+
+    def step(
+        self, now_s: float, pose: Pose2, plan: npt.NDArray[np.uint8], map_version: int
+    ) -> NavOutput:
+        self._record_trail(pose)
+        if self.goal_xy is None:
+            self._command = (0.0, 0.0)
+            return NavOutput(0.0, 0.0, NavState.IDLE, "no goal: click the map to set one")
+        cfg = self.config
+        due = now_s - self._last_plan_s >= 1.0 / cfg.replan_rate_hz - 1e-9
+        if due and (map_version != self._map_version or not self.path_xy):
+            self._replan(pose, plan, map_version)
+            self._last_plan_s = now_s
+        if now_s - self._last_follow_s >= 1.0 / cfg.follower.rate_hz - 1e-9:
+            dt = min(now_s - self._last_follow_s, 1.0 / cfg.follower.rate_hz)
+            self._follow(pose, dt)
+            self._last_follow_s = now_s
+        forward, yaw = self._command
+        return NavOutput(forward, yaw, self.state, self.detail)
+
+    def _follow(self, pose: Pose2, dt: float) -> None:
+        if self.state is NavState.NO_PATH:
+            out = self.follower.step(pose.x_m, pose.y_m, pose.yaw_rad, None, dt)
+        elif not self.path_xy:
+            out = self.follower.step(pose.x_m, pose.y_m, pose.yaw_rad, [], dt)
+        else:
+            out = self.follower.step(pose.x_m, pose.y_m, pose.yaw_rad, self.path_xy, dt)
+            if out.status is FollowerStatus.GOAL_REACHED:
+                if self.state is not NavState.GOAL_REACHED:
+                    self._set_state(NavState.GOAL_REACHED, f"within {out.distance_to_goal_m:.2f} m")
+            elif self.state is not NavState.FOLLOWING:
+                self._set_state(NavState.FOLLOWING, "")
+        self._command = (out.forward_m_s, out.yaw_rate_rad_s)
+
+    def _replan(self, pose: Pose2, plan: npt.NDArray[np.uint8], map_version: int) -> None:
+        assert self.goal_xy is not None
+        if self.state is NavState.GOAL_REACHED:
+            return
+        if not self._has_map:
+            self.planner.set_map(plan)
+            self._has_map = True
+        else:
+            self.planner.update_map(plan)
+        self._map_version = map_version
+        start = self._start_cell(pose, plan)
+        goal_cells, _ = PLANNING_GRID.world_to_cell([self.goal_xy])
+        goal = (int(goal_cells[0, 0]), int(goal_cells[0, 1]))
+        self.replans += 1
+        result = self.planner.plan(start, goal)
+        if isinstance(result, NoPath):
+            self.path_xy = ()
+            self.path_length_m = 0.0
+            self._set_state(NavState.NO_PATH, result.detail or result.reason.value)
+            return
+        assert isinstance(result, PathFound)
+        cells = shorten_path(list(result.cells), self.planner.graph.mask)  # type: ignore[union-attr]
+        points = [tuple(p) for p in PLANNING_GRID.cell_to_world(np.array(cells)).tolist()]
+        points[0] = (pose.x_m, pose.y_m)
+        points[-1] = self.goal_xy
+        path = tuple((float(x), float(y)) for x, y in points)
+        if self.path_xy and _departs(self.path_xy, path, self.config.route_change_m):
+            self.route_changes += 1
+        self.path_xy = path
+        self.path_length_m = float(sum(math.dist(a, b) for a, b in itertools.pairwise(path)))
+        if self.state in (NavState.NO_PATH, NavState.PLANNING, NavState.IDLE):
+            self._set_state(NavState.FOLLOWING, "")
+        self.version += 1
+
+    def _start_cell(self, pose: Pose2, plan: npt.NDArray[np.uint8]) -> Cell:
+        cells, _ = PLANNING_GRID.world_to_cell([[pose.x_m, pose.y_m]])
+        start = (int(cells[0, 0]), int(cells[0, 1]))
+        blocked = is_blocked(plan)
+        if not blocked[start]:
+            return start
+        r = self.config.start_search_cells
+        best: tuple[float, Cell] | None = None
+        for dx in range(-r, r + 1):
+            for dy in range(-r, r + 1):
+                c = (start[0] + dx, start[1] + dy)
+                if 0 <= c[0] < blocked.shape[0] and 0 <= c[1] < blocked.shape[1] and not blocked[c]:
+                    d = math.hypot(dx, dy)
+                    if best is None or d < best[0]:
+                        best = (d, c)
+        return best[1] if best is not None else start
+
+    def _record_trail(self, pose: Pose2) -> None:
+        p = (pose.x_m, pose.y_m)
+        if not self.trail or math.dist(self.trail[-1], p) >= self.config.trail_spacing_m:
+            self.trail.append(p)
+
+    def _set_state(self, state: NavState, detail: str) -> None:
+        if state is not self.state or detail != self.detail:
+            self.state = state
+            self.detail = detail
+            self.version += 1
+
+
+def _departs(
+    old: tuple[tuple[float, float], ...], new: tuple[tuple[float, float], ...], tol: float
+) -> bool:
+    """Whether some point of ``new`` (sampled every 0.1 m) is farther than ``tol`` from ``old``."""
+    samples = _resample(new, 0.1)
+    ref = _resample(old, 0.05)
+    if len(samples) == 0 or len(ref) == 0:
+        return False
+    d = np.min(np.linalg.norm(samples[:, None, :] - ref[None, :, :], axis=2), axis=1)
+    return bool(d.max() > tol)
+
+
+def _resample(path: tuple[tuple[float, float], ...], step: float) -> npt.NDArray[np.float64]:
+    pts = [np.array(path[0])] if path else []
+    for a, b in itertools.pairwise(path):
+        a_, b_ = np.array(a), np.array(b)
+        n = max(1, math.ceil(float(np.linalg.norm(b_ - a_)) / step))
+        pts.extend(a_ + (b_ - a_) * (k / n) for k in range(1, n + 1))
+    return np.array(pts)
