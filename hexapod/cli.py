@@ -58,15 +58,15 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 def _add_bus_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """``core``, ``server`` and ``demo``; each imports its part only when it runs."""
     from hexapod import launcher
-    from robot_core.bus.session import add_endpoint_arguments
 
     p = sub.add_parser("core", help="run robot-core for one robot on the Zenoh bus")
     launcher.add_core_arguments(p)
     p.set_defaults(func=launcher.run_core)
 
-    p = sub.add_parser("server", help="run the console server (REST, WebSocket, web remote, 3D view)")
+    p = sub.add_parser(
+        "server", help="run the console server (REST, WebSocket, web remote, 3D view)"
+    )
     launcher.add_server_arguments(p)
-    add_endpoint_arguments(p)
     p.set_defaults(func=launcher.run_server)
 
     p = sub.add_parser("demo", help="robot-core with the sim plus the server; prints the URL")

@@ -21,12 +21,37 @@ import urllib.request
 from collections.abc import Callable
 from types import FrameType
 
+from robot_core.bus.node import add_core_arguments
 from robot_core.bus.session import DEFAULT_PORT
+from server.options import add_server_arguments
+
+__all__ = [
+    "add_core_arguments",
+    "add_demo_arguments",
+    "add_server_arguments",
+    "run_core",
+    "run_demo",
+    "run_server",
+]
 
 log = logging.getLogger(__name__)
 
 STOP_TIMEOUT_S = 1.5
 READY_TIMEOUT_S = 30.0
+
+
+def run_core(args: argparse.Namespace) -> int:
+    """``hexapod core``: robot-core in this process (imported only now)."""
+    from robot_core.bus import node
+
+    return node.run(args)
+
+
+def run_server(args: argparse.Namespace) -> int:
+    """``hexapod server``: the console server in this process (imported only now)."""
+    from server import app
+
+    return app.run(args)
 
 
 def add_demo_arguments(parser: argparse.ArgumentParser) -> None:
@@ -103,6 +128,7 @@ def run_demo(args: argparse.Namespace) -> int:
         processes.append(subprocess.Popen(server_cmd))
         host = "127.0.0.1" if args.host in ("0.0.0.0", "") else args.host
         url = f"http://{host}:{args.port}/"
+
         def give_up() -> bool:
             return stop.is_set() or any(p.poll() is not None for p in processes)
 

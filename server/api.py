@@ -85,7 +85,9 @@ def state(robot_id: str, console: ConsoleDep) -> Response:
     sample = console.directory.latest(robot_id)
     if sample is None:
         raise HTTPException(status_code=503, detail=f"robot {robot_id!r} has sent no state yet")
-    return Response(content=json.dumps(codec.to_builtins(sample.state)), media_type="application/json")
+    return Response(
+        content=json.dumps(codec.to_builtins(sample.state)), media_type="application/json"
+    )
 
 
 @router.get("/robots/{robot_id}/events", summary="The robot's last events, oldest first")
@@ -184,7 +186,9 @@ async def _stream(
         now_online = directory.is_online(robot_id)
         if now_online != online:
             online = now_online
-            await sender.send(json.dumps({"type": "online", "robot_id": robot_id, "online": online}))
+            await sender.send(
+                json.dumps({"type": "online", "robot_id": robot_id, "online": online})
+            )
         sample = directory.latest(robot_id)
         if (
             online

@@ -22,18 +22,17 @@ from fastapi.responses import JSONResponse
 from fastapi.staticfiles import StaticFiles
 
 from robot_core.bus.remote import RobotDirectory
-from robot_core.bus.session import Endpoints, add_endpoint_arguments, endpoints_from_args, open_session
+from robot_core.bus.session import Endpoints, endpoints_from_args, open_session
 from robot_core.config import RobotConfig, load_config
 from robot_core.errors import HexapodError
 from server.api import router
 from server.console import Console
+from server.options import DEFAULT_HTTP_PORT, DEFAULT_VISER_PORT, add_server_arguments
 from server.stream import ChangeHub
 
 log = logging.getLogger(__name__)
 
 WEB_DIR = Path(__file__).resolve().parent.parent / "web"
-DEFAULT_HTTP_PORT = 8000
-DEFAULT_VISER_PORT = 8080
 
 
 @dataclass(frozen=True)
@@ -61,7 +60,10 @@ async def _validation_error(_request: Request, exc: Exception) -> JSONResponse:
     detail = "; ".join(_describe(e) for e in errors) or "invalid request"
     return JSONResponse(
         status_code=422,
-        content={"detail": detail, "errors": [{k: e.get(k) for k in ("loc", "msg", "type")} for e in errors]},
+        content={
+            "detail": detail,
+            "errors": [{k: e.get(k) for k in ("loc", "msg", "type")} for e in errors],
+        },
     )
 
 
@@ -105,15 +107,6 @@ def create_app(settings: ServerSettings) -> FastAPI:
     return app
 
 
-def add_server_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options of ``hexapod server``."""
-    parser.add_argument("--host", default="127.0.0.1", help="HTTP (and 3D view) address; 0.0.0.0 for a LAN")
-    parser.add_argument("--port", type=int, default=DEFAULT_HTTP_PORT, help="HTTP port")
-    parser.add_argument("--viser-port", type=int, default=DEFAULT_VISER_PORT, help="3D view port")
-    parser.add_argument("--config", default=None, metavar="FILE.toml", help="robot config (limits, geometry)")
-    add_endpoint_arguments(parser)
-
-
 def settings_from_args(args: argparse.Namespace) -> ServerSettings:
     return ServerSettings(
         endpoints=endpoints_from_args(args, Endpoints.console_default()),
@@ -149,7 +142,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="hexapod server", description="Run the console server.")
     add_server_arguments(parser)
     args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s")
+    logging.basicConfig(
+        level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s"
+    )
     return run(args)
 
 

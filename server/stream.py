@@ -9,6 +9,7 @@ states instead of queueing them.
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import logging
 from collections import defaultdict
 
@@ -33,10 +34,8 @@ class ChangeHub:
 
     def _on_change(self, robot_id: str, _what: str) -> None:
         # Zenoh thread: hand over and return.
-        try:
+        with contextlib.suppress(RuntimeError):  # the loop is closed: shutting down
             self._loop.call_soon_threadsafe(self._wake, robot_id)
-        except RuntimeError:  # the loop is closed: the server is shutting down
-            pass
 
     def _wake(self, robot_id: str) -> None:
         for event in self._watchers.get(robot_id, ()):

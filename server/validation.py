@@ -36,7 +36,9 @@ class ModeRequest(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
     mode: int | None = Field(default=None, description="mode number 1–6", examples=[1])
-    button: str | None = Field(default=None, description="L6, L5, L4, R3, R2 or R1", examples=["L6"])
+    button: str | None = Field(
+        default=None, description="L6, L5, L4, R3, R2 or R1", examples=["L6"]
+    )
 
 
 class TeleopRequest(BaseModel):

@@ -53,7 +53,9 @@ def quaternion_wxyz(roll: float, pitch: float, yaw: float) -> Wxyz:
     )
 
 
-def body_pose(state: RobotState, standing_height_m: float) -> tuple[tuple[float, float, float], Wxyz]:
+def body_pose(
+    state: RobotState, standing_height_m: float
+) -> tuple[tuple[float, float, float], Wxyz]:
     """World position and orientation of the body frame: ground truth if known, else odometry."""
     truth = state.pose_truth
     if truth is not None:
@@ -64,7 +66,9 @@ def body_pose(state: RobotState, standing_height_m: float) -> tuple[tuple[float,
     return (odom.x_m, odom.y_m, standing_height_m), quaternion_wxyz(0.0, 0.0, odom.yaw_rad)
 
 
-def leg_segments(kinematics: BodyKinematics, state: RobotState) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.uint8]]:
+def leg_segments(
+    kinematics: BodyKinematics, state: RobotState
+) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.uint8]]:
     """The 18 leg segments in the body frame, (18, 2, 3) points and colours."""
     points = kinematics.segment_points(np.asarray(state.joint_positions_rad, dtype=np.float64))
     segments = np.stack([points[:, :-1], points[:, 1:]], axis=2).reshape(-1, 2, 3)
@@ -85,7 +89,9 @@ class _RobotDrawing:
         root = f"/robots/{robot_id}"
         self.frame = server.scene.add_frame(root, show_axes=False)
         server.scene.add_box(
-            f"{root}/body", color=BODY_RGB, dimensions=(body.length_m, body.width_m, body.thickness_m)
+            f"{root}/body",
+            color=BODY_RGB,
+            dimensions=(body.length_m, body.width_m, body.thickness_m),
         )
         server.scene.add_box(
             f"{root}/nose",
@@ -98,7 +104,10 @@ class _RobotDrawing:
         self.kinematics = kinematics
         zero = np.zeros((18, 2, 3), dtype=np.float32)
         self.legs = server.scene.add_line_segments(
-            f"{root}/legs", zero, np.full((18, 2, 3), 200, dtype=np.uint8), thickness=LEG_THICKNESS_M
+            f"{root}/legs",
+            zero,
+            np.full((18, 2, 3), 200, dtype=np.uint8),
+            thickness=LEG_THICKNESS_M,
         )
         self.standing_height_m = config.stance.body_height_m
         self.seq: int | None = None
@@ -117,13 +126,18 @@ class _RobotDrawing:
 class View3D:
     """A Viser server that draws what the directory knows; :meth:`close` stops it."""
 
-    def __init__(self, directory: RobotDirectory, config: RobotConfig, host: str, port: int) -> None:
+    def __init__(
+        self, directory: RobotDirectory, config: RobotConfig, host: str, port: int
+    ) -> None:
         self._directory = directory
         self._config = config
         self.server = viser.ViserServer(host=host, port=port, label="Hexapod", verbose=False)
         self.port = self.server.get_port()
         self.server.gui.configure_theme(
-            control_layout="collapsible", show_logo=False, show_share_button=False, brand_color=(37, 99, 235)
+            control_layout="collapsible",
+            show_logo=False,
+            show_share_button=False,
+            brand_color=(37, 99, 235),
         )
         self.server.scene.set_up_direction("+z")
         self.server.initial_camera.position = (-1.1, -1.5, 1.1)
@@ -212,7 +226,9 @@ class View3D:
                     continue
                 drawing = self._robots.get(robot_id)
                 if drawing is None:
-                    drawing = self._robots[robot_id] = _RobotDrawing(self.server, robot_id, self._config)
+                    drawing = self._robots[robot_id] = _RobotDrawing(
+                        self.server, robot_id, self._config
+                    )
                 if drawing.seq != sample.state.seq:
                     with self.server.atomic():
                         drawing.update(sample.state)

@@ -5,6 +5,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from robot_core.config import RobotConfig
+from robot_core.perception import CameraConfig
+from sim.camera import DepthEffects
+from sim.depth import DepthSensor
+from sim.fsr import FsrSensor
 from sim.hardware import SimHardware
 from sim.scenes import Scene
 from sim.sensors import SimSensor
@@ -15,10 +19,24 @@ def create_hardware(
     scene: str | Scene = "empty",
     sensors: Sequence[SimSensor] = (),
     seed: int | None = None,
+    camera: bool = True,
+    fsr: bool = True,
+    camera_config: CameraConfig | None = None,
+    depth_effects: DepthEffects | None = None,
 ) -> SimHardware:
     """A :class:`SimHardware` for ``config`` in ``scene`` (a registered name or a Scene).
 
-    ``sensors`` are extra sensor plug-ins (see :mod:`sim.sensors`); ``seed`` seeds the first
-    reset (later resets take their own seed).
+    Built-in plug-ins: ``fsr`` adds the foot FSRs of ``config.fsr`` (:mod:`sim.fsr`; none if
+    ``config.fsr.legs`` is empty); ``camera`` adds the depth camera (:mod:`sim.depth`) with
+    ``camera_config`` (default: the thesis's Xtion, 320×240 at 10 Hz) and ``depth_effects``
+    (default: exact depth). ``camera=False`` saves ≈ 20 ms per camera frame. ``sensors`` are
+    further plug-ins, read after these; ``seed`` seeds the first reset (later resets take
+    their own seed).
     """
-    return SimHardware(config, scene=scene, sensors=sensors, seed=seed)
+    plugins: list[SimSensor] = []
+    if fsr and config.fsr.legs:
+        plugins.append(FsrSensor(config.fsr))
+    if camera:
+        plugins.append(DepthSensor(camera_config, depth_effects))
+    plugins.extend(sensors)
+    return SimHardware(config, scene=scene, sensors=plugins, seed=seed)

@@ -1,0 +1,23 @@
+"""Command-line options of the server (light: importing this does not import the web stack)."""
+
+from __future__ import annotations
+
+import argparse
+
+from robot_core.bus.session import add_endpoint_arguments
+
+DEFAULT_HTTP_PORT = 8000
+DEFAULT_VISER_PORT = 8080
+
+
+def add_server_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``hexapod server`` / ``python -m server``."""
+    parser.add_argument(
+        "--host", default="127.0.0.1", help="HTTP and 3D-view address; 0.0.0.0 to serve a LAN"
+    )
+    parser.add_argument("--port", type=int, default=DEFAULT_HTTP_PORT, help="HTTP port")
+    parser.add_argument("--viser-port", type=int, default=DEFAULT_VISER_PORT, help="3D view port")
+    parser.add_argument(
+        "--config", default=None, metavar="FILE.toml", help="robot config (limits, geometry)"
+    )
+    add_endpoint_arguments(parser)

@@ -1,0 +1,125 @@
+"""Navigator on synthetic planning maps, with a kinematic robot that does what it is told."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from robot_core.errors import InvalidCommand
+from robot_core.mapping import PLANNING_GRID, PlanCell
+from robot_core.navigation import Navigator, NavState
+from robot_core.odometry import Pose2, integrate
+
+DT = 0.025
+
+
+def empty_map() -> np.ndarray:
+    return np.full(PLANNING_GRID.shape, PlanCell.FREE, dtype=np.uint8)
+
+
+def block(plan: np.ndarray, x0: float, x1: float, y0: float, y1: float, margin: int = 3) -> None:
+    """Mark the world rectangle as obstacle, with the planning margin around it."""
+    (a, b), _ = PLANNING_GRID.world_to_cell([[x0, y0], [x1, y1]])
+    plan[a[0] - margin : b[0] + 1 + margin, a[1] - margin : b[1] + 1 + margin] = PlanCell.MARGIN
+    plan[a[0] : b[0] + 1, a[1] : b[1] + 1] = PlanCell.OBSTACLE
+
+
+def drive(nav: Navigator, plan: np.ndarray, seconds: float, pose: Pose2 = Pose2(), version: int = 1,
+          on_tick=None) -> tuple[Pose2, list[Pose2]]:
+    t = 0.0
+    poses = [pose]
+    for _ in range(round(seconds / DT)):
+        if on_tick is not None:
+            plan, version = on_tick(t, pose, plan, version)
+        out = nav.step(t, pose, plan, version)
+        pose = integrate(pose, out.forward_m_s * DT, 0.0, out.yaw_rate_rad_s * DT)
+        poses.append(pose)
+        t += DT
+        if nav.state is NavState.GOAL_REACHED:
+            break
+    return pose, poses
+
+
+def path_length(poses: list[Pose2]) -> float:
+    return sum(math.hypot(b.x_m - a.x_m, b.y_m - a.y_m) for a, b in zip(poses, poses[1:], strict=False))
+
+
+def test_open_floor_goal_is_reached_nearly_straight() -> None:
+    nav = Navigator()
+    plan = empty_map()
+    nav.set_goal(2.0, 1.0, plan)
+    pose, poses = drive(nav, plan, 60.0)
+    assert nav.state is NavState.GOAL_REACHED
+    assert math.hypot(pose.x_m - 2.0, pose.y_m - 1.0) <= 0.2
+    # Any-angle paths: no 45° staircase, the walk is close to the straight line.
+    assert path_length(poses) <= 1.15 * math.hypot(2.0, 1.0)
+
+
+def test_box_between_start_and_goal_is_walked_around() -> None:
+    nav = Navigator()
+    plan = empty_map()
+    block(plan, 0.8, 1.2, -0.3, 0.3)
+    nav.set_goal(2.0, 0.0, plan)
+    pose, poses = drive(nav, plan, 90.0)
+    assert nav.state is NavState.GOAL_REACHED
+    blocked = (plan == PlanCell.OBSTACLE)
+    cells, _ = PLANNING_GRID.world_to_cell([[p.x_m, p.y_m] for p in poses])
+    assert not blocked[cells[:, 0], cells[:, 1]].any()
+
+
+def test_goal_outside_map_or_in_obstacle_is_refused_and_goal_kept() -> None:
+    nav = Navigator()
+    plan = empty_map()
+    block(plan, 1.0, 1.2, 1.0, 1.2)
+    nav.set_goal(0.5, 0.5, plan)
+    with pytest.raises(InvalidCommand, match="outside the map"):
+        nav.set_goal(50.0, 0.0, plan)
+    with pytest.raises(InvalidCommand, match="inside an obstacle"):
+        nav.set_goal(1.1, 1.1, plan)
+    with pytest.raises(InvalidCommand, match="finite"):
+        nav.set_goal(math.nan, 0.0, plan)
+    assert nav.goal_xy == (0.5, 0.5)
+
+
+def test_walled_off_goal_reports_no_path_in_one_cycle_then_goes_when_opened() -> None:
+    nav = Navigator()
+    plan = empty_map()
+    # A closed ring of wall around the goal at (2, 0).
+    block(plan, 1.5, 2.5, 0.5, 0.6, margin=0)
+    block(plan, 1.5, 2.5, -0.6, -0.5, margin=0)
+    block(plan, 1.5, 1.6, -0.6, 0.6, margin=0)
+    block(plan, 2.4, 2.5, -0.6, 0.6, margin=0)
+    nav.set_goal(2.0, 0.0, plan)
+    out = nav.step(0.0, Pose2(), plan, 1)
+    assert out.state is NavState.NO_PATH and out.forward_m_s == 0.0
+    opened = empty_map()
+    pose, _ = drive(nav, opened, 60.0, version=2)
+    assert nav.state is NavState.GOAL_REACHED
+
+
+def test_obstacle_appearing_on_the_route_changes_it() -> None:
+    nav = Navigator()
+    nav.set_goal(3.0, 0.0, empty_map())
+
+    def drop_box(t: float, pose: Pose2, plan: np.ndarray, version: int):
+        if t >= 2.0 and version == 1:
+            plan = plan.copy()
+            block(plan, pose.x_m + 0.8, pose.x_m + 1.1, -0.25, 0.25)
+            return plan, 2
+        return plan, version
+
+    pose, poses = drive(nav, empty_map(), 120.0, on_tick=drop_box)
+    assert nav.state is NavState.GOAL_REACHED
+    assert nav.route_changes >= 1
+    assert max(abs(p.y_m) for p in poses) > 0.3  # it went around
+
+
+def test_replans_at_most_at_the_configured_rate() -> None:
+    nav = Navigator()
+    plan = empty_map()
+    nav.set_goal(2.0, 0.0, plan)
+    for i in range(40):  # 1 s with a new map version every tick
+        nav.step(i * DT, Pose2(), plan, i + 1)
+    assert nav.replans <= 1.0 * nav.config.replan_rate_hz + 1
