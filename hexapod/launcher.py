@@ -135,10 +135,10 @@ def run_demo(args: argparse.Namespace) -> int:
         if wait_http(f"{url}api/info", READY_TIMEOUT_S, give_up):
             log.info("remote ready: %s  (API docs: %sdocs) — Ctrl-C stops everything", url, url)
         while not stop.is_set():
-            exited = [p for p in processes if p.poll() is not None]
-            if exited:
-                log.error("%s exited with %s: stopping", exited[0].args[2], exited[0].returncode)
-                return 1
+            for name, process in zip(("robot-core", "server"), processes, strict=True):
+                if process.poll() is not None:
+                    log.error("%s exited with %s: stopping", name, process.returncode)
+                    return 1
             stop.wait(0.2)
         return 0
     finally:

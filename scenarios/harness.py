@@ -11,6 +11,7 @@ import math
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -52,11 +53,16 @@ class Recorder:
 
 @contextmanager
 def simulated_robot(
-    scene: str = "empty", seed: int = 0, config: RobotConfig | None = None
+    scene: str = "empty",
+    seed: int = 0,
+    config: RobotConfig | None = None,
+    camera: bool = False,
+    **options: Any,
 ) -> Iterator[RobotCore]:
-    """A reset RobotCore on the PyBullet backend, closed afterwards."""
+    """A reset RobotCore on the PyBullet backend, closed afterwards. The depth camera (and so
+    the world model) is on only when asked for: rendering costs ≈ 20 ms a frame."""
     config = config or RobotConfig()
-    hardware = create_hardware("sim", config, scene=scene)
+    hardware = create_hardware("sim", config, scene=scene, camera=camera, **options)
     core = RobotCore(config, hardware)
     try:
         core.reset(seed=seed)

@@ -14,7 +14,11 @@ from pathlib import Path
 from typing import Any
 
 #: Modules that define scenarios; imported on first lookup.
-SCENARIO_MODULES: tuple[str, ...] = ("scenarios.locomotion",)
+SCENARIO_MODULES: tuple[str, ...] = (
+    "scenarios.locomotion",
+    "scenarios.planning",
+    "scenarios.ransac",
+)
 
 
 @dataclass(frozen=True)

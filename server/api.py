@@ -96,6 +96,16 @@ def events(robot_id: str, console: ConsoleDep) -> dict[str, Any]:
     return {"events": [codec.to_builtins(e) for e in console.directory.events(robot_id)]}
 
 
+@router.get("/robots/{robot_id}/view", summary="Where the 3D view draws the robot")
+def view(robot_id: str, request: Request, console: ConsoleDep) -> dict[str, Any]:
+    _online(console, robot_id)
+    view3d = request.app.state.view
+    position = view3d.robot_position(robot_id) if view3d is not None else None
+    if position is None:
+        raise HTTPException(status_code=503, detail=f"the 3D view does not draw {robot_id!r} yet")
+    return {"robot_id": robot_id, "position_m": position, "viser_port": console.viser_port}
+
+
 @router.post("/robots/{robot_id}/mode", status_code=202, summary="Press a mode button")
 def mode(robot_id: str, body: ModeRequest, console: ConsoleDep) -> dict[str, object]:
     _online(console, robot_id)

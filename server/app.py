@@ -49,7 +49,13 @@ class ServerSettings:
 
 
 def _describe(error: dict[str, object]) -> str:
-    where = ".".join(str(part) for part in error.get("loc", ()) if part != "body") or "body"
+    loc = error.get("loc")
+    parts = loc if isinstance(loc, list | tuple) else ()
+    if error.get("type") == "json_invalid":
+        ctx = error.get("ctx")
+        reason = ctx.get("error") if isinstance(ctx, dict) else None
+        return f"malformed JSON body at character {parts[-1] if parts else '?'}: {reason or 'cannot parse'}"
+    where = ".".join(str(part) for part in parts if part != "body") or "body"
     return f"{where}: {error.get('msg', 'invalid')}"
 
 

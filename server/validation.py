@@ -81,10 +81,11 @@ def mode_command(request: ModeRequest, seq: int) -> ModeCommand:
         if mode is None:
             raise InvalidRequest(f"unknown button {request.button!r}; buttons are {buttons}")
     else:
+        number = request.mode if request.mode is not None else 0
         try:
-            mode = Mode(request.mode)
+            mode = Mode(number)
         except ValueError:
-            raise InvalidRequest(f"unknown mode {request.mode}; modes are 1–6") from None
+            raise InvalidRequest(f"unknown mode {number}; modes are 1–6") from None
     return ModeCommand(mode=int(mode), stamp_s=time.time(), seq=seq)
 
 

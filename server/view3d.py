@@ -28,8 +28,8 @@ from robot_core.messages import RobotState, SceneInfo
 log = logging.getLogger(__name__)
 
 UPDATE_HZ = 30.0
-LEG_THICKNESS_M = 0.014
-FLOOR_RGB = (236, 238, 242)
+LEG_THICKNESS_M = 0.018
+FLOOR_RGB = (200, 206, 216)
 BODY_RGB = (38, 42, 54)
 NOSE_RGB = (255, 166, 0)
 COXA_RGB = (90, 96, 112)
@@ -134,14 +134,12 @@ class View3D:
         self.server = viser.ViserServer(host=host, port=port, label="Hexapod", verbose=False)
         self.port = self.server.get_port()
         self.server.gui.configure_theme(
-            control_layout="collapsible",
-            show_logo=False,
-            show_share_button=False,
-            brand_color=(37, 99, 235),
+            show_logo=False, show_share_button=False, brand_color=(37, 99, 235)
         )
+        self.server.gui.main_panel.minimize()
         self.server.scene.set_up_direction("+z")
-        self.server.initial_camera.position = (-1.1, -1.5, 1.1)
-        self.server.initial_camera.look_at = (0.2, 0.0, 0.0)
+        self.server.initial_camera.position = (-0.75, -0.95, 0.7)
+        self.server.initial_camera.look_at = (0.15, 0.0, 0.05)
         self.server.initial_camera.up = (0.0, 0.0, 1.0)
         self._floor(SceneInfo(robot_id="-", scene="none"))
         self._robots: dict[str, _RobotDrawing] = {}
@@ -168,8 +166,8 @@ class View3D:
             section_size=1.0,
             plane_color=FLOOR_RGB,
             plane_opacity=1.0,
-            cell_color=(205, 210, 220),
-            section_color=(160, 168, 185),
+            cell_color=(176, 184, 198),
+            section_color=(128, 138, 158),
             position=(0.0, 0.0, -0.001),
         )
 
@@ -217,9 +215,9 @@ class View3D:
         scene_robot = next((r for r in online if self._directory.scene(r) is not None), None)
         self._draw_scene(self._directory.scene(scene_robot) if scene_robot else None)
         with self._lock:
-            for robot_id, drawing in self._robots.items():
+            for robot_id, drawn in self._robots.items():
                 if robot_id not in online:
-                    drawing.frame.visible = False
+                    drawn.frame.visible = False
             for robot_id in online:
                 sample = self._directory.latest(robot_id)
                 if sample is None:

@@ -76,7 +76,10 @@ class PlatformBody:
             physicsClientId=cid,
         )
         p.changeDynamics(
-            self.body_id, self.PITCH_JOINT, linearDamping=0.0, angularDamping=0.0,
+            self.body_id,
+            self.PITCH_JOINT,
+            linearDamping=0.0,
+            angularDamping=0.0,
             physicsClientId=cid,
         )
         self.drive(0.0)
@@ -99,7 +102,9 @@ class PlatformBody:
     def rpy_rad(self) -> tuple[float, float, float]:
         """The plate's true roll, pitch, yaw (rad, ZYX, world) as simulated now."""
         state = p.getLinkState(
-            self.body_id, self.ROLL_JOINT, computeForwardKinematics=True,
+            self.body_id,
+            self.ROLL_JOINT,
+            computeForwardKinematics=True,
             physicsClientId=self.client_id,
         )
         roll, pitch, yaw = p.getEulerFromQuaternion(state[5], physicsClientId=self.client_id)
@@ -115,4 +120,3 @@ class PlatformBody:
         actual = self.rpy_rad()
         target = self.target_rpy_rad(t_s)
         return max(abs(actual[0] - target[0]), abs(actual[1] - target[1]))
-

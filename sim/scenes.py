@@ -174,7 +174,9 @@ class Platform:
         half_x, half_y, thickness = self.size_m[0] / 2, self.size_m[1] / 2, self.size_m[2]
         drop = (half_x + half_y) * math.sin(MAX_PLATFORM_TILT_RAD) + thickness
         if self.pivot_m[2] < drop + 0.01:
-            raise ConfigError(f"platform {self.name!r}: pivot too low, a tilted edge hits the floor")
+            raise ConfigError(
+                f"platform {self.name!r}: pivot too low, a tilted edge hits the floor"
+            )
 
 
 @dataclass(frozen=True)

@@ -4,14 +4,15 @@ Every builder returns a :class:`~sim.scenes.Scene` around the robot's start (ori
 the defaults are registered under the names below, and calling a builder with other arguments
 gives a variant to pass to ``create_hardware(config, scene=...)`` directly.
 
-| name | what | for |
-|---|---|---|
-| ``stone`` | a 4 × 4 × 2 cm static stone under the right front foot's 2nd touchdown | mode 3 stops the leg early |
-| ``step-down`` | the robot starts on a 1 cm slab whose edge is 10 cm ahead of the front feet | mode 3 finds ground 1 cm low |
-| ``table`` | a 0.7 m high, 1.2 × 1.2 m table; the robot starts at its centre | mode 3 does not walk off |
-| ``obstacle-box`` | a 0.3 m cube on the floor, 1.5 m ahead (box ``"obstacle"``) | modes 2 and 4 |
-| ``tilt-platform`` | a 0.7 × 0.7 m plate that tilts to 10° pitch over 3 s after 1 s | mode 6 balancing |
-| ``rock-platform`` | the same plate rocking ±8° in pitch at 0.2 Hz | mode 6 balancing |
+- ``stone``: a 4 × 4 × 2 cm static stone under the right front foot's 2nd touchdown
+  (mode 3: the leg stops early, thesis 4.4);
+- ``step-down``: the robot starts on a 1 cm slab whose edge is 10 cm ahead of the front feet
+  (mode 3 finds the ground 1 cm low);
+- ``table``: a 0.7 m high, 1.2 × 1.2 m table; the robot starts at its centre (mode 3 must
+  not walk off);
+- ``obstacle-box``: a 0.3 m cube on the floor 1.5 m ahead, box ``"obstacle"`` (modes 2, 4);
+- ``tilt-platform``: a 0.7 × 0.7 m plate that tilts to 10° pitch over 3 s after 1 s (mode 6);
+- ``rock-platform``: the same plate rocking ±8° in pitch at 0.2 Hz (mode 6).
 
 Numbers measured with the default gait on the flat floor: the right front foot stands at
 (0.226, −0.166) m and, walking forward at 0.12 m/s from rest, touches down at x ≈ 0.303, 0.375
@@ -91,7 +92,11 @@ def table_scene(
     legs = tuple(
         Box(
             f"table_leg_{i}",
-            (cx * (sx / 2 - 0.05 - leg_side_m / 2), cy * (sy / 2 - 0.05 - leg_side_m / 2), leg_h / 2),
+            (
+                cx * (sx / 2 - 0.05 - leg_side_m / 2),
+                cy * (sy / 2 - 0.05 - leg_side_m / 2),
+                leg_h / 2,
+            ),
             (leg_side_m, leg_side_m, leg_h),
             color=TABLE_TOP,
         )
@@ -101,7 +106,7 @@ def table_scene(
         name,
         boxes=(top, *legs),
         start_height_m=height_m,
-        description=f"A {sx:.1f} × {sy:.1f} m table top {height_m:.2f} m high; start at its centre.",
+        description=f"A {sx:.1f} × {sy:.1f} m table, top {height_m:.2f} m high; start centred.",
     )
 
 

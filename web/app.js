@@ -167,7 +167,7 @@ function setConn() {
   if (!wsOpen) { text = "server offline"; cls = "offline"; }
   else if (!hexapod.online) { text = `${robotId}: offline`; cls = "offline"; }
   else if (!fresh) { text = `${robotId}: no state`; cls = "stale"; }
-  else { text = `online · ${hexapod.rttMs === null ? "–" : hexapod.rttMs.toFixed(0)} ms`; cls = "online"; }
+  else { text = `online · ${hexapod.rttMs === null ? "–" : Math.max(1, Math.round(hexapod.rttMs))} ms`; cls = "online"; }
   el.className = `conn ${cls}`;
   el.dataset.status = cls;
   $("conn-text").textContent = text;
@@ -232,7 +232,21 @@ function selectRobot(id) {
   connect();
 }
 
+// Viser switches to a bottom-sheet layout below 576 px that covers the scene; on narrow
+// screens the iframe is laid out 600 px wide and scaled down to fit instead.
+const VIEW_MIN_WIDTH_PX = 600;
+function fitView() {
+  const frame = $("view3d");
+  const box = frame.parentElement;
+  const scale = Math.min(1, box.clientWidth / VIEW_MIN_WIDTH_PX);
+  frame.style.width = `${box.clientWidth / scale}px`;
+  frame.style.height = `${box.clientHeight / scale}px`;
+  frame.style.transform = scale < 1 ? `scale(${scale})` : "";
+}
+
 async function main() {
+  new ResizeObserver(fitView).observe($("view3d").parentElement);
+  fitView();
   info = await (await fetch("/api/info")).json();
   buildModes();
   const wanted = new URLSearchParams(location.search).get("robot");

@@ -34,6 +34,7 @@ from robot_core.bus.session import (
     add_endpoint_arguments,
     endpoints_from_args,
     open_session,
+    undeclare_all,
 )
 from robot_core.config import load_config
 from robot_core.errors import HexapodError
@@ -123,12 +124,9 @@ class RobotNode:
 
     def close(self) -> None:
         """Undeclare the subscribers first (no command arrives after this), then the rest."""
-        for entity in (*self._subscribers, self._token, self._state_pub, self._events_pub):
-            try:
-                entity.undeclare()
-            except zenoh.ZError as exc:
-                log.debug("undeclare failed: %s", exc)
-        self._scene_pub.undeclare()
+        undeclare_all(
+            [*self._subscribers, self._token, self._state_pub, self._events_pub, self._scene_pub]
+        )
 
 
 def install_stop_signals(stop: threading.Event) -> None:

@@ -22,6 +22,7 @@ from typing import Final
 import zenoh
 
 from robot_core import codec, keys
+from robot_core.bus.session import undeclare_all
 from robot_core.messages import (
     Command,
     EStopCommand,
@@ -172,11 +173,7 @@ class RobotDirectory:
             declared, self._declared = self._declared, []
             publishers, self._publishers = list(self._publishers.values()), {}
             self._listeners.clear()
-        for entity in (*declared, *publishers):
-            try:
-                entity.undeclare()
-            except zenoh.ZError as exc:  # the session may already be closed
-                log.debug("undeclare failed: %s", exc)
+        undeclare_all([*declared, *publishers])
 
     # --- Zenoh callbacks (tiny: decode, store, notify) ------------------------------------
 

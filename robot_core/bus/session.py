@@ -12,8 +12,9 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import zenoh
 
@@ -104,3 +105,18 @@ def open_session(endpoints: Endpoints) -> zenoh.Session:
         ", ".join(endpoints.connect) or "-",
     )
     return zenoh.open(zenoh_config(endpoints))
+
+
+class Undeclarable(Protocol):
+    """A Zenoh entity: publisher, subscriber, liveliness token."""
+
+    def undeclare(self) -> None: ...
+
+
+def undeclare_all(entities: Iterable[Undeclarable]) -> None:
+    """Undeclare each entity; one that fails (its session already closed) is only logged."""
+    for entity in entities:
+        try:
+            entity.undeclare()
+        except zenoh.ZError as exc:
+            log.debug("undeclare failed: %s", exc)

@@ -33,6 +33,9 @@ class MappingConfig:
     planning: GridSpec = PLANNING_GRID
     margin_cells: int = 3
     """Planning-map cells added around every obstacle on all sides (Fig. 3.9)."""
+    unseen_depth_cells: int = 5
+    """Unknown planning cells this near a seen obstacle count as obstacle until a ray sees them:
+    the camera sees an obstacle's front only, and its hidden back must not be planned through."""
     min_obstacle_height_m: float = 0.04
     max_obstacle_height_m: float = 0.40
     floor_tolerance_m: float = 0.03
@@ -50,8 +53,8 @@ class MappingConfig:
             raise ConfigError("mapping: planning resolution must be a whole multiple of the map's")
         if abs(plan.size_cells * plan.resolution_m - occ.size_cells * occ.resolution_m) > 1e-9:
             raise ConfigError("mapping: the two grids must cover the same area")
-        if self.margin_cells < 0:
-            raise ConfigError("mapping.margin_cells must be >= 0")
+        if self.margin_cells < 0 or self.unseen_depth_cells < 0:
+            raise ConfigError("mapping.margin_cells and unseen_depth_cells must be >= 0")
         if not 0 <= self.floor_tolerance_m < self.min_obstacle_height_m:
             raise ConfigError("mapping: need 0 <= floor_tolerance_m < min_obstacle_height_m")
         if self.max_obstacle_height_m <= self.min_obstacle_height_m:

@@ -1,8 +1,9 @@
 """The coarse planning map of thesis 3.10 / Fig. 3.9: 0.1 m cells, 3-cell margin.
 
 Each planning cell takes the worst of the occupancy cells it covers (occupied, else free if any
-is free, else unknown); every obstacle then grows ``margin_cells`` cells in all directions
-(a (2m+1)² square, as Fig. 3.9 draws it) so the robot can be planned as a point.
+is free, else unknown). Unknown cells within ``unseen_depth_cells`` of an obstacle are taken as
+its unseen far side; every obstacle (seen or assumed) then grows ``margin_cells`` cells in all
+directions (a (2m+1)² square, as Fig. 3.9 draws it) so the robot can be planned as a point.
 """
 
 from __future__ import annotations
@@ -49,6 +50,9 @@ def planning_map(occ: OccupancyMap, cfg: MappingConfig | None = None) -> npt.NDA
     )
     plan = np.full(occupied.shape, PlanCell.UNKNOWN, dtype=np.uint8)
     plan[free] = PlanCell.FREE
-    plan[inflate(occupied, cfg.margin_cells)] = PlanCell.MARGIN
+    # The unseen far side of an obstacle: unknown cells next to it are assumed to be obstacle.
+    hidden = inflate(occupied, cfg.unseen_depth_cells) & ~free & ~occupied
+    blocked = occupied | hidden
+    plan[inflate(blocked, cfg.margin_cells)] = PlanCell.MARGIN
     plan[occupied] = PlanCell.OBSTACLE
     return plan

@@ -16,11 +16,21 @@ Path extraction walks from the start to the successor minimising ``c(s, s') + g(
 to the successor that keeps the previous step's direction (fewer zig-zags). It is capped at
 ``max_path_cells`` and refuses to revisit a cell, so it cannot oscillate between two cells; a
 failure there is reported as ``NoPath(EXTRACTION_FAILED)`` rather than looping.
+
+Incremental extraction (same result, less work): the walk is deterministic in the state
+``(cell, previous step)``, and the choice at a cell depends only on its edges and the ``g`` of its
+neighbours. So after a replan the walk from the new start stops as soon as it joins the previous
+path at a state that path also had, beyond the last previous-path cell whose choice may have
+changed (its edges changed, or a neighbour's ``g`` was changed by this replan's expansions); the
+rest is the previous path's tail. A join that would revisit a cell of the new prefix or exceed
+``max_path_cells`` is not taken, so failures are reported exactly as a full walk reports them.
+``_extract`` is the full walk and the reference for the tests.
 """
 
 from __future__ import annotations
 
 import heapq
+from dataclasses import dataclass
 
 from robot_core.planning.base import GraphPlannerBase
 from robot_core.planning.grid import DIAGONAL_COST, INF, ORTHOGONAL_COST, Cell, PlannerConfig
@@ -28,6 +38,20 @@ from robot_core.planning.types import NoPath, NoPathReason, PathFound, PlanResul
 
 _SHIFT = 42
 _DIAG_EXTRA = DIAGONAL_COST - ORTHOGONAL_COST
+
+
+@dataclass(frozen=True)
+class _Path:
+    """The last extracted path: flat cells, ``(row, col)`` cells, cumulative costs, positions."""
+
+    idx: list[int]
+    cells: tuple[Cell, ...]
+    cum: list[int]
+    pos: dict[int, int]
+
+    @classmethod
+    def build(cls, idx: list[int], cells: tuple[Cell, ...], cum: list[int]) -> _Path:
+        return cls(idx, cells, cum, dict(zip(idx, range(len(idx)), strict=True)))
 
 
 class DStarLitePlanner(GraphPlannerBase):
@@ -44,12 +68,14 @@ class DStarLitePlanner(GraphPlannerBase):
         self._qkey: list[int] = []
         self._heap: list[tuple[int, int]] = []
         self._pending: set[int] = set()
+        self._path: _Path | None = None
 
     # -- hooks from GraphPlannerBase -------------------------------------------------------
 
     def _map_replaced(self) -> None:
         self._initialised = False
         self._pending.clear()
+        self._path = None
 
     def _edges_changed(self, touched: set[int]) -> None:
         if self._initialised:
@@ -77,14 +103,20 @@ class DStarLitePlanner(GraphPlannerBase):
         elif s != self._s_last:
             self._km += self._h(self._s_last, s)
             self._s_last = s
-        if self._pending:
-            self._apply_pending(s)
-        expansions = self._compute_shortest_path(s)
+        touched = self._apply_pending(s) if self._pending else ()
+        expanded: list[int] = []
+        self._compute_shortest_path(s, expanded)
+        expansions = len(expanded)
         self.stats.last_expansions = expansions
         self.stats.expansions += expansions
+        previous, self._path = self._path, None
         if self._rhs[s] >= INF and self._g[s] >= INF:
             return NoPath(NoPathReason.UNREACHABLE, f"no path from {start} to {goal}")
-        return self._extract(s, t)
+        last_dirty = -1
+        if previous is not None:
+            last_dirty = self._last_dirty(previous, touched, expanded)
+        result, self._path = self._walk(s, t, previous, last_dirty)
+        return result
 
     # -- internals --------------------------------------------------------------------------
 
@@ -115,6 +147,7 @@ class DStarLitePlanner(GraphPlannerBase):
         self._qkey[t] = key
         self._heap = [(key, t)]
         self._pending.clear()
+        self._path = None
         self._initialised = True
         self.stats.reinitialisations += 1
 
@@ -127,10 +160,13 @@ class DStarLitePlanner(GraphPlannerBase):
         else:
             self._qkey[u] = -1
 
-    def _apply_pending(self, s: int) -> None:
+    def _apply_pending(self, s: int) -> set[int]:
+        """Recompute ``rhs`` of the cells whose edges changed; return those cells."""
         adj = self._require_graph().adj
         g, rhs, goal = self._g, self._rhs, self._goal
-        for u in self._pending:
+        update_vertex = self._update_vertex
+        pending, self._pending = self._pending, set()
+        for u in pending:
             if u != goal:
                 best = INF
                 for v, c in adj[u]:
@@ -138,10 +174,11 @@ class DStarLitePlanner(GraphPlannerBase):
                     if gv < INF and c + gv < best:
                         best = c + gv
                 rhs[u] = best
-            self._update_vertex(u, s)
-        self._pending.clear()
+            update_vertex(u, s)
+        return pending
 
-    def _compute_shortest_path(self, s: int) -> int:
+    def _compute_shortest_path(self, s: int, expanded: list[int]) -> None:
+        """ComputeShortestPath; appends every vertex it expands (its ``g`` changed)."""
         graph = self._require_graph()
         adj = graph.adj
         w = graph.width
@@ -151,7 +188,7 @@ class DStarLitePlanner(GraphPlannerBase):
         heappush, heappop = heapq.heappush, heapq.heappop
         shift = _SHIFT
         diag_extra = _DIAG_EXTRA
-        expansions = 0
+        record = expanded.append
 
         def key_of(u: int) -> int:
             gu, ru = g[u], rhs[u]
@@ -195,7 +232,7 @@ class DStarLitePlanner(GraphPlannerBase):
                 continue
             heappop(heap)
             qkey[u] = -1
-            expansions += 1
+            record(u)
             gu, ru = g[u], rhs[u]
             if gu > ru:
                 g[u] = ru
@@ -215,20 +252,50 @@ class DStarLitePlanner(GraphPlannerBase):
                         rhs[v] = best
                         update(v)
                 update(u)
-        return expansions
+
+    def _last_dirty(self, previous: _Path, touched: set[int] | tuple[()], expanded: list[int]) -> int:
+        """Last position on ``previous`` whose extraction choice may differ now (-1: none).
+
+        The choice at ``x`` depends on ``adj[x]`` and ``g`` of ``adj[x]``: it may change if ``x``'s
+        edges changed (``touched``) or a neighbour's ``g`` changed (an expanded ``u``; by symmetry
+        ``x`` is then in ``adj[u]``, unless ``x``'s edges changed, which ``touched`` covers).
+        """
+        pos_get = previous.pos.get
+        last = -1
+        for u in touched:
+            p = pos_get(u, -1)
+            if p > last:
+                last = p
+        adj = self._require_graph().adj
+        for u in expanded:
+            for v, _ in adj[u]:
+                p = pos_get(v, -1)
+                if p > last:
+                    last = p
+        return last
 
     def _extract(self, s: int, t: int) -> PlanResult:
+        """Full path extraction from ``s`` (the reference for the incremental one)."""
+        return self._walk(s, t, None, -1)[0]
+
+    def _walk(
+        self, s: int, t: int, previous: _Path | None, last_dirty: int
+    ) -> tuple[PlanResult, _Path | None]:
+        """Greedy walk from ``s`` to ``t``; joins ``previous`` beyond ``last_dirty`` if it can."""
         graph = self._require_graph()
-        adj, g = graph.adj, self._g
+        adj, g, w = graph.adj, self._g, graph.width
         cap = self.config.max_path_cells or graph.size
+        if previous is not None and last_dirty < 0 and previous.idx[0] == s:
+            return PathFound(previous.cells, previous.cum[-1]), previous
         path = [s]
+        cum = [0]
         seen = {s}
         cost = 0
         u = s
         prev_step = 0
         while u != t:
             if len(path) >= cap:
-                return NoPath(NoPathReason.EXTRACTION_FAILED, f"path longer than {cap} cells")
+                return NoPath(NoPathReason.EXTRACTION_FAILED, f"path longer than {cap} cells"), None
             best = INF  # c + g(v) >= INF for every v with g(v) = INF, so those never win
             best_v = -1
             best_c = 0
@@ -243,10 +310,42 @@ class DStarLitePlanner(GraphPlannerBase):
                 return NoPath(
                     NoPathReason.EXTRACTION_FAILED,
                     f"path extraction stuck at {graph.cell(u)} (inconsistent search state)",
-                )
+                ), None
             prev_step = best_v - u
             cost += best_c
             u = best_v
             path.append(u)
+            cum.append(cost)
             seen.add(u)
-        return PathFound(tuple(graph.cell(i) for i in path), cost)
+            if previous is not None:
+                j = previous.pos.get(u, -1)
+                if j > last_dirty and j > 0 and previous.idx[j - 1] == path[-2]:
+                    joined = self._join(path, cum, previous, j, cap)
+                    if joined is not None:
+                        return PathFound(joined.cells, joined.cum[-1]), joined
+                    previous = None  # a full walk from here gives the same (failing) result
+        cells = tuple([divmod(i, w) for i in path])
+        return PathFound(cells, cost), _Path.build(path, cells, cum)  # type: ignore[arg-type]
+
+    def _join(
+        self, prefix: list[int], cum: list[int], previous: _Path, j: int, cap: int
+    ) -> _Path | None:
+        """``prefix`` (ending at ``previous.idx[j]``) + the tail of ``previous``, or ``None``.
+
+        ``None`` when the full walk would fail on the tail: it revisits a prefix cell, or the
+        path would reach ``cap`` cells before the goal.
+        """
+        tail = len(previous.idx) - 1 - j
+        if tail and len(prefix) + tail - 1 >= cap:
+            return None
+        pos_get = previous.pos.get
+        for q in prefix[:-1]:
+            if pos_get(q, -1) > j:
+                return None
+        w = self._require_graph().width
+        offset = cum[-1] - previous.cum[j]
+        idx = prefix + previous.idx[j + 1 :]
+        head: tuple[Cell, ...] = tuple([divmod(i, w) for i in prefix])  # type: ignore[misc]
+        cells = head + previous.cells[j + 1 :]
+        costs = cum + [c + offset for c in previous.cum[j + 1 :]]
+        return _Path.build(idx, cells, costs)

@@ -105,8 +105,8 @@ def traversable_mask(
     if grid.ndim != 2:
         raise ValueError(f"planning map must be 2-D, got shape {grid.shape}")
     if grid.dtype == np.bool_:
-        return ~grid.astype(np.bool_)
-    values = grid.astype(np.int64)
+        return ~grid
+    values = grid if grid.dtype == np.uint8 else grid.astype(np.int64)
     mask = values < MARGIN
     if unknown_is_traversable:
         mask |= values == UNKNOWN
@@ -140,7 +140,33 @@ class GridGraph:
             return
         w, h = self.width, self.height
         r, c = divmod(i, w)
-        out: list[tuple[int, int]] = []
+        if 0 < r < h - 1 and 0 < c < w - 1:
+            # Interior cell: no bounds checks; same edge order as _OFFSETS (N, S, W, E, NW, NE,
+            # SW, SE), which path extraction's tie-breaking depends on.
+            n, s, west, e = i - w, i + w, i - 1, i + 1
+            tn, ts, tw, te = trav[n], trav[s], trav[west], trav[e]
+            out: list[tuple[int, int]] = []
+            if tn:
+                out.append((n, ORTHOGONAL_COST))
+            if ts:
+                out.append((s, ORTHOGONAL_COST))
+            if tw:
+                out.append((west, ORTHOGONAL_COST))
+            if te:
+                out.append((e, ORTHOGONAL_COST))
+            if tn:
+                if tw and trav[n - 1]:
+                    out.append((n - 1, DIAGONAL_COST))
+                if te and trav[n + 1]:
+                    out.append((n + 1, DIAGONAL_COST))
+            if ts:
+                if tw and trav[s - 1]:
+                    out.append((s - 1, DIAGONAL_COST))
+                if te and trav[s + 1]:
+                    out.append((s + 1, DIAGONAL_COST))
+            self.adj[i] = out
+            return
+        out = []
         for dr, dc, cost in _OFFSETS:
             rr, cc = r + dr, c + dc
             if not (0 <= rr < h and 0 <= cc < w):

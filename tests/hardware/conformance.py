@@ -14,8 +14,16 @@ import numpy as np
 from robot_core.config import RobotConfig
 from robot_core.hardware import Hardware, JointCommand, SensorFrame
 from robot_core.kinematics import BodyKinematics, BodyPosture, standing_joint_angles
+from robot_core.model import LEG_NAMES
 
 Factory = Callable[[], Hardware]
+
+# Extras keys of the optional sensors (the sim's names are the contract; a real driver uses
+# the same strings). Spelled out here so this checker imports no backend.
+FSR_VOLTAGE_KEY = "fsr_voltage_v"
+FSR_ADC_KEY = "fsr_adc"
+DEPTH_KEY = "depth_m"
+DEPTH_STAMP_KEY = "depth_stamp_s"
 
 TRACK_STEPS = 20
 """Control periods (0.5 s at 40 Hz) a backend gets to reach a small posture change."""
@@ -148,6 +156,41 @@ def check_deterministic(factory: Factory, config: RobotConfig) -> None:
             assert np.array_equal(fa.foot_force_n, fb.foot_force_n)
             assert fa.imu == fb.imu
             assert fa.ground_truth == fb.ground_truth
+            assert sorted(fa.extras) == sorted(fb.extras)
+            for key, value in fa.extras.items():
+                if isinstance(value, np.ndarray):
+                    assert np.array_equal(value, fb.extras[key], equal_nan=True), key
+
+
+def check_extras_contract(factory: Factory, config: RobotConfig) -> None:
+    """The optional sensors, when a backend has them: FSR voltages and counts per foot
+    (standing feet above the contact threshold), and depth frames at the camera rate."""
+    hw = factory()
+    try:
+        q = standing_joint_angles(config)
+        frames = [hw.reset(q, seed=0)]
+        frames += [hw.step(JointCommand(0.0, q)) for _ in range(8)]
+        for frame in frames:
+            if FSR_VOLTAGE_KEY in frame.extras:
+                volts = np.asarray(frame.extras[FSR_VOLTAGE_KEY])
+                counts = np.asarray(frame.extras[FSR_ADC_KEY])
+                assert volts.shape == (6,) and counts.shape == (6,)
+                fitted = np.array([leg in config.fsr.legs for leg in LEG_NAMES])
+                assert np.all(volts[fitted] > config.fsr.contact_threshold_v)
+                assert np.all(np.isnan(volts[~fitted]))
+        depth_frames = [f for f in frames if DEPTH_KEY in f.extras]
+        if not hw.info.has_depth_camera:
+            assert not depth_frames
+            return
+        assert depth_frames, "a depth camera delivered no frame in 0.2 s"
+        for frame in depth_frames:
+            depth = frame.extras[DEPTH_KEY]
+            assert isinstance(depth, np.ndarray) and depth.ndim == 2
+            assert depth.dtype == np.float32 and np.all(np.isfinite(depth)) and depth.min() >= 0
+            stamp = frame.extras[DEPTH_STAMP_KEY]
+            assert isinstance(stamp, float) and stamp <= frame.stamp_s + 1e-9
+    finally:
+        hw.close()
 
 
 CHECKS: tuple[Callable[[Factory, RobotConfig], None], ...] = (
@@ -158,4 +201,5 @@ CHECKS: tuple[Callable[[Factory, RobotConfig], None], ...] = (
     check_rejects_bad_commands,
     check_close_idempotent,
     check_deterministic,
+    check_extras_contract,
 )

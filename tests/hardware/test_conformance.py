@@ -10,16 +10,32 @@ from robot_core.errors import HardwareError
 from robot_core.hardware import JointCommand, available_backends, create_hardware
 from robot_core.hardware.fake import FakeHardware
 from robot_core.kinematics import standing_joint_angles
+from robot_core.perception import CameraConfig
 from tests.hardware.conformance import CHECKS
 
 CONFIG = RobotConfig()
 BACKENDS = ("fake", "sim")
+OPTIONS: dict[str, dict[str, object]] = {
+    "fake": {},
+    # The sim with all its sensors; a small depth image keeps the checks fast.
+    "sim": {"camera_config": CameraConfig(width_px=80, height_px=60)},
+}
 
 
 @pytest.mark.parametrize("check", CHECKS, ids=lambda c: c.__name__)
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_conformance(backend: str, check) -> None:
-    check(lambda: create_hardware(backend, CONFIG), CONFIG)
+    check(lambda: create_hardware(backend, CONFIG, **OPTIONS[backend]), CONFIG)
+
+
+def test_sim_has_every_sensor() -> None:
+    hw = create_hardware("sim", CONFIG, **OPTIONS["sim"])
+    try:
+        assert hw.info.has_depth_camera and hw.info.has_foot_sensors and hw.info.has_ground_truth
+        extras = hw.reset(standing_joint_angles(CONFIG), seed=0).extras
+        assert {"fsr_voltage_v", "fsr_adc", "depth_m", "depth_stamp_s"} <= set(extras)
+    finally:
+        hw.close()
 
 
 def test_backends_are_installed() -> None:

@@ -64,7 +64,7 @@ def test_mismatched_grids_are_refused():
 def test_one_cell_obstacle_becomes_a_seven_by_seven_block():
     occ = OccupancyMap()
     occ.log_odds[101, 60] = 2.0  # one fine cell → planning cell (50, 30)
-    plan = planning_map(occ)
+    plan = planning_map(occ, MappingConfig(unseen_depth_cells=0))
     assert plan.shape == (200, 200) and plan.dtype == np.uint8
     assert plan[50, 30] == PlanCell.OBSTACLE
     blocked = is_blocked(plan)
@@ -87,7 +87,23 @@ def test_planning_cells_take_the_worst_of_their_fine_cells():
     occ.log_odds[10, 10] = -2.0  # free
     occ.log_odds[20, 20] = -2.0
     occ.log_odds[21, 21] = 2.0  # occupied beats free in the same block
-    plan = planning_map(occ, MappingConfig(margin_cells=0))
+    plan = planning_map(occ, MappingConfig(margin_cells=0, unseen_depth_cells=0))
     assert plan[5, 5] == PlanCell.FREE
     assert plan[10, 10] == PlanCell.OBSTACLE
     assert plan[7, 7] == PlanCell.UNKNOWN
+
+
+def test_unknown_cells_behind_an_obstacle_are_assumed_blocked_until_seen_free():
+    occ = OccupancyMap()
+    occ.log_odds[100:102, 60:62] = 2.0  # obstacle at planning cell (50, 30)
+    occ.log_odds[80:100, 40:80] = -2.0  # seen free floor in front of it (planning rows 40–49)
+    cfg = MappingConfig(margin_cells=0, unseen_depth_cells=2)
+    plan = planning_map(occ, cfg)
+    blocked = is_blocked(plan)
+    assert plan[50, 30] == PlanCell.OBSTACLE
+    # Its unseen far side (unknown) is blocked two cells deep, the seen floor stays free.
+    assert blocked[51, 30] and blocked[52, 30] and not blocked[53, 30]
+    assert plan[49, 30] == PlanCell.FREE and not blocked[48, 30]
+    # Once a ray sees the far side free, it opens.
+    occ.log_odds[102:106, 60:62] = -2.0
+    assert not is_blocked(planning_map(occ, cfg))[51, 30]

@@ -1,0 +1,67 @@
+"""The true planning map of a scene, and the shortest collision-free path on it.
+
+The scoring reference of the planning scenarios: the scene's boxes rasterised onto the
+planning grid (0.1 m), grown by the same 3-cell margin the robot plans with, searched with A*
+and shortened by the same any-angle pass. That is the path a planner with perfect knowledge of
+the world would walk.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+
+import numpy as np
+import numpy.typing as npt
+
+from robot_core.mapping import PLANNING_GRID, PlanCell
+from robot_core.mapping.planning_map import inflate
+from robot_core.planning import AStarPlanner, PathFound, PlannerConfig, shorten_path
+from sim.scenes import Box
+
+MARGIN_CELLS = 3
+
+
+def rasterise(boxes: Iterable[Box], max_height_m: float = 2.0) -> npt.NDArray[np.bool_]:
+    """Planning cells whose centre lies inside a box footprint (boxes lower than 2 m)."""
+    n = PLANNING_GRID.size_cells
+    centres = PLANNING_GRID.cell_to_world(np.indices((n, n)).reshape(2, -1).T)
+    occupied = np.zeros(n * n, dtype=bool)
+    for box in boxes:
+        if box.center_m[2] - box.size_m[2] / 2 > max_height_m:
+            continue
+        c, s = math.cos(box.yaw_rad), math.sin(box.yaw_rad)
+        dx = centres[:, 0] - box.center_m[0]
+        dy = centres[:, 1] - box.center_m[1]
+        u = c * dx + s * dy
+        v = -s * dx + c * dy
+        # Grow by half a cell so thin walls always cover the cells they cross.
+        half = 0.5 * PLANNING_GRID.resolution_m
+        occupied |= (np.abs(u) <= box.size_m[0] / 2 + half) & (np.abs(v) <= box.size_m[1] / 2 + half)
+    return occupied.reshape(n, n)
+
+
+def true_planning_map(boxes: Iterable[Box]) -> npt.NDArray[np.uint8]:
+    occupied = rasterise(boxes)
+    plan = np.full(occupied.shape, PlanCell.FREE, dtype=np.uint8)
+    plan[inflate(occupied, MARGIN_CELLS)] = PlanCell.MARGIN
+    plan[occupied] = PlanCell.OBSTACLE
+    return plan
+
+
+def shortest_length_m(
+    boxes: Iterable[Box], start_xy: tuple[float, float], goal_xy: tuple[float, float]
+) -> float:
+    """Length (m) of the shortest collision-free any-angle path, or inf when there is none."""
+    plan = true_planning_map(boxes)
+    planner = AStarPlanner(PlannerConfig())
+    planner.set_map(plan)
+    cells, _ = PLANNING_GRID.world_to_cell([start_xy, goal_xy])
+    result = planner.plan((int(cells[0, 0]), int(cells[0, 1])), (int(cells[1, 0]), int(cells[1, 1])))
+    if not isinstance(result, PathFound):
+        return math.inf
+    assert planner.graph is not None
+    short = shorten_path(list(result.cells), planner.graph.mask)
+    points = PLANNING_GRID.cell_to_world(np.array(short))
+    points[0], points[-1] = start_xy, goal_xy
+    return float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
