@@ -212,6 +212,10 @@ class SimConfig:
     floor_friction: float = 1.0
     foot_contact_stiffness: float = 4000.0
     foot_contact_damping: float = 80.0
+    gyro_noise_rad_s: float = 0.003
+    """White noise of the simulated rate gyro per reading (σ)."""
+    gyro_bias_rad_s: float = 0.0005
+    """Spread (σ) of the gyro's constant bias, drawn per reset (≈ 0.03 °/s, a calibrated MEMS)."""
     foot_radius_m: float = 0.01
     """Radius of the simulated foot sphere, centred on the FK foot point."""
     settle_s: float = 0.25
@@ -301,6 +305,19 @@ class FsrConfig:
 
 
 @dataclass(frozen=True)
+class OdometryConfig:
+    """Internal positioning (thesis 3.9): translation from the feet, heading from feet or gyro."""
+
+    heading_source: str = "gyro"
+
+    def __post_init__(self) -> None:
+        _require(
+            self.heading_source in ("gyro", "feet"),
+            f"odometry.heading_source must be gyro or feet, not {self.heading_source!r}",
+        )
+
+
+@dataclass(frozen=True)
 class RobotConfig:
     """Everything robot-core and the simulator need to know about the robot."""
 
@@ -314,11 +331,18 @@ class RobotConfig:
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     fsr: FsrConfig = field(default_factory=FsrConfig)
+    odometry: OdometryConfig = field(default_factory=OdometryConfig)
+    map_pose_source: str = "odometry"
+    """Pose the map is built with: ``odometry`` (as on the real robot) or ``ground_truth`` (sim)."""
 
     def __post_init__(self) -> None:
         _require(
             bool(self.robot_id) and all(c.isalnum() or c in "-_" for c in self.robot_id),
             f"robot_id must be non-empty letters, digits, '-' or '_', not {self.robot_id!r}",
+        )
+        _require(
+            self.map_pose_source in ("odometry", "ground_truth"),
+            f"map_pose_source must be odometry or ground_truth, not {self.map_pose_source!r}",
         )
 
 

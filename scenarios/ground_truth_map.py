@@ -14,7 +14,7 @@ from collections.abc import Iterable
 import numpy as np
 import numpy.typing as npt
 
-from robot_core.mapping import PLANNING_GRID, PlanCell
+from robot_core.mapping import PLANNING_GRID, GridSpec, PlanCell
 from robot_core.mapping.planning_map import inflate
 from robot_core.planning import AStarPlanner, PathFound, PlannerConfig, shorten_path
 from sim.scenes import Box
@@ -22,13 +22,21 @@ from sim.scenes import Box
 MARGIN_CELLS = 3
 
 
-def rasterise(boxes: Iterable[Box], max_height_m: float = 2.0) -> npt.NDArray[np.bool_]:
-    """Planning cells whose centre lies inside a box footprint (boxes lower than 2 m)."""
-    n = PLANNING_GRID.size_cells
-    centres = PLANNING_GRID.cell_to_world(np.indices((n, n)).reshape(2, -1).T)
+def rasterise(
+    boxes: Iterable[Box],
+    grid: GridSpec = PLANNING_GRID,
+    band_m: tuple[float, float] = (0.0, 2.0),
+    grow_half_cell: bool = True,
+) -> npt.NDArray[np.bool_]:
+    """Cells of ``grid`` whose centre lies inside the footprint of a box that reaches into the
+    height band ``band_m`` above the floor (``[ix, iy]`` indexing)."""
+    n = grid.size_cells
+    centres = grid.cell_to_world(np.indices((n, n)).reshape(2, -1).T)
     occupied = np.zeros(n * n, dtype=bool)
     for box in boxes:
-        if box.center_m[2] - box.size_m[2] / 2 > max_height_m:
+        bottom = box.center_m[2] - box.size_m[2] / 2
+        top = box.center_m[2] + box.size_m[2] / 2
+        if top < band_m[0] or bottom > band_m[1]:
             continue
         c, s = math.cos(box.yaw_rad), math.sin(box.yaw_rad)
         dx = centres[:, 0] - box.center_m[0]
@@ -36,7 +44,7 @@ def rasterise(boxes: Iterable[Box], max_height_m: float = 2.0) -> npt.NDArray[np
         u = c * dx + s * dy
         v = -s * dx + c * dy
         # Grow by half a cell so thin walls always cover the cells they cross.
-        half = 0.5 * PLANNING_GRID.resolution_m
+        half = 0.5 * grid.resolution_m if grow_half_cell else 0.0
         occupied |= (np.abs(u) <= box.size_m[0] / 2 + half) & (np.abs(v) <= box.size_m[1] / 2 + half)
     return occupied.reshape(n, n)
 

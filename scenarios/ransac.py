@@ -104,7 +104,7 @@ SCENES: dict[int, Scene] = {
     ),
 }
 
-#: key, label, the thesis's parameter table
+#: The table's columns: key, label.
 ALGORITHMS: tuple[tuple[str, str], ...] = (
     ("ransac", "RANSAC"),
     ("ransop45", "RANSOP-45"),
@@ -219,7 +219,6 @@ class CellResult:
 
     def to_json(self) -> dict[str, Any]:
         t = np.asarray(self.times_ms)
-        a = np.asarray(self.angles_deg) if self.angles_deg else np.full(1, math.nan)
         return {
             "success_pct": round(100.0 * self.successes / self.runs, 1),
             "median_ms": round(float(np.median(t)), 3),
@@ -227,7 +226,9 @@ class CellResult:
             "near_misses": self.near_misses,
             "wrong_planes": self.wrong_planes,
             "no_floor": self.no_floor,
-            "median_angle_deg": round(float(np.median(a)), 3),
+            "median_angle_deg": (
+                round(float(np.median(self.angles_deg)), 3) if self.angles_deg else None
+            ),
         }
 
 

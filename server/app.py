@@ -9,11 +9,13 @@ from __future__ import annotations
 import argparse
 import asyncio
 import logging
+import signal
 import sys
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import FrameType
 
 import uvicorn
 from fastapi import FastAPI, Request
@@ -140,8 +142,16 @@ def run(args: argparse.Namespace) -> int:
         ws_ping_interval=None,
     )
     log.info("remote on http://%s:%d/ (API docs at /docs)", settings.host, settings.port)
+    # uvicorn shuts down on SIGINT/SIGTERM, then re-raises the signal with the handlers it
+    # found: these make that re-raise a clean exit (status 0) instead of a traceback or -15.
+    signal.signal(signal.SIGINT, _exit_cleanly)
+    signal.signal(signal.SIGTERM, _exit_cleanly)
     uvicorn.Server(config).run()
     return 0
+
+
+def _exit_cleanly(_signum: int, _frame: FrameType | None) -> None:
+    raise SystemExit(0)
 
 
 def main(argv: list[str] | None = None) -> int:

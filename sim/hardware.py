@@ -40,7 +40,7 @@ import numpy as np
 import pybullet as p
 
 from robot_core.config import RobotConfig
-from robot_core.errors import HardwareError
+from robot_core.errors import ConfigError, HardwareError
 from robot_core.hardware import (
     GroundTruth,
     HardwareInfo,
@@ -53,9 +53,12 @@ from robot_core.hardware.interface import FloatArray
 from robot_core.kinematics import BodyKinematics, standing_joint_angles
 from robot_core.model import N_JOINTS, N_LEGS
 from sim.model import RobotHandles, load_robot, robot_urdf
-from sim.scenes import Scene, get_scene
+from sim.scenes import Box, Scene, get_scene
 from sim.sensors import DEPTH_KEY, JOINT_TORQUE_KEY, PLATFORM_RPY_KEY, SimSensor
 from sim.world import SimWorld
+
+#: Colour of boxes dropped while the sim runs (console tool, scenarios).
+DROPPED_BOX_RGBA = (0.85, 0.55, 0.2, 1.0)
 
 log = logging.getLogger(__name__)
 
@@ -110,6 +113,8 @@ class SimHardware:
         self.rng = np.random.default_rng(seed)
         self._step_count = 0
         self._prev_velocity = np.zeros(3)
+        self._prev_R: FloatArray | None = None
+        self._gyro_bias = np.zeros(3)
         self.reset(standing_joint_angles(config), seed)
 
     # -- Hardware protocol -----------------------------------------------------------------
@@ -151,11 +156,15 @@ class SimHardware:
             p.resetJointState(self.robot_id, joint, float(angle), 0.0, physicsClientId=cid)
         self._set_targets(q)
         self._prev_velocity = np.zeros(3)
+        self._prev_R = None
+        imu_rng = np.random.default_rng(None if seed is None else seed + 7919)
+        self._imu_rng = imu_rng
+        self._gyro_bias = imu_rng.normal(0.0, self.config.sim.gyro_bias_rad_s, 3)
         settle_ticks = math.ceil(self.config.sim.settle_s / self.period_s - 1e-9)
         forces: FloatArray = np.zeros(N_LEGS)
         contacts: tuple[str, ...] = ()
         for _ in range(settle_ticks):
-            self._prev_velocity = self._base_velocity()[0]
+            self._remember_motion()
             forces, contacts = self._advance(None)
         self._step_count = 0
         for sensor in self.sensors:
@@ -167,7 +176,7 @@ class SimHardware:
         self._check_open()
         q = checked_positions(self.config.leg, command.positions_rad)
         self._set_targets(q)
-        self._prev_velocity = self._base_velocity()[0]
+        self._remember_motion()
         forces, contacts = self._advance(self.stamp_s)
         self._step_count += 1
         return self._read(forces, contacts)
@@ -182,6 +191,29 @@ class SimHardware:
         except p.error:  # the client is already gone
             log.debug("PyBullet client %d was already disconnected", self.client_id)
         self._tmpdir.cleanup()
+
+    # -- SceneEditor: the world changes while it runs (robot_core.hardware.SceneEditor) ------
+
+    def add_box(
+        self,
+        name: str,
+        center_m: tuple[float, float, float],
+        size_m: tuple[float, float, float],
+        yaw_rad: float = 0.0,
+    ) -> None:
+        """Drop a static box into the world now (``ValueError`` for a taken name)."""
+        try:
+            box = Box(name, tuple(center_m), tuple(size_m), yaw_rad, color=DROPPED_BOX_RGBA)  # type: ignore[arg-type]
+        except ConfigError as exc:
+            raise ValueError(str(exc)) from exc
+        self.world.add_box(box)
+
+    def remove_box(self, name: str) -> None:
+        """Remove a box now (``ValueError`` naming the boxes there are, for an unknown one)."""
+        try:
+            self.world.remove_box(name)
+        except KeyError as exc:
+            raise ValueError(exc.args[0]) from exc
 
     def __enter__(self) -> SimHardware:
         return self
@@ -309,6 +341,12 @@ class SimHardware:
         names = tuple(sorted(self.robot.link_names[link] for link in touched))
         return np.asarray(forces) / self.substeps, names
 
+    def _remember_motion(self) -> None:
+        """Base velocity and attitude at the start of a period, for the IMU's averages."""
+        self._prev_velocity = self._base_velocity()[0]
+        _, quat = p.getBasePositionAndOrientation(self.robot_id, physicsClientId=self.client_id)
+        self._prev_R = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
+
     def _base_velocity(self) -> tuple[FloatArray, FloatArray]:
         linear, angular = p.getBaseVelocity(self.robot_id, physicsClientId=self.client_id)
         return np.asarray(linear), np.asarray(angular)
@@ -324,7 +362,15 @@ class SimHardware:
         R = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
         acceleration = (linear - self._prev_velocity) / self.period_s
         specific_force = R.T @ (acceleration + np.array([0.0, 0.0, GRAVITY_M_S2]))
-        gyro = R.T @ angular
+        # A rate gyro integrates: the mean body rate over the period, from the attitude change
+        # (an instantaneous sample aliases the gait's contact impulses: −35 % on a turn).
+        if self._prev_R is None:
+            gyro = R.T @ angular
+        else:
+            gyro = mean_body_rate(self._prev_R, R, self.period_s)
+        gyro = (
+            gyro + self._gyro_bias + self._imu_rng.normal(0.0, self.config.sim.gyro_noise_rad_s, 3)
+        )
         quaternion = (float(quat[0]), float(quat[1]), float(quat[2]), float(quat[3]))
         frame = SensorFrame(
             stamp_s=self.stamp_s,
@@ -353,3 +399,15 @@ class SimHardware:
         for sensor in self.sensors:
             frame.extras.update(sensor.read(self, frame))
         return frame
+
+
+def mean_body_rate(R_start: FloatArray, R_end: FloatArray, dt_s: float) -> FloatArray:
+    """Mean angular velocity (rad/s, body frame) that turns ``R_start`` into ``R_end`` in ``dt_s``."""
+    R_rel = R_start.T @ R_end
+    cos_angle = float(np.clip((np.trace(R_rel) - 1.0) / 2.0, -1.0, 1.0))
+    angle = math.acos(cos_angle)
+    vee = 0.5 * np.array(
+        [R_rel[2, 1] - R_rel[1, 2], R_rel[0, 2] - R_rel[2, 0], R_rel[1, 0] - R_rel[0, 1]]
+    )
+    scale = 1.0 if angle < 1e-9 else angle / math.sin(angle)
+    return np.asarray(vee * scale / dt_s)

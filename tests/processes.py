@@ -31,7 +31,9 @@ def free_port() -> int:
         return int(sock.getsockname()[1])
 
 
-def wait_for(condition: Callable[[], T | None], timeout_s: float, what: str, poll_s: float = 0.02) -> T:
+def wait_for(
+    condition: Callable[[], T | None], timeout_s: float, what: str, poll_s: float = 0.02
+) -> T:
     """The first truthy value of ``condition()``; AssertionError naming ``what`` on timeout."""
     deadline = time.monotonic() + timeout_s
     while True:
@@ -109,10 +111,13 @@ class Stack:
         )  # fmt: skip
         return self.core
 
-    def start_server(self, viser: bool = True) -> Proc:
+    def start_server(self, also_connect: tuple[str, ...] = ()) -> Proc:
+        """Start the server connected to robot-core (and to ``also_connect``, e.g. a test's
+        own listening session: Zenoh peers do not forward each other's messages)."""
+        extra = [arg for endpoint in also_connect for arg in ("--connect", endpoint)]
         self.server = spawn(
             "server",
-            ["-m", "server", "--connect", self.endpoint, "--port", str(self.http_port),
+            ["-m", "server", "--connect", self.endpoint, *extra, "--port", str(self.http_port),
              "--viser-port", str(self.viser_port)],
             self.log_dir,
         )  # fmt: skip
@@ -128,7 +133,9 @@ class Stack:
             return False
 
     def online(self) -> list[str]:
-        return [r["robot_id"] for r in httpx.get(f"{self.url}/api/robots", timeout=2).json()["robots"]]
+        return [
+            r["robot_id"] for r in httpx.get(f"{self.url}/api/robots", timeout=2).json()["robots"]
+        ]
 
     def wait_online(self, timeout_s: float = 20.0) -> None:
         def ready() -> bool:
@@ -155,12 +162,14 @@ class Stack:
 
 
 @contextmanager
-def running_stack(log_dir: Path, **kwargs: Any) -> Iterator[Stack]:
+def running_stack(
+    log_dir: Path, also_connect: tuple[str, ...] = (), **kwargs: Any
+) -> Iterator[Stack]:
     """A started stack (robot online); both processes are stopped whatever happens."""
     stack = Stack(log_dir, **kwargs)
     try:
         stack.start_core()
-        stack.start_server()
+        stack.start_server(also_connect)
         stack.wait_online()
         yield stack
     except BaseException:

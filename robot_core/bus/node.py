@@ -107,8 +107,10 @@ class RobotNode:
         return on_sample
 
     def _publish_event(self, kind: str, text: str) -> None:
+        # From a Zenoh callback thread: a plain session put, so the loop thread's publisher
+        # is never used by two threads while it is being undeclared.
         event = Event(robot_id=self.robot_id, kind=kind, text=text, stamp_s=time.time())
-        self._events_pub.put(codec.encode(event))
+        self._session.put(keys.events(self.robot_id), codec.encode(event))
 
     def on_tick(self, state: RobotState, events: list[Event]) -> None:
         """Publish this tick's state and events (and, now and then, the scene)."""

@@ -118,5 +118,5 @@ def undeclare_all(entities: Iterable[Undeclarable]) -> None:
     for entity in entities:
         try:
             entity.undeclare()
-        except zenoh.ZError as exc:
+        except (zenoh.ZError, RuntimeError) as exc:  # closed session, or in use by a callback
             log.debug("undeclare failed: %s", exc)

@@ -128,9 +128,10 @@ class OccupancyMap:
         return np.asarray(self.log_odds >= self.cfg.occupied_threshold)
 
     def classify(
-        self, points_world: FloatArray, floor_world: Plane
-    ) -> tuple[FloatArray, FloatArray]:
-        """World xy (N, 2) of the hits and of the floor returns among points (N, 3)."""
+        self, points_world: FloatArray, floor_world: Plane, clear_below_m: float = np.inf
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """World xy (N, 2) of the hits, of the floor returns, and of the hits no higher than
+        ``clear_below_m`` above the floor (whose rays may clear cells), among points (N, 3)."""
         pts = np.asarray(points_world, dtype=np.float64).reshape(-1, 3)
         with np.errstate(invalid="ignore", over="ignore"):
             h = floor_world.signed_distance(pts)  # NaN/inf in a coordinate makes h non-finite
@@ -142,7 +143,8 @@ class OccupancyMap:
         floor = np.abs(h) <= cfg.floor_tolerance_m
         n_xy = floor_world.normal[:2]
         hits_xy = pts[hit, :2] - h[hit, None] * n_xy  # projected onto the floor (Fig. 3.8)
-        return hits_xy, pts[floor, :2]
+        low = h[hit] <= clear_below_m
+        return hits_xy, pts[floor, :2], hits_xy[low]
 
     def integrate(
         self,
@@ -155,13 +157,25 @@ class OccupancyMap:
         ``sensor_origin_world`` (3,) is the camera's optical centre; ``floor_world`` the floor
         plane in the world frame (normal up). Non-finite points are ignored.
         """
-        hits_xy, floor_xy = self.classify(points_world, floor_world)
-        return self.integrate_xy(hits_xy, floor_xy, np.asarray(sensor_origin_world)[:2])
+        origin = np.asarray(sensor_origin_world, dtype=np.float64)
+        # A ray that climbs above the camera passes over obstacles lower than its height there:
+        # only rays that stay at or below the camera's height clear cells (thesis Fig. 3.10,
+        # which clears along every ray, wrongly empties a low box under a ray to a high wall).
+        sensor_height = float(floor_world.signed_distance(origin[None, :])[0])
+        hits_xy, floor_xy, clearing_xy = self.classify(points_world, floor_world, sensor_height)
+        return self.integrate_xy(hits_xy, floor_xy, origin[:2], clearing_xy)
 
     def integrate_xy(
-        self, hits_xy: FloatArray, free_xy: FloatArray, origin_xy: FloatArray
+        self,
+        hits_xy: FloatArray,
+        free_xy: FloatArray,
+        origin_xy: FloatArray,
+        clearing_hits_xy: FloatArray | None = None,
     ) -> IntegrationStats:
-        """Update with hit points and free (floor) points (N, 2) seen from ``origin_xy``."""
+        """Update with hit points and free (floor) points (N, 2) seen from ``origin_xy``.
+
+        Rays run to every floor return and to the hits in ``clearing_hits_xy`` (default: all
+        hits) and clear the cells they cross."""
         grid, cfg = self.grid, self.cfg
         size = grid.size_cells
         hit_mask = np.zeros(size * size, dtype=bool)
@@ -172,8 +186,13 @@ class OccupancyMap:
         end_mask[grid.flat_index(fcells[finside])] = True
         hit_flat = np.flatnonzero(hit_mask)
         free_end_flat = np.flatnonzero(end_mask)
+        if clearing_hits_xy is None:
+            clearing_flat = hit_flat
+        else:
+            ccells, cinside = grid.world_to_cell(clearing_hits_xy)
+            clearing_flat = np.unique(grid.flat_index(ccells[cinside]))
         # One ray to the centre of each distinct end cell, not one per point.
-        ends_flat = np.concatenate([hit_flat, free_end_flat])
+        ends_flat = np.concatenate([clearing_flat, free_end_flat])
         ends = np.stack([ends_flat // size, ends_flat % size], axis=1).astype(np.float64) + 0.5
         origin = (np.asarray(origin_xy, dtype=np.float64) - grid.min_m) / grid.resolution_m
         rays = np.zeros(grid.shape, dtype=np.uint8)

@@ -3,8 +3,9 @@
 The search runs backwards from the goal; ``g``/``rhs`` are costs-to-goal in integer cost units.
 Keys ``[min(g, rhs) + h(s_start, s) + k_m; min(g, rhs)]`` are packed into one integer
 ``k1 · 2**42 + k2`` (lexicographic order preserved, one int compare per heap operation). The
-queue is a binary heap with lazy deletion: ``_qkey[s]`` is the key ``s`` is queued under, or
-``-1``; heap entries whose key differs are stale and skipped.
+queue is a binary heap of ints ``key << _ubits | s`` (``_ubits`` bits hold the cell, so int order
+is ``(key, s)`` order) with lazy deletion: ``_qkey[s]`` is the entry ``s`` is queued under, or
+``-1``; heap entries that differ are stale and skipped.
 
 Incremental use (thesis Algorithm 3, lines 24–35): when the robot has moved, ``k_m`` grows by
 ``h(s_last, s_start)``; map changes mark the cells whose edges changed (a cell and its 8
@@ -66,7 +67,8 @@ class DStarLitePlanner(GraphPlannerBase):
         self._g: list[int] = []
         self._rhs: list[int] = []
         self._qkey: list[int] = []
-        self._heap: list[tuple[int, int]] = []
+        self._heap: list[int] = []
+        self._ubits = 1
         self._pending: set[int] = set()
         self._path: _Path | None = None
 
@@ -130,12 +132,15 @@ class DStarLitePlanner(GraphPlannerBase):
             return ORTHOGONAL_COST * dr + _DIAG_EXTRA * dc
         return ORTHOGONAL_COST * dc + _DIAG_EXTRA * dr
 
-    def _key(self, u: int, s: int) -> int:
+    def _entry(self, u: int, s: int) -> int:
+        """The heap entry of ``u``: its packed key shifted left by ``_ubits``, plus ``u``."""
         m = min(self._g[u], self._rhs[u])
-        return ((m + self._h(s, u) + self._km) << _SHIFT) + m
+        key = ((m + self._h(s, u) + self._km) << _SHIFT) + m
+        return (key << self._ubits) | u
 
     def _initialise(self, s: int, t: int) -> None:
         n = self._require_graph().size
+        self._ubits = max(n.bit_length(), 1)
         self._g = [INF] * n
         self._rhs = [INF] * n
         self._qkey = [-1] * n
@@ -143,28 +148,22 @@ class DStarLitePlanner(GraphPlannerBase):
         self._goal = t
         self._s_last = s
         self._rhs[t] = 0
-        key = self._key(t, s)
-        self._qkey[t] = key
-        self._heap = [(key, t)]
+        entry = self._entry(t, s)
+        self._qkey[t] = entry
+        self._heap = [entry]
         self._pending.clear()
         self._path = None
         self._initialised = True
         self.stats.reinitialisations += 1
 
-    def _update_vertex(self, u: int, s: int) -> None:
-        if self._g[u] != self._rhs[u]:
-            key = self._key(u, s)
-            if self._qkey[u] != key:
-                self._qkey[u] = key
-                heapq.heappush(self._heap, (key, u))
-        else:
-            self._qkey[u] = -1
-
     def _apply_pending(self, s: int) -> set[int]:
-        """Recompute ``rhs`` of the cells whose edges changed; return those cells."""
-        adj = self._require_graph().adj
-        g, rhs, goal = self._g, self._rhs, self._goal
-        update_vertex = self._update_vertex
+        """Recompute ``rhs`` of the cells whose edges changed and requeue them; return them."""
+        graph = self._require_graph()
+        adj, w = graph.adj, graph.width
+        g, rhs, qkey, heap, goal = self._g, self._rhs, self._qkey, self._heap, self._goal
+        km, ub, shift, diag_extra = self._km, self._ubits, _SHIFT, _DIAG_EXTRA
+        sr, sc = divmod(s, w)
+        heappush = heapq.heappush
         pending, self._pending = self._pending, set()
         for u in pending:
             if u != goal:
@@ -174,30 +173,38 @@ class DStarLitePlanner(GraphPlannerBase):
                     if gv < INF and c + gv < best:
                         best = c + gv
                 rhs[u] = best
-            update_vertex(u, s)
+            gu, ru = g[u], rhs[u]
+            if gu != ru:  # UpdateVertex(u)
+                m = gu if gu < ru else ru
+                r, c = divmod(u, w)
+                dr = r - sr if r > sr else sr - r
+                dc = c - sc if c > sc else sc - c
+                hh = 1000 * dr + diag_extra * dc if dr > dc else 1000 * dc + diag_extra * dr
+                entry = ((((m + hh + km) << shift) + m) << ub) | u
+                if qkey[u] != entry:
+                    qkey[u] = entry
+                    heappush(heap, entry)
+            else:
+                qkey[u] = -1
         return pending
 
     def _compute_shortest_path(self, s: int, expanded: list[int]) -> None:
-        """ComputeShortestPath; appends every vertex it expands (its ``g`` changed)."""
+        """ComputeShortestPath; appends every vertex it expands (its ``g`` changed).
+
+        Heap entries are ``key << _ubits | u`` (one int compare, same order as ``(key, u)``);
+        ``qkey[u]`` is the entry ``u`` is queued under, or -1.
+        """
         graph = self._require_graph()
         adj = graph.adj
         w = graph.width
         g, rhs, qkey, heap, goal = self._g, self._rhs, self._qkey, self._heap, self._goal
-        km = self._km
+        km, ub = self._km, self._ubits
+        umask = (1 << ub) - 1
         sr, sc = divmod(s, w)
-        heappush, heappop = heapq.heappush, heapq.heappop
+        heappush, heappop, heapreplace = heapq.heappush, heapq.heappop, heapq.heapreplace
         shift = _SHIFT
         diag_extra = _DIAG_EXTRA
         record = expanded.append
-
-        def key_of(u: int) -> int:
-            gu, ru = g[u], rhs[u]
-            m = gu if gu < ru else ru
-            r, c = divmod(u, w)
-            dr = r - sr if r > sr else sr - r
-            dc = c - sc if c > sc else sc - c
-            hh = 1000 * dr + diag_extra * dc if dr > dc else 1000 * dc + diag_extra * dr
-            return ((m + hh + km) << shift) + m
 
         def update(u: int) -> None:
             gu, ru = g[u], rhs[u]
@@ -207,33 +214,38 @@ class DStarLitePlanner(GraphPlannerBase):
                 dr = r - sr if r > sr else sr - r
                 dc = c - sc if c > sc else sc - c
                 hh = 1000 * dr + diag_extra * dc if dr > dc else 1000 * dc + diag_extra * dr
-                key = ((m + hh + km) << shift) + m
-                if qkey[u] != key:
-                    qkey[u] = key
-                    heappush(heap, (key, u))
+                entry = ((((m + hh + km) << shift) + m) << ub) | u
+                if qkey[u] != entry:
+                    qkey[u] = entry
+                    heappush(heap, entry)
             else:
                 qkey[u] = -1
 
         while heap:
-            top_key, u = heap[0]
-            if qkey[u] != top_key:
+            top = heap[0]
+            u = top & umask
+            if qkey[u] != top:
                 heappop(heap)
                 continue
             gs, rs = g[s], rhs[s]
             ms = gs if gs < rs else rs
-            k_start = ((ms + km) << shift) + ms
-            if not (top_key < k_start or rs > gs):
+            # top_key < k_start  <=>  top < k_start << ub  (the low ub bits hold u)
+            if not (top < ((((ms + km) << shift) + ms) << ub) or rs > gs):
                 break
-            k_new = key_of(u)
-            if top_key < k_new:
-                qkey[u] = k_new
-                heappop(heap)
-                heappush(heap, (k_new, u))
+            gu, ru = g[u], rhs[u]
+            m = gu if gu < ru else ru
+            r, c = divmod(u, w)
+            dr = r - sr if r > sr else sr - r
+            dc = c - sc if c > sc else sc - c
+            hh = 1000 * dr + diag_extra * dc if dr > dc else 1000 * dc + diag_extra * dr
+            fresh = ((((m + hh + km) << shift) + m) << ub) | u
+            if top < fresh:  # key grew since it was queued (k_m): requeue
+                qkey[u] = fresh
+                heapreplace(heap, fresh)
                 continue
             heappop(heap)
             qkey[u] = -1
             record(u)
-            gu, ru = g[u], rhs[u]
             if gu > ru:
                 g[u] = ru
                 for v, c in adj[u]:
@@ -253,7 +265,9 @@ class DStarLitePlanner(GraphPlannerBase):
                         update(v)
                 update(u)
 
-    def _last_dirty(self, previous: _Path, touched: set[int] | tuple[()], expanded: list[int]) -> int:
+    def _last_dirty(
+        self, previous: _Path, touched: set[int] | tuple[()], expanded: list[int]
+    ) -> int:
         """Last position on ``previous`` whose extraction choice may differ now (-1: none).
 
         The choice at ``x`` depends on ``adj[x]`` and ``g`` of ``adj[x]``: it may change if ``x``'s

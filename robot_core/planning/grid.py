@@ -130,54 +130,57 @@ class GridGraph:
         self.mask = mask.copy()
         self.trav: list[bool] = mask.ravel().tolist()
         self.adj: list[list[tuple[int, int]]] = [[] for _ in range(self.size)]
-        for i in range(self.size):
-            self._rebuild(i)
+        self._rebuild(range(self.size))
 
-    def _rebuild(self, i: int) -> None:
-        trav = self.trav
-        if not trav[i]:
-            self.adj[i] = []
-            return
+    def _rebuild(self, cells: Iterable[int]) -> None:
+        """Recompute ``adj`` of the flat ``cells`` from ``trav``."""
+        trav, adj = self.trav, self.adj
         w, h = self.width, self.height
-        r, c = divmod(i, w)
-        if 0 < r < h - 1 and 0 < c < w - 1:
-            # Interior cell: no bounds checks; same edge order as _OFFSETS (N, S, W, E, NW, NE,
-            # SW, SE), which path extraction's tie-breaking depends on.
-            n, s, west, e = i - w, i + w, i - 1, i + 1
-            tn, ts, tw, te = trav[n], trav[s], trav[west], trav[e]
-            out: list[tuple[int, int]] = []
-            if tn:
-                out.append((n, ORTHOGONAL_COST))
-            if ts:
-                out.append((s, ORTHOGONAL_COST))
-            if tw:
-                out.append((west, ORTHOGONAL_COST))
-            if te:
-                out.append((e, ORTHOGONAL_COST))
-            if tn:
-                if tw and trav[n - 1]:
-                    out.append((n - 1, DIAGONAL_COST))
-                if te and trav[n + 1]:
-                    out.append((n + 1, DIAGONAL_COST))
-            if ts:
-                if tw and trav[s - 1]:
-                    out.append((s - 1, DIAGONAL_COST))
-                if te and trav[s + 1]:
-                    out.append((s + 1, DIAGONAL_COST))
-            self.adj[i] = out
-            return
-        out = []
-        for dr, dc, cost in _OFFSETS:
-            rr, cc = r + dr, c + dc
-            if not (0 <= rr < h and 0 <= cc < w):
+        orth, diag = ORTHOGONAL_COST, DIAGONAL_COST
+        last_r, last_c = h - 1, w - 1
+        for i in cells:
+            if not trav[i]:
+                adj[i] = []
                 continue
-            j = rr * w + cc
-            if not trav[j]:
+            r, c = divmod(i, w)
+            if 0 < r < last_r and 0 < c < last_c:
+                # Interior cell: no bounds checks; same edge order as _OFFSETS (N, S, W, E, NW,
+                # NE, SW, SE), which path extraction's tie-breaking depends on.
+                n, s, west, e = i - w, i + w, i - 1, i + 1
+                tn, ts, tw, te = trav[n], trav[s], trav[west], trav[e]
+                out: list[tuple[int, int]] = []
+                if tn:
+                    out.append((n, orth))
+                if ts:
+                    out.append((s, orth))
+                if tw:
+                    out.append((west, orth))
+                if te:
+                    out.append((e, orth))
+                if tn:
+                    if tw and trav[n - 1]:
+                        out.append((n - 1, diag))
+                    if te and trav[n + 1]:
+                        out.append((n + 1, diag))
+                if ts:
+                    if tw and trav[s - 1]:
+                        out.append((s - 1, diag))
+                    if te and trav[s + 1]:
+                        out.append((s + 1, diag))
+                adj[i] = out
                 continue
-            if dr and dc and not (trav[rr * w + c] and trav[r * w + cc]):
-                continue
-            out.append((j, cost))
-        self.adj[i] = out
+            out = []
+            for dr, dc, cost in _OFFSETS:
+                rr, cc = r + dr, c + dc
+                if not (0 <= rr < h and 0 <= cc < w):
+                    continue
+                j = rr * w + cc
+                if not trav[j]:
+                    continue
+                if dr and dc and not (trav[rr * w + c] and trav[r * w + cc]):
+                    continue
+                out.append((j, cost))
+            adj[i] = out
 
     def in_bounds(self, cell: Cell) -> bool:
         """Whether ``cell`` lies on the map."""
@@ -211,20 +214,28 @@ class GridGraph:
         ignored; out-of-map cells raise ``ValueError``.
         """
         w, h = self.width, self.height
+        trav = self.trav
         touched: set[int] = set()
+        add_block = touched.update
+        final: dict[int, bool] = {}
         for (r, c), value in changes:
             if not (0 <= r < h and 0 <= c < w):
                 raise ValueError(f"cell {(r, c)} is outside the {h}×{w} map")
             i = r * w + c
-            if self.trav[i] == value:
+            if trav[i] == value:
                 continue
-            self.trav[i] = value
-            self.mask[r, c] = value
-            for rr in range(max(r - 1, 0), min(r + 2, h)):
-                for cc in range(max(c - 1, 0), min(c + 2, w)):
-                    touched.add(rr * w + cc)
-        for i in touched:
-            self._rebuild(i)
+            trav[i] = value
+            final[i] = value
+            if 0 < r < h - 1 and 0 < c < w - 1:
+                n, s = i - w, i + w
+                add_block((n - 1, n, n + 1, i - 1, i, i + 1, s - 1, s, s + 1))
+            else:
+                for rr in range(max(r - 1, 0), min(r + 2, h)):
+                    for cc in range(max(c - 1, 0), min(c + 2, w)):
+                        touched.add(rr * w + cc)
+        if final:
+            self.mask.reshape(-1)[list(final)] = list(final.values())
+            self._rebuild(touched)
         return touched
 
     def path_cost(self, cells: list[Cell]) -> int:

@@ -57,7 +57,7 @@ from robot_core.modes import (
 )
 from robot_core.modes.teleop import accept
 from robot_core.navigation import Navigator
-from robot_core.odometry import Pose2, body_motion_from_feet, integrate
+from robot_core.odometry import Pose2, body_motion_from_feet, integrate, yaw_rate_from_imu
 from robot_core.perception.frames import quaternion_to_rpy
 from robot_core.runtime.state import build_state
 from robot_core.runtime.world_model import WorldModel
@@ -92,7 +92,10 @@ class RobotCore:
         info = hardware.info
         self.world = world
         if self.world is None and info.has_depth_camera:
-            self.world = WorldModel(body_height_m=config.stance.body_height_m)
+            self.world = WorldModel(
+                body_height_m=config.stance.body_height_m,
+                use_ground_truth=config.map_pose_source == "ground_truth",
+            )
         self.navigator = Navigator()
         self.modes = ModeMachine(
             behaviours
@@ -230,6 +233,7 @@ class RobotCore:
         immediate = self.output.immediate or self.deadman_tripped
         contacts = foot_contacts(self.frame) if self.output.sense_ground else None
         request = GaitRequest(self.output.twist, immediate=immediate, contacts=contacts)
+        dx = dy = dyaw = 0.0
         if self.modes.estop:
             # Frozen: the gait does not advance, the joints hold their targets.
             self.gait = dataclasses.replace(self.gait, twist=ZERO_TWIST)
@@ -239,9 +243,11 @@ class RobotCore:
             self.gait = gait_step(previous, request, self.gait_params)
             targets = self._solve_ik(previous)
             dx, dy, dyaw = body_motion_from_feet(previous.feet, self.gait.feet, previous.stance)
-            self.pose = integrate(self.pose, dx, dy, dyaw)
         self.joint_targets = targets
         self.frame = self.hardware.step(JointCommand(now, targets.copy()))
+        if self.config.odometry.heading_source == "gyro":
+            dyaw = yaw_rate_from_imu(self.frame.imu) * self.config.gait.period_s
+        self.pose = integrate(self.pose, dx, dy, dyaw)
         if self.world is not None:
             self.world.integrate(self.frame, self.pose)
         self._state = self._publish_state()

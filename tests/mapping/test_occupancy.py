@@ -114,3 +114,24 @@ def test_traced_rays_are_connected_and_include_both_ends():
     xs, ys = np.nonzero(mask[:, :])
     diag = [(x, y) for x, y in zip(xs, ys, strict=True) if y < 18 and x > 5]
     assert len(diag) >= 25  # ≥ one cell per column of the 25-cell-long diagonal ray
+
+
+def test_a_ray_climbing_above_the_camera_does_not_clear_a_low_box_under_it():
+    from robot_core.perception.plane import Plane
+
+    occ = OccupancyMap()
+    floor = Plane.horizontal(0.0)
+    camera = np.array([0.0, 0.0, 0.15])
+    box_face = np.array([[1.0, 0.0, 0.10]])  # a 0.2 m box's front face, below the camera
+    wall_high = np.array([[2.0, 0.0, 0.35]])  # a wall behind it, seen above the box
+    occ.integrate(box_face, camera, floor)
+    occ.integrate(box_face, camera, floor)
+    cell, _ = occ.grid.world_to_cell([[1.0, 0.0]])
+    before = occ.log_odds[cell[0, 0], cell[0, 1]]
+    for _ in range(5):
+        occ.integrate(wall_high, camera, floor)
+    assert occ.log_odds[cell[0, 0], cell[0, 1]] == before  # the high ray passed over the box
+    # A low ray (to the floor beyond) does clear it, as the thesis's ray removal does.
+    for _ in range(5):
+        occ.integrate(np.array([[1.5, 0.0, 0.0]]), camera, floor)
+    assert occ.log_odds[cell[0, 0], cell[0, 1]] < before

@@ -1,0 +1,135 @@
+"""robot-core and the server as separate processes over Zenoh on loopback, driven by REST."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import httpx
+import pytest
+
+from robot_core import keys
+from robot_core.bus.remote import StateSample
+from tests.e2e.conftest import Bus
+from tests.processes import Stack, wait_for
+
+pytestmark = pytest.mark.processes
+
+TELEOP_PERIOD_S = 0.1
+
+
+def _robot_time(stack: Stack) -> float:
+    state = stack.state()
+    assert state is not None
+    return float(state["stamp_s"])
+
+
+def _drive(stack: Stack, seconds: float, forward_m_s: float = 0.12, ttl_s: float = 0.5) -> float:
+    """Send teleop at 10 Hz for ``seconds`` of robot time (the sim lags the wall clock when
+    the machine is loaded); the wall time just before the last send."""
+    start = _robot_time(stack)
+    wall_cap = time.monotonic() + 3 * seconds
+    last = time.time()
+    while _robot_time(stack) - start < seconds and time.monotonic() < wall_cap:
+        last = time.time()
+        response = stack.post("teleop", {"forward_m_s": forward_m_s, "ttl_s": ttl_s})
+        assert response.status_code == 202, response.text
+        time.sleep(TELEOP_PERIOD_S)
+    return last
+
+
+def test_rest_only_drive_moves_the_robot(stack: Stack) -> None:
+    assert stack.post("mode", {"mode": 1}).status_code == 202
+    wait_for(lambda: (s := stack.state()) and s["mode"] == 1 and not s["estop"], 5.0, "mode 1")
+    start = stack.state()
+    assert start is not None
+    _drive(stack, 3.0)
+    end = stack.state()
+    assert end is not None
+    moved_odom = math.dist(
+        (start["pose_odom"]["x_m"], start["pose_odom"]["y_m"]),
+        (end["pose_odom"]["x_m"], end["pose_odom"]["y_m"]),
+    )
+    moved_truth = math.dist(
+        (start["pose_truth"]["x_m"], start["pose_truth"]["y_m"]),
+        (end["pose_truth"]["x_m"], end["pose_truth"]["y_m"]),
+    )
+    assert moved_odom >= 0.2, moved_odom
+    assert moved_truth >= 0.2, moved_truth
+    assert end["fallen"] is False
+
+
+def test_deadman_stops_the_robot_when_teleop_stops_arriving(stack: Stack, bus: Bus) -> None:
+    samples: list[StateSample] = []
+    arrivals: list[float] = []
+
+    def record(robot_id: str, what: str) -> None:
+        sample = bus.directory.latest(robot_id)
+        if what == "state" and sample is not None:
+            samples.append(sample)
+
+    bus.directory.add_listener(record)
+    teleop_seen = bus.sniffer.declare_subscriber(
+        keys.cmd_teleop(stack.robot_id), lambda _sample: arrivals.append(time.time())
+    )
+    try:
+        ttl_s = 0.5
+        _drive(stack, 1.0, ttl_s=ttl_s)
+        wait_for(lambda: samples and samples[-1].state.deadman_tripped, 3.0, "the dead-man to trip")
+    finally:
+        bus.directory.remove_listener(record)
+        teleop_seen.undeclare()
+    last_on_bus = arrivals[-1]
+    moving = [s for s in samples if s.published_wall_s and s.published_wall_s < last_on_bus]
+    assert moving and moving[-1].state.command.forward_m_s > 0.0, "the robot was driving"
+    stopped = next(
+        s
+        for s in samples
+        if s.published_wall_s
+        and s.published_wall_s > last_on_bus
+        and s.state.command.forward_m_s == 0.0
+    )
+    assert stopped.published_wall_s is not None and stopped.state.deadman_tripped
+    delay_s = stopped.published_wall_s - last_on_bus
+    period_s = 0.025
+    # Timed from the last command's arrival on the bus to the first state that shows the
+    # robot stopped; 20 ms slack for the loop's scheduling on a loaded machine.
+    assert delay_s <= ttl_s + period_s + 0.02, f"stopped {delay_s:.3f} s after the last command"
+
+
+def test_invalid_requests_never_reach_the_robot(stack: Stack, bus: Bus) -> None:
+    arrived: list[str] = []
+    subscriber = bus.sniffer.declare_subscriber(
+        f"{keys.robot_prefix(stack.robot_id)}/cmd/**", lambda s: arrived.append(str(s.key_expr))
+    )
+    try:
+        wait_for(
+            lambda: stack.post("estop/release").status_code == 202 and arrived,
+            5.0,
+            "a valid command seen",
+        )
+        arrived.clear()
+        cases = [
+            ("mode", {"mode": 9}),
+            ("mode", {"button": "R9"}),
+            ("teleop", {"forward_m_s": 1.0}),
+            ("teleop", {"ttl_s": -1}),
+        ]
+        for path, body in cases:
+            response = stack.post(path, body)
+            assert response.status_code == 422 and response.json()["detail"], response.text
+        bad_json = httpx.post(
+            f"{stack.url}/api/robots/{stack.robot_id}/teleop",
+            content=b"{nope",
+            headers={"content-type": "application/json"},
+        )
+        assert bad_json.status_code == 422 and "malformed JSON" in bad_json.json()["detail"]
+        unknown = httpx.post(f"{stack.url}/api/robots/ghost/estop")
+        assert unknown.status_code == 404 and "ghost" in unknown.json()["detail"]
+        # Absence cannot be awaited: send one valid command after the invalid ones and check
+        # it is the only one that arrived (the bus delivers in order).
+        assert stack.post("estop/release").status_code == 202
+        wait_for(lambda: arrived, 3.0, "the final valid command")
+        assert arrived == [keys.cmd_estop(stack.robot_id)]
+    finally:
+        subscriber.undeclare()
