@@ -18,6 +18,7 @@ SCENARIO_MODULES: tuple[str, ...] = (
     "scenarios.locomotion",
     "scenarios.planning",
     "scenarios.mapping",
+    "scenarios.terrain",
     "scenarios.ransac",
 )
 

@@ -319,7 +319,12 @@ def _advance_swing(
         u = t / n_swing
         if touching and u > _CONTACT_FROM_PHASE:
             return finish("landed")  # early contact: the foot stays where it is (a stone)
-        feet[leg] = half_ellipse(swing.lift_off[leg], targets[leg], cfg.step_height_m, u)
+        target = targets[leg]
+        if contacts is not None:
+            # Feeling for the ground: aim at the height the foot left, so after a step down
+            # (or up) the next steps land where the ground is instead of probing every time.
+            target = np.array([target[0], target[1], swing.lift_off[leg, 2]])
+        feet[leg] = half_ellipse(swing.lift_off[leg], target, cfg.step_height_m, u)
         if t < n_swing:
             return ""
         if contacts is None or touching:

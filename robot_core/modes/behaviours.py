@@ -37,8 +37,10 @@ class WorldView(Protocol):
 class CorridorConfig:
     """Mode 2's look-ahead: obstacles in a corridor as wide as the robot, straight ahead."""
 
-    distance_m: float = 0.9
-    """How far ahead of the body centre an obstacle stops the robot."""
+    distance_m: float = 1.1
+    """How far ahead of the body centre an obstacle stops the robot. Beyond the camera's 0.8 m
+    near limit (camera 0.13 m ahead of the centre), so it still sees the floor where the
+    obstacle stands and notices when it goes."""
     half_width_m: float = 0.3
     start_m: float = 0.2
     """Where the corridor starts ahead of the body centre (the body's own front)."""

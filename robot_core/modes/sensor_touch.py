@@ -81,7 +81,7 @@ def backoff_twist(motion: Twist, gait: GaitConfig) -> Twist:
     norm = math.hypot(fx / gait.max_forward_m_s, fy / gait.max_sideways_m_s)
     if norm > 1e-6:
         # Unit normalised magnitude: full speed, within every axis limit.
-        return Twist(-fx / norm * gait.max_forward_m_s, -fy / norm * gait.max_sideways_m_s, 0.0)
+        return Twist(-fx / norm, -fy / norm, 0.0)
     if abs(motion.yaw_rate_rad_s) > 1e-6:
         return Twist(0.0, 0.0, -math.copysign(gait.max_yaw_rate_rad_s, motion.yaw_rate_rad_s))
     return Twist(-gait.max_forward_m_s, 0.0, 0.0)

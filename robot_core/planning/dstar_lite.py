@@ -117,7 +117,7 @@ class DStarLitePlanner(GraphPlannerBase):
         last_dirty = -1
         if previous is not None:
             last_dirty = self._last_dirty(previous, touched, expanded)
-        result, self._path = self._walk(s, t, previous, last_dirty)
+        result, self._path = self._walk(s, t, previous, last_dirty, fast=True)
         return result
 
     # -- internals --------------------------------------------------------------------------
@@ -293,33 +293,50 @@ class DStarLitePlanner(GraphPlannerBase):
         return self._walk(s, t, None, -1)[0]
 
     def _walk(
-        self, s: int, t: int, previous: _Path | None, last_dirty: int
+        self, s: int, t: int, previous: _Path | None, last_dirty: int, fast: bool = False
     ) -> tuple[PlanResult, _Path | None]:
-        """Greedy walk from ``s`` to ``t``; joins ``previous`` beyond ``last_dirty`` if it can."""
+        """Greedy walk from ``s`` to ``t``; joins ``previous`` beyond ``last_dirty`` if it can.
+
+        ``fast`` uses the ``rhs`` invariant to skip the successor scan when going straight on
+        wins; the full reference walk (``_extract``) does not, so it works on any ``g``.
+        """
         graph = self._require_graph()
         adj, g, w = graph.adj, self._g, graph.width
         cap = self.config.max_path_cells or graph.size
         if previous is not None and last_dirty < 0 and previous.idx[0] == s:
             return PathFound(previous.cells, previous.cum[-1]), previous
+        rhs = self._rhs if fast else None
+        pos_get = previous.pos.get if previous is not None else None
         path = [s]
         cum = [0]
         seen = {s}
         cost = 0
         u = s
         prev_step = 0
+        best_c = 0
         while u != t:
             if len(path) >= cap:
                 return NoPath(NoPathReason.EXTRACTION_FAILED, f"path longer than {cap} cells"), None
-            best = INF  # c + g(v) >= INF for every v with g(v) = INF, so those never win
-            best_v = -1
-            best_c = 0
             want = u + prev_step
-            for v, c in adj[u]:
-                total = c + g[v]
-                if total < best:
-                    best, best_v, best_c = total, v, c
-                elif total == best and v == want:
-                    best_v, best_c = v, c
+            # Fast path: the straight-on successor wins iff it attains the minimum, which is
+            # rhs(u) (D* Lite keeps rhs(u) = min over successors of c + g for every u != goal).
+            if (
+                rhs is not None
+                and prev_step
+                and (want, best_c) in adj[u]
+                and best_c + g[want] == rhs[u] < INF
+            ):
+                best_v = want
+            else:
+                best = INF  # c + g(v) >= INF for every v with g(v) = INF, so those never win
+                best_v = -1
+                best_c = 0
+                for v, c in adj[u]:
+                    total = c + g[v]
+                    if total < best:
+                        best, best_v, best_c = total, v, c
+                    elif total == best and v == want:
+                        best_v, best_c = v, c
             if best_v < 0 or best_v in seen:
                 return NoPath(
                     NoPathReason.EXTRACTION_FAILED,
@@ -331,13 +348,13 @@ class DStarLitePlanner(GraphPlannerBase):
             path.append(u)
             cum.append(cost)
             seen.add(u)
-            if previous is not None:
-                j = previous.pos.get(u, -1)
-                if j > last_dirty and j > 0 and previous.idx[j - 1] == path[-2]:
-                    joined = self._join(path, cum, previous, j, cap)
+            if pos_get is not None:
+                j = pos_get(u, -1)
+                if j > last_dirty and j > 0 and previous.idx[j - 1] == path[-2]:  # type: ignore[union-attr]
+                    joined = self._join(path, cum, previous, j, cap)  # type: ignore[arg-type]
                     if joined is not None:
                         return PathFound(joined.cells, joined.cum[-1]), joined
-                    previous = None  # a full walk from here gives the same (failing) result
+                    pos_get = None  # a full walk from here gives the same (failing) result
         cells = tuple([divmod(i, w) for i in path])
         return PathFound(cells, cost), _Path.build(path, cells, cum)  # type: ignore[arg-type]
 

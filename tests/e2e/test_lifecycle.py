@@ -50,7 +50,9 @@ def test_core_exits_cleanly_on_sigint(log_dir: Path) -> None:
     stack = Stack(log_dir, hardware="sim")
     core = stack.start_core()
     try:
-        wait_for(lambda: "running on" in core.log() or not core.alive(), 20.0, "robot-core to start")
+        wait_for(
+            lambda: "running on" in core.log() or not core.alive(), 20.0, "robot-core to start"
+        )
         started = time.monotonic()
         assert core.stop(signal.SIGINT, timeout_s=5.0) == 0, core.log()
         assert time.monotonic() - started < 2.0
@@ -73,7 +75,9 @@ def test_demo_prints_the_url_and_stops_everything_within_two_seconds(log_dir: Pa
         )
         assert demo.alive(), demo.log()
         wait_for(
-            lambda: httpx.get(f"{url}api/robots", timeout=2).json()["robots"], 10.0, "the robot online"
+            lambda: httpx.get(f"{url}api/robots", timeout=2).json()["robots"],
+            10.0,
+            "the robot online",
         )
         assert httpx.get(url, timeout=2).status_code == 200
         started = time.monotonic()

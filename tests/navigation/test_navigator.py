@@ -26,8 +26,14 @@ def block(plan: np.ndarray, x0: float, x1: float, y0: float, y1: float, margin: 
     plan[a[0] : b[0] + 1, a[1] : b[1] + 1] = PlanCell.OBSTACLE
 
 
-def drive(nav: Navigator, plan: np.ndarray, seconds: float, pose: Pose2 = Pose2(), version: int = 1,
-          on_tick=None) -> tuple[Pose2, list[Pose2]]:
+def drive(
+    nav: Navigator,
+    plan: np.ndarray,
+    seconds: float,
+    pose: Pose2 = Pose2(),
+    version: int = 1,
+    on_tick=None,
+) -> tuple[Pose2, list[Pose2]]:
     t = 0.0
     poses = [pose]
     for _ in range(round(seconds / DT)):
@@ -43,7 +49,9 @@ def drive(nav: Navigator, plan: np.ndarray, seconds: float, pose: Pose2 = Pose2(
 
 
 def path_length(poses: list[Pose2]) -> float:
-    return sum(math.hypot(b.x_m - a.x_m, b.y_m - a.y_m) for a, b in zip(poses, poses[1:], strict=False))
+    return sum(
+        math.hypot(b.x_m - a.x_m, b.y_m - a.y_m) for a, b in zip(poses, poses[1:], strict=False)
+    )
 
 
 def test_open_floor_goal_is_reached_nearly_straight() -> None:
@@ -64,7 +72,7 @@ def test_box_between_start_and_goal_is_walked_around() -> None:
     nav.set_goal(2.0, 0.0, plan)
     pose, poses = drive(nav, plan, 90.0)
     assert nav.state is NavState.GOAL_REACHED
-    blocked = (plan == PlanCell.OBSTACLE)
+    blocked = plan == PlanCell.OBSTACLE
     cells, _ = PLANNING_GRID.world_to_cell([[p.x_m, p.y_m] for p in poses])
     assert not blocked[cells[:, 0], cells[:, 1]].any()
 

@@ -1,0 +1,133 @@
+"""The remote in a real browser (Debian Chromium via Playwright, no downloaded browser)."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import httpx
+import pytest
+
+from tests.processes import REPO, Stack, running_stack, wait_for
+
+pytestmark = [pytest.mark.browser, pytest.mark.processes]
+
+CHROMIUM = "/usr/bin/chromium"
+ARGS = [
+    "--no-sandbox", "--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run",
+]  # fmt: skip
+ARTIFACTS = REPO / "artifacts"
+
+
+@pytest.fixture(scope="module")
+def stack(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Stack]:
+    with running_stack(tmp_path_factory.mktemp("logs")) as started:
+        yield started
+
+
+def _view_xy(stack: Stack) -> tuple[float, float]:
+    response = httpx.get(f"{stack.url}/api/robots/{stack.robot_id}/view", timeout=2)
+    assert response.status_code == 200, response.text
+    x, y, _ = response.json()["position_m"]
+    return (x, y)
+
+
+@pytest.mark.skipif(shutil.which(CHROMIUM) is None, reason="Debian chromium is not installed")
+def test_press_l6_hold_a_key_then_estop(stack: Stack) -> None:
+    from playwright.sync_api import sync_playwright
+
+    ARTIFACTS.mkdir(exist_ok=True)
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1280, "height": 800})
+            teleop_bodies: list[dict[str, float]] = []
+            page.on(
+                "request",
+                lambda r: (
+                    teleop_bodies.append(json.loads(r.post_data or "{}"))
+                    if r.url.endswith("/teleop")
+                    else None
+                ),
+            )
+            page.goto(stack.url + "/")
+            page.wait_for_function(
+                "window.hexapod && window.hexapod.state !== null", timeout=20_000
+            )
+            page.wait_for_function("document.getElementById('conn').dataset.status === 'online'", timeout=10_000)
+            frame = page.frame_locator("#view3d")
+            frame.locator("canvas").first.wait_for(timeout=30_000)
+
+            page.locator(".mode[data-button=L6]").dispatch_event("click")
+            page.wait_for_selector(".mode.active[data-button=L6]", timeout=5_000)
+            start_state = page.evaluate("window.hexapod.state.pose_odom")
+            start_view = _view_xy(stack)
+            before_px = page.locator("#view3d").screenshot(timeout=60_000)
+
+            page.locator("body").dispatch_event("click")
+            page.keyboard.down("KeyW")
+            # Key auto-repeat must not add sends: fire repeats like a held key does.
+            for _ in range(10):
+                page.evaluate(
+                    "window.dispatchEvent(new KeyboardEvent('keydown', {code: 'KeyW', key: 'w', repeat: true}))"
+                )
+            started = time.monotonic()
+
+            def moved() -> float:
+                pose = page.evaluate("window.hexapod.state.pose_odom")
+                return math.dist(
+                    (pose["x_m"], pose["y_m"]), (start_state["x_m"], start_state["y_m"])
+                )
+
+            wait_for(lambda: moved() >= 0.2, 15.0, "the reported state to move 0.2 m", poll_s=0.1)
+            held_s = time.monotonic() - started
+            page.keyboard.up("KeyW")
+
+            def released() -> bool:
+                page.wait_for_timeout(50)  # the sync API delivers request events while it runs
+                return bool(teleop_bodies) and teleop_bodies[-1]["forward_m_s"] == 0.0
+
+            wait_for(released, 3.0, "the release zero")
+
+            # Press-and-hold: non-zero at a fixed rate while held, exactly one zero on release.
+            driving = teleop_bodies[:-1]
+            assert all(b["forward_m_s"] > 0 for b in driving)
+            assert len(driving) <= held_s / 0.1 + 2, f"{len(driving)} sends in {held_s:.1f} s"
+            assert [b["forward_m_s"] for b in teleop_bodies].count(0.0) == 1
+            assert all(0 < b["ttl_s"] <= 0.5 for b in teleop_bodies)
+
+            # The 3D view follows: the drawn robot moved and the picture changed.
+            wait_for(
+                lambda: math.dist(_view_xy(stack), start_view) >= 0.15, 5.0, "the 3D view to move"
+            )
+            after_px = page.locator("#view3d").screenshot(timeout=60_000)
+            assert after_px != before_px
+
+            page.locator("#estop").dispatch_event("click")
+            page.wait_for_selector("#estop-banner:not([hidden])", timeout=5_000)
+            wait_for(
+                lambda: page.evaluate(
+                    "window.hexapod.state.estop && window.hexapod.state.command.forward_m_s === 0"
+                ),
+                3.0,
+                "the robot to report the e-stop and stand still",
+            )
+            # While engaged, held keys send nothing (the e-stop wins).
+            sent = len(teleop_bodies)
+            page.keyboard.down("KeyW")
+            page.wait_for_timeout(400)
+            page.keyboard.up("KeyW")
+            assert len(teleop_bodies) == sent
+            assert page.evaluate("window.hexapod.state.estop") is True
+            page.screenshot(path=str(ARTIFACTS / "browser_remote.png"), timeout=60_000)
+
+            page.locator("#estop-release").dispatch_event("click")
+            page.wait_for_selector("#estop-banner[hidden]", state="attached", timeout=5_000)
+        finally:
+            browser.close()
+    assert Path(ARTIFACTS / "browser_remote.png").stat().st_size > 10_000
