@@ -1,7 +1,7 @@
 """The true planning map of a scene, and the shortest collision-free path on it.
 
 The scoring reference of the planning scenarios: the scene's boxes rasterised onto the
-planning grid (0.1 m), grown by the same 3-cell margin the robot plans with, searched with A*
+planning grid (0.1 m), grown by the same margin the robot plans with, searched with A*
 and shortened by the same any-angle pass. That is the path a planner with perfect knowledge of
 the world would walk.
 """
@@ -19,7 +19,7 @@ from robot_core.mapping.planning_map import inflate
 from robot_core.planning import AStarPlanner, PathFound, PlannerConfig, shorten_path
 from sim.scenes import Box
 
-MARGIN_CELLS = 3
+MARGIN_CELLS = 4
 
 
 def rasterise(

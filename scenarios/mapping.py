@@ -184,7 +184,7 @@ def _plot(path: Path, core: RobotCore, states: npt.NDArray[np.uint8]) -> None:
     lo = OCCUPANCY_GRID.min_m
     for ax, image, title, cmap in (
         (axes[1], states, "occupancy map 400×400 @ 0.05 m", STATE_COLOURS),
-        (axes[2], world.planning_map(), "planning map 200×200 @ 0.1 m (3-cell margin)", "magma_r"),
+        (axes[2], world.planning_map(), "planning map 200×200 @ 0.1 m (4-cell margin)", "magma_r"),
     ):
         ax.imshow(image.T, origin="lower", extent=(lo, -lo, lo, -lo), cmap=cmap, interpolation="nearest")
         ax.set_xlim(-2.5, 2.5)

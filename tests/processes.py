@@ -93,6 +93,8 @@ class Stack:
     viser_port: int = field(default_factory=free_port)
     core: Proc | None = None
     server: Proc | None = None
+    http: httpx.Client = field(default_factory=lambda: httpx.Client(timeout=2.0))
+    """One keep-alive client (a new httpx client per request costs ~0.1 s of SSL setup)."""
 
     @property
     def endpoint(self) -> str:
@@ -128,7 +130,7 @@ class Stack:
         if self.server is not None and not self.server.alive():
             raise AssertionError(f"server exited:\n{self.server.log()}")
         try:
-            return httpx.get(f"{self.url}/api/info", timeout=0.5).status_code == 200
+            return self.http.get(f"{self.url}/api/info", timeout=0.5).status_code == 200
         except httpx.HTTPError:
             return False
 
@@ -146,16 +148,17 @@ class Stack:
         wait_for(ready, timeout_s, f"robot {self.robot_id} online with state")
 
     def state(self) -> dict[str, Any] | None:
-        response = httpx.get(f"{self.url}/api/robots/{self.robot_id}/state", timeout=2)
+        response = self.http.get(f"{self.url}/api/robots/{self.robot_id}/state")
         return response.json() if response.status_code == 200 else None
 
     def post(self, path: str, body: object = None) -> httpx.Response:
-        return httpx.post(f"{self.url}/api/robots/{self.robot_id}/{path}", json=body, timeout=2)
+        return self.http.post(f"{self.url}/api/robots/{self.robot_id}/{path}", json=body)
 
     def stop(self) -> None:
         for proc in (self.server, self.core):
             if proc is not None:
                 proc.stop()
+        self.http.close()
 
     def logs(self) -> str:
         return "\n".join(f"--- {p.name} ---\n{p.log()}" for p in (self.core, self.server) if p)

@@ -50,12 +50,13 @@ class FollowerConfig:
     """Parameters of the path follower.
 
     ``rate_hz`` is the thesis's path-following rate (Table 3.2); the thesis gives no numbers for
-    the others, which are ours: switching distance 3 planning cells, goal tolerance 1 cell, a
+    the others, which are ours: switching distance 1.5 planning cells (less cuts corners into the
+    margin), goal tolerance 1 cell, a
     heading gate of 20°, a slow PhantomX walk.
     """
 
     rate_hz: float = 10.0
-    switch_distance_m: float = 0.3
+    switch_distance_m: float = 0.15
     goal_tolerance_m: float = 0.1
     heading_gain_per_s: float = 1.5
     heading_gate_rad: float = math.radians(20.0)

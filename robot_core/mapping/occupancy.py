@@ -31,8 +31,10 @@ class MappingConfig:
 
     occupancy: GridSpec = OCCUPANCY_GRID
     planning: GridSpec = PLANNING_GRID
-    margin_cells: int = 3
-    """Planning-map cells added around every obstacle on all sides (Fig. 3.9)."""
+    margin_cells: int = 4
+    """Planning-map cells added around every obstacle on all sides (Fig. 3.9 uses 3; our legs
+    reach 0.28 m from the body centre, and with 3 cells the robot brushed boxes whose sides the
+    camera never saw in the dynamic planning test, so we keep one more cell of room)."""
     unseen_depth_cells: int = 5
     """Unknown planning cells this near a seen obstacle count as obstacle until a ray sees them:
     the camera sees an obstacle's front only, and its hidden back must not be planned through."""

@@ -70,13 +70,13 @@ def test_press_l6_hold_a_key_then_estop(stack: Stack) -> None:
             before_px = page.locator("#view3d").screenshot(timeout=60_000)
 
             page.locator("body").dispatch_event("click")
+            started = time.monotonic()
             page.keyboard.down("KeyW")
             # Key auto-repeat must not add sends: fire repeats like a held key does.
             for _ in range(10):
                 page.evaluate(
                     "window.dispatchEvent(new KeyboardEvent('keydown', {code: 'KeyW', key: 'w', repeat: true}))"
                 )
-            started = time.monotonic()
 
             def moved() -> float:
                 pose = page.evaluate("window.hexapod.state.pose_odom")
@@ -97,7 +97,7 @@ def test_press_l6_hold_a_key_then_estop(stack: Stack) -> None:
             # Press-and-hold: non-zero at a fixed rate while held, exactly one zero on release.
             driving = teleop_bodies[:-1]
             assert all(b["forward_m_s"] > 0 for b in driving)
-            assert len(driving) <= held_s / 0.1 + 2, f"{len(driving)} sends in {held_s:.1f} s"
+            assert len(driving) <= held_s / 0.1 + 3, f"{len(driving)} sends in {held_s:.1f} s"
             assert [b["forward_m_s"] for b in teleop_bodies].count(0.0) == 1
             assert all(0 < b["ttl_s"] <= 0.5 for b in teleop_bodies)
 

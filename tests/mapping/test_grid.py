@@ -64,7 +64,7 @@ def test_mismatched_grids_are_refused():
 def test_one_cell_obstacle_becomes_a_seven_by_seven_block():
     occ = OccupancyMap()
     occ.log_odds[101, 60] = 2.0  # one fine cell → planning cell (50, 30)
-    plan = planning_map(occ, MappingConfig(unseen_depth_cells=0))
+    plan = planning_map(occ, MappingConfig(margin_cells=3, unseen_depth_cells=0))  # Fig. 3.9
     assert plan.shape == (200, 200) and plan.dtype == np.uint8
     assert plan[50, 30] == PlanCell.OBSTACLE
     blocked = is_blocked(plan)

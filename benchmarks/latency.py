@@ -1,0 +1,105 @@
+"""Latency on loopback: REST teleop → first joint-target change, and publish → WebSocket.
+
+Starts robot-core (sim) and the server as real processes on free loopback ports, then:
+
+1. From standstill, POSTs a teleop command and waits for the first RobotState whose joint
+   targets differ from the standing ones; latency = that state's publish wall time − the
+   time just before the POST (includes HTTP, validation, Zenoh, the wait for the next 25 ms
+   tick, and the tick itself). Then stops and waits for the robot to settle.
+2. Reads the state WebSocket and measures receive time − robot-core's publish wall time.
+
+Both sides run on one machine, so their wall clocks agree. Usage:
+``python benchmarks/latency.py [--samples 30] [--hardware sim]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import json
+import logging
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import websockets
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from robot_core.bus.remote import RobotDirectory  # noqa: E402
+from robot_core.bus.session import Endpoints, open_session  # noqa: E402
+from tests.processes import Stack, running_stack, wait_for  # noqa: E402
+
+log = logging.getLogger("latency")
+
+
+def _summary(name: str, values_s: list[float]) -> str:
+    ms = sorted(v * 1000 for v in values_s)
+    p95 = ms[min(len(ms) - 1, round(0.95 * (len(ms) - 1)))]
+    return f"{name}: n={len(ms)} median {statistics.median(ms):.1f} ms, p95 {p95:.1f} ms, max {ms[-1]:.1f} ms"
+
+
+def rest_to_joint_targets(stack: Stack, samples: int) -> list[float]:
+    session = open_session(Endpoints(connect=(stack.endpoint,)))
+    directory = RobotDirectory(session)
+    results: list[float] = []
+    try:
+        wait_for(lambda: directory.latest(stack.robot_id), 10.0, "state")
+
+        def settled() -> tuple[float, ...] | None:
+            first = directory.latest(stack.robot_id)
+            time.sleep(0.15)
+            second = directory.latest(stack.robot_id)
+            if first and second and second.state.seq > first.state.seq + 3:
+                if first.state.joint_targets_rad == second.state.joint_targets_rad:
+                    return second.state.joint_targets_rad
+            return None
+
+        for _ in range(samples):
+            stack.post("teleop", {"forward_m_s": 0.0, "ttl_s": 0.2})
+            baseline = wait_for(settled, 20.0, "the robot to stand still", poll_s=0.0)
+            t0 = time.time()
+            assert stack.post("teleop", {"forward_m_s": 0.12, "ttl_s": 0.3}).status_code == 202
+
+            def changed() -> float | None:
+                sample = directory.latest(stack.robot_id)
+                if sample and sample.published_wall_s and sample.published_wall_s > t0:
+                    if sample.state.joint_targets_rad != baseline:
+                        return sample.published_wall_s
+                return None
+
+            results.append(wait_for(changed, 5.0, "joint targets to change", poll_s=0.001) - t0)
+    finally:
+        directory.close()
+        session.close()
+    return results
+
+
+async def publish_to_websocket(stack: Stack, count: int) -> list[float]:
+    results: list[float] = []
+    async with websockets.connect(f"ws://127.0.0.1:{stack.http_port}/api/robots/{stack.robot_id}/ws") as ws:
+        while len(results) < count:
+            frame = json.loads(await ws.recv())
+            if frame["type"] == "state" and frame["published_s"]:
+                results.append(time.time() - frame["published_s"])
+    return results
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--samples", type=int, default=30)
+    parser.add_argument("--hardware", default="sim")
+    args = parser.parse_args()
+    logging.basicConfig(level=logging.INFO, format="%(message)s")
+    with running_stack(Path(tempfile.mkdtemp(prefix="latency-")), hardware=args.hardware) as stack:
+        rest = rest_to_joint_targets(stack, args.samples)
+        ws = asyncio.run(publish_to_websocket(stack, 400))
+    log.info(_summary("REST teleop -> first joint-target change", rest))
+    log.info(_summary("robot-core publish -> WebSocket receive", ws))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
