@@ -28,9 +28,9 @@ import websockets
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from robot_core.bus.remote import RobotDirectory  # noqa: E402
-from robot_core.bus.session import Endpoints, open_session  # noqa: E402
-from tests.processes import Stack, running_stack, wait_for  # noqa: E402
+from robot_core.bus.remote import RobotDirectory
+from robot_core.bus.session import Endpoints, open_session
+from tests.processes import Stack, running_stack, wait_for
 
 log = logging.getLogger("latency")
 
@@ -38,7 +38,8 @@ log = logging.getLogger("latency")
 def _summary(name: str, values_s: list[float]) -> str:
     ms = sorted(v * 1000 for v in values_s)
     p95 = ms[min(len(ms) - 1, round(0.95 * (len(ms) - 1)))]
-    return f"{name}: n={len(ms)} median {statistics.median(ms):.1f} ms, p95 {p95:.1f} ms, max {ms[-1]:.1f} ms"
+    median = statistics.median(ms)
+    return f"{name}: n={len(ms)} median {median:.1f} ms, p95 {p95:.1f} ms, max {ms[-1]:.1f} ms"
 
 
 def rest_to_joint_targets(stack: Stack, samples: int) -> list[float]:
@@ -52,9 +53,13 @@ def rest_to_joint_targets(stack: Stack, samples: int) -> list[float]:
             first = directory.latest(stack.robot_id)
             time.sleep(0.15)
             second = directory.latest(stack.robot_id)
-            if first and second and second.state.seq > first.state.seq + 3:
-                if first.state.joint_targets_rad == second.state.joint_targets_rad:
-                    return second.state.joint_targets_rad
+            if (
+                first
+                and second
+                and second.state.seq > first.state.seq + 3
+                and first.state.joint_targets_rad == second.state.joint_targets_rad
+            ):
+                return second.state.joint_targets_rad
             return None
 
         for _ in range(samples):
@@ -63,11 +68,11 @@ def rest_to_joint_targets(stack: Stack, samples: int) -> list[float]:
             t0 = time.time()
             assert stack.post("teleop", {"forward_m_s": 0.12, "ttl_s": 0.3}).status_code == 202
 
-            def changed() -> float | None:
+            def changed(t0: float = t0, baseline: tuple[float, ...] = baseline) -> float | None:
                 sample = directory.latest(stack.robot_id)
-                if sample and sample.published_wall_s and sample.published_wall_s > t0:
-                    if sample.state.joint_targets_rad != baseline:
-                        return sample.published_wall_s
+                stamp = sample.published_wall_s if sample else None
+                if sample and stamp and stamp > t0 and sample.state.joint_targets_rad != baseline:
+                    return stamp
                 return None
 
             results.append(wait_for(changed, 5.0, "joint targets to change", poll_s=0.001) - t0)
@@ -79,7 +84,9 @@ def rest_to_joint_targets(stack: Stack, samples: int) -> list[float]:
 
 async def publish_to_websocket(stack: Stack, count: int) -> list[float]:
     results: list[float] = []
-    async with websockets.connect(f"ws://127.0.0.1:{stack.http_port}/api/robots/{stack.robot_id}/ws") as ws:
+    async with websockets.connect(
+        f"ws://127.0.0.1:{stack.http_port}/api/robots/{stack.robot_id}/ws"
+    ) as ws:
         while len(results) < count:
             frame = json.loads(await ws.recv())
             if frame["type"] == "state" and frame["published_s"]:

@@ -56,7 +56,8 @@ def _describe(error: dict[str, object]) -> str:
     if error.get("type") == "json_invalid":
         ctx = error.get("ctx")
         reason = ctx.get("error") if isinstance(ctx, dict) else None
-        return f"malformed JSON body at character {parts[-1] if parts else '?'}: {reason or 'cannot parse'}"
+        where = parts[-1] if parts else "?"
+        return f"malformed JSON body at character {where}: {reason or 'cannot parse'}"
     where = ".".join(str(part) for part in parts if part != "body") or "body"
     return f"{where}: {error.get('msg', 'invalid')}"
 

@@ -135,9 +135,7 @@ class Stack:
             return False
 
     def online(self) -> list[str]:
-        return [
-            r["robot_id"] for r in httpx.get(f"{self.url}/api/robots", timeout=2).json()["robots"]
-        ]
+        return [r["robot_id"] for r in self.http.get(f"{self.url}/api/robots").json()["robots"]]
 
     def wait_online(self, timeout_s: float = 20.0) -> None:
         def ready() -> bool:

@@ -2,8 +2,9 @@
 
 The body attitude in the world is the ground's tilt plus the body's posture over its feet;
 the controller turns the posture against the measured tilt (integral action, so a constant
-slope is cancelled exactly) with the measured angular rate as a damping/feed-forward term,
-rate-limited so the servos never get a jump. Teleop still drives (walking while balancing).
+slope is cancelled exactly), rate-limited so the servos never get a jump. Teleop still drives
+(walking while balancing). A rate term is available but off: with the servos' lag and one
+tick of delay, 0.125 s of gyro feedback made the body oscillate (measured on the platform).
 """
 
 from __future__ import annotations
@@ -20,9 +21,10 @@ from robot_core.modes.behaviours import ModeInputs, ModeOutput
 
 @dataclass(frozen=True)
 class BalanceConfig:
-    gain_per_tick: float = 0.25
-    """Fraction of the measured tilt corrected each tick (integral action)."""
-    rate_gain_s: float = 0.5
+    gain_per_tick: float = 0.2
+    """Fraction of the measured tilt corrected each tick (integral action; 0.2 keeps the body
+    within 1.3° on a platform rocking ±8° at 0.2 Hz, 0.1 lags to 2.4°)."""
+    rate_gain_s: float = 0.0
     """Seconds of the measured tilt rate added to the correction (anticipates rocking)."""
     max_posture_rad: float = math.radians(14.0)
     max_step_rad: float = math.radians(1.0)

@@ -19,9 +19,13 @@ pytestmark = [pytest.mark.browser, pytest.mark.processes]
 CHROMIUM = "/usr/bin/chromium"
 ARGS = [
     "--no-sandbox", "--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+    "--no-first-run",
 ]  # fmt: skip
 ARTIFACTS = REPO / "artifacts"
+REPEAT_KEYDOWN_JS = (
+    "window.dispatchEvent(new KeyboardEvent('keydown', {code: 'KeyW', key: 'w', repeat: true}))"
+)
 
 
 @pytest.fixture(scope="module")
@@ -59,7 +63,9 @@ def test_press_l6_hold_a_key_then_estop(stack: Stack) -> None:
             page.wait_for_function(
                 "window.hexapod && window.hexapod.state !== null", timeout=20_000
             )
-            page.wait_for_function("document.getElementById('conn').dataset.status === 'online'", timeout=10_000)
+            page.wait_for_function(
+                "document.getElementById('conn').dataset.status === 'online'", timeout=10_000
+            )
             frame = page.frame_locator("#view3d")
             frame.locator("canvas").first.wait_for(timeout=30_000)
 
@@ -74,9 +80,7 @@ def test_press_l6_hold_a_key_then_estop(stack: Stack) -> None:
             page.keyboard.down("KeyW")
             # Key auto-repeat must not add sends: fire repeats like a held key does.
             for _ in range(10):
-                page.evaluate(
-                    "window.dispatchEvent(new KeyboardEvent('keydown', {code: 'KeyW', key: 'w', repeat: true}))"
-                )
+                page.evaluate(REPEAT_KEYDOWN_JS)
 
             def moved() -> float:
                 pose = page.evaluate("window.hexapod.state.pose_odom")
