@@ -209,6 +209,12 @@ class RobotState(Message, frozen=True, kw_only=True):
     fallen: bool
     collisions: tuple[str, ...]
     tick: int
+    fsr_voltage_v: tuple[float, ...] = ()
+    """Foot sensor voltage per leg (V; the contact threshold is 0.1 V); empty without FSRs."""
+    moving_state: tuple[int, ...] = ()
+    """Mode 3's moving state per leg (0–3, thesis Fig. 3.19) while it swings; −1 on the ground."""
+    tilt_deg: float = 0.0
+    """Body tilt from the IMU (angle between body z and world z)."""
 
 
 class Event(Message, frozen=True, kw_only=True):

@@ -231,7 +231,11 @@ class RobotCore:
             self.record_event(kind, text)
         # A tripped dead-man stops at once, like the e-stop, rather than ramping down.
         immediate = self.output.immediate or self.deadman_tripped
-        contacts = foot_contacts(self.frame) if self.output.sense_ground else None
+        contacts = (
+            foot_contacts(self.frame, self.config.fsr.contact_threshold_v)
+            if self.output.sense_ground
+            else None
+        )
         request = GaitRequest(self.output.twist, immediate=immediate, contacts=contacts)
         dx = dy = dyaw = 0.0
         if self.modes.estop:
@@ -260,7 +264,7 @@ class RobotCore:
         return ModeInputs(
             now_s=self.now_s,
             teleop=teleop,
-            contacts=foot_contacts(self.frame),
+            contacts=foot_contacts(self.frame, self.config.fsr.contact_threshold_v),
             no_ground=self.gait.no_ground,
             executed=self.gait.twist,
             roll_rad=roll,
@@ -337,7 +341,7 @@ class RobotCore:
             deadman_tripped=self.deadman_tripped,
             joint_targets=self.joint_targets,
             modes=self.mode_availability(),
-            contacts=foot_contacts(self.frame),
+            contacts=foot_contacts(self.frame, self.config.fsr.contact_threshold_v),
         )
 
 

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
+from robot_core.contact import fsr_voltages
 from robot_core.gait import GaitState, Twist
 from robot_core.hardware import SensorFrame
 from robot_core.messages import (
@@ -48,6 +49,8 @@ def build_state(
     contacts: tuple[bool, ...],
 ) -> RobotState:
     roll, pitch, yaw = quaternion_to_rpy(frame.imu.quaternion_xyzw)
+    volts = fsr_voltages(frame)
+    fsr = () if volts is None else tuple(round(float(v), 4) for v in np.nan_to_num(volts))
     truth = frame.ground_truth
     pose_truth = None
     collisions: tuple[str, ...] = ()
@@ -84,4 +87,10 @@ def build_state(
         fallen=tilt > 45.0 or any("body" in name for name in collisions),
         collisions=collisions,
         tick=gait.tick,
+        fsr_voltage_v=fsr,
+        moving_state=tuple(
+            int(m) if s >= 0 else -1
+            for m, s in zip(gait.moving_state, gait.swing_tick, strict=True)
+        ),
+        tilt_deg=round(tilt, 3),
     )

@@ -90,11 +90,17 @@ def test_deadman_stops_the_robot_when_teleop_stops_arriving(stack: Stack, bus: B
         and s.state.command.forward_m_s == 0.0
     )
     assert stopped.published_wall_s is not None and stopped.state.deadman_tripped
-    delay_s = stopped.published_wall_s - last_on_bus
     period_s = 0.025
-    # Timed from the last command's arrival on the bus to the first state that shows the
-    # robot stopped; 20 ms slack for the loop's scheduling on a loaded machine.
-    assert delay_s <= ttl_s + period_s + 0.02, f"stopped {delay_s:.3f} s after the last command"
+    # On robot-core's clock (the sim's, which lags the wall clock on a loaded machine): the
+    # last command was applied at the first tick published after it arrived on the bus.
+    applied = next(s for s in samples if s.published_wall_s and s.published_wall_s > last_on_bus)
+    delay_robot_s = stopped.state.stamp_s - applied.state.stamp_s
+    delay_wall_s = stopped.published_wall_s - last_on_bus
+    detail = f"stopped {delay_robot_s:.3f} s (robot clock), {delay_wall_s:.3f} s (wall) later"
+    assert delay_robot_s <= ttl_s + period_s + 1e-6, detail
+    # On the wall clock the sim may run slower than real time when the machine is loaded
+    # (measured 0.7× with other jobs running); this bound only catches a dead-man that fails.
+    assert delay_wall_s <= 1.0, detail
 
 
 def test_invalid_requests_never_reach_the_robot(stack: Stack, bus: Bus) -> None:
