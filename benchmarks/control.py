@@ -1,8 +1,9 @@
 """Control-cycle compute time and the simulator's real-time factor while walking.
 
 The control cycle is everything robot-core does in one tick except the hardware step
-(mode machine, gait, IK, limit checks, odometry, building the state message); its budget is
-the 25 ms period of the 40 Hz leg operation. The hardware step is timed separately: its sim
+(mode machine, gait, IK, limit checks, odometry, building the state message — and, with the
+camera on, the depth → map pipeline on the ticks that bring a frame); its budget is the 25 ms
+period of the 40 Hz leg operation. The hardware step is timed separately: its sim
 time over its wall time is the simulator's real-time factor.
 """
 
@@ -31,6 +32,9 @@ class TimedHardware:
     def info(self) -> HardwareInfo:
         return self.inner.info
 
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.inner, name)
+
     def reset(self, joint_positions_rad: np.ndarray, seed: int | None = None) -> SensorFrame:
         return self.inner.reset(joint_positions_rad, seed)
 
@@ -45,9 +49,19 @@ class TimedHardware:
 
 
 def run(quick: bool = False) -> dict[str, Any]:
+    results = _run(quick, camera=False)
+    with_camera = _run(True, camera=True)
+    results["sim_real_time_factor_with_camera"] = with_camera["sim_real_time_factor"]
+    results["loop_real_time_factor_with_camera_and_mapping"] = with_camera["loop_real_time_factor"]
+    results["control_cycle_ms_p99_with_mapping"] = with_camera["control_cycle_ms_p99"]
+    return results
+
+
+def _run(quick: bool, camera: bool) -> dict[str, Any]:
+    """Walk on flat floor; ``camera`` adds the 320×240 camera (and so robot-core's mapping)."""
     config = RobotConfig()
     sim_seconds = 10.0 if quick else 30.0
-    hardware = TimedHardware(create_hardware("sim", config, scene="empty"))
+    hardware = TimedHardware(create_hardware("sim", config, scene="empty", camera=camera))
     core = RobotCore(config, hardware)
     core.reset(seed=0)
     ticks = round(sim_seconds / config.gait.period_s)

@@ -250,8 +250,24 @@ class DStarLitePlanner(GraphPlannerBase):
                 g[u] = ru
                 for v, c in adj[u]:
                     if v != goal and c + ru < rhs[v]:
-                        rhs[v] = c + ru
-                        update(v)
+                        rv = rhs[v] = c + ru
+                        # update(v), inlined (the hot path): g(v) > rv here unless equal
+                        gv = g[v]
+                        if gv != rv:
+                            m = gv if gv < rv else rv
+                            vr, vc = divmod(v, w)
+                            dr = vr - sr if vr > sr else sr - vr
+                            dc = vc - sc if vc > sc else sc - vc
+                            if dr > dc:
+                                hh = 1000 * dr + diag_extra * dc
+                            else:
+                                hh = 1000 * dc + diag_extra * dr
+                            entry = ((((m + hh + km) << shift) + m) << ub) | v
+                            if qkey[v] != entry:
+                                qkey[v] = entry
+                                heappush(heap, entry)
+                        else:
+                            qkey[v] = -1
             else:
                 g[u] = INF
                 for v, c in adj[u]:

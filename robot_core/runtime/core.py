@@ -32,6 +32,7 @@ from robot_core.gait import (
     initial_state,
 )
 from robot_core.hardware import Hardware, JointCommand, SceneEditor, SensorFrame
+from robot_core.hardware.commands import checked_positions
 from robot_core.kinematics import NEUTRAL_POSTURE, BodyKinematics, BodyPosture
 from robot_core.messages import (
     MODE_BUTTONS,
@@ -289,9 +290,10 @@ class RobotCore:
     def _solve_ik(self, previous: GaitState) -> FloatArray:
         self.posture = approach_posture(self.posture, self.output.posture, POSTURE_STEP_RAD)
         try:
-            targets = self.kinematics.ik(self.gait.feet, self.posture)
-            check_joint_limits(targets, self.config)
-        except (UnreachableTarget, JointLimitViolation) as exc:
+            targets = checked_positions(
+                self.config.leg, self.kinematics.ik(self.gait.feet, self.posture)
+            )
+        except (UnreachableTarget, JointLimitViolation, InvalidCommand) as exc:
             # Keep the last reachable pose rather than send a bad target.
             log.warning("gait asked for an unreachable pose, holding: %s", exc)
             self.record_event("ik", f"unreachable foot target held back: {exc}")
@@ -362,18 +364,6 @@ def validate_teleop(command: TeleopCommand, config: RobotConfig) -> Twist:
     if command.seq < 0:
         raise InvalidCommand(f"teleop seq must be ≥ 0, not {command.seq}")
     return Twist(command.forward_m_s, command.sideways_m_s, command.yaw_rate_rad_s)
-
-
-def check_joint_limits(q_rad: FloatArray, config: RobotConfig) -> None:
-    """Raise :class:`JointLimitViolation` naming the first joint outside its limits."""
-    limits = config.leg.limits_rad
-    for i, value in enumerate(q_rad):
-        lo, hi = limits[i % 3]
-        if not (math.isfinite(value) and lo - 1e-9 <= value <= hi + 1e-9):
-            raise JointLimitViolation(
-                f"joint {i} target {math.degrees(value):.1f}° outside "
-                f"[{math.degrees(lo):.1f}°, {math.degrees(hi):.1f}°]"
-            )
 
 
 def approach_posture(current: BodyPosture, target: BodyPosture, step_rad: float) -> BodyPosture:

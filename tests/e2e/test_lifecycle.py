@@ -87,7 +87,7 @@ def test_demo_prints_the_url_and_stops_everything_within_two_seconds(log_dir: Pa
         for port in (http_port, zenoh_port):
             wait_for(lambda p=port: _port_free(p), 2.0, f"port {port} to be released")
     finally:
-        demo.stop(signal.SIGKILL)
+        demo.stop()  # SIGTERM first, so the launcher can stop its children
 
 
 def _port_free(port: int) -> bool:
