@@ -25,7 +25,7 @@ import numpy.typing as npt
 
 from robot_core.config import GaitConfig
 from robot_core.gait.pattern import PATTERNS, GaitPattern, may_lift
-from robot_core.gait.trajectory import half_ellipse
+from robot_core.gait.swing import SwingBook, advance_swing
 from robot_core.model import N_LEGS, Leg
 
 FloatArray = npt.NDArray[np.float64]
@@ -209,7 +209,7 @@ def gait_step(state: GaitState, request: GaitRequest, params: GaitParams) -> Gai
         twist = ZERO_TWIST
 
     feet = state.feet.copy()
-    swing = _Swing(
+    swing = SwingBook(
         state.swing_tick.copy(),
         state.moving_state.copy(),
         state.lift_off.copy(),
@@ -226,7 +226,7 @@ def gait_step(state: GaitState, request: GaitRequest, params: GaitParams) -> Gai
     ticks_since_touchdown = state.ticks_since_touchdown + 1
     no_ground: list[int] = []
     for leg in np.flatnonzero(~stance):
-        landed = _advance_swing(int(leg), feet, swing, targets, request.contacts, params)
+        landed = advance_swing(int(leg), feet, swing, targets, request.contacts, params)
         if landed:
             ticks_since_touchdown = 0
             if landed == "no ground":
@@ -266,94 +266,6 @@ def gait_step(state: GaitState, request: GaitRequest, params: GaitParams) -> Gai
         probe_start=swing.probe_start,
         no_ground=tuple(no_ground),
     )
-
-
-@dataclass
-class _Swing:
-    """The mutable per-leg swing bookkeeping of one :func:`gait_step`."""
-
-    tick: npt.NDArray[np.int64]
-    moving_state: npt.NDArray[np.int64]
-    lift_off: FloatArray
-    probe_start: FloatArray
-
-
-#: Fraction of the swing after which a sensed contact ends it (the descending half).
-_CONTACT_FROM_PHASE = 0.5
-
-
-def _advance_swing(
-    leg: int,
-    feet: FloatArray,
-    swing: _Swing,
-    targets: FloatArray,
-    contacts: tuple[bool, ...] | None,
-    params: GaitParams,
-) -> str:
-    """Advance one swinging leg by a tick; returns "" (still swinging), "landed" or "no ground".
-
-    Without sensing (``contacts`` None) a swing is the plain half ellipse. With sensing it is
-    the thesis's flow (Fig. 3.19): a contact in the descending half of moving state 0 or
-    anywhere in moving state 1 ends the swing where the foot is; no contact by the end of
-    state 0 extends the trajectory straight down (state 1); none by the end of that runs it
-    back up (state 2) and back along the ellipse to the lift-off point (state 3), faster.
-    """
-    cfg = params.config
-    n_swing = cfg.swing_ticks
-    n_probe = cfg.probe_ticks
-    swing.tick[leg] += 1
-    t = int(swing.tick[leg])
-    state = int(swing.moving_state[leg])
-    touching = contacts is not None and contacts[leg]
-
-    def finish(result: str) -> str:
-        swing.tick[leg] = -1
-        swing.moving_state[leg] = 0
-        return result
-
-    def enter(next_state: int) -> None:
-        swing.moving_state[leg] = next_state
-        swing.tick[leg] = 0
-
-    if state == 0:
-        u = t / n_swing
-        if touching and u > _CONTACT_FROM_PHASE:
-            return finish("landed")  # early contact: the foot stays where it is (a stone)
-        target = targets[leg]
-        if contacts is not None:
-            # Feeling for the ground: aim at the height the foot left, so after a step down
-            # (or up) the next steps land where the ground is instead of probing every time.
-            target = np.array([target[0], target[1], swing.lift_off[leg, 2]])
-        feet[leg] = half_ellipse(swing.lift_off[leg], target, cfg.step_height_m, u)
-        if t < n_swing:
-            return ""
-        if contacts is None or touching:
-            return finish("landed")
-        if t == n_swing:
-            return ""  # on target: wait one tick for the sensor reading taken there
-        swing.probe_start[leg] = feet[leg]
-        enter(1)
-        return ""
-    if state == 1:
-        if touching:
-            return finish("landed")
-        feet[leg] = swing.probe_start[leg] - [0.0, 0.0, cfg.probe_depth_m * min(1.0, t / n_probe)]
-        if t >= n_probe:
-            enter(2)
-        return ""
-    fast = max(1, n_probe // 2) if state == 2 else max(1, n_swing // 2)
-    u = min(1.0, t / fast)
-    if state == 2:
-        depth = cfg.probe_depth_m * (1.0 - u)
-        feet[leg] = swing.probe_start[leg] - [0.0, 0.0, depth]
-        if u >= 1.0:
-            enter(3)
-        return ""
-    feet[leg] = half_ellipse(swing.probe_start[leg], swing.lift_off[leg], cfg.step_height_m, u)
-    if u >= 1.0:
-        feet[leg] = swing.lift_off[leg]
-        return finish("no ground")
-    return ""
 
 
 def _leg_queue(

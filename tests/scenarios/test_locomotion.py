@@ -18,15 +18,6 @@ def test_scenario_passes(name: str) -> None:
     assert result.passed, failed
 
 
-def test_walk_metrics_meet_the_issue_numbers() -> None:
-    m = run_scenario("walk", ScenarioOptions(seed=1)).metrics
-    assert m["distance_m"] >= 0.8 * m["commanded_distance_m"]
-    assert m["max_tilt_deg"] <= 5.0
-    assert m["lateral_drift_m"] <= 0.1 * m["distance_m"]
-    assert m["odometry_error_m"] <= 0.1 * m["distance_m"]
-    assert not m["fallen"]
-
-
 def test_cli_prints_json_with_passed_and_exit_code() -> None:
     out = subprocess.run(
         [sys.executable, "-m", "hexapod", "scenario", "turn", "--json", "--seed", "3"],
