@@ -19,8 +19,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TypeVar
 
+from robot_core.control.follower import FollowerConfig
 from robot_core.errors import ConfigError
+from robot_core.mapping.pipeline import PerceptionConfig
 from robot_core.model import LEG_NAMES, N_LEGS
+from robot_core.planning.grid import PlannerConfig
 
 
 def _require(condition: bool, message: str) -> None:
@@ -305,6 +308,75 @@ class FsrConfig:
 
 
 @dataclass(frozen=True)
+class BalanceConfig:
+    gain_per_tick: float = 0.2
+    """Fraction of the measured tilt corrected each tick (integral action; 0.2 keeps the body
+    within 1.3° on a platform rocking ±8° at 0.2 Hz, 0.1 lags to 2.4°)."""
+    rate_gain_s: float = 0.0
+    """Seconds of the measured tilt rate added to the correction (anticipates rocking)."""
+    max_posture_rad: float = math.radians(14.0)
+    max_step_rad: float = math.radians(1.0)
+    """Largest posture change in one tick."""
+
+    def __post_init__(self) -> None:
+        _require(0.0 < self.gain_per_tick <= 1.0, "balance.gain_per_tick must be in (0, 1]")
+        _require(
+            self.rate_gain_s >= 0 and self.max_posture_rad > 0 and self.max_step_rad > 0,
+            "balance gains and limits must be positive",
+        )
+
+
+@dataclass(frozen=True)
+class CorridorConfig:
+    """Mode 2's look-ahead: obstacles in a corridor as wide as the robot, straight ahead."""
+
+    distance_m: float = 1.1
+    """How far ahead of the body centre an obstacle stops the robot. Beyond the camera's 0.8 m
+    near limit (camera 0.13 m ahead of the centre), so it still sees the floor where the
+    obstacle stands and notices when it goes."""
+    half_width_m: float = 0.3
+    start_m: float = 0.2
+    """Where the corridor starts ahead of the body centre (the body's own front)."""
+
+    def __post_init__(self) -> None:
+        _require(
+            0 <= self.start_m < self.distance_m and self.half_width_m > 0,
+            "corridor needs 0 ≤ start_m < distance_m and half_width_m > 0",
+        )
+
+
+@dataclass(frozen=True)
+class ObstacleCheckConfig:
+    """Mode 2 (L5): walk straight ahead at ``speed_m_s`` until the corridor holds an obstacle."""
+
+    speed_m_s: float = 0.08
+    corridor: CorridorConfig = field(default_factory=CorridorConfig)
+
+    def __post_init__(self) -> None:
+        _require(self.speed_m_s > 0, "obstacle_check.speed_m_s must be > 0")
+
+
+@dataclass(frozen=True)
+class NavigationConfig:
+    replan_rate_hz: float = 5.0
+    """Planning runs on every map update, at most this often (the thesis: 1 Hz)."""
+    follower: FollowerConfig = field(default_factory=FollowerConfig)
+    planner: PlannerConfig = field(default_factory=PlannerConfig)
+    start_search_cells: int = 4
+    """A start inside a margin cell (odometry drift) plans from the nearest free cell this near."""
+    trail_spacing_m: float = 0.05
+    trail_max_points: int = 4000
+    route_change_m: float = 0.3
+    """A new path counts as a changed route when it leaves the old one by more than this."""
+
+    def __post_init__(self) -> None:
+        _require(
+            self.replan_rate_hz > 0 and self.start_search_cells >= 0,
+            "navigation.replan_rate_hz must be > 0, start_search_cells ≥ 0",
+        )
+
+
+@dataclass(frozen=True)
 class OdometryConfig:
     """Internal positioning (thesis 3.9): translation from the feet, heading from feet or gyro."""
 
@@ -332,6 +404,10 @@ class RobotConfig:
     sim: SimConfig = field(default_factory=SimConfig)
     fsr: FsrConfig = field(default_factory=FsrConfig)
     odometry: OdometryConfig = field(default_factory=OdometryConfig)
+    perception: PerceptionConfig = field(default_factory=PerceptionConfig)
+    navigation: NavigationConfig = field(default_factory=NavigationConfig)
+    obstacle_check: ObstacleCheckConfig = field(default_factory=ObstacleCheckConfig)
+    balance: BalanceConfig = field(default_factory=BalanceConfig)
     map_pose_source: str = "odometry"
     """Pose the map is built with: ``odometry`` (as on the real robot) or ``ground_truth`` (sim)."""
 

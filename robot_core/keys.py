@@ -91,6 +91,21 @@ def sim_scene_all() -> str:
     return f"{ROOT}/*/sim/scene"
 
 
+def map_all() -> str:
+    """Selector matching every robot's map key."""
+    return f"{ROOT}/*/map"
+
+
+def nav_all() -> str:
+    """Selector matching every robot's nav key."""
+    return f"{ROOT}/*/nav"
+
+
+def depth_all() -> str:
+    """Selector matching every robot's depth key."""
+    return f"{ROOT}/*/depth"
+
+
 def liveliness(robot_id: str) -> str:
     """Liveliness token held by a running robot-core."""
     return f"{robot_prefix(robot_id)}/alive"

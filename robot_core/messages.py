@@ -10,10 +10,9 @@ Units are SI and carried by the names; poses are in the world frame of
 
 from __future__ import annotations
 
+import zlib
 from enum import IntEnum
 from typing import Final
-
-import zlib
 
 import msgspec
 import numpy as np

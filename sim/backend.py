@@ -28,7 +28,8 @@ def create_hardware(
 
     Built-in plug-ins: ``fsr`` adds the foot FSRs of ``config.fsr`` (:mod:`sim.fsr`; none if
     ``config.fsr.legs`` is empty); ``camera`` adds the depth camera (:mod:`sim.depth`) with
-    ``camera_config`` (default: the thesis's Xtion, 320×240 at 10 Hz) and ``depth_effects``
+    ``camera_config`` (default: ``config.perception.camera``, the thesis's Xtion, 320×240 at
+    10 Hz — the same model robot-core's perception assumes) and ``depth_effects``
     (default: exact depth). ``camera=False`` saves ≈ 20 ms per camera frame. ``sensors`` are
     further plug-ins, read after these; ``seed`` seeds the first reset (later resets take
     their own seed).
@@ -37,6 +38,6 @@ def create_hardware(
     if fsr and config.fsr.legs:
         plugins.append(FsrSensor(config.fsr))
     if camera:
-        plugins.append(DepthSensor(camera_config, depth_effects))
+        plugins.append(DepthSensor(camera_config or config.perception.camera, depth_effects))
     plugins.extend(sensors)
     return SimHardware(config, scene=scene, sensors=plugins, seed=seed)

@@ -2,9 +2,11 @@
 
 It subscribes the robot's command keys, decodes each payload with the codec and hands the
 command to :class:`~robot_core.runtime.loop.ControlLoop` (which validates and applies it on
-its own thread at the next tick); it publishes ``RobotState`` every tick (40 Hz), every
-``Event``, and — with a simulator — the scene about once a second; and it holds the robot's
-liveliness token for as long as it runs.
+its own thread at the next tick). Goal and sim-box commands arrive as *queries* and are
+answered with a ``CommandReply`` once the loop applied or refused them. It publishes
+``RobotState`` every tick (40 Hz), every ``Event``, the world model (map, navigation status,
+depth preview; :mod:`robot_core.bus.world`) and — with a simulator — the scene about once a
+second and whenever it changed; and it holds the robot's liveliness token while it runs.
 
 Run it as ``python -m robot_core.bus.node`` or ``hexapod core``. SIGINT and SIGTERM stop the
 loop; the Zenoh session is closed in ``finally`` so no Zenoh thread outlives the process.
@@ -20,8 +22,9 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Sequence
+from concurrent.futures import Future
 from types import FrameType
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import msgspec
 import zenoh
@@ -36,17 +39,25 @@ from robot_core.bus.session import (
     open_session,
     undeclare_all,
 )
+from robot_core.bus.world import WorldPublisher
 from robot_core.config import load_config
 from robot_core.errors import HexapodError
 from robot_core.messages import (
     Command,
+    CommandReply,
     EStopCommand,
     Event,
+    GoalCommand,
     ModeCommand,
     RobotState,
     SceneInfo,
+    SimBoxCommand,
     TeleopCommand,
 )
+
+if TYPE_CHECKING:
+    from robot_core.runtime.core import RobotCore
+    from robot_core.runtime.loop import ControlLoop
 
 log = logging.getLogger(__name__)
 
@@ -55,9 +66,14 @@ SCENE_EVERY_TICKS = 40
 
 
 class CommandSink(Protocol):
-    """Where decoded commands go: :meth:`ControlLoop.submit` (thread-safe, never blocks)."""
+    """Where decoded commands go: :class:`ControlLoop` (thread-safe, never blocks)."""
 
     def submit(self, command: Command) -> None: ...
+
+    def submit_future(self, command: Command) -> Future[CommandReply]: ...
+
+
+SceneSource = Callable[[], SceneInfo | None]
 
 
 class RobotNode:
@@ -72,12 +88,16 @@ class RobotNode:
         session: zenoh.Session,
         robot_id: str,
         sink: CommandSink,
-        scene: SceneInfo | None = None,
+        scene: SceneInfo | SceneSource | None = None,
+        core: RobotCore | None = None,
     ) -> None:
         self.robot_id = robot_id
         self._session = session
         self._sink = sink
-        self._scene = scene
+        self._scene_source: SceneSource | None = (
+            scene if callable(scene) else (lambda: scene) if scene is not None else None
+        )
+        self._world = WorldPublisher(session, robot_id, core) if core is not None else None
         self._ticks = 0
         self._scene_seq = 0
         self._state_pub = session.declare_publisher(keys.state(robot_id), express=True)
@@ -88,8 +108,15 @@ class RobotNode:
             (keys.cmd_mode(robot_id), ModeCommand),
             (keys.cmd_estop(robot_id), EStopCommand),
         )
-        self._subscribers = [
+        self._subscribers: list[zenoh.Subscriber | zenoh.Queryable] = [
             session.declare_subscriber(key, self._command_callback(kind)) for key, kind in commands
+        ]
+        queries: Sequence[tuple[str, type[Command]]] = (
+            (keys.cmd_goal(robot_id), GoalCommand),
+            (keys.cmd_sim_box(robot_id), SimBoxCommand),
+        )
+        self._subscribers += [
+            session.declare_queryable(key, self._query_callback(kind)) for key, kind in queries
         ]
         self._token = session.liveliness().declare_token(keys.liveliness(robot_id))
         log.info("robot %s on the bus (token %s)", robot_id, keys.liveliness(robot_id))
@@ -106,6 +133,23 @@ class RobotNode:
 
         return on_sample
 
+    def _query_callback(self, kind: type[Command]) -> Callable[[zenoh.Query], None]:
+        def on_query(query: zenoh.Query) -> None:
+            payload = query.payload
+            try:
+                if payload is None:
+                    raise codec.DecodeError("the query has no payload")
+                command = codec.decode(payload.to_bytes(), kind)
+            except codec.DecodeError as exc:
+                log.warning("refused query on %s: %s", query.key_expr, exc)
+                _answer(query, CommandReply(ok=False, reason=f"undecodable command: {exc}"))
+                return
+            future = self._sink.submit_future(command)
+            # Runs on the loop thread once the command was applied or refused.
+            future.add_done_callback(lambda done: _answer(query, _reply_of(done)))
+
+        return on_query
+
     def _publish_event(self, kind: str, text: str) -> None:
         # From a Zenoh callback thread: a plain session put, so the loop thread's publisher
         # is never used by two threads while it is being undeclared.
@@ -115,20 +159,84 @@ class RobotNode:
     def on_tick(self, state: RobotState, events: list[Event]) -> None:
         """Publish this tick's state and events (and, now and then, the scene)."""
         self._state_pub.put(codec.encode(state), attachment=wall_stamp_attachment(time.time()))
+        scene_changed = False
         for event in events:
             log.info("event %s: %s", event.kind, event.text)
             self._events_pub.put(codec.encode(event))
-        if self._scene is not None and self._ticks % SCENE_EVERY_TICKS == 0:
-            self._scene_seq += 1
-            scene = msgspec.structs.replace(self._scene, stamp_s=time.time(), seq=self._scene_seq)
-            self._scene_pub.put(codec.encode(scene))
+            scene_changed = scene_changed or event.kind == "scene"
+            if event.kind == "goal" and self._world is not None:
+                self._world.force_nav()
+        if self._scene_source is not None and (
+            scene_changed or self._ticks % SCENE_EVERY_TICKS == 0
+        ):
+            scene = self._scene_source()
+            if scene is not None:
+                self._scene_seq += 1
+                scene = msgspec.structs.replace(scene, stamp_s=time.time(), seq=self._scene_seq)
+                self._scene_pub.put(codec.encode(scene))
+        if self._world is not None:
+            self._world.publish_due()
         self._ticks += 1
+
+    @property
+    def world(self) -> WorldPublisher | None:
+        return self._world
 
     def close(self) -> None:
         """Undeclare the subscribers first (no command arrives after this), then the rest."""
+        world = self._world.publishers() if self._world is not None else []
         undeclare_all(
-            [*self._subscribers, self._token, self._state_pub, self._events_pub, self._scene_pub]
+            [
+                *self._subscribers,
+                self._token,
+                self._state_pub,
+                self._events_pub,
+                self._scene_pub,
+                *world,
+            ]
         )
+
+
+def _reply_of(future: Future[CommandReply]) -> CommandReply:
+    if future.cancelled():
+        return CommandReply(ok=False, reason="robot-core gave up on the command")
+    error = future.exception()
+    if error is not None:
+        return CommandReply(ok=False, reason=f"robot-core failed: {error}")
+    return future.result()
+
+
+def _answer(query: zenoh.Query, reply: CommandReply) -> None:
+    """Reply to ``query`` and finalise it (the asker stops waiting at once)."""
+    try:
+        query.reply(query.key_expr, codec.encode(reply))
+        query.drop()
+    except (zenoh.ZError, RuntimeError) as exc:  # the session closed meanwhile
+        log.debug("reply failed: %s", exc)
+
+
+def log_timing(loop: ControlLoop, node: RobotNode) -> None:
+    """Log the loop's tick durations and the world publishing costs (at shutdown)."""
+    durations = sorted(loop.tick_durations_s)
+    if not durations:
+        return
+    p = durations[min(len(durations) - 1, round(0.99 * (len(durations) - 1)))]
+    log.info(
+        "loop: %d ticks, tick+publish median %.1f ms, p99 %.1f ms, max %.1f ms, "
+        "%d overruns, %d deadlines skipped",
+        loop.ticks,
+        1e3 * durations[len(durations) // 2],
+        1e3 * p,
+        1e3 * durations[-1],
+        loop.overruns,
+        loop.skipped,
+    )
+    if node.world is not None:
+        for name, values in vars(node.world.times).items():
+            if values:
+                ms = sorted(1e3 * v for v in values)
+                log.info("publish %s: n=%d median %.2f ms, max %.2f ms", name, len(ms),
+                         ms[len(ms) // 2], ms[-1])  # fmt: skip
 
 
 def install_stop_signals(stop: threading.Event) -> None:
@@ -157,6 +265,9 @@ def add_core_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--hardware", default="sim", help="hardware backend: sim or fake")
     parser.add_argument("--scene", default="room", help="sim scene (sim backend only)")
     parser.add_argument("--seed", type=int, default=None, help="sim seed")
+    parser.add_argument(
+        "--no-camera", action="store_true", help="sim without the depth camera (no map, no mode 5)"
+    )
     add_endpoint_arguments(parser)
 
 
@@ -174,7 +285,9 @@ def run(args: argparse.Namespace) -> int:
         if args.robot_id:
             config = dataclasses.replace(config, robot_id=args.robot_id)
         endpoints = endpoints_from_args(args, Endpoints.robot_default())
-        options = {"scene": args.scene} if args.hardware == "sim" else {}
+        options: dict[str, object] = {}
+        if args.hardware == "sim":
+            options = {"scene": args.scene, "camera": not getattr(args, "no_camera", False)}
         hardware = create_hardware(args.hardware, config, **options)
     except (HexapodError, ValueError) as exc:
         log.error("%s", exc)
@@ -186,9 +299,13 @@ def run(args: argparse.Namespace) -> int:
         core.reset(seed=args.seed)
         loop = ControlLoop(core, realtime=True)
         session = open_session(endpoints)
-        node = RobotNode(session, config.robot_id, loop, scene_info(hardware, config.robot_id))
-        log.info("robot-core %s running on %s hardware", config.robot_id, args.hardware)
+        robot_id = config.robot_id
+        scene = scene_info(hardware, robot_id)
+        source = (lambda: scene_info(hardware, robot_id)) if scene is not None else None
+        node = RobotNode(session, robot_id, loop, source, core=core)
+        log.info("robot-core %s running on %s hardware", robot_id, args.hardware)
         loop.run(stop, node.on_tick)
+        log_timing(loop, node)
     finally:
         if node is not None:
             node.close()

@@ -1,10 +1,11 @@
 """The console side of the bus: which robots are online, their latest state, sending commands.
 
 :class:`RobotDirectory` follows every robot on a Zenoh network through its liveliness token
-and its state, events and scene keys. Zenoh callbacks only decode and store the newest value
-(one slow callback would stall every key of the session); listeners added with
-:meth:`RobotDirectory.add_listener` are told *that* something changed and must return at
-once (e.g. ``loop.call_soon_threadsafe``).
+and its state, events, scene and world-model (map, nav, depth) keys. Zenoh callbacks only
+decode and store the newest value (one slow callback would stall every key of the session);
+listeners added with :meth:`RobotDirectory.add_listener` are told *that* something changed
+and must return at once (e.g. ``loop.call_soon_threadsafe``). Commands that robot-core
+answers (goal, sim box) go out as queries with :meth:`RobotDirectory.request`.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import time
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Final
+from typing import Final, TypeVar
 
 import zenoh
 
@@ -25,11 +26,18 @@ from robot_core import codec, keys
 from robot_core.bus.session import undeclare_all
 from robot_core.messages import (
     Command,
+    CommandReply,
+    DepthPreview,
     EStopCommand,
     Event,
+    GoalCommand,
+    MapUpdate,
+    Message,
     ModeCommand,
+    NavStatus,
     RobotState,
     SceneInfo,
+    SimBoxCommand,
     TeleopCommand,
 )
 
@@ -38,8 +46,10 @@ log = logging.getLogger(__name__)
 _WALL_STAMP = struct.Struct("<d")
 EVENTS_KEPT: Final = 50
 
+MessageT = TypeVar("MessageT", bound=Message)
 Listener = Callable[[str, str], None]
-"""Called as ``listener(robot_id, what)`` with ``what`` in {"online", "state", "event", "scene"}."""
+"""Called as ``listener(robot_id, what)`` with ``what`` in {"online", "state", "event", "scene",
+"map", "nav", "depth"}."""
 
 
 def wall_stamp_attachment(wall_s: float) -> bytes:
@@ -74,6 +84,10 @@ def command_key(robot_id: str, command: Command) -> str:
         return keys.cmd_mode(robot_id)
     if isinstance(command, EStopCommand):
         return keys.cmd_estop(robot_id)
+    if isinstance(command, GoalCommand):
+        return keys.cmd_goal(robot_id)
+    if isinstance(command, SimBoxCommand):
+        return keys.cmd_sim_box(robot_id)
     raise TypeError(f"not a command: {type(command).__name__}")
 
 
@@ -86,6 +100,7 @@ class RobotDirectory:
         self._online: dict[str, float] = {}
         self._states: dict[str, StateSample] = {}
         self._scenes: dict[str, SceneInfo] = {}
+        self._world: dict[tuple[str, str], Message] = {}
         self._events: dict[str, deque[tuple[int, Event]]] = {}
         self._event_count = 0
         self._listeners: list[Listener] = []
@@ -99,6 +114,11 @@ class RobotDirectory:
             session.declare_subscriber(keys.state_all(), self._on_state),
             session.declare_subscriber(keys.events_all(), self._on_event),
             session.declare_subscriber(keys.sim_scene_all(), self._on_scene),
+            session.declare_subscriber(keys.map_all(), self._world_callback("map", MapUpdate)),
+            session.declare_subscriber(keys.nav_all(), self._world_callback("nav", NavStatus)),
+            session.declare_subscriber(
+                keys.depth_all(), self._world_callback("depth", DepthPreview)
+            ),
         ]
 
     # --- queries --------------------------------------------------------------------------
@@ -124,6 +144,23 @@ class RobotDirectory:
     def scene(self, robot_id: str) -> SceneInfo | None:
         with self._lock:
             return self._scenes.get(robot_id)
+
+    def map(self, robot_id: str) -> MapUpdate | None:
+        """The newest map of ``robot_id``."""
+        return self._latest(robot_id, "map", MapUpdate)
+
+    def nav(self, robot_id: str) -> NavStatus | None:
+        """The newest navigation status of ``robot_id``."""
+        return self._latest(robot_id, "nav", NavStatus)
+
+    def depth(self, robot_id: str) -> DepthPreview | None:
+        """The newest depth preview of ``robot_id``."""
+        return self._latest(robot_id, "depth", DepthPreview)
+
+    def _latest(self, robot_id: str, what: str, kind: type[MessageT]) -> MessageT | None:
+        with self._lock:
+            message = self._world.get((robot_id, what))
+        return message if isinstance(message, kind) else None
 
     def events(self, robot_id: str) -> list[Event]:
         """The last events of ``robot_id``, oldest first."""
@@ -166,6 +203,22 @@ class RobotDirectory:
                 publisher = self._session.declare_publisher(key, express=True)
                 self._publishers[key] = publisher
         publisher.put(codec.encode(command))
+
+    def request(self, robot_id: str, command: Command, timeout_s: float) -> CommandReply | None:
+        """Send ``command`` as a query and wait for robot-core's :class:`CommandReply`; None
+        when no answer came within ``timeout_s`` (blocks: call it from a worker thread)."""
+        replies = self._session.get(
+            command_key(robot_id, command), payload=codec.encode(command), timeout=timeout_s
+        )
+        for reply in replies:
+            if reply.ok is None:
+                log.warning("error reply from %s: %s", robot_id, reply.err)
+                continue
+            try:
+                return codec.decode(reply.ok.payload.to_bytes(), CommandReply)
+            except codec.DecodeError as exc:
+                log.warning("undecodable reply from %s: %s", robot_id, exc)
+        return None
 
     def close(self) -> None:
         """Undeclare everything this directory declared (the caller closes the session)."""
@@ -224,6 +277,20 @@ class RobotDirectory:
             kept = self._events.setdefault(event.robot_id, deque(maxlen=EVENTS_KEPT))
             kept.append((self._event_count, event))
         self._notify(event.robot_id, "event")
+
+    def _world_callback(self, what: str, kind: type[Message]) -> Callable[[zenoh.Sample], None]:
+        def on_sample(sample: zenoh.Sample) -> None:
+            try:
+                robot_id = keys.robot_id_from_key(str(sample.key_expr))
+                message = codec.decode(sample.payload.to_bytes(), kind)
+            except (ValueError, codec.DecodeError) as exc:
+                log.warning("dropped %s on %s: %s", what, sample.key_expr, exc)
+                return
+            with self._lock:
+                self._world[(robot_id, what)] = message
+            self._notify(robot_id, what)
+
+        return on_sample
 
     def _on_scene(self, sample: zenoh.Sample) -> None:
         try:

@@ -5,10 +5,10 @@ from robot_core.kinematics.body import (
     BodyKinematics,
     BodyPosture,
     neutral_feet,
-    rotation_rpy,
     standing_joint_angles,
 )
 from robot_core.kinematics.leg import leg_fk, leg_ik, leg_segment_points, within_limits
+from robot_core.rotations import rotation_rpy
 
 __all__ = [
     "NEUTRAL_POSTURE",

@@ -18,6 +18,7 @@ from robot_core.config import BodyGeometry, LegGeometry, RobotConfig, StanceConf
 from robot_core.errors import UnreachableTarget
 from robot_core.kinematics.leg import leg_fk, leg_ik, leg_segment_points
 from robot_core.model import N_LEGS
+from robot_core.rotations import rotation_rpy
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -32,20 +33,6 @@ class BodyPosture:
 
 
 NEUTRAL_POSTURE = BodyPosture()
-
-
-def rotation_rpy(roll: float, pitch: float, yaw: float) -> FloatArray:
-    """R = Rz(yaw) · Ry(pitch) · Rx(roll)."""
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
 
 
 def mount_transforms(body: BodyGeometry) -> tuple[FloatArray, FloatArray]:

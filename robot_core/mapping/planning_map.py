@@ -1,4 +1,4 @@
-"""The coarse planning map of thesis 3.10 / Fig. 3.9: 0.1 m cells, a margin of cells around obstacles.
+"""The coarse planning map of thesis 3.10 / Fig. 3.9: 0.1 m cells, a margin around obstacles.
 
 Each planning cell takes the worst of the occupancy cells it covers (occupied, else free if any
 is free, else unknown). Unknown cells within ``unseen_depth_cells`` of an obstacle are taken as

@@ -10,31 +10,12 @@ tick of delay, 0.125 s of gyro feedback made the body oscillate (measured on the
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
-from robot_core.errors import ConfigError
+from robot_core.config import BalanceConfig
 from robot_core.gait.engine import ZERO_TWIST
 from robot_core.kinematics import BodyPosture
 from robot_core.messages import Mode
 from robot_core.modes.behaviours import ModeInputs, ModeOutput
-
-
-@dataclass(frozen=True)
-class BalanceConfig:
-    gain_per_tick: float = 0.2
-    """Fraction of the measured tilt corrected each tick (integral action; 0.2 keeps the body
-    within 1.3° on a platform rocking ±8° at 0.2 Hz, 0.1 lags to 2.4°)."""
-    rate_gain_s: float = 0.0
-    """Seconds of the measured tilt rate added to the correction (anticipates rocking)."""
-    max_posture_rad: float = math.radians(14.0)
-    max_step_rad: float = math.radians(1.0)
-    """Largest posture change in one tick."""
-
-    def __post_init__(self) -> None:
-        if not 0.0 < self.gain_per_tick <= 1.0:
-            raise ConfigError("balance.gain_per_tick must be in (0, 1]")
-        if self.rate_gain_s < 0 or self.max_posture_rad <= 0 or self.max_step_rad <= 0:
-            raise ConfigError("balance gains and limits must be positive")
 
 
 class Balancing:

@@ -14,6 +14,7 @@ from typing import Protocol
 import numpy as np
 import numpy.typing as npt
 
+from robot_core.config import CorridorConfig
 from robot_core.gait.engine import ZERO_TWIST, Twist
 from robot_core.kinematics import NEUTRAL_POSTURE, BodyPosture
 from robot_core.messages import Mode
@@ -31,19 +32,6 @@ class WorldView(Protocol):
     def planning_map(self) -> npt.NDArray[np.uint8]: ...
 
     def obstacle_ahead(self, pose: Pose2, corridor: CorridorConfig) -> bool: ...
-
-
-@dataclass(frozen=True)
-class CorridorConfig:
-    """Mode 2's look-ahead: obstacles in a corridor as wide as the robot, straight ahead."""
-
-    distance_m: float = 1.1
-    """How far ahead of the body centre an obstacle stops the robot. Beyond the camera's 0.8 m
-    near limit (camera 0.13 m ahead of the centre), so it still sees the floor where the
-    obstacle stands and notices when it goes."""
-    half_width_m: float = 0.3
-    start_m: float = 0.2
-    """Where the corridor starts ahead of the body centre (the body's own front)."""
 
 
 @dataclass(frozen=True)

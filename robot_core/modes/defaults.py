@@ -22,13 +22,15 @@ def default_behaviours(
     no_camera = "this hardware has no depth camera"
     return {
         Mode.WALK: TeleopWalk(),
-        Mode.OBSTACLE_CHECK: ObstacleCheck() if has_depth_camera else NotAvailable(no_camera),
+        Mode.OBSTACLE_CHECK: ObstacleCheck(config.obstacle_check)
+        if has_depth_camera
+        else NotAvailable(no_camera),
         Mode.SENSOR_TOUCH: SensorTouch(config.gait)
         if has_foot_sensors
         else NotAvailable("this hardware has no foot force sensors"),
-        Mode.OBSTACLE_STOP: ObstacleStop(),
-        Mode.PLANNING: PlanningMode(navigator or Navigator())
+        Mode.OBSTACLE_STOP: ObstacleStop(config.obstacle_check.corridor),
+        Mode.PLANNING: PlanningMode(navigator or Navigator(config.navigation))
         if has_depth_camera
         else NotAvailable(no_camera),
-        Mode.BALANCING: Balancing(),
+        Mode.BALANCING: Balancing(config.balance),
     }

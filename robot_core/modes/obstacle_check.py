@@ -4,18 +4,20 @@ way is clear. Teleop is ignored in this mode."""
 
 from __future__ import annotations
 
+from robot_core.config import ObstacleCheckConfig
 from robot_core.gait.engine import ZERO_TWIST, Twist
 from robot_core.messages import Mode
-from robot_core.modes.behaviours import CorridorConfig, ModeInputs, ModeOutput
+from robot_core.modes.behaviours import ModeInputs, ModeOutput
 
 
 class ObstacleCheck:
     available = True
     reason = ""
 
-    def __init__(self, speed_m_s: float = 0.08, corridor: CorridorConfig | None = None) -> None:
-        self.speed_m_s = speed_m_s
-        self.corridor = corridor or CorridorConfig()
+    def __init__(self, config: ObstacleCheckConfig | None = None) -> None:
+        config = config or ObstacleCheckConfig()
+        self.speed_m_s = config.speed_m_s
+        self.corridor = config.corridor
 
     def reset(self, handed_over_from: Mode | None = None) -> None:
         pass

@@ -1,5 +1,5 @@
 """Goal navigation for mode 5: planner + any-angle shortening + follower, driven per tick."""
 
-from robot_core.navigation.navigator import NavigationConfig, Navigator, NavOutput, NavState
+from robot_core.navigation.navigator import Navigator, NavOutput, NavState
 
-__all__ = ["NavOutput", "NavState", "NavigationConfig", "Navigator"]
+__all__ = ["NavOutput", "NavState", "Navigator"]

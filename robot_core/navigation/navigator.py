@@ -14,18 +14,19 @@ from __future__ import annotations
 import itertools
 import math
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from enum import Enum
 
 import numpy as np
 import numpy.typing as npt
 
-from robot_core.control import FollowerConfig, FollowerStatus, PathFollower
-from robot_core.errors import ConfigError, InvalidCommand
+from robot_core.config import NavigationConfig
+from robot_core.control import FollowerStatus, PathFollower
+from robot_core.errors import InvalidCommand
 from robot_core.mapping import PLANNING_GRID
 from robot_core.mapping.grid import is_blocked
 from robot_core.odometry import Pose2
-from robot_core.planning import DStarLitePlanner, NoPath, PathFound, PlannerConfig, shorten_path
+from robot_core.planning import DStarLitePlanner, NoPath, PathFound, shorten_path
 
 Cell = tuple[int, int]
 
@@ -36,24 +37,6 @@ class NavState(Enum):
     FOLLOWING = "following"
     NO_PATH = "no path"
     GOAL_REACHED = "goal reached"
-
-
-@dataclass(frozen=True)
-class NavigationConfig:
-    replan_rate_hz: float = 5.0
-    """Planning runs on every map update, at most this often (the thesis: 1 Hz)."""
-    follower: FollowerConfig = field(default_factory=FollowerConfig)
-    planner: PlannerConfig = field(default_factory=PlannerConfig)
-    start_search_cells: int = 4
-    """A start inside a margin cell (odometry drift) plans from the nearest free cell this near."""
-    trail_spacing_m: float = 0.05
-    trail_max_points: int = 4000
-    route_change_m: float = 0.3
-    """A new path counts as a changed route when it leaves the old one by more than this."""
-
-    def __post_init__(self) -> None:
-        if self.replan_rate_hz <= 0 or self.start_search_cells < 0:
-            raise ConfigError("navigation.replan_rate_hz must be > 0, start_search_cells ≥ 0")
 
 
 @dataclass(frozen=True)

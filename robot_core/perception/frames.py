@@ -7,13 +7,12 @@ y left, z up; body x forward, y left, z up; camera optical x right, y down, z fo
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 
-from robot_core.kinematics.body import rotation_rpy
+from robot_core.rotations import quaternion_to_rpy, rotation_rpy
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -46,15 +45,6 @@ class RigidTransform:
     def apply(self, points: FloatArray) -> FloatArray:
         """Points (N, 3) in frame b → frame a."""
         return np.asarray(points @ self.R.T + self.t)
-
-
-def quaternion_to_rpy(q_xyzw: tuple[float, float, float, float]) -> tuple[float, float, float]:
-    """Roll, pitch, yaw (rad) of a unit quaternion (x, y, z, w), R = Rz·Ry·Rx."""
-    x, y, z, w = q_xyzw
-    roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    pitch = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
-    yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return roll, pitch, yaw
 
 
 @dataclass(frozen=True)

@@ -72,7 +72,92 @@ def shorten_path(cells: Sequence[Cell], traversable: npt.NDArray[np.bool_]) -> l
     always kept even if the conservative line of sight refuses it, so the result is never worse
     than the input path. First and last cells are always kept. ``traversable`` is the boolean
     traversability mask of the planning map (``GridGraph.mask``).
+
+    The scan is vectorised: from each kept cell, the line of sight to a batch of later cells is
+    evaluated at once (:func:`_los_batch`), batches doubling in size, and the first blocked one
+    ends the run — the same cells as testing them one by one (:func:`_shorten_scalar`).
     """
+    n = len(cells)
+    if n <= 2:
+        return list(cells)
+    pts = np.asarray(cells, dtype=np.int64).reshape(n, 2)
+    h, w = traversable.shape
+    r_min, c_min = (int(v) for v in pts.min(axis=0))
+    r_max, c_max = (int(v) for v in pts.max(axis=0))
+    if r_min < 0 or c_min < 0 or r_max >= h or c_max >= w:
+        return _shorten_scalar(cells, traversable)  # off-map cells: rare, keep it simple
+    # Every cell a centre-to-centre segment touches lies in the path's bounding box, so only
+    # that box is needed: blocked[r, c] prefix sums down each column of it.
+    box = np.logical_not(traversable[r_min : r_max + 1, c_min : c_max + 1])
+    below = np.zeros((box.shape[0] + 1, box.shape[1]), dtype=np.int32)
+    np.cumsum(box, axis=0, out=below[1:])
+    local = pts - np.array([r_min, c_min], dtype=np.int64)
+    out = [cells[0]]
+    i = 0
+    while i < n - 1:
+        j = _first_blocked(local, below, i) - 1
+        out.append(cells[j])
+        i = j
+    return out
+
+
+_FIRST_BATCH = 32
+
+
+def _first_blocked(pts: npt.NDArray[np.int64], below: npt.NDArray[np.int32], i: int) -> int:
+    """Smallest ``k >= i + 2`` without line of sight from ``pts[i]``, or ``len(pts)``."""
+    n = len(pts)
+    lo = i + 2
+    size = _FIRST_BATCH
+    while lo < n:
+        hi = min(n, lo + size)
+        clear = _los_batch(pts[i], pts[lo:hi], below)
+        if not clear.all():
+            return lo + int(np.argmin(clear))
+        lo = hi
+        size *= 2
+    return n
+
+
+def _los_batch(
+    a: npt.NDArray[np.int64], b: npt.NDArray[np.int64], below: npt.NDArray[np.int32]
+) -> npt.NDArray[np.bool_]:
+    """Line of sight from cell ``a`` to each cell of ``b`` (same exact test as touched_cells).
+
+    Per segment and per column band ``c`` it touches, rows ``r_lo..r_hi`` are computed in
+    integer doubled coordinates exactly as :func:`touched_cells` does; the band is clear iff
+    ``below[r_hi + 1, c] - below[r_lo, c] == 0``.
+    """
+    ar, ac = int(a[0]), int(a[1])
+    br, bc = b[:, 0], b[:, 1]
+    swap = bc < ac
+    r0 = np.where(swap, br, ar)
+    c0 = np.where(swap, bc, ac)
+    r1 = np.where(swap, ar, br)
+    c1 = np.where(swap, ac, bc)
+    ncols = c1 - c0 + 1
+    starts = np.zeros(len(b), dtype=np.int64)
+    np.cumsum(ncols[:-1], out=starts[1:])
+    seg = np.repeat(np.arange(len(b)), ncols)
+    col = c0[seg] + (np.arange(int(starts[-1] + ncols[-1])) - starts[seg])
+    x0 = (2 * c0 + 1)[seg]
+    y0 = (2 * r0 + 1)[seg]
+    dx = (2 * (c1 - c0))[seg]
+    dy = (2 * (r1 - r0))[seg]
+    xa = np.maximum(2 * col, x0)
+    xb = np.minimum(2 * col + 2, x0 + dx)
+    na = y0 * dx + (xa - x0) * dy
+    nb = y0 * dx + (xb - x0) * dy
+    vertical = dx == 0
+    den = np.where(vertical, 1, 2 * dx)
+    r_lo = np.where(vertical, np.minimum(r0, r1)[seg], -(-np.minimum(na, nb) // den) - 1)
+    r_hi = np.where(vertical, np.maximum(r0, r1)[seg], np.maximum(na, nb) // den)
+    blocked = below[r_hi + 1, col] - below[r_lo, col]
+    return np.add.reduceat(blocked, starts) == 0
+
+
+def _shorten_scalar(cells: Sequence[Cell], traversable: npt.NDArray[np.bool_]) -> list[Cell]:
+    """Reference for :func:`shorten_path`: one line-of-sight test per candidate cell."""
     n = len(cells)
     if n <= 2:
         return list(cells)

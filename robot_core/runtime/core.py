@@ -59,7 +59,7 @@ from robot_core.modes import (
 from robot_core.modes.teleop import accept
 from robot_core.navigation import Navigator
 from robot_core.odometry import Pose2, body_motion_from_feet, integrate, yaw_rate_from_imu
-from robot_core.perception.frames import quaternion_to_rpy
+from robot_core.rotations import quaternion_to_rpy
 from robot_core.runtime.state import build_state
 from robot_core.runtime.world_model import WorldModel
 
@@ -94,10 +94,11 @@ class RobotCore:
         self.world = world
         if self.world is None and info.has_depth_camera:
             self.world = WorldModel(
+                config.perception,
                 body_height_m=config.stance.body_height_m,
                 use_ground_truth=config.map_pose_source == "ground_truth",
             )
-        self.navigator = Navigator()
+        self.navigator = Navigator(config.navigation)
         self.modes = ModeMachine(
             behaviours
             or default_behaviours(

@@ -21,7 +21,7 @@ from robot_core.messages import (
 )
 from robot_core.modes import ModeOutput
 from robot_core.odometry import Pose2
-from robot_core.perception.frames import quaternion_to_rpy
+from robot_core.rotations import quaternion_to_rpy
 
 
 def _twist(t: Twist) -> Twist2D:

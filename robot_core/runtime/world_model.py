@@ -23,7 +23,7 @@ from robot_core.mapping.pipeline import FrameReport
 from robot_core.modes.behaviours import CorridorConfig
 from robot_core.odometry import Pose2
 from robot_core.perception import BodyPose
-from robot_core.perception.frames import quaternion_to_rpy
+from robot_core.rotations import quaternion_to_rpy
 
 log = logging.getLogger(__name__)
 

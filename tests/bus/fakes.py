@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import threading
+from concurrent.futures import Future
 
 from robot_core.config import RobotConfig
 from robot_core.kinematics.body import standing_joint_angles
@@ -10,6 +11,7 @@ from robot_core.messages import (
     MODE_BUTTONS,
     MODE_TITLES,
     Command,
+    CommandReply,
     ImuState,
     ModeAvailability,
     Pose2D,
@@ -53,12 +55,21 @@ def make_state(
 
 
 class RecordingSink:
-    """Stands in for ControlLoop.submit: records every command it is given."""
+    """Stands in for ControlLoop: records every command it is given; commands sent as queries
+    are answered with ``reply`` (None: never answered, like a robot-core that hangs)."""
 
     def __init__(self) -> None:
         self.commands: list[Command] = []
         self.arrived = threading.Event()
+        self.reply: CommandReply | None = CommandReply(ok=True)
 
     def submit(self, command: Command) -> None:
         self.commands.append(command)
         self.arrived.set()
+
+    def submit_future(self, command: Command) -> Future[CommandReply]:
+        self.submit(command)
+        future: Future[CommandReply] = Future()
+        if self.reply is not None:
+            future.set_result(self.reply)
+        return future

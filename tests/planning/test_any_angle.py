@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from robot_core.planning import LETHAL, AStarPlanner, PathFound, line_of_sight, shorten_path
-from robot_core.planning.any_angle import polyline_length, touched_cells
+from robot_core.planning.any_angle import _shorten_scalar, polyline_length, touched_cells
 from tests.planning.test_planners import grids
 
 coords = st.tuples(st.integers(0, 9), st.integers(0, 9))
@@ -108,3 +108,34 @@ def test_shortening_bends_at_an_obstacle_corner() -> None:
     short = shorten_path(result.cells, grid < LETHAL)
     assert 3 <= len(short) <= 4
     assert polyline_length(short) < result.cost / 1000
+
+
+@settings(max_examples=200, deadline=None)
+@given(grids(max_side=24), st.data())
+def test_vectorised_shortening_equals_scalar_reference(grid, data) -> None:
+    """Any cell sequence (not only planner paths, off-map cells too): same output as the
+    one-test-per-candidate reference."""
+    h, w = grid.shape
+    n = data.draw(st.integers(0, 60))
+    cell = st.tuples(st.integers(-1, h), st.integers(-1, w))
+    cells = [data.draw(cell) for _ in range(n)]
+    free = grid < LETHAL
+    assert shorten_path(cells, free) == _shorten_scalar(cells, free)
+
+
+def test_vectorised_shortening_equals_scalar_on_long_paths() -> None:
+    """Full-size map, long planner paths (several batches per anchor)."""
+    rng = np.random.default_rng(5)
+    grid = np.where(rng.random((200, 200)) < 0.03, LETHAL, 0).astype(np.uint8)
+    planner = AStarPlanner()
+    planner.set_map(grid)
+    free = grid < LETHAL
+    checked = 0
+    for _ in range(20):
+        start = (int(rng.integers(200)), int(rng.integers(200)))
+        goal = (int(rng.integers(200)), int(rng.integers(200)))
+        result = planner.plan(start, goal)
+        if isinstance(result, PathFound) and len(result.cells) > 60:
+            assert shorten_path(result.cells, free) == _shorten_scalar(result.cells, free)
+            checked += 1
+    assert checked >= 5

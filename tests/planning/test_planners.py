@@ -19,6 +19,7 @@ from robot_core.planning import (
     PathFound,
     PlannerConfig,
 )
+from robot_core.planning.grid import INF
 from tests.planning.oracle import check_path, reference_cost
 
 PLANNERS = [DStarLitePlanner, AStarPlanner]
@@ -87,6 +88,107 @@ def test_dstar_incremental_stays_optimal(data: st.DataObject) -> None:
             start = _cell(data.draw, grid)
     _assert_optimal(dstar.plan(start, goal), grid, start, goal)
     assert dstar.stats.reinitialisations <= 1  # the goal never changed
+
+
+def _assert_rhs_invariant(dstar: DStarLitePlanner) -> None:
+    """rhs(u) = min over successors of c + g for every u != goal (the fast walk relies on it)."""
+    graph = dstar.graph
+    assert graph is not None
+    for u in range(graph.size):
+        if u == dstar._goal:
+            continue
+        best = min((c + dstar._g[v] for v, c in graph.adj[u] if dstar._g[v] < INF), default=INF)
+        assert dstar._rhs[u] == min(best, INF), u
+
+
+@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data())
+def test_incremental_extraction_equals_full_walk(data: st.DataObject) -> None:
+    """plan() joins the previous path and skips scans; it must return exactly the full walk."""
+    grid = data.draw(grids(max_side=16))
+    start, goal = _cell(data.draw, grid), _cell(data.draw, grid)
+    cap = data.draw(st.sampled_from([0, 4, 9, 20]))
+    dstar = DStarLitePlanner(PlannerConfig(max_path_cells=cap))
+    dstar.set_map(grid)
+    for _ in range(data.draw(st.integers(1, 10))):
+        result = dstar.plan(start, goal)
+        if dstar.graph is not None and dstar._initialised and isinstance(result, PathFound):
+            graph = dstar.graph
+            assert result == dstar._extract(graph.index(start), graph.index(goal))
+            _assert_rhs_invariant(dstar)
+        elif isinstance(result, NoPath) and result.reason is NoPathReason.EXTRACTION_FAILED:
+            graph = dstar.graph
+            assert graph is not None
+            assert result == dstar._extract(graph.index(start), graph.index(goal))
+        changes = []
+        for _ in range(data.draw(st.integers(0, 4))):
+            cell = _cell(data.draw, grid)
+            if cell in (goal,):
+                continue
+            changes.append((cell, data.draw(st.sampled_from([FREE, LETHAL]))))
+        dstar.update_cells(changes)
+        if isinstance(result, PathFound) and len(result.cells) > 1 and data.draw(st.booleans()):
+            start = result.cells[data.draw(st.integers(0, min(3, len(result.cells) - 1)))]
+        elif data.draw(st.booleans()):
+            start = _cell(data.draw, grid)
+
+
+def test_incremental_extraction_on_the_benchmark_scenario() -> None:
+    """Full size, the robot walking along its path with blobs appearing ahead: every replan
+    returns exactly what a full extraction returns."""
+    from benchmarks.planning import _disc, make_map
+
+    rng = np.random.default_rng(3)
+    grid = make_map(rng)
+    start, goal = (5, 5), (194, 194)
+    for cell in _disc(start, 4, 200) + _disc(goal, 4, 200):
+        grid[cell] = FREE
+    dstar = DStarLitePlanner()
+    dstar.set_map(grid)
+    joined = 0
+    for _ in range(25):
+        result = dstar.plan(start, goal)
+        if not isinstance(result, PathFound) or len(result.cells) < 25:
+            break
+        assert dstar.graph is not None
+        assert result == dstar._extract(dstar.graph.index(start), dstar.graph.index(goal))
+        joined += len(result.cells) > 0 and dstar._path is not None
+        start = result.cells[3]
+        ahead = result.cells[int(rng.integers(8, 25))]
+        dstar.update_cells((c, LETHAL) for c in _disc(ahead, 2, 200) if c not in (start, goal))
+    assert joined >= 10
+
+
+def test_fast_adjacency_equals_reference_graph() -> None:
+    """Interior fast path and border path give the reference edges, in _OFFSETS order."""
+    from robot_core.planning.grid import _OFFSETS, GridGraph
+    from tests.planning.oracle import reference_graph
+
+    rng = np.random.default_rng(11)
+    for _ in range(40):
+        h, w = (int(x) for x in rng.integers(1, 12, 2))
+        grid = np.where(rng.random((h, w)) < rng.random(), LETHAL, FREE).astype(np.uint8)
+        graph = GridGraph(grid, PlannerConfig())
+        for _ in range(3):  # incremental rebuilds must match a fresh build
+            changes = [
+                ((int(rng.integers(h)), int(rng.integers(w))), bool(rng.random() < 0.6))
+                for _ in range(4)
+            ]
+            graph.apply_changes(changes)
+            for (r, c), t in changes:
+                grid[r, c] = FREE if t else LETHAL
+        fresh = GridGraph(grid, PlannerConfig())
+        assert graph.adj == fresh.adj
+        assert (graph.mask == (grid < LETHAL)).all()
+        ref = reference_graph(grid < LETHAL)
+        order = {(dr * w + dc): k for k, (dr, dc, _) in enumerate(_OFFSETS)}
+        for i, edges in enumerate(graph.adj):
+            r, c = divmod(i, w)
+            expected = {(rr * w + cc, d["weight"]) for (rr, cc), d in ref[(r, c)].items()} if (
+                (r, c) in ref
+            ) else set()
+            assert set(edges) == expected
+            assert [order[j - i] for j, _ in edges] == sorted(order[j - i] for j, _ in edges)
 
 
 def test_dstar_full_size_moving_robot_matches_astar() -> None:

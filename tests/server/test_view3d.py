@@ -42,7 +42,7 @@ def test_body_pose_prefers_ground_truth_and_falls_back_to_odometry() -> None:
 
 
 def test_quaternion_matches_rotation_rpy() -> None:
-    from robot_core.kinematics.body import rotation_rpy
+    from robot_core.rotations import rotation_rpy
 
     roll, pitch, yaw = 0.3, -0.2, 1.1
     w, x, y, z = quaternion_wxyz(roll, pitch, yaw)
