@@ -45,7 +45,9 @@ def rasterise(
         v = -s * dx + c * dy
         # Grow by half a cell so thin walls always cover the cells they cross.
         half = 0.5 * grid.resolution_m if grow_half_cell else 0.0
-        occupied |= (np.abs(u) <= box.size_m[0] / 2 + half) & (np.abs(v) <= box.size_m[1] / 2 + half)
+        occupied |= (np.abs(u) <= box.size_m[0] / 2 + half) & (
+            np.abs(v) <= box.size_m[1] / 2 + half
+        )
     return occupied.reshape(n, n)
 
 
@@ -65,7 +67,9 @@ def shortest_length_m(
     planner = AStarPlanner(PlannerConfig())
     planner.set_map(plan)
     cells, _ = PLANNING_GRID.world_to_cell([start_xy, goal_xy])
-    result = planner.plan((int(cells[0, 0]), int(cells[0, 1])), (int(cells[1, 0]), int(cells[1, 1])))
+    result = planner.plan(
+        (int(cells[0, 0]), int(cells[0, 1])), (int(cells[1, 0]), int(cells[1, 1]))
+    )
     if not isinstance(result, PathFound):
         return math.inf
     assert planner.graph is not None

@@ -19,6 +19,7 @@ from robot_core.config import RobotConfig
 from robot_core.hardware import create_hardware
 from robot_core.messages import RobotState, TeleopCommand
 from robot_core.runtime.core import RobotCore
+from sim.scenes import Scene
 
 
 @dataclass
@@ -53,7 +54,7 @@ class Recorder:
 
 @contextmanager
 def simulated_robot(
-    scene: str = "empty",
+    scene: str | Scene = "empty",
     seed: int = 0,
     config: RobotConfig | None = None,
     camera: bool = False,

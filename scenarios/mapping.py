@@ -29,7 +29,14 @@ from robot_core.messages import SimBoxCommand
 from robot_core.runtime.core import RobotCore
 from scenarios.ground_truth_map import rasterise
 from scenarios.harness import Driver, Recorder, simulated_robot
-from scenarios.registry import Criterion, ScenarioOptions, ScenarioResult, at_least, at_most, scenario
+from scenarios.registry import (
+    Criterion,
+    ScenarioOptions,
+    ScenarioResult,
+    at_least,
+    at_most,
+    scenario,
+)
 from sim.scenes import Box, get_scene
 
 SCENE = "room"
@@ -149,9 +156,18 @@ def mapping(options: ScenarioOptions) -> ScenarioResult:
         "note": "IoU over the visible footprint with a one-cell (0.05 m) tolerance",
     }
     criteria = (
-        at_least("map agrees with true obstacles: tolerant IoU ≥ 0.8", scores["iou_tolerant"], 0.8, ""),
-        at_most("false obstacle cells ≤ 1 % of seen free area", 100 * scores["false_obstacle_share"], 1.0, "%"),
-        Criterion("the removed box had been mapped", occupied_before > 0, f"{occupied_before} cells"),
+        at_least(
+            "map agrees with true obstacles: tolerant IoU ≥ 0.8", scores["iou_tolerant"], 0.8, ""
+        ),
+        at_most(
+            "false obstacle cells ≤ 1 % of seen free area",
+            100 * scores["false_obstacle_share"],
+            1.0,
+            "%",
+        ),
+        Criterion(
+            "the removed box had been mapped", occupied_before > 0, f"{occupied_before} cells"
+        ),
         at_most("removed box clears within 2 s", cleared_after, 2.0, "s"),
         Criterion(
             "boxes out of view stay in the map",
@@ -177,7 +193,9 @@ def _plot(path: Path, core: RobotCore, states: npt.NDArray[np.uint8]) -> None:
     points, _ = world.mapper.points_level(world.last_depth, pose)
     fig, axes = plt.subplots(1, 3, figsize=(15, 5), dpi=100)
     ax = axes[0]
-    sc = ax.scatter(points[::3, 0], points[::3, 1], c=points[::3, 2], s=1, cmap="viridis", vmin=0, vmax=0.5)
+    sc = ax.scatter(
+        points[::3, 0], points[::3, 1], c=points[::3, 2], s=1, cmap="viridis", vmin=0, vmax=0.5
+    )
     fig.colorbar(sc, ax=ax, label="height above floor (m)")
     ax.set_title("point cloud (last frame, level frame, top view)")
     ax.set_aspect("equal")
@@ -186,7 +204,9 @@ def _plot(path: Path, core: RobotCore, states: npt.NDArray[np.uint8]) -> None:
         (axes[1], states, "occupancy map 400×400 @ 0.05 m", STATE_COLOURS),
         (axes[2], world.planning_map(), "planning map 200×200 @ 0.1 m (4-cell margin)", "magma_r"),
     ):
-        ax.imshow(image.T, origin="lower", extent=(lo, -lo, lo, -lo), cmap=cmap, interpolation="nearest")
+        ax.imshow(
+            image.T, origin="lower", extent=(lo, -lo, lo, -lo), cmap=cmap, interpolation="nearest"
+        )
         ax.set_xlim(-2.5, 2.5)
         ax.set_ylim(-2.5, 2.5)
         ax.set_title(title)

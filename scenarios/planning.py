@@ -24,7 +24,14 @@ from robot_core.navigation import NavState
 from robot_core.runtime.core import RobotCore
 from scenarios.ground_truth_map import shortest_length_m
 from scenarios.harness import Driver, Recorder, simulated_robot
-from scenarios.registry import Criterion, ScenarioOptions, ScenarioResult, at_least, at_most, scenario
+from scenarios.registry import (
+    Criterion,
+    ScenarioOptions,
+    ScenarioResult,
+    at_least,
+    at_most,
+    scenario,
+)
 from sim.scenes import Box, Scene, get_scene, register_scene, scene_names
 
 GOAL_TOLERANCE_M = 0.2
@@ -84,7 +91,11 @@ class Run:
 
 
 def _walk_to_goal(
-    core: RobotCore, driver: Driver, run: Run, goal: tuple[float, float], timeout_s: float,
+    core: RobotCore,
+    driver: Driver,
+    run: Run,
+    goal: tuple[float, float],
+    timeout_s: float,
     on_tick: object = None,
 ) -> bool:
     ticks = round(timeout_s / core.config.gait.period_s)
@@ -106,8 +117,13 @@ def _start(core: RobotCore, driver: Driver, goal: tuple[float, float]) -> None:
 
 
 def _score(
-    name: str, run: Run, boxes: tuple[Box, ...], goal: tuple[float, float], reached: bool,
-    extra: dict[str, object], extra_criteria: tuple[Criterion, ...] = (),
+    name: str,
+    run: Run,
+    boxes: tuple[Box, ...],
+    goal: tuple[float, float],
+    reached: bool,
+    extra: dict[str, object],
+    extra_criteria: tuple[Criterion, ...] = (),
 ) -> ScenarioResult:
     truth = np.array(run.rec.truth_xyz)[:, :2]
     walked = float(np.sum(np.linalg.norm(np.diff(truth, axis=0), axis=1)))
@@ -141,16 +157,24 @@ def _score(
     return ScenarioResult(name, metrics, criteria)
 
 
-def _plot(path: Path | None, core: RobotCore, run: Run, goal: tuple[float, float], title: str) -> None:
+def _plot(
+    path: Path | None, core: RobotCore, run: Run, goal: tuple[float, float], title: str
+) -> None:
     if path is None:
         return
     from scenarios.plotting import plot_planning_run
 
-    plot_planning_run(path, core, run.planned_paths, np.array(run.rec.truth_xyz)[:, :2], goal, title)
+    plot_planning_run(
+        path, core, run.planned_paths, np.array(run.rec.truth_xyz)[:, :2], goal, title
+    )
 
 
 def _planning_scenario(
-    name: str, scene: str, goal: tuple[float, float], options: ScenarioOptions, drop_box: bool = False
+    name: str,
+    scene: str,
+    goal: tuple[float, float],
+    options: ScenarioOptions,
+    drop_box: bool = False,
 ) -> ScenarioResult:
     run = Run()
     dropped: list[Box] = []
@@ -168,7 +192,11 @@ def _planning_scenario(
                 x = p.x_m + 1.3 * math.cos(p.yaw_rad)
                 y = p.y_m + 1.3 * math.sin(p.yaw_rad)
                 box = _box("dropped", x, y, 0.4, 0.6)
-                c.submit(SimBoxCommand(action="add", name=box.name, center_m=box.center_m, size_m=box.size_m))
+                c.submit(
+                    SimBoxCommand(
+                        action="add", name=box.name, center_m=box.center_m, size_m=box.size_m
+                    )
+                )
                 dropped.append(box)
 
         reached = _walk_to_goal(core, driver, run, goal, TIMEOUT_S, maybe_drop)
@@ -182,7 +210,9 @@ def _planning_scenario(
     more: tuple[Criterion, ...] = ()
     if drop_box:
         more = (
-            at_least("at least one replan that changes the route", float(nav.route_changes), 1.0, ""),
+            at_least(
+                "at least one replan that changes the route", float(nav.route_changes), 1.0, ""
+            ),
         )
     return _score(name, run, boxes, goal, reached, extra, more)
 
@@ -199,10 +229,14 @@ def planning_static(options: ScenarioOptions) -> ScenarioResult:
 
 @scenario("planning-dynamic", "mode 5 with a box dropped in front of the robot after 5 s (test 3)")
 def planning_dynamic(options: ScenarioOptions) -> ScenarioResult:
-    return _planning_scenario("planning-dynamic", "planning-open", (3.0, 0.0), options, drop_box=True)
+    return _planning_scenario(
+        "planning-dynamic", "planning-open", (3.0, 0.0), options, drop_box=True
+    )
 
 
-@scenario("planning-unreachable", "goal walled off: 'no path' within one cycle, stop; gate removed: go")
+@scenario(
+    "planning-unreachable", "goal walled off: 'no path' within one cycle, stop; gate removed: go"
+)
 def planning_unreachable(options: ScenarioOptions) -> ScenarioResult:
     goal = (2.2, 0.0)
     run = Run()
@@ -239,6 +273,8 @@ def planning_unreachable(options: ScenarioOptions) -> ScenarioResult:
     boxes = tuple(b for b in get_scene("planning-pen").boxes if b.name != "gate")
     more = (
         at_most("'no path' within one planning cycle", latency, cycle_s + 0.025 + 1e-9, "s"),
-        Criterion("robot stopped while there was no path", stopped, f"forward command 0: {stopped}"),
+        Criterion(
+            "robot stopped while there was no path", stopped, f"forward command 0: {stopped}"
+        ),
     )
     return _score("planning-unreachable", run, boxes, goal, reached, extra, more)

@@ -8,13 +8,13 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import numpy.typing as npt  # noqa: E402
-from matplotlib.colors import ListedColormap  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+import numpy.typing as npt
+from matplotlib.colors import ListedColormap
 
-from robot_core.mapping import OCCUPANCY_GRID  # noqa: E402
-from robot_core.runtime.core import RobotCore  # noqa: E402
+from robot_core.mapping import OCCUPANCY_GRID
+from robot_core.runtime.core import RobotCore
 
 #: CellState colours: free, occupied, unknown.
 STATE_COLOURS = ListedColormap(["#f4f1ea", "#8b2e16", "#c9c9c9"])
@@ -35,15 +35,28 @@ def plot_planning_run(
         lo = OCCUPANCY_GRID.min_m
         hi = -lo
         ax.imshow(
-            states.T, origin="lower", extent=(lo, hi, lo, hi), cmap=STATE_COLOURS, vmin=0, vmax=2,
+            states.T,
+            origin="lower",
+            extent=(lo, hi, lo, hi),
+            cmap=STATE_COLOURS,
+            vmin=0,
+            vmax=2,
             interpolation="nearest",
         )
     for i, p in enumerate(planned):
         pts = np.array(p)
         last = i == len(planned) - 1
-        ax.plot(pts[:, 0], pts[:, 1], color="#1f5fbf", lw=2.0 if last else 0.8,
-                alpha=1.0 if last else 0.35, label="planned path" if last else None)
-    ax.plot(walked_xy[:, 0], walked_xy[:, 1], color="#e07b00", lw=2.0, label="walked (ground truth)")
+        ax.plot(
+            pts[:, 0],
+            pts[:, 1],
+            color="#1f5fbf",
+            lw=2.0 if last else 0.8,
+            alpha=1.0 if last else 0.35,
+            label="planned path" if last else None,
+        )
+    ax.plot(
+        walked_xy[:, 0], walked_xy[:, 1], color="#e07b00", lw=2.0, label="walked (ground truth)"
+    )
     ax.plot(*walked_xy[0], "o", color="#333333", label="start")
     ax.plot(*walked_xy[-1], "^", color="#e07b00", ms=10, label="robot")
     ax.plot(*goal, "*", color="#2a9d3a", ms=16, label="goal")

@@ -16,6 +16,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -25,7 +26,14 @@ from robot_core.config import RobotConfig
 from robot_core.messages import Mode, ModeCommand, SimBoxCommand
 from robot_core.runtime.core import RobotCore
 from scenarios.harness import Driver, Recorder, simulated_robot
-from scenarios.registry import Criterion, ScenarioOptions, ScenarioResult, at_least, at_most, scenario
+from scenarios.registry import (
+    Criterion,
+    ScenarioOptions,
+    ScenarioResult,
+    at_least,
+    at_most,
+    scenario,
+)
 from sim.scenes import Scene
 from sim.terrain import rock_platform_scene, stone_scene, tilt_platform_scene
 
@@ -79,7 +87,7 @@ def fsr_stone(options: ScenarioOptions) -> ScenarioResult:
     rec = Recorder()
     on_stone_foot_z: list[float] = []
     commanded_lift: list[float] = []
-    with simulated_robot(scene, options.seed, config) as core:  # type: ignore[arg-type]
+    with simulated_robot(scene, options.seed, config) as core:
         driver = Driver(core, rec)
         core.submit(ModeCommand(mode=int(Mode.SENSOR_TOUCH)))
         nominal_z = -config.stance.body_height_m
@@ -106,11 +114,17 @@ def fsr_stone(options: ScenarioOptions) -> ScenarioResult:
         "collisions": sorted(rec.collisions),
     }
     criteria = (
-        Criterion("the right front foot stood on the stone", stood, f"{len(on_stone_foot_z)} ticks"),
-        at_most("the leg stopped at the stone's height (±8 mm)", abs(stone_top - stone_h), 0.008, "m"),
+        Criterion(
+            "the right front foot stood on the stone", stood, f"{len(on_stone_foot_z)} ticks"
+        ),
+        at_most(
+            "the leg stopped at the stone's height (±8 mm)", abs(stone_top - stone_h), 0.008, "m"
+        ),
         at_least("the leg was stopped early (commanded ≥ 1 cm above nominal)", lift, 0.01, "m"),
         at_most("robot level within 5°", tilt, 5.0, "°"),
-        Criterion("no fall", not rec.fallen and not rec.collisions, f"contacts {sorted(rec.collisions)}"),
+        Criterion(
+            "no fall", not rec.fallen and not rec.collisions, f"contacts {sorted(rec.collisions)}"
+        ),
     )
     return ScenarioResult("fsr-stone", metrics, criteria)
 
@@ -130,7 +144,9 @@ def fsr_step_down(options: ScenarioOptions) -> ScenarioResult:
         start_x = core.state.pose_truth.x_m  # type: ignore[union-attr]
         for _ in range(round(10.0 / config.gait.period_s)):
             driver.drive(forward=WALK_SPEED)
-            extended += int(np.count_nonzero((core.gait.swing_tick >= 0) & (core.gait.moving_state == 1)))
+            extended += int(
+                np.count_nonzero((core.gait.swing_tick >= 0) & (core.gait.moving_state == 1))
+            )
             no_ground += len(core.gait.no_ground)
         end = core.state
         feet_z = core.hardware.foot_positions_m()[:, 2] - config.sim.foot_radius_m  # type: ignore[attr-defined]
@@ -173,7 +189,18 @@ APPROACHES = (
 )
 
 
-def _edge_run(approach: Approach, seed: int, sensing: bool) -> dict[str, object]:
+@dataclass(frozen=True)
+class EdgeRun:
+    approach: str
+    sensing: bool
+    stopped_at_edge: bool
+    backed_off_m: float
+    lowest_part_below_table_top_m: float
+    fell: bool
+    final_status: str
+
+
+def _edge_run(approach: Approach, seed: int, sensing: bool) -> EdgeRun:
     config = RobotConfig()
     rec = Recorder()
     speed = (approach.forward * WALK_SPEED, approach.sideways * WALK_SPEED)
@@ -199,15 +226,15 @@ def _edge_run(approach: Approach, seed: int, sensing: bool) -> dict[str, object]
         d = np.array([truth.x_m - no_ground_at[0], truth.y_m - no_ground_at[1]])
         direction = np.array([approach.forward, approach.sideways])
         backed = float(-d @ direction / np.linalg.norm(direction))
-    return {
-        "approach": approach.name,
-        "sensing": sensing,
-        "stopped_at_edge": no_ground_at is not None and "stopped" in end.mode_status,
-        "backed_off_m": round(backed, 3),
-        "lowest_part_below_table_top_m": round(TABLE_HEIGHT_M - min_z, 3),
-        "fell": bool(min_z < TABLE_HEIGHT_M - 0.1),
-        "final_status": end.mode_status,
-    }
+    return EdgeRun(
+        approach=approach.name,
+        sensing=sensing,
+        stopped_at_edge=no_ground_at is not None and "stopped" in end.mode_status,
+        backed_off_m=round(backed, 3),
+        lowest_part_below_table_top_m=round(TABLE_HEIGHT_M - min_z, 3),
+        fell=bool(min_z < TABLE_HEIGHT_M - 0.1),
+        final_status=end.mode_status,
+    )
 
 
 @scenario("fsr-table-edge", "mode 3 on a 0.7 m table, five approach directions; mode 1 falls")
@@ -219,24 +246,28 @@ def fsr_table_edge(options: ScenarioOptions) -> ScenarioResult:
     dip_limit = probe + 0.015
     criteria = []
     for r in runs:
-        ok = bool(r["stopped_at_edge"]) and float(r["backed_off_m"]) >= 0.01 and not r["fell"]  # type: ignore[arg-type]
-        dip = float(r["lowest_part_below_table_top_m"])  # type: ignore[arg-type]
+        ok = r.stopped_at_edge and r.backed_off_m >= 0.01 and not r.fell
+        dip = r.lowest_part_below_table_top_m
         criteria.append(
             Criterion(
-                f"{r['approach']}: stops, backs off, stays on the table",
+                f"{r.approach}: stops, backs off, stays on the table",
                 ok and dip <= dip_limit,
-                f"stopped={r['stopped_at_edge']}, backed {r['backed_off_m']} m, lowest part "
+                f"stopped={r.stopped_at_edge}, backed {r.backed_off_m} m, lowest part "
                 f"{dip:.3f} m below the top (limit {dip_limit:.3f} m)",
             )
         )
     criteria.append(
         Criterion(
             "control: mode 1 without sensors falls off",
-            bool(control["fell"]),
-            f"lowest part {control['lowest_part_below_table_top_m']} m below the top",
+            control.fell,
+            f"lowest part {control.lowest_part_below_table_top_m} m below the top",
         )
     )
-    metrics = {"runs": runs, "control": control, "table_height_m": TABLE_HEIGHT_M}
+    metrics = {
+        "runs": [dataclasses.asdict(r) for r in runs],
+        "control": dataclasses.asdict(control),
+        "table_height_m": TABLE_HEIGHT_M,
+    }
     return ScenarioResult("fsr-table-edge", metrics, tuple(criteria))
 
 
@@ -268,7 +299,11 @@ def obstacle_stop(options: ScenarioOptions) -> ScenarioResult:
         for _ in range(round(8.0 / config.gait.period_s)):
             state = driver.idle()
             modes_seen.append(state.mode)
-            if resumed_at is None and state.mode == int(Mode.OBSTACLE_CHECK) and state.command.forward_m_s > 0:
+            if (
+                resumed_at is None
+                and state.mode == int(Mode.OBSTACLE_CHECK)
+                and state.command.forward_m_s > 0
+            ):
                 resumed_at = core.now_s
         end = core.state
     walked_after = (end.pose_truth.x_m - held.pose_truth.x_m) if stopped_at else 0.0  # type: ignore[union-attr]
@@ -282,12 +317,18 @@ def obstacle_stop(options: ScenarioOptions) -> ScenarioResult:
         "collisions": sorted(rec.collisions),
     }
     criteria = (
-        Criterion("mode 2 switched to mode 4 and stopped", stopped_at is not None and held.mode == 4,
-                  f"held mode {held.mode}, stopped={stopped_at is not None}"),
+        Criterion(
+            "mode 2 switched to mode 4 and stopped",
+            stopped_at is not None and held.mode == 4,
+            f"held mode {held.mode}, stopped={stopped_at is not None}",
+        ),
         at_least("stopped short of the box (gap ≥ 0.1 m)", gap, 0.1, "m"),
         Criterion("no contact", not rec.collisions, f"contacts {sorted(rec.collisions) or 'none'}"),
-        Criterion("resumed in mode 2 after the box was removed", resumed_at is not None,
-                  f"after {metrics['resumed_after_removal_s']} s"),
+        Criterion(
+            "resumed in mode 2 after the box was removed",
+            resumed_at is not None,
+            f"after {metrics['resumed_after_removal_s']} s",
+        ),
         at_least("walked on (≥ 0.2 m)", walked_after, 0.2, "m"),
     )
     return ScenarioResult("obstacle-stop", metrics, criteria)
@@ -300,14 +341,16 @@ def _balance_run(scene: Scene, seconds: float, seed: int, balancing: bool) -> di
     config = RobotConfig()
     rec = Recorder()
     plate: list[float] = []
-    with simulated_robot(scene, seed, config) as core:  # type: ignore[arg-type]
+    with simulated_robot(scene, seed, config) as core:
         driver = Driver(core, rec)
         if balancing:
             core.submit(ModeCommand(mode=int(Mode.BALANCING)))
         for _ in range(round(seconds / config.gait.period_s)):
             driver.idle()
-            rpy = core.frame.extras.get("platform_rpy_rad")  # type: ignore[union-attr]
-            plate.append(_tilt_deg(float(rpy[0]), float(rpy[1])) if rpy is not None else 0.0)
+            assert core.frame is not None
+            raw = core.frame.extras.get("platform_rpy_rad")
+            rpy = np.asarray(raw, dtype=float) if raw is not None else np.zeros(3)
+            plate.append(_tilt_deg(float(rpy[0]), float(rpy[1])))
     rpy_body = np.array(rec.truth_rpy)
     tilt = np.degrees(np.arccos(np.clip(np.cos(rpy_body[:, 0]) * np.cos(rpy_body[:, 1]), -1, 1)))
     return {
@@ -330,12 +373,20 @@ def balance(options: ScenarioOptions) -> ScenarioResult:
     criteria = [
         Criterion(
             f"{name}: body within ±2° of level",
-            r["max_body_tilt_deg"] <= 2.0 and r["max_platform_tilt_deg"] >= 7.5 and not r["collisions"],
-            f"body ≤ {r['max_body_tilt_deg']}° while the platform reached {r['max_platform_tilt_deg']}°",
+            r["max_body_tilt_deg"] <= 2.0
+            and r["max_platform_tilt_deg"] >= 7.5
+            and not r["collisions"],
+            f"body ≤ {r['max_body_tilt_deg']}° while the platform reached "
+            f"{r['max_platform_tilt_deg']}°",
         )
         for name, r in results.items()
     ]
     criteria.append(
-        at_least("control without balancing tilts with the platform", control["max_body_tilt_deg"], 7.5, "°")
+        at_least(
+            "control without balancing tilts with the platform",
+            control["max_body_tilt_deg"],
+            7.5,
+            "°",
+        )
     )
     return ScenarioResult("balance", {"runs": results, "control_mode_1": control}, tuple(criteria))

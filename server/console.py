@@ -12,15 +12,23 @@ from dataclasses import dataclass, field
 from robot_core import codec, keys
 from robot_core.bus.remote import RobotDirectory, command_key
 from robot_core.config import RobotConfig
-from robot_core.messages import MODE_BUTTONS, MODE_TITLES, Command
+from robot_core.messages import MODE_BUTTONS, MODE_TITLES, Command, CommandReply
 from server.stream import ChangeHub
 from server.validation import Limits
 
 log = logging.getLogger(__name__)
 
 
+#: How long the server waits for robot-core to answer a goal or sim-box command (s).
+REPLY_TIMEOUT_S = 2.0
+
+
 class RobotNotFound(LookupError):
     """The robot id is malformed or no robot with that id is online (HTTP 404)."""
+
+
+class NoAnswer(TimeoutError):
+    """robot-core did not answer a command in time (HTTP 504)."""
 
 
 @dataclass
@@ -57,6 +65,17 @@ class Console:
             "key": command_key(robot_id, command),
             "command": codec.to_builtins(command),
         }
+
+    def request(
+        self, robot_id: str, command: Command, timeout_s: float = REPLY_TIMEOUT_S
+    ) -> CommandReply:
+        """Send ``command`` to an online robot as a query and return robot-core's answer
+        (blocks up to ``timeout_s``; :class:`NoAnswer` when none came)."""
+        self.require_online(robot_id)
+        reply = self.directory.request(robot_id, command, timeout_s)
+        if reply is None:
+            raise NoAnswer(f"robot {robot_id!r} did not answer within {timeout_s:g} s")
+        return reply
 
     def info(self) -> dict[str, object]:
         """Static facts for the web page: limits, the modes and where the 3D view is served."""

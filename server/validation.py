@@ -19,8 +19,10 @@ from robot_core.messages import (
     BUTTON_MODES,
     MODE_BUTTONS,
     EStopCommand,
+    GoalCommand,
     Mode,
     ModeCommand,
+    SimBoxCommand,
     TeleopCommand,
 )
 
@@ -116,3 +118,75 @@ def teleop_command(request: TeleopRequest, limits: Limits, seq: int) -> TeleopCo
 
 def estop_command(engaged: bool, seq: int, source: str = "api") -> EStopCommand:
     return EStopCommand(engaged=engaged, source=source, stamp_s=time.time(), seq=seq)
+
+
+_BOX_NAME = re.compile(r"^[A-Za-z0-9_.-]{1,48}$")
+#: Half-size (m) of the map around the start (robot-core checks the exact bounds again).
+MAP_HALF_SIZE_M = 10.0
+
+
+class GoalRequest(BaseModel):
+    """A navigation goal in the world frame (m); mode 5 plans and walks to it."""
+
+    model_config = ConfigDict(extra="forbid")
+    x_m: float = Field(examples=[1.2])
+    y_m: float = Field(examples=[-0.4])
+
+
+class BoxRequest(BaseModel):
+    """A box dropped on the simulated floor: footprint centre, side and height (m)."""
+
+    model_config = ConfigDict(extra="forbid")
+    name: str | None = Field(default=None, description="unique name; generated when omitted")
+    x_m: float = Field(examples=[1.0])
+    y_m: float = Field(examples=[0.0])
+    size_m: float = Field(default=0.3, description="side of the square footprint")
+    height_m: float = Field(default=0.3, examples=[0.3])
+
+
+def _finite(name: str, value: float) -> None:
+    if not math.isfinite(value):
+        raise InvalidRequest(f"{name} must be a finite number, not {value}")
+
+
+def goal_command(request: GoalRequest, seq: int) -> GoalCommand:
+    for name, value in (("x_m", request.x_m), ("y_m", request.y_m)):
+        _finite(name, value)
+        if abs(value) > 1e3:
+            raise InvalidRequest(f"{name} must be within ±1000 m, not {value:g}")
+    return GoalCommand(x_m=request.x_m, y_m=request.y_m, stamp_s=time.time(), seq=seq)
+
+
+def cancel_goal_command(seq: int) -> GoalCommand:
+    return GoalCommand(cancel=True, stamp_s=time.time(), seq=seq)
+
+
+def box_command(request: BoxRequest, seq: int) -> SimBoxCommand:
+    name = request.name if request.name is not None else f"drop-{seq % 1_000_000:06d}"
+    if not _BOX_NAME.match(name):
+        raise InvalidRequest("name must be 1–48 letters, digits, '.', '_' or '-'")
+    for field_name, value in (("x_m", request.x_m), ("y_m", request.y_m)):
+        _finite(field_name, value)
+        if abs(value) > MAP_HALF_SIZE_M:
+            raise InvalidRequest(f"{field_name} must be within ±{MAP_HALF_SIZE_M:g} m, not {value:g}")
+    for field_name, value, lo, hi in (
+        ("size_m", request.size_m, 0.05, 2.0),
+        ("height_m", request.height_m, 0.02, 1.0),
+    ):
+        _finite(field_name, value)
+        if not lo <= value <= hi:
+            raise InvalidRequest(f"{field_name} must be within {lo:g}–{hi:g} m, not {value:g}")
+    return SimBoxCommand(
+        action="add",
+        name=name,
+        center_m=(request.x_m, request.y_m, request.height_m / 2),
+        size_m=(request.size_m, request.size_m, request.height_m),
+        stamp_s=time.time(),
+        seq=seq,
+    )
+
+
+def remove_box_command(name: str, seq: int) -> SimBoxCommand:
+    if not _BOX_NAME.match(name):
+        raise InvalidRequest("box name must be 1–48 letters, digits, '.', '_' or '-'")
+    return SimBoxCommand(action="remove", name=name, stamp_s=time.time(), seq=seq)

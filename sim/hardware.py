@@ -402,7 +402,7 @@ class SimHardware:
 
 
 def mean_body_rate(R_start: FloatArray, R_end: FloatArray, dt_s: float) -> FloatArray:
-    """Mean angular velocity (rad/s, body frame) that turns ``R_start`` into ``R_end`` in ``dt_s``."""
+    """Mean angular velocity (rad/s, body frame) turning ``R_start`` into ``R_end`` in ``dt_s``."""
     R_rel = R_start.T @ R_end
     cos_angle = float(np.clip((np.trace(R_rel) - 1.0) / 2.0, -1.0, 1.0))
     angle = math.acos(cos_angle)

@@ -68,7 +68,7 @@ def test_step_down_extends_and_lands_lower() -> None:
     low = Z0 - 0.01  # the ground is 1 cm lower under the right front foot
     states = run(lambda leg: low if leg == 0 else Z0, 60)
     assert any(s.moving_state[0] == 1 for s in states)
-    start, end = first_swing_of(0, states)
+    _start, end = first_swing_of(0, states)
     assert states[end].feet[0, 2] == pytest.approx(low, abs=0.004)
     assert not any(s.no_ground for s in states)
     # Walking goes on: the body moves in most of the later ticks.

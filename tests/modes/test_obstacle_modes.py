@@ -38,7 +38,9 @@ def test_mode_2_walks_forward_and_ignores_teleop() -> None:
     from robot_core.gait import Twist
 
     out = m.step(ModeInputs(0.0, Twist(0.0, 0.05, 0.3), world=world))
-    assert out.twist.forward_m_s > 0 and out.twist.sideways_m_s == 0 and out.twist.yaw_rate_rad_s == 0
+    assert (
+        out.twist.forward_m_s > 0 and out.twist.sideways_m_s == 0 and out.twist.yaw_rate_rad_s == 0
+    )
     assert m.mode is Mode.OBSTACLE_CHECK
 
 

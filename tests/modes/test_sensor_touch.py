@@ -6,12 +6,17 @@ import math
 
 import pytest
 
-from robot_core.config import GaitConfig
+from robot_core.config import GaitConfig, RobotConfig
 from robot_core.gait import Twist
 from robot_core.messages import Mode
-from robot_core.modes import ModeInputs, ModeMachine, SensorTouch, TouchPhase, backoff_twist
-from robot_core.modes import default_behaviours
-from robot_core.config import RobotConfig
+from robot_core.modes import (
+    ModeInputs,
+    ModeMachine,
+    SensorTouch,
+    TouchPhase,
+    backoff_twist,
+    default_behaviours,
+)
 
 GAIT = GaitConfig()
 
@@ -24,14 +29,18 @@ GAIT = GaitConfig()
         (Twist(-0.1, 0.0, 0.2), (GAIT.max_forward_m_s, 0.0)),
     ],
 )
-def test_backoff_is_full_speed_opposite_the_motion(motion: Twist, expected: tuple[float, float]) -> None:
+def test_backoff_is_full_speed_opposite_the_motion(
+    motion: Twist, expected: tuple[float, float]
+) -> None:
     back = backoff_twist(motion, GAIT)
     assert (back.forward_m_s, back.sideways_m_s) == pytest.approx(expected)
 
 
 def test_diagonal_backoff_stays_within_the_speed_limits() -> None:
     back = backoff_twist(Twist(0.05, 0.05, 0.0), GAIT)
-    norm = math.hypot(back.forward_m_s / GAIT.max_forward_m_s, back.sideways_m_s / GAIT.max_sideways_m_s)
+    norm = math.hypot(
+        back.forward_m_s / GAIT.max_forward_m_s, back.sideways_m_s / GAIT.max_sideways_m_s
+    )
     assert norm == pytest.approx(1.0)
     assert back.forward_m_s < 0 and back.sideways_m_s < 0
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -13,6 +14,7 @@ from robot_core.navigation import Navigator, NavState
 from robot_core.odometry import Pose2, integrate
 
 DT = 0.025
+START = Pose2()
 
 
 def empty_map() -> np.ndarray:
@@ -30,7 +32,7 @@ def drive(
     nav: Navigator,
     plan: np.ndarray,
     seconds: float,
-    pose: Pose2 = Pose2(),
+    pose: Pose2 = START,
     version: int = 1,
     on_tick=None,
 ) -> tuple[Pose2, list[Pose2]]:
@@ -49,9 +51,7 @@ def drive(
 
 
 def path_length(poses: list[Pose2]) -> float:
-    return sum(
-        math.hypot(b.x_m - a.x_m, b.y_m - a.y_m) for a, b in zip(poses, poses[1:], strict=False)
-    )
+    return sum(math.hypot(b.x_m - a.x_m, b.y_m - a.y_m) for a, b in itertools.pairwise(poses))
 
 
 def test_open_floor_goal_is_reached_nearly_straight() -> None:
@@ -70,7 +70,7 @@ def test_box_between_start_and_goal_is_walked_around() -> None:
     plan = empty_map()
     block(plan, 0.8, 1.2, -0.3, 0.3)
     nav.set_goal(2.0, 0.0, plan)
-    pose, poses = drive(nav, plan, 90.0)
+    _pose, poses = drive(nav, plan, 90.0)
     assert nav.state is NavState.GOAL_REACHED
     blocked = plan == PlanCell.OBSTACLE
     cells, _ = PLANNING_GRID.world_to_cell([[p.x_m, p.y_m] for p in poses])
@@ -103,7 +103,7 @@ def test_walled_off_goal_reports_no_path_in_one_cycle_then_goes_when_opened() ->
     out = nav.step(0.0, Pose2(), plan, 1)
     assert out.state is NavState.NO_PATH and out.forward_m_s == 0.0
     opened = empty_map()
-    pose, _ = drive(nav, opened, 60.0, version=2)
+    _pose, _ = drive(nav, opened, 60.0, version=2)
     assert nav.state is NavState.GOAL_REACHED
 
 
@@ -118,7 +118,7 @@ def test_obstacle_appearing_on_the_route_changes_it() -> None:
             return plan, 2
         return plan, version
 
-    pose, poses = drive(nav, empty_map(), 120.0, on_tick=drop_box)
+    _pose, poses = drive(nav, empty_map(), 120.0, on_tick=drop_box)
     assert nav.state is NavState.GOAL_REACHED
     assert nav.route_changes >= 1
     assert max(abs(p.y_m) for p in poses) > 0.3  # it went around

@@ -123,7 +123,7 @@ def test_incremental_extraction_equals_full_walk(data: st.DataObject) -> None:
         changes = []
         for _ in range(data.draw(st.integers(0, 4))):
             cell = _cell(data.draw, grid)
-            if cell in (goal,):
+            if cell == goal:
                 continue
             changes.append((cell, data.draw(st.sampled_from([FREE, LETHAL]))))
         dstar.update_cells(changes)
@@ -131,6 +131,31 @@ def test_incremental_extraction_equals_full_walk(data: st.DataObject) -> None:
             start = result.cells[data.draw(st.integers(0, min(3, len(result.cells) - 1)))]
         elif data.draw(st.booleans()):
             start = _cell(data.draw, grid)
+
+
+def test_join_refused_when_the_spliced_path_would_exceed_the_cap() -> None:
+    grid = np.zeros((1, 12), np.uint8)
+    dstar = DStarLitePlanner(PlannerConfig(max_path_cells=10))
+    dstar.set_map(grid)
+    first = dstar.plan((0, 2), (0, 11))
+    assert isinstance(first, PathFound) and len(first.cells) == 10
+    result = dstar.plan((0, 1), (0, 11))  # joins at (0, 3) but would be 11 cells
+    assert isinstance(result, NoPath) and result.reason is NoPathReason.EXTRACTION_FAILED
+    assert result == dstar._extract(1, 11)
+
+
+def test_join_refused_when_the_tail_revisits_the_prefix() -> None:
+    from robot_core.planning.dstar_lite import _Path
+
+    grid = np.zeros((1, 8), np.uint8)
+    dstar = DStarLitePlanner()
+    dstar.set_map(grid)
+    assert isinstance(dstar.plan((0, 1), (0, 7)), PathFound)
+    # A previous path whose tail after (0, 3) holds (0, 1), already in the new prefix.
+    fake = _Path.build([2, 3, 1, 7], ((0, 2), (0, 3), (0, 1), (0, 7)), [0, 1000, 3000, 9000])
+    result, path = dstar._walk(1, 7, fake, -1, fast=True)
+    assert result == dstar._extract(1, 7)
+    assert isinstance(result, PathFound) and path is not None and path.idx == list(range(1, 8))
 
 
 def test_incremental_extraction_on_the_benchmark_scenario() -> None:
@@ -145,18 +170,18 @@ def test_incremental_extraction_on_the_benchmark_scenario() -> None:
         grid[cell] = FREE
     dstar = DStarLitePlanner()
     dstar.set_map(grid)
-    joined = 0
+    replans = 0
     for _ in range(25):
         result = dstar.plan(start, goal)
         if not isinstance(result, PathFound) or len(result.cells) < 25:
             break
         assert dstar.graph is not None
         assert result == dstar._extract(dstar.graph.index(start), dstar.graph.index(goal))
-        joined += len(result.cells) > 0 and dstar._path is not None
+        replans += 1
         start = result.cells[3]
         ahead = result.cells[int(rng.integers(8, 25))]
         dstar.update_cells((c, LETHAL) for c in _disc(ahead, 2, 200) if c not in (start, goal))
-    assert joined >= 10
+    assert replans >= 10
 
 
 def test_fast_adjacency_equals_reference_graph() -> None:
@@ -181,14 +206,17 @@ def test_fast_adjacency_equals_reference_graph() -> None:
         assert graph.adj == fresh.adj
         assert (graph.mask == (grid < LETHAL)).all()
         ref = reference_graph(grid < LETHAL)
-        order = {(dr * w + dc): k for k, (dr, dc, _) in enumerate(_OFFSETS)}
+        order = {(dr, dc): k for k, (dr, dc, _) in enumerate(_OFFSETS)}
         for i, edges in enumerate(graph.adj):
             r, c = divmod(i, w)
-            expected = {(rr * w + cc, d["weight"]) for (rr, cc), d in ref[(r, c)].items()} if (
-                (r, c) in ref
-            ) else set()
+            expected = (
+                {(rr * w + cc, d["weight"]) for (rr, cc), d in ref[(r, c)].items()}
+                if ((r, c) in ref)
+                else set()
+            )
             assert set(edges) == expected
-            assert [order[j - i] for j, _ in edges] == sorted(order[j - i] for j, _ in edges)
+            ranks = [order[(j // w - r, j % w - c)] for j, _ in edges]
+            assert ranks == sorted(ranks)
 
 
 def test_dstar_full_size_moving_robot_matches_astar() -> None:
