@@ -2,11 +2,24 @@
 
 Scenario (the thesis's planning test 3, repeated): a 200 × 200 planning map (0.1 m cells) with
 random obstacle blobs; the robot walks from one corner towards the other along the D* Lite
-path, a few cells per step, and at every step the map changes locally near the path ahead of
-it (a new blob on the path, or a previously seen blob disappearing). Every planner sees the same
-maps, starts and goal. Timed: D* Lite ``update_cells`` + ``plan`` (the whole incremental
-replan); A* ``plan`` from scratch; networkx ``astar_path`` on an equivalent graph (graph edits
-not timed); pyastar2d ``astar_path`` if installed (C++, its own diagonal and corner rules).
+path, 3 cells per step, and at every step the map changes locally. Every planner sees the same
+maps, starts and goal.
+
+"Local changes" (the issue's target, "≥ 10× faster than A* from scratch on local changes") means
+changes near the robot's path within a bounded radius: at each step either a lethal disc of
+radius 1–3 cells appears centred on the current path 8–25 cells ahead of the robot, or a disc
+added earlier disappears (30 %). So every changed cell is within 3 cells of the path and within
+28 cells of the robot; cells within 2 cells of the robot and the goal never change.
+
+Timed: D* Lite ``update_cells`` + ``plan`` (the whole incremental replan, graph update
+included); A* ``plan`` from scratch (same graph, heuristic and tie-breaking, a binary heap; its
+graph update is not timed); networkx ``astar_path`` on an equivalent graph (graph edits not
+timed); pyastar2d ``astar_path`` if installed (C++, its own diagonal and corner rules, so not the
+same paths). ``shorten_path`` is timed on every replanned D* path.
+
+Reported: median / p95 ms and expansions per planner; A* / D* Lite as the ratio of the medians
+*and* as the median of the per-replan ratios (paired; the more honest number when the two time
+distributions are skewed differently); shortening median / p95 ms and the path lengths it saw.
 
 Run ``python -m benchmarks.planning`` (``--quick`` for a short run); ``run(quick)`` returns the
 numbers as a dict for ``hexapod bench``.
@@ -19,6 +32,7 @@ import logging
 import statistics
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from functools import partial
 from typing import Any
 
@@ -136,37 +150,29 @@ def _summary(values: list[float]) -> dict[str, float]:
     return {"median": statistics.median(ordered), "p95": p95, "n": len(ordered)}
 
 
-def run(quick: bool = False, seed: int = 1) -> dict[str, Any]:
-    """Run the benchmark; return per-planner median/p95 ms and expansions, and the ratios."""
-    try:
-        import pyastar2d
-    except ImportError:  # pragma: no cover - optional
-        pyastar2d = None
-    rng = np.random.default_rng(seed)
-    episodes = 2 if quick else 6
-    steps_per_episode = 15 if quick else 40
-    times: dict[str, list[float]] = {"dstar_lite": [], "astar": [], "networkx": [], "pyastar2d": []}
-    expansions: dict[str, list[float]] = {"dstar_lite": [], "astar": []}
-    initial_ms: list[float] = []
-    shorten_ms: list[float] = []
-    mismatches = 0
+@dataclass
+class _Episode:
+    """One recorded walk: the initial map, then per step the changed cells and the new start."""
+
+    grid: npt.NDArray[np.uint8]
+    start: Cell
+    goal: Cell
+    steps: list[tuple[list[tuple[Cell, int]], Cell]]
+
+
+def _record(rng: np.random.Generator, episodes: int, steps_per_episode: int) -> list[_Episode]:
+    """The scenario: the robot follows its D* Lite path while blobs appear on it ahead."""
+    out = []
     for _ in range(episodes):
         grid = make_map(rng)
         start: Cell = (5, 5)
         goal: Cell = (SIZE - 6, SIZE - 6)
         for cell in _disc(start, 4, SIZE) + _disc(goal, 4, SIZE):
             grid[cell] = FREE
-        dstar, astar = DStarLitePlanner(), AStarPlanner()
+        episode = _Episode(grid.copy(), start, goal, [])
+        dstar = DStarLitePlanner()
         dstar.set_map(grid)
-        astar.set_map(grid)
-        graph = _nx_graph(grid)
-        result, ms = _timed(partial(dstar.plan, start, goal))
-        initial_ms.append(ms)
-        if not isinstance(result, PathFound):
-            continue
-        assert dstar.graph is not None
-        _, ms = _timed(partial(shorten_path, result.cells, dstar.graph.mask))
-        shorten_ms.append(ms)
+        result = dstar.plan(start, goal)
         blobs: list[list[Cell]] = []
         for _step in range(steps_per_episode):
             if not isinstance(result, PathFound) or len(result.cells) < 25:
@@ -184,38 +190,132 @@ def run(quick: bool = False, seed: int = 1) -> dict[str, Any]:
                 ]
                 value = LETHAL
                 blobs.append(cells)
-            for cell in cells:
-                grid[cell] = value
             changes = [(cell, value) for cell in cells]
-            result, ms = _timed(partial(_replan, dstar, changes, start, goal))
-            times["dstar_lite"].append(ms)
-            expansions["dstar_lite"].append(dstar.stats.last_expansions)
-            astar.update_cells(changes)
-            reference, ms = _timed(partial(astar.plan, start, goal))
-            times["astar"].append(ms)
-            expansions["astar"].append(astar.stats.last_expansions)
-            if getattr(reference, "cost", None) != getattr(result, "cost", None):
-                mismatches += 1
+            episode.steps.append((changes, start))
+            result = _replan(dstar, changes, start, goal)
+        out.append(episode)
+    return out
+
+
+def _pass_grid_planner(
+    episodes: list[_Episode], make: Callable[[], AStarPlanner | DStarLitePlanner], incremental: bool
+) -> dict[str, list[Any]]:
+    """Replay the scenario on one planner; time ``update_cells + plan`` (incremental) or
+    ``plan`` alone (from scratch). For D* Lite also time ``shorten_path`` on each path."""
+    out: dict[str, list[Any]] = {"ms": [], "exp": [], "cost": [], "initial": [], "short": []}
+    out["short_cells"] = []
+    for ep in episodes:
+        planner = make()
+        planner.set_map(ep.grid)
+        _, ms = _timed(partial(planner.plan, ep.start, ep.goal))
+        out["initial"].append(ms)
+        assert planner.graph is not None
+        for changes, start in ep.steps:
+            if incremental:
+                result, ms = _timed(partial(_replan, planner, changes, start, ep.goal))
+            else:
+                planner.update_cells(changes)
+                result, ms = _timed(partial(planner.plan, start, ep.goal))
+            out["ms"].append(ms)
+            out["exp"].append(planner.stats.last_expansions)
+            out["cost"].append(getattr(result, "cost", None))
+            if incremental and isinstance(result, PathFound):
+                _, short_ms = _timed(partial(shorten_path, result.cells, planner.graph.mask))
+                out["short"].append(short_ms)
+                out["short_cells"].append(len(result.cells))
+            elif incremental:
+                out["short"].append(0.0)
+                out["short_cells"].append(0)
+    return out
+
+
+def _pass_networkx(episodes: list[_Episode]) -> list[float]:
+    out = []
+    for ep in episodes:
+        grid = ep.grid.copy()
+        graph = _nx_graph(grid)
+        for changes, start in ep.steps:
+            cells = [c for c, _ in changes]
+            for cell, value in changes:
+                grid[cell] = value
             _nx_apply(graph, grid, cells)
             try:
                 _, ms = _timed(
-                    partial(nx.astar_path, graph, start, goal, heuristic=_nx_h, weight="weight")
+                    partial(nx.astar_path, graph, start, ep.goal, heuristic=_nx_h, weight="weight")
                 )
-                times["networkx"].append(ms)
+                out.append(ms)
             except nx.NetworkXNoPath:
                 pass
-            if pyastar2d is not None:
-                weights = np.where(grid < LETHAL, 1.0, np.inf).astype(np.float32)
-                _, ms = _timed(
-                    partial(pyastar2d.astar_path, weights, start, goal, allow_diagonal=True)
-                )
-                times["pyastar2d"].append(ms)
+    return out
+
+
+def _pass_pyastar2d(episodes: list[_Episode], pyastar2d: Any) -> list[float]:
+    out = []
+    for ep in episodes:
+        grid = ep.grid.copy()
+        for changes, start in ep.steps:
+            for cell, value in changes:
+                grid[cell] = value
+            weights = np.where(grid < LETHAL, 1.0, np.inf).astype(np.float32)
+            _, ms = _timed(
+                partial(pyastar2d.astar_path, weights, start, ep.goal, allow_diagonal=True)
+            )
+            out.append(ms)
+    return out
+
+
+def _min_over_passes(passes: list[list[float]]) -> list[float]:
+    return [min(values) for values in zip(*passes, strict=True)]
+
+
+def run(quick: bool = False, seed: int = 1, repeats: int | None = None) -> dict[str, Any]:
+    """Run the benchmark; return per-planner median/p95 ms and expansions, and the ratios.
+
+    The scenario is recorded first; then each planner is timed in its own pass over it (so one
+    planner's memory traffic does not evict another's data between replans). D* Lite, A* and
+    pyastar2d passes are repeated ``repeats`` times (default 1 quick, 3 full) and each replan's
+    time is the minimum over the passes (load spikes from other processes drop out; the work is
+    identical in every pass); networkx runs once.
+    """
+    try:
+        import pyastar2d
+    except ImportError:  # pragma: no cover - optional
+        pyastar2d = None
+    rng = np.random.default_rng(seed)
+    episodes = _record(rng, 2 if quick else 6, 15 if quick else 40)
+    repeats = repeats if repeats is not None else (1 if quick else 3)
+    d_passes = [_pass_grid_planner(episodes, DStarLitePlanner, True) for _ in range(repeats)]
+    a_passes = [_pass_grid_planner(episodes, AStarPlanner, False) for _ in range(repeats)]
+    times: dict[str, list[float]] = {
+        "dstar_lite": _min_over_passes([p["ms"] for p in d_passes]),
+        "astar": _min_over_passes([p["ms"] for p in a_passes]),
+        "networkx": _pass_networkx(episodes),
+        "pyastar2d": [],
+    }
+    if pyastar2d is not None:
+        times["pyastar2d"] = _min_over_passes(
+            [_pass_pyastar2d(episodes, pyastar2d) for _ in range(repeats)]
+        )
+    d0, a0 = d_passes[0], a_passes[0]
+    expansions: dict[str, list[float]] = {"dstar_lite": d0["exp"], "astar": a0["exp"]}
+    mismatches = sum(1 for x, y in zip(d0["cost"], a0["cost"], strict=True) if x != y)
+    found = [c > 0 for c in d0["short_cells"]]
+    shorten_all = _min_over_passes([p["short"] for p in d_passes])
+    shorten_ms = [ms for ms, ok in zip(shorten_all, found, strict=True) if ok]
+    shorten_cells = [float(n) for n in d0["short_cells"] if n > 0]
+    replan_and_shorten_ms = [
+        d + sh for d, sh, ok in zip(times["dstar_lite"], shorten_all, found, strict=True) if ok
+    ]
+    initial_ms = _min_over_passes([p["initial"] for p in d_passes])
     summary: dict[str, Any] = {
         "map": f"{SIZE}x{SIZE}",
         "replans": len(times["dstar_lite"]),
+        "repeats": repeats,
         "cost_mismatches_dstar_vs_astar": mismatches,
         "dstar_initial_plan_ms": _summary(initial_ms),
         "any_angle_shorten_ms": _summary(shorten_ms),
+        "any_angle_shorten_path_cells": _summary(shorten_cells),
+        "dstar_replan_plus_shorten_ms": _summary(replan_and_shorten_ms),
         "ms": {k: _summary(v) for k, v in times.items() if v},
         "expansions": {k: _summary(v) for k, v in expansions.items()},
     }
@@ -232,17 +332,23 @@ def run(quick: bool = False, seed: int = 1) -> dict[str, Any]:
         "dstar_median_ms_le_5": d_ms <= 5.0,
         "astar_over_dstar_ge_10": summary["ratios_vs_dstar_lite"]["astar"]["median_ms"] >= 10.0,
         "astar_over_dstar_paired_ge_10": statistics.median(paired) >= 10.0,
+        "shorten_median_ms_le_3": summary["any_angle_shorten_ms"]["median"] <= 3.0,
     }
     return summary
 
 
 def format_table(summary: dict[str, Any]) -> str:
     """The benchmark result as a plain-text table."""
+    short = summary["any_angle_shorten_ms"]
+    cells = summary["any_angle_shorten_path_cells"]
+    both = summary["dstar_replan_plus_shorten_ms"]
     lines = [
         f"planning benchmark, {summary['map']} map, {summary['replans']} local-change replans "
         f"(D* Lite vs A* cost mismatches: {summary['cost_mismatches_dstar_vs_astar']})",
-        f"D* Lite initial full plan: median {summary['dstar_initial_plan_ms']['median']:.1f} ms; "
-        f"any-angle shortening of it: median {summary['any_angle_shorten_ms']['median']:.1f} ms",
+        f"D* Lite initial full plan: median {summary['dstar_initial_plan_ms']['median']:.1f} ms",
+        f"any-angle shortening of the replanned paths ({cells['median']:.0f} cells median, "
+        f"p95 {cells['p95']:.0f}): median {short['median']:.2f} ms, p95 {short['p95']:.2f} ms; "
+        f"D* Lite replan + shortening: median {both['median']:.2f} ms, p95 {both['p95']:.2f} ms",
         f"{'planner':<26}{'median ms':>10}{'p95 ms':>10}{'med exp':>10}{'p95 exp':>10}{'x D*':>8}",
     ]
     labels = {

@@ -19,6 +19,8 @@ from fastapi import APIRouter, Depends, HTTPException, Request, WebSocket, WebSo
 from fastapi.responses import Response
 
 from robot_core import codec
+from robot_core.bus.remote import RobotDirectory
+from robot_core.messages import SceneInfo
 from server.console import Console, RobotNotFound
 from server.stream import ChangeHub
 from server.validation import (
@@ -141,8 +143,10 @@ def estop_release(robot_id: str, console: ConsoleDep) -> dict[str, object]:
 @router.websocket("/robots/{robot_id}/ws")
 async def state_stream(websocket: WebSocket, robot_id: str) -> None:
     """Streams ``{"type": "state", ...}`` for every new state, ``{"type": "online", ...}`` on
-    changes and ``{"type": "event", ...}`` for events; answers ``{"type": "ping", "t": …}``
-    with a ``pong`` carrying the same ``t`` (the page measures its latency with it).
+    changes, ``{"type": "event", ...}`` for events, ``map`` / ``nav`` / ``depth`` frames
+    when robot-core published new ones and ``scene`` when the sim's boxes changed; answers
+    ``{"type": "ping", "t": …}`` with a ``pong`` carrying the same ``t`` (the page measures
+    its latency with it).
 
     Any robot id may be watched, online or not: the page stays connected while a robot
     restarts and shows it offline meanwhile."""
@@ -191,6 +195,7 @@ async def _stream(
     last_seq: int | None = None
     last_received = 0.0
     event_mark, _ = directory.events_since(robot_id, 0)
+    world = _WorldFrames(directory, hub)
     while not reader.done():
         wake.clear()
         now_online = directory.is_online(robot_id)
@@ -210,8 +215,47 @@ async def _stream(
         event_mark, new_events = directory.events_since(robot_id, event_mark)
         for event in new_events:
             await sender.send(json.dumps({"type": "event", "event": codec.to_builtins(event)}))
+        if online:
+            for frame in world.frames(robot_id):
+                await sender.send(frame.decode())
         with contextlib.suppress(TimeoutError):
             await asyncio.wait_for(wake.wait(), WS_IDLE_CHECK_S)
+
+
+class _WorldFrames:
+    """The map, nav, depth and scene frames one WebSocket has not sent yet."""
+
+    def __init__(self, directory: RobotDirectory, hub: ChangeHub) -> None:
+        self.directory = directory
+        self.hub = hub
+        self.sent: dict[str, object] = {}
+
+    def _new(self, what: str, key: object) -> bool:
+        if key is None or self.sent.get(what) == key:
+            return False
+        self.sent[what] = key
+        return True
+
+    def frames(self, robot_id: str) -> list[bytes]:
+        out: list[bytes] = []
+        nav = self.directory.nav(robot_id)
+        if nav is not None and self._new("nav", (nav.seq, nav.stamp_s)):
+            out.append(self.hub.nav_json(nav))
+        update = self.directory.map(robot_id)
+        if update is not None and self._new("map", (update.seq, update.stamp_s)):
+            out.append(self.hub.map_json(update))
+        depth = self.directory.depth(robot_id)
+        if depth is not None and self._new("depth", (depth.seq, depth.stamp_s)):
+            out.append(self.hub.depth_json(depth))
+        scene = self.directory.scene(robot_id)
+        if scene is not None and self._new("scene", (scene.scene, scene.boxes)):
+            out.append(_scene_json(scene))
+        return out
+
+
+def _scene_json(scene: SceneInfo) -> bytes:
+    body = {"type": "scene", "scene": codec.to_builtins(scene)}
+    return json.dumps(body).encode()
 
 
 async def _answer_pings(sender: _Sender) -> None:

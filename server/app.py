@@ -31,6 +31,7 @@ from server.api import router
 from server.console import Console
 from server.options import DEFAULT_HTTP_PORT, DEFAULT_VISER_PORT, add_server_arguments
 from server.stream import ChangeHub
+from server.world_api import router as world_router
 
 log = logging.getLogger(__name__)
 
@@ -90,7 +91,7 @@ def create_app(settings: ServerSettings) -> FastAPI:
             if settings.viser_port is not None:
                 from server.view3d import View3D
 
-                view = View3D(directory, settings.config, settings.host, settings.viser_port)
+                view = View3D(console, settings.config, settings.host, settings.viser_port)
                 console.viser_port = view.port
             app.state.console = console
             app.state.view = view
@@ -112,6 +113,7 @@ def create_app(settings: ServerSettings) -> FastAPI:
     )
     app.add_exception_handler(RequestValidationError, _validation_error)
     app.include_router(router)
+    app.include_router(world_router)
     app.mount("/", StaticFiles(directory=settings.web_dir, html=True), name="web")
     return app
 

@@ -16,6 +16,8 @@ from collections import defaultdict
 import msgspec
 
 from robot_core.bus.remote import RobotDirectory, StateSample
+from robot_core.messages import DepthPreview, MapUpdate, NavStatus
+from server.mapview import data_url, depth_rgb, png, render_map
 
 log = logging.getLogger(__name__)
 
@@ -30,6 +32,7 @@ class ChangeHub:
         self._loop = loop
         self._watchers: dict[str, set[asyncio.Event]] = defaultdict(set)
         self._encoded: dict[str, tuple[int, bytes]] = {}
+        self._world_frames: dict[tuple[str, str], tuple[object, bytes]] = {}
         directory.add_listener(self._on_change)
 
     def _on_change(self, robot_id: str, _what: str) -> None:
@@ -65,6 +68,56 @@ class ChangeHub:
             }
         )
         self._encoded[robot_id] = (sample.state.seq, frame)
+        return frame
+
+    def _cached(self, robot_id: str, what: str, key: object) -> bytes | None:
+        cached = self._world_frames.get((robot_id, what))
+        return cached[1] if cached is not None and cached[0] == key else None
+
+    def map_json(self, update: MapUpdate) -> bytes:
+        """The ``map`` frame: the coloured, cropped map as a PNG data URL and its bounds."""
+        key = (update.seq, update.stamp_s, update.version)
+        frame = self._cached(update.robot_id, "map", key)
+        if frame is None:
+            picture = render_map(update)
+            frame = _json.encode(
+                {
+                    "type": "map",
+                    "version": update.version,
+                    "image": data_url(png(picture.image)),
+                    "bounds_m": picture.bounds_m,
+                    "resolution_m": picture.resolution_m,
+                    "floor": {
+                        "found": update.floor_found,
+                        "normal": update.floor_normal,
+                        "offset_m": update.floor_offset_m,
+                    },
+                }
+            )
+            self._world_frames[(update.robot_id, "map")] = (key, frame)
+        return frame
+
+    def nav_json(self, nav: NavStatus) -> bytes:
+        key = (nav.seq, nav.stamp_s)
+        frame = self._cached(nav.robot_id, "nav", key)
+        if frame is None:
+            frame = _json.encode({"type": "nav", "nav": nav})
+            self._world_frames[(nav.robot_id, "nav")] = (key, frame)
+        return frame
+
+    def depth_json(self, depth: DepthPreview) -> bytes:
+        key = (depth.seq, depth.stamp_s)
+        frame = self._cached(depth.robot_id, "depth", key)
+        if frame is None:
+            frame = _json.encode(
+                {
+                    "type": "depth",
+                    "image": data_url(png(depth_rgb(depth))),
+                    "min_range_m": depth.min_range_m,
+                    "max_range_m": depth.max_range_m,
+                }
+            )
+            self._world_frames[(depth.robot_id, "depth")] = (key, frame)
         return frame
 
     def close(self) -> None:

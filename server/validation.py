@@ -168,7 +168,8 @@ def box_command(request: BoxRequest, seq: int) -> SimBoxCommand:
     for field_name, value in (("x_m", request.x_m), ("y_m", request.y_m)):
         _finite(field_name, value)
         if abs(value) > MAP_HALF_SIZE_M:
-            raise InvalidRequest(f"{field_name} must be within ±{MAP_HALF_SIZE_M:g} m, not {value:g}")
+            limit = MAP_HALF_SIZE_M
+            raise InvalidRequest(f"{field_name} must be within ±{limit:g} m, not {value:g}")
     for field_name, value, lo, hi in (
         ("size_m", request.size_m, 0.05, 2.0),
         ("height_m", request.height_m, 0.02, 1.0),

@@ -6,6 +6,12 @@ turns green while its foot is on the ground. The body sits at the simulator's gr
 pose when the state has one, else at the odometry pose. The obstacles are those of the
 ``SceneInfo`` robot-core publishes (the first online robot's, when several share the view).
 
+The world model of the first online robot (map texture, path, trail, goal, the fitted floor)
+is drawn by :mod:`server.view3d_world`. A click on the floor sets that robot's goal — or, with
+the page's "drop a box" tool on (``click_tool = "box"``), drops a box there — by sending the
+same commands as the REST API; a refusal is shown as a notification in the view (and as a
+``refused`` event on the page).
+
 Viser serves its own page and websocket on its own port; the remote embeds it in an iframe.
 Updates run on one thread at up to :data:`UPDATE_HZ`, woken by the directory's listener.
 """
@@ -20,10 +26,12 @@ import numpy as np
 import numpy.typing as npt
 import viser
 
-from robot_core.bus.remote import RobotDirectory
 from robot_core.config import RobotConfig
 from robot_core.kinematics.body import BodyKinematics
-from robot_core.messages import RobotState, SceneInfo
+from robot_core.messages import Command, RobotState, SceneInfo
+from server.console import Console, NoAnswer, RobotNotFound
+from server.validation import BoxRequest, GoalRequest, InvalidRequest, box_command, goal_command
+from server.view3d_world import WorldDrawing, floor_hit, run_in_thread
 
 log = logging.getLogger(__name__)
 
@@ -126,11 +134,14 @@ class _RobotDrawing:
 class View3D:
     """A Viser server that draws what the directory knows; :meth:`close` stops it."""
 
-    def __init__(
-        self, directory: RobotDirectory, config: RobotConfig, host: str, port: int
-    ) -> None:
+    def __init__(self, console: Console, config: RobotConfig, host: str, port: int) -> None:
+        directory = console.directory
+        self._console = console
         self._directory = directory
         self._config = config
+        self.click_tool = "goal"
+        """What a click on the floor does: ``"goal"`` or ``"box"`` (set by the page)."""
+        self.show_floor_fit = False
         self.server = viser.ViserServer(host=host, port=port, label="Hexapod", verbose=False)
         self.port = self.server.get_port()
         self.server.gui.configure_theme(
@@ -148,6 +159,8 @@ class View3D:
         self._wake = threading.Event()
         self._stop = threading.Event()
         self._lock = threading.Lock()
+        self._world = WorldDrawing(self.server)
+        self.server.scene.on_pointer_event("click")(self._on_click)
         directory.add_listener(self._on_change)
         self._thread = threading.Thread(target=self._run, name="view3d", daemon=True)
         self._thread.start()
@@ -190,6 +203,37 @@ class View3D:
                 wxyz=quaternion_wxyz(0.0, 0.0, box.yaw_rad),
             )
 
+    def _on_click(self, event: viser.ScenePointerEvent) -> None:
+        hit = floor_hit(event.ray_origin, event.ray_direction)
+        online = self._directory.online()
+        if hit is None or not online:
+            return
+        run_in_thread(self._command_at, online[0], hit, event.client)
+
+    def _command_at(
+        self, robot_id: str, xy: tuple[float, float], client: viser.ClientHandle
+    ) -> None:
+        """Set the goal at (or drop a box on) the clicked floor point; notify a refusal."""
+        seq = self._directory.next_seq()
+        command: Command
+        try:
+            if self.click_tool == "box":
+                command = box_command(BoxRequest(x_m=xy[0], y_m=xy[1]), seq)
+            else:
+                command = goal_command(GoalRequest(x_m=xy[0], y_m=xy[1]), seq)
+            reply = self._console.request(robot_id, command)
+        except (InvalidRequest, NoAnswer, RobotNotFound) as exc:
+            reason = str(exc)
+        else:
+            if reply.ok:
+                return
+            reason = reply.reason
+        log.info("3D click at (%.2f, %.2f) refused: %s", xy[0], xy[1], reason)
+        try:
+            client.add_notification("Refused", reason, auto_close_seconds=4.0, color="red")
+        except Exception:  # the client went away meanwhile
+            log.debug("notification failed", exc_info=True)
+
     def robot_position(self, robot_id: str) -> tuple[float, float, float] | None:
         """Where the view currently draws ``robot_id`` (None if it is not drawn)."""
         with self._lock:
@@ -230,6 +274,12 @@ class View3D:
                 if drawing.seq != sample.state.seq:
                     with self.server.atomic():
                         drawing.update(sample.state)
+            if online:
+                sample = self._directory.latest(online[0])
+                pose = None
+                if sample is not None:
+                    pose = (sample.state.pose_odom.x_m, sample.state.pose_odom.y_m)
+                self._world.update(self._directory, online[0], pose, self.show_floor_fit)
 
     def close(self) -> None:
         self._directory.remove_listener(self._on_change)

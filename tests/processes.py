@@ -88,6 +88,8 @@ class Stack:
     log_dir: Path
     robot_id: str = "hexapod"
     hardware: str = "sim"
+    scene: str = "room"
+    camera: bool = True
     zenoh_port: int = field(default_factory=free_port)
     http_port: int = field(default_factory=free_port)
     viser_port: int = field(default_factory=free_port)
@@ -108,7 +110,8 @@ class Stack:
         self.core = spawn(
             "core",
             ["-m", "robot_core.bus.node", "--listen", self.endpoint, "--hardware", self.hardware,
-             "--scene", "room", "--robot-id", self.robot_id],
+             "--scene", self.scene, "--robot-id", self.robot_id,
+             *([] if self.camera else ["--no-camera"])],
             self.log_dir,
         )  # fmt: skip
         return self.core
@@ -151,6 +154,12 @@ class Stack:
 
     def post(self, path: str, body: object = None) -> httpx.Response:
         return self.http.post(f"{self.url}/api/robots/{self.robot_id}/{path}", json=body)
+
+    def get(self, path: str) -> httpx.Response:
+        return self.http.get(f"{self.url}/api/robots/{self.robot_id}/{path}")
+
+    def delete(self, path: str) -> httpx.Response:
+        return self.http.delete(f"{self.url}/api/robots/{self.robot_id}/{path}")
 
     def stop(self) -> None:
         for proc in (self.server, self.core):

@@ -2,10 +2,14 @@
 // reported state (never by the click). Talks to the server's REST API and state WebSocket.
 
 import { TeleopController, TTL_S, bindGamepad, bindJoystick, bindKeyboard } from "./teleop.js";
+import { WorldPanels } from "./world.js";
 
 const $ = (id) => document.getElementById(id);
 const LEGS = ["RF", "RM", "RR", "LF", "LM", "LR"];
 const STALE_S = 1.0;
+const FSR_THRESHOLD_V = 0.1;
+const FSR_FULL_SCALE_V = 2.5;
+const LOUD_EVENTS = new Set(["no_ground", "obstacle", "deadman", "estop", "fallen"]);
 
 // Exposed for tests and the latency benchmark.
 const hexapod = (window.hexapod = { state: null, online: false, rttMs: null, ages: [], sent: 0 });
@@ -33,14 +37,40 @@ async function post(path, body) {
   return response.ok;
 }
 
+/** One REST call; never throws: {ok, status, detail, body}. */
+async function request(method, url, body, quiet = false) {
+  try {
+    const response = await fetch(url, {
+      method,
+      headers: body === undefined ? {} : { "Content-Type": "application/json" },
+      body: body === undefined ? undefined : JSON.stringify(body),
+    });
+    let data = null;
+    try { data = await response.json(); } catch { /* not JSON */ }
+    const detail = (data && data.detail) || `${response.status}`;
+    return { ok: response.ok, status: response.status, detail, body: data };
+  } catch (err) {
+    if (!quiet) toast(`server unreachable: ${err}`);
+    return { ok: false, status: 0, detail: "server unreachable", body: null };
+  }
+}
+
+const robotRequest = (method, path, body) =>
+  request(method, `/api/robots/${encodeURIComponent(robotId)}/${path}`, body);
+
 let toastTimer = null;
-function toast(text) {
+let lastToast = { text: "", at: 0 };
+function toast(text, kind = "error") {
   const el = $("toast");
   el.textContent = text;
+  el.dataset.kind = kind;
   el.hidden = false;
+  lastToast = { text, at: performance.now() };
   clearTimeout(toastTimer);
-  toastTimer = setTimeout(() => (el.hidden = true), 3500);
+  toastTimer = setTimeout(() => (el.hidden = true), 4000);
 }
+
+const world = new WorldPanels({ request, robotRequest, toast });
 
 // --- modes -------------------------------------------------------------------------------------
 
@@ -139,22 +169,63 @@ function render(state) {
   const dm = $("t-deadman");
   dm.textContent = state.deadman_tripped ? "tripped: teleop went stale" : "ok";
   dm.className = state.deadman_tripped ? "bad" : "good";
+  $("t-tilt").textContent = `${state.tilt_deg.toFixed(1)}°`;
+  $("t-tilt-bar").style.width = `${Math.min(100, (state.tilt_deg / 15) * 100)}%`;
+  $("t-tilt-bar").classList.toggle("warn", state.tilt_deg > 5);
+  renderFeet(state);
+  world.onState(state);
+}
+
+function renderFeet(state) {
   const feet = $("feet");
   if (!feet.children.length) {
-    for (const name of LEGS) { const d = document.createElement("div"); d.className = "foot"; d.textContent = name; feet.append(d); }
+    for (const name of LEGS) {
+      const d = document.createElement("div");
+      d.className = "foot";
+      d.innerHTML = `<div class="bar"><i class="fill"></i><i class="thr"></i></div><div class="v">–</div><div class="name">${name}</div><div class="ms" title="mode-3 moving state">–</div>`;
+      d.querySelector(".thr").style.bottom = `${(FSR_THRESHOLD_V / FSR_FULL_SCALE_V) * 100}%`;
+      feet.append(d);
+    }
   }
-  [...feet.children].forEach((d, i) => d.classList.toggle("contact", !!state.foot_contacts[i]));
+  const volts = state.fsr_voltage_v || [];
+  const moving = state.moving_state || [];
+  [...feet.children].forEach((d, i) => {
+    const v = volts.length > i ? volts[i] : null;
+    const contact = v !== null ? v >= FSR_THRESHOLD_V : !!state.foot_contacts[i];
+    d.classList.toggle("contact", contact);
+    d.querySelector(".fill").style.height = v === null ? "0%" : `${Math.min(100, (v / FSR_FULL_SCALE_V) * 100)}%`;
+    d.querySelector(".v").textContent = v === null ? "–" : `${v.toFixed(2)}`;
+    const ms = moving.length > i ? moving[i] : -1;
+    const msEl = d.querySelector(".ms");
+    msEl.textContent = ms >= 0 ? `MS${ms}` : "·";
+    msEl.classList.toggle("on", ms >= 0);
+  });
+}
+
+let alertTimer = null;
+function alertBanner(event) {
+  const el = $("alert");
+  el.textContent = `${event.kind.replace("_", " ").toUpperCase()} — ${event.text}`;
+  el.dataset.kind = event.kind;
+  el.hidden = false;
+  clearTimeout(alertTimer);
+  alertTimer = setTimeout(() => (el.hidden = true), 4000);
 }
 
 function addEvent(event) {
   const li = document.createElement("li");
+  li.dataset.kind = event.kind;
+  if (LOUD_EVENTS.has(event.kind)) li.classList.add("loud");
   li.innerHTML = `<b></b><span></span>`;
   li.querySelector("b").textContent = event.kind;
   li.querySelector("span").textContent = event.text;
   const list = $("events");
   list.prepend(li);
   while (list.children.length > 30) list.lastChild.remove();
-  if (event.kind === "refused") toast(event.text);
+  // A refusal the page just showed (422 of its own request) is not toasted twice.
+  const shown = performance.now() - lastToast.at < 3000 && lastToast.text.includes(event.text);
+  if (event.kind === "refused" && !shown) toast(event.text);
+  if (event.kind === "no_ground" || event.kind === "obstacle") alertBanner(event);
 }
 
 // --- connection --------------------------------------------------------------------------------
@@ -190,6 +261,14 @@ function connect() {
       hexapod.online = data.online;
     } else if (data.type === "event") {
       addEvent(data.event);
+    } else if (data.type === "map") {
+      world.onMap(data);
+    } else if (data.type === "nav") {
+      world.onNav(data.nav);
+    } else if (data.type === "depth") {
+      world.onDepth(data);
+    } else if (data.type === "scene") {
+      world.onScene(data.scene);
     } else if (data.type === "pong") {
       hexapod.rttMs = performance.now() - data.t;
     }
@@ -229,6 +308,7 @@ function selectRobot(id) {
   history.replaceState(null, "", url);
   if (socket) { const old = socket; socket = null; old.close(); }
   $("events").replaceChildren();
+  world.reset();
   connect();
 }
 

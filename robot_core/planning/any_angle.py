@@ -122,38 +122,61 @@ def _first_blocked(pts: npt.NDArray[np.int64], below: npt.NDArray[np.int32], i: 
 def _los_batch(
     a: npt.NDArray[np.int64], b: npt.NDArray[np.int64], below: npt.NDArray[np.int32]
 ) -> npt.NDArray[np.bool_]:
-    """Line of sight from cell ``a`` to each cell of ``b`` (same exact test as touched_cells).
+    """Line of sight from cell ``a`` to each cell of ``b`` (the exact test of touched_cells).
 
-    Per segment and per column band ``c`` it touches, rows ``r_lo..r_hi`` are computed in
-    integer doubled coordinates exactly as :func:`touched_cells` does; the band is clear iff
-    ``below[r_hi + 1, c] - below[r_lo, c] == 0``.
+    Doubled coordinates, anchor centre ``(xa, ya) = (2·ca + 1, 2·ra + 1)``. For a non-vertical
+    segment with ``dx = xb - xa``, ``Y·|dx| = A + X·B`` exactly, with ``B = dy·sign(dx)`` and
+    ``A = ya·|dx| - xa·B``. In column band ``c`` the segment spans ``X ∈ [Xlo, Xhi]`` — ``[2c,
+    2c + 2]`` clipped to the end points' centres — and meets rows ``r_lo..r_hi`` as in
+    :func:`touched_cells`; the band is clear iff ``below[r_hi + 1, c] == below[r_lo, c]``
+    (``below`` holds per-column counts of blocked cells above each row). A vertical segment is
+    one band.
     """
     ar, ac = int(a[0]), int(a[1])
     br, bc = b[:, 0], b[:, 1]
-    swap = bc < ac
-    r0 = np.where(swap, br, ar)
-    c0 = np.where(swap, bc, ac)
-    r1 = np.where(swap, ar, br)
-    c1 = np.where(swap, ac, bc)
-    ncols = c1 - c0 + 1
-    starts = np.zeros(len(b), dtype=np.int64)
+    width = below.shape[1]
+    flat = below.ravel()
+    clear = np.empty(len(b), dtype=np.bool_)
+    vertical = bc == ac
+    if vertical.any():
+        rv = br[vertical]
+        lo = np.minimum(rv, ar)
+        hi = np.maximum(rv, ar)
+        clear[vertical] = flat[(hi + 1) * width + ac] == flat[lo * width + ac]
+        if vertical.all():
+            return clear
+        slant = ~vertical
+        br, bc = br[slant], bc[slant]
+    else:
+        slant = None
+    xa, ya = 2 * ac + 1, 2 * ar + 1
+    dx = 2 * (bc - ac)
+    adx = np.abs(dx)
+    big_b = 2 * (br - ar) * np.sign(dx)
+    big_a = ya * adx - xa * big_b
+    cmin = np.minimum(bc, ac)
+    ncols = np.abs(bc - ac) + 1
+    starts = np.zeros(len(bc), dtype=np.int64)
     np.cumsum(ncols[:-1], out=starts[1:])
-    seg = np.repeat(np.arange(len(b)), ncols)
-    col = c0[seg] + (np.arange(int(starts[-1] + ncols[-1])) - starts[seg])
-    x0 = (2 * c0 + 1)[seg]
-    y0 = (2 * r0 + 1)[seg]
-    dx = (2 * (c1 - c0))[seg]
-    dy = (2 * (r1 - r0))[seg]
-    xa = np.maximum(2 * col, x0)
-    xb = np.minimum(2 * col + 2, x0 + dx)
-    na = y0 * dx + (xa - x0) * dy
-    nb = y0 * dx + (xb - x0) * dy
-    vertical = dx == 0
-    den = np.where(vertical, 1, 2 * dx)
-    r_lo = np.where(vertical, np.minimum(r0, r1)[seg], -(-np.minimum(na, nb) // den) - 1)
-    r_hi = np.where(vertical, np.maximum(r0, r1)[seg], np.maximum(na, nb) // den)
-    blocked = below[r_hi + 1, col] - below[r_lo, col]
-    return np.add.reduceat(blocked, starts) == 0
+    total = int(starts[-1] + ncols[-1])
+    seg = np.repeat(np.arange(len(bc)), ncols)
+    col = np.arange(total) + (cmin - starts)[seg]
+    x_lo = 2 * col
+    x_hi = x_lo + 2
+    x_lo[starts] += 1  # first band starts at the left end point's centre
+    x_hi[starts + ncols - 1] -= 1  # last band ends at the right one's
+    sb, sa = big_b[seg], big_a[seg]
+    na = sa + x_lo * sb
+    nb = sa + x_hi * sb
+    den = (2 * adx)[seg]
+    r_lo = -(-np.minimum(na, nb) // den) - 1
+    r_hi = np.maximum(na, nb) // den
+    blocked = flat[(r_hi + 1) * width + col] - flat[r_lo * width + col]
+    clear_slant = np.add.reduceat(blocked, starts) == 0
+    if slant is None:
+        return clear_slant
+    clear[slant] = clear_slant
+    return clear
 
 
 def _shorten_scalar(cells: Sequence[Cell], traversable: npt.NDArray[np.bool_]) -> list[Cell]:

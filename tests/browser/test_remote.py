@@ -135,3 +135,78 @@ def test_press_l6_hold_a_key_then_estop(stack: Stack) -> None:
         finally:
             browser.close()
     assert Path(ARTIFACTS / "browser_remote.png").stat().st_size > 10_000
+
+
+NON_BLANK_JS = """(id) => {
+  const c = document.getElementById(id);
+  const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+  const seen = new Set();
+  for (let i = 0; i < d.length; i += 4 * 7) seen.add((d[i] << 16) | (d[i + 1] << 8) | d[i + 2]);
+  return seen.size;
+}"""
+
+
+CLICK_AT_JS = """([x, y]) => {
+  const c = document.getElementById('map');
+  const r = c.getBoundingClientRect();
+  const [px, py] = window.hexapod.map.toCss(x, y);
+  const at = {clientX: r.left + px, clientY: r.top + py, bubbles: true};
+  c.dispatchEvent(new MouseEvent('click', at));
+}"""
+
+
+@pytest.mark.skipif(shutil.which(CHROMIUM) is None, reason="Debian chromium is not installed")
+def test_click_on_the_map_sets_the_goal_and_the_panels_render(stack: Stack) -> None:
+    from playwright.sync_api import sync_playwright
+
+    ARTIFACTS.mkdir(exist_ok=True)
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1280, "height": 800})
+            page.goto(stack.url + "/")
+            page.wait_for_function(
+                "window.hexapod && window.hexapod.state !== null", timeout=20_000
+            )
+            page.locator(".mode[data-button=R2]").dispatch_event("click")
+            page.wait_for_selector(".mode.active[data-button=R2]", timeout=5_000)
+            page.wait_for_function("window.hexapod.map.frames > 2", timeout=20_000)
+            page.wait_for_function("window.hexapod.depthFrames > 0", timeout=20_000)
+            # The map and depth canvases show pictures, not a flat fill.
+            assert page.evaluate(NON_BLANK_JS, "map") >= 4
+            assert page.evaluate(NON_BLANK_JS, "depth") >= 8
+
+            # Click 0.6 m ahead of the robot (seen free by the camera) on the 2D map.
+            pose = page.evaluate("window.hexapod.state.pose_odom")
+            goal = (
+                pose["x_m"] + 0.6 * math.cos(pose["yaw_rad"]),
+                pose["y_m"] + 0.6 * math.sin(pose["yaw_rad"]),
+            )
+            x_px, y_px = page.evaluate(f"window.hexapod.map.toCss({goal[0]}, {goal[1]})")
+            page.locator("#map").click(position={"x": x_px, "y": y_px})
+
+            def nav_goal() -> list[float] | None:
+                nav = httpx.get(f"{stack.url}/api/robots/{stack.robot_id}/nav", timeout=2).json()
+                return nav.get("goal_xy_m")
+
+            toast = page.locator("#toast")
+            try:
+                clicked = wait_for(nav_goal, 5.0, "the clicked goal in nav", poll_s=0.1)
+            except AssertionError:
+                raise AssertionError(f"no goal; toast: {toast.text_content()!r}") from None
+            assert math.dist(clicked, goal) <= 0.06, (clicked, goal)
+            page.wait_for_selector("#nav-goal:not(:text('–'))", timeout=5_000)
+
+            # A click that maps outside the map: robot-core refuses, its reason is a toast,
+            # and the goal is kept.
+            page.evaluate(CLICK_AT_JS, [40.0, 0.0])
+            page.wait_for_selector("#toast:not([hidden])", timeout=5_000)
+            assert "outside the map" in (toast.text_content() or "")
+            assert nav_goal() == clicked
+            page.locator("[data-tool=box]").dispatch_event("click")
+            page.wait_for_selector("#map[data-tool=box]", timeout=2_000)
+            page.locator("[data-tool=goal]").dispatch_event("click")
+            page.screenshot(path=str(ARTIFACTS / "browser_map.png"), timeout=60_000)
+        finally:
+            browser.close()
+    assert Path(ARTIFACTS / "browser_map.png").stat().st_size > 10_000

@@ -1,0 +1,65 @@
+"""Take docs/console.png: the room scene, mode 5 following a path, the map filled in (1280×800).
+
+Starts robot-core (sim, room) and the server as processes, sets mode 5 and a goal over REST,
+waits until the robot follows its path, then screenshots the remote in Debian Chromium.
+Usage: ``python scripts/console_screenshot.py [--out docs/console.png]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from tests.browser.test_remote import ARGS, CHROMIUM
+from tests.processes import REPO, running_stack, wait_for
+
+GOALS = ((1.0, -0.25), (0.8, -0.1), (0.6, 0.0))
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--out", default=str(REPO / "docs" / "console.png"))
+    args = parser.parse_args()
+    from playwright.sync_api import sync_playwright
+
+    with running_stack(Path(tempfile.mkdtemp(prefix="shot-")), scene="room") as stack:
+        assert stack.post("mode", {"mode": 5}).status_code == 202
+        wait_for(lambda: (s := stack.state()) and s["mode"] == 5, 5.0, "mode 5")
+        time.sleep(2.0)  # a few camera frames
+        for goal in GOALS:
+            if stack.post("goal", {"x_m": goal[0], "y_m": goal[1]}).status_code == 200:
+                break
+        else:
+            raise SystemExit("no goal accepted")
+        stack.post("sim/boxes", {"name": "demo-box", "x_m": 1.6, "y_m": -0.9, "height_m": 0.25})
+
+        def following() -> bool:
+            nav = stack.get("nav").json()
+            return nav["status"] == "following" and len(nav["trail_xy_m"]) >= 6
+
+        wait_for(following, 60.0, "the robot following its path", poll_s=0.3)
+        with sync_playwright() as playwright:
+            browser = playwright.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+            try:
+                page = browser.new_page(viewport={"width": 1280, "height": 800})
+                page.goto(stack.url + "/")
+                page.wait_for_function(
+                    "window.hexapod && window.hexapod.map.frames > 1", timeout=30_000
+                )
+                page.frame_locator("#view3d").locator("canvas").first.wait_for(timeout=30_000)
+                page.wait_for_function("window.hexapod.depthFrames > 1", timeout=20_000)
+                page.wait_for_timeout(4000)  # the 3D view loads its scene
+                page.screenshot(path=args.out, timeout=60_000)
+            finally:
+                browser.close()
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
