@@ -15,7 +15,10 @@ Timed: D* Lite ``update_cells`` + ``plan`` (the whole incremental replan, graph 
 included); A* ``plan`` from scratch (same graph, heuristic and tie-breaking, a binary heap; its
 graph update is not timed); networkx ``astar_path`` on an equivalent graph (graph edits not
 timed); pyastar2d ``astar_path`` if installed (C++, its own diagonal and corner rules, so not the
-same paths). ``shorten_path`` is timed on every replanned D* path.
+same paths). ``shorten_path`` is timed on every replanned D* path. The scenario is recorded
+once; each of these is then timed in its own pass over it, repeated (``run``'s ``repeats``) with
+the per-sample minimum kept, so the planners do not pollute each other's caches and load spikes
+from other processes drop out.
 
 Reported: median / p95 ms and expansions per planner; A* / D* Lite as the ratio of the medians
 *and* as the median of the per-replan ratios (paired; the more honest number when the two time
@@ -126,7 +129,10 @@ def _nx_apply(graph: nx.Graph, grid: npt.NDArray[np.uint8], cells: list[Cell]) -
 
 
 def _replan(
-    planner: DStarLitePlanner, changes: list[tuple[Cell, int]], start: Cell, goal: Cell
+    planner: AStarPlanner | DStarLitePlanner,
+    changes: list[tuple[Cell, int]],
+    start: Cell,
+    goal: Cell,
 ) -> Any:
     planner.update_cells(changes)
     return planner.plan(start, goal)
@@ -201,9 +207,8 @@ def _pass_grid_planner(
     episodes: list[_Episode], make: Callable[[], AStarPlanner | DStarLitePlanner], incremental: bool
 ) -> dict[str, list[Any]]:
     """Replay the scenario on one planner; time ``update_cells + plan`` (incremental) or
-    ``plan`` alone (from scratch). For D* Lite also time ``shorten_path`` on each path."""
-    out: dict[str, list[Any]] = {"ms": [], "exp": [], "cost": [], "initial": [], "short": []}
-    out["short_cells"] = []
+    ``plan`` alone (from scratch). Keeps each path and the mask it was planned on."""
+    out: dict[str, list[Any]] = {"ms": [], "exp": [], "cost": [], "initial": [], "paths": []}
     for ep in episodes:
         planner = make()
         planner.set_map(ep.grid)
@@ -220,13 +225,12 @@ def _pass_grid_planner(
             out["exp"].append(planner.stats.last_expansions)
             out["cost"].append(getattr(result, "cost", None))
             if incremental and isinstance(result, PathFound):
-                _, short_ms = _timed(partial(shorten_path, result.cells, planner.graph.mask))
-                out["short"].append(short_ms)
-                out["short_cells"].append(len(result.cells))
-            elif incremental:
-                out["short"].append(0.0)
-                out["short_cells"].append(0)
+                out["paths"].append((result.cells, planner.graph.mask.copy()))
     return out
+
+
+def _pass_shorten(paths: list[tuple[tuple[Cell, ...], npt.NDArray[np.bool_]]]) -> list[float]:
+    return [_timed(partial(shorten_path, cells, mask))[1] for cells, mask in paths]
 
 
 def _pass_networkx(episodes: list[_Episode]) -> list[float]:
@@ -272,10 +276,11 @@ def run(quick: bool = False, seed: int = 1, repeats: int | None = None) -> dict[
     """Run the benchmark; return per-planner median/p95 ms and expansions, and the ratios.
 
     The scenario is recorded first; then each planner is timed in its own pass over it (so one
-    planner's memory traffic does not evict another's data between replans). D* Lite, A* and
-    pyastar2d passes are repeated ``repeats`` times (default 1 quick, 3 full) and each replan's
-    time is the minimum over the passes (load spikes from other processes drop out; the work is
-    identical in every pass); networkx runs once.
+    planner's memory traffic does not evict another's data between replans), and
+    ``shorten_path`` in a pass of its own over D* Lite's paths. D* Lite, A*, shortening and
+    pyastar2d passes are repeated ``repeats`` times (default 2 quick, 3 full) and each sample is
+    the minimum over the passes (load spikes from other processes drop out; the work is
+    identical in every pass); networkx runs once. "Replan + shortening" adds the two per replan.
     """
     try:
         import pyastar2d
@@ -283,7 +288,7 @@ def run(quick: bool = False, seed: int = 1, repeats: int | None = None) -> dict[
         pyastar2d = None
     rng = np.random.default_rng(seed)
     episodes = _record(rng, 2 if quick else 6, 15 if quick else 40)
-    repeats = repeats if repeats is not None else (1 if quick else 3)
+    repeats = repeats if repeats is not None else (2 if quick else 3)
     d_passes = [_pass_grid_planner(episodes, DStarLitePlanner, True) for _ in range(repeats)]
     a_passes = [_pass_grid_planner(episodes, AStarPlanner, False) for _ in range(repeats)]
     times: dict[str, list[float]] = {
@@ -299,13 +304,11 @@ def run(quick: bool = False, seed: int = 1, repeats: int | None = None) -> dict[
     d0, a0 = d_passes[0], a_passes[0]
     expansions: dict[str, list[float]] = {"dstar_lite": d0["exp"], "astar": a0["exp"]}
     mismatches = sum(1 for x, y in zip(d0["cost"], a0["cost"], strict=True) if x != y)
-    found = [c > 0 for c in d0["short_cells"]]
-    shorten_all = _min_over_passes([p["short"] for p in d_passes])
-    shorten_ms = [ms for ms, ok in zip(shorten_all, found, strict=True) if ok]
-    shorten_cells = [float(n) for n in d0["short_cells"] if n > 0]
-    replan_and_shorten_ms = [
-        d + sh for d, sh, ok in zip(times["dstar_lite"], shorten_all, found, strict=True) if ok
-    ]
+    shorten_ms = _min_over_passes([_pass_shorten(d0["paths"]) for _ in range(repeats)])
+    shorten_cells = [float(len(cells)) for cells, _ in d0["paths"]]
+    found = [cost is not None for cost in d0["cost"]]
+    replanned = [d for d, ok in zip(times["dstar_lite"], found, strict=True) if ok]
+    replan_and_shorten_ms = [d + sh for d, sh in zip(replanned, shorten_ms, strict=True)]
     initial_ms = _min_over_passes([p["initial"] for p in d_passes])
     summary: dict[str, Any] = {
         "map": f"{SIZE}x{SIZE}",

@@ -16,9 +16,17 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from tests.browser.test_remote import ARGS, CHROMIUM
-from tests.processes import REPO, running_stack, wait_for
+from tests.processes import REPO, Stack, running_stack, wait_for
 
-GOALS = ((1.0, -0.25), (0.8, -0.1), (0.6, 0.0))
+FIRST_GOALS = ((1.0, -0.25), (0.8, -0.1), (0.6, 0.0))
+SECOND_GOALS = ((0.3, 0.9), (-0.3, 0.6), (0.0, 0.6), (-0.5, 0.0))
+
+
+def _first_accepted(stack: Stack, goals: tuple[tuple[float, float], ...]) -> None:
+    for x, y in goals:
+        if stack.post("goal", {"x_m": x, "y_m": y}).status_code == 200:
+            return
+    raise SystemExit(f"none of the goals {goals} was accepted")
 
 
 def main() -> int:
@@ -31,18 +39,14 @@ def main() -> int:
         assert stack.post("mode", {"mode": 5}).status_code == 202
         wait_for(lambda: (s := stack.state()) and s["mode"] == 5, 5.0, "mode 5")
         time.sleep(2.0)  # a few camera frames
-        for goal in GOALS:
-            if stack.post("goal", {"x_m": goal[0], "y_m": goal[1]}).status_code == 200:
-                break
-        else:
-            raise SystemExit("no goal accepted")
-        stack.post("sim/boxes", {"name": "demo-box", "x_m": 1.6, "y_m": -0.9, "height_m": 0.25})
+        stack.post("sim/boxes", {"name": "drop-1", "x_m": 1.6, "y_m": -0.9, "height_m": 0.25})
+        _first_accepted(stack, FIRST_GOALS)
 
-        def following() -> bool:
-            nav = stack.get("nav").json()
-            return nav["status"] == "following" and len(nav["trail_xy_m"]) >= 6
+        def status() -> str:
+            return str(stack.get("nav").json()["status"])
 
-        wait_for(following, 60.0, "the robot following its path", poll_s=0.3)
+        wait_for(lambda: status() == "goal reached", 120.0, "the first goal", poll_s=0.5)
+        _first_accepted(stack, SECOND_GOALS)  # a second leg, the map now filled in
         with sync_playwright() as playwright:
             browser = playwright.chromium.launch(executable_path=CHROMIUM, args=ARGS)
             try:
@@ -54,6 +58,7 @@ def main() -> int:
                 page.frame_locator("#view3d").locator("canvas").first.wait_for(timeout=30_000)
                 page.wait_for_function("window.hexapod.depthFrames > 1", timeout=20_000)
                 page.wait_for_timeout(4000)  # the 3D view loads its scene
+                wait_for(lambda: status() == "following", 30.0, "following", poll_s=0.2)
                 page.screenshot(path=args.out, timeout=60_000)
             finally:
                 browser.close()

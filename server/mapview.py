@@ -122,7 +122,8 @@ _RAMP = np.array(
 def depth_rgb(preview: DepthPreview) -> npt.NDArray[np.uint8]:
     """The preview colour-mapped to (H, W, 3) uint8; pixels without a return are dark."""
     values = np.asarray(preview.image.to_array(), dtype=np.float32)
-    t = np.clip((values - 1.0) / 254.0, 0.0, 1.0) * (len(_RAMP) - 1)
+    # sqrt spreads the near range (the floor and obstacles within 2 m) over more colours.
+    t = np.sqrt(np.clip((values - 1.0) / 254.0, 0.0, 1.0)) * (len(_RAMP) - 1)
     i = np.minimum(t.astype(np.int32), len(_RAMP) - 2)
     f = (t - i)[..., None]
     rgb = _RAMP[i] * (1 - f) + _RAMP[i + 1] * f

@@ -23,7 +23,8 @@ from server.mapview import render_map
 
 log = logging.getLogger(__name__)
 
-MAP_HZ = 5.0
+MAP_HZ = 2.0
+"""Texture updates per second (≤ 5 Hz; each is a re-upload, costly in software WebGL)."""
 MAP_Z_M = 0.002
 PATH_Z_M = 0.012
 PATH_RGB = (37, 99, 235)

@@ -136,8 +136,18 @@ teleop.onChange = (_axes, source) => {
 const fmt = (v, d = 2) => (v >= 0 ? " " : "") + v.toFixed(d);
 const deg = (r) => ((r * 180) / Math.PI).toFixed(1) + "°";
 
-function render(state) {
+// States arrive at 40 Hz; the page draws the newest one once per animation frame, so a busy
+// or slow device skips states instead of queueing work.
+let pendingState = null;
+function scheduleRender(state) {
   hexapod.state = state;
+  estop = state.estop;
+  teleop.enabled = !estop;
+  if (pendingState === null) requestAnimationFrame(() => { const s = pendingState; pendingState = null; render(s); });
+  pendingState = state;
+}
+
+function render(state) {
   estop = state.estop;
   teleop.enabled = !estop;
   const modeInfo = info.modes.find((m) => m.mode === state.mode);
@@ -256,7 +266,7 @@ function connect() {
         hexapod.ages.push(Date.now() / 1000 - data.published_s);
         if (hexapod.ages.length > 5000) hexapod.ages.splice(0, 1000);
       }
-      render(data.state);
+      scheduleRender(data.state);
     } else if (data.type === "online") {
       hexapod.online = data.online;
     } else if (data.type === "event") {

@@ -4,6 +4,7 @@
 
 const $ = (id) => document.getElementById(id);
 
+const MAP_FPS = 12;
 const COLORS = {
   path: "#3b82f6", trail: "#10b981", goal: "#ef4444", robot: "#facc15", grid: "rgba(148,163,184,.12)",
 };
@@ -35,7 +36,12 @@ export class WorldPanels {
     $("cancel-goal").addEventListener("click", () => this.cancelGoal());
     new ResizeObserver(() => this.resize()).observe(this.canvas.parentElement);
     this.resize();
-    const frame = () => { if (this.dirty) this.draw(); requestAnimationFrame(frame); };
+    // Redrawn at most MAP_FPS (the pose arrives at 40 Hz; software-rendered phones and kiosks).
+    let last = 0;
+    const frame = (t) => {
+      if (this.dirty && t - last >= 1000 / MAP_FPS) { last = t; this.draw(); }
+      requestAnimationFrame(frame);
+    };
     requestAnimationFrame(frame);
   }
 

@@ -367,15 +367,21 @@ class DStarLitePlanner(GraphPlannerBase):
             if pos_get is not None:
                 j = pos_get(u, -1)
                 if j > last_dirty and j > 0 and previous.idx[j - 1] == path[-2]:  # type: ignore[union-attr]
-                    joined = self._join(path, cum, previous, j, cap)  # type: ignore[arg-type]
+                    joined = self._join(path, seen, cum, previous, j, cap)  # type: ignore[arg-type]
                     if joined is not None:
                         return PathFound(joined.cells, joined.cum[-1]), joined
                     pos_get = None  # a full walk from here gives the same (failing) result
         cells = tuple([divmod(i, w) for i in path])
-        return PathFound(cells, cost), _Path.build(path, cells, cum)  # type: ignore[arg-type]
+        return PathFound(cells, cost), _Path.build(path, cells, cum)
 
     def _join(
-        self, prefix: list[int], cum: list[int], previous: _Path, j: int, cap: int
+        self,
+        prefix: list[int],
+        seen: set[int],
+        cum: list[int],
+        previous: _Path,
+        j: int,
+        cap: int,
     ) -> _Path | None:
         """``prefix`` (ending at ``previous.idx[j]``) + the tail of ``previous``, or ``None``.
 
@@ -385,14 +391,13 @@ class DStarLitePlanner(GraphPlannerBase):
         tail = len(previous.idx) - 1 - j
         if tail and len(prefix) + tail - 1 >= cap:
             return None
-        pos_get = previous.pos.get
-        for q in prefix[:-1]:
-            if pos_get(q, -1) > j:
-                return None
+        tail_idx = previous.idx[j + 1 :]
+        if not seen.isdisjoint(tail_idx):  # seen = set(prefix); prefix[-1] is not in the tail
+            return None
         w = self._require_graph().width
         offset = cum[-1] - previous.cum[j]
-        idx = prefix + previous.idx[j + 1 :]
-        head: tuple[Cell, ...] = tuple([divmod(i, w) for i in prefix])  # type: ignore[misc]
+        idx = prefix + tail_idx
+        head: tuple[Cell, ...] = tuple([divmod(i, w) for i in prefix])
         cells = head + previous.cells[j + 1 :]
         costs = cum + [c + offset for c in previous.cum[j + 1 :]]
         return _Path.build(idx, cells, costs)

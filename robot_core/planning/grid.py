@@ -105,8 +105,13 @@ def traversable_mask(
     if grid.ndim != 2:
         raise ValueError(f"planning map must be 2-D, got shape {grid.shape}")
     if grid.dtype == np.bool_:
-        return ~grid
-    values = grid if grid.dtype == np.uint8 else grid.astype(np.int64)
+        return ~grid.astype(np.bool_, copy=False)
+    # uint8 (the planning map) compares as is; other dtypes as int64 (no wrap-around)
+    values = (
+        grid.astype(np.uint8, copy=False)
+        if grid.dtype == np.uint8
+        else grid.astype(np.int64, copy=False)
+    )
     mask = values < MARGIN
     if unknown_is_traversable:
         mask |= values == UNKNOWN

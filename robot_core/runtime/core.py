@@ -109,6 +109,7 @@ class RobotCore:
         self.pose = Pose2()
         self.teleop: TeleopInput | None = None
         self.deadman_tripped = False
+        self.posture: BodyPosture = NEUTRAL_POSTURE
         self.joint_targets: FloatArray = self.kinematics.ik(self.gait.feet)
         self.frame: SensorFrame | None = None
         self.output = ModeOutput(Twist(), "starting")

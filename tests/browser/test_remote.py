@@ -169,7 +169,7 @@ def test_click_on_the_map_sets_the_goal_and_the_panels_render(stack: Stack) -> N
                 "window.hexapod && window.hexapod.state !== null", timeout=20_000
             )
             page.locator(".mode[data-button=R2]").dispatch_event("click")
-            page.wait_for_selector(".mode.active[data-button=R2]", timeout=5_000)
+            page.wait_for_function("window.hexapod.state.mode === 5", timeout=15_000)
             page.wait_for_function("window.hexapod.map.frames > 2", timeout=20_000)
             page.wait_for_function("window.hexapod.depthFrames > 0", timeout=20_000)
             # The map and depth canvases show pictures, not a flat fill.
@@ -182,8 +182,9 @@ def test_click_on_the_map_sets_the_goal_and_the_panels_render(stack: Stack) -> N
                 pose["x_m"] + 0.6 * math.cos(pose["yaw_rad"]),
                 pose["y_m"] + 0.6 * math.sin(pose["yaw_rad"]),
             )
-            x_px, y_px = page.evaluate(f"window.hexapod.map.toCss({goal[0]}, {goal[1]})")
-            page.locator("#map").click(position={"x": x_px, "y": y_px})
+            # A DOM click on the canvas at that point (Playwright's own click waits for the
+            # software-rendered 3D iframe to go idle, which can take seconds on a busy machine).
+            page.evaluate(CLICK_AT_JS, list(goal))
 
             def nav_goal() -> list[float] | None:
                 nav = httpx.get(f"{stack.url}/api/robots/{stack.robot_id}/nav", timeout=2).json()
@@ -191,11 +192,13 @@ def test_click_on_the_map_sets_the_goal_and_the_panels_render(stack: Stack) -> N
 
             toast = page.locator("#toast")
             try:
-                clicked = wait_for(nav_goal, 5.0, "the clicked goal in nav", poll_s=0.1)
+                clicked = wait_for(nav_goal, 10.0, "the clicked goal in nav", poll_s=0.1)
             except AssertionError:
                 raise AssertionError(f"no goal; toast: {toast.text_content()!r}") from None
             assert math.dist(clicked, goal) <= 0.06, (clicked, goal)
-            page.wait_for_selector("#nav-goal:not(:text('–'))", timeout=5_000)
+            page.wait_for_function(
+                "document.getElementById('nav-goal').textContent.includes(',')", timeout=10_000
+            )
 
             # A click that maps outside the map: robot-core refuses, its reason is a toast,
             # and the goal is kept.

@@ -117,9 +117,9 @@ def test_incremental_extraction_equals_full_walk(data: st.DataObject) -> None:
             assert result == dstar._extract(graph.index(start), graph.index(goal))
             _assert_rhs_invariant(dstar)
         elif isinstance(result, NoPath) and result.reason is NoPathReason.EXTRACTION_FAILED:
-            graph = dstar.graph
-            assert graph is not None
-            assert result == dstar._extract(graph.index(start), graph.index(goal))
+            assert dstar.graph is not None
+            full = dstar._extract(dstar.graph.index(start), dstar.graph.index(goal))
+            assert result == full
         changes = []
         for _ in range(data.draw(st.integers(0, 4))):
             cell = _cell(data.draw, grid)

@@ -1,0 +1,95 @@
+"""ControlLoop: commands answered with a CommandReply, and pacing without catch-up bursts."""
+
+from __future__ import annotations
+
+import threading
+import time
+from types import SimpleNamespace
+
+from robot_core.errors import InvalidCommand
+from robot_core.messages import Command, CommandReply, GoalCommand, ModeCommand
+from robot_core.runtime.loop import ControlLoop
+
+
+class StubCore:
+    """Ticks in ``cost_s`` (``slow_s`` on the ticks in ``slow_ticks``); refuses goals at x > 5."""
+
+    def __init__(self, period_s: float = 0.025, slow_ticks: tuple[int, ...] = ()) -> None:
+        self.config = SimpleNamespace(gait=SimpleNamespace(period_s=period_s))
+        self.slow_ticks = slow_ticks
+        self.tick_times: list[float] = []
+        self.applied: list[Command] = []
+        self.events: list[str] = []
+        self.now_s = 0.0
+
+    def submit(self, command: Command) -> None:
+        if isinstance(command, GoalCommand) and command.x_m > 5:
+            raise InvalidCommand("goal is outside the map")
+        self.applied.append(command)
+
+    def record_event(self, kind: str, text: str) -> None:
+        self.events.append(f"{kind}: {text}")
+
+    def tick(self) -> object:
+        self.tick_times.append(time.monotonic())
+        if len(self.tick_times) - 1 in self.slow_ticks:
+            time.sleep(0.1)
+        self.now_s += self.config.gait.period_s
+        return None
+
+    def drain_events(self) -> list[object]:
+        return []
+
+
+def _run(loop: ControlLoop, until: int) -> None:
+    stop = threading.Event()
+    thread = threading.Thread(target=loop.run, args=(stop,))
+    thread.start()
+    try:
+        deadline = time.monotonic() + 10
+        while loop.ticks < until and time.monotonic() < deadline:
+            time.sleep(0.005)
+    finally:
+        stop.set()
+        thread.join(5)
+
+
+def test_submit_and_wait_answers_accepted_and_refused() -> None:
+    core = StubCore()
+    loop = ControlLoop(core, realtime=True)  # type: ignore[arg-type]
+    stop = threading.Event()
+    thread = threading.Thread(target=loop.run, args=(stop,))
+    thread.start()
+    try:
+        ok = loop.submit_and_wait(GoalCommand(x_m=1.0, y_m=0.0), timeout_s=2.0)
+        refused = loop.submit_and_wait(GoalCommand(x_m=9.0, y_m=0.0), timeout_s=2.0)
+        future = loop.submit_future(ModeCommand(mode=5))
+        assert future.result(timeout=2.0).ok
+    finally:
+        stop.set()
+        thread.join(5)
+    assert ok.ok and ok.reason == ""
+    assert not refused.ok and refused.reason == "goal is outside the map"
+    assert core.events == ["refused: goal is outside the map"]
+    assert [type(c) for c in core.applied] == [GoalCommand, ModeCommand]
+
+
+def test_submit_and_wait_times_out_when_the_loop_does_not_run() -> None:
+    core = StubCore()
+    loop = ControlLoop(core, realtime=True)  # type: ignore[arg-type]
+    reply = loop.submit_and_wait(GoalCommand(x_m=1.0, y_m=0.0), timeout_s=0.05)
+    assert reply == CommandReply(ok=False, reason="robot-core did not apply it in 0.05 s")
+    loop._apply_commands()  # the loop starts late: the abandoned command is not applied
+    assert core.applied == []
+
+
+def test_a_slow_tick_is_not_caught_up_in_a_burst() -> None:
+    core = StubCore(slow_ticks=(10,))
+    loop = ControlLoop(core, realtime=True)  # type: ignore[arg-type]
+    _run(loop, until=30)
+    gaps = [b - a for a, b in zip(core.tick_times[11:], core.tick_times[12:], strict=False)]
+    # After the 100 ms tick (3 periods late) at most one tick follows at once; the rest are
+    # on the 25 ms grid again (the old loop ran 3 ticks back to back here).
+    back_to_back = sum(1 for g in gaps[:8] if g < 0.01)
+    assert back_to_back <= 1, [round(g * 1000, 1) for g in gaps[:8]]
+    assert loop.skipped >= 2
