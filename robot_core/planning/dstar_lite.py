@@ -221,16 +221,18 @@ class DStarLitePlanner(GraphPlannerBase):
             else:
                 qkey[u] = -1
 
+        # k_start (as an entry bound: top_key < k_start <=> top < k_start << ub, the low ub bits
+        # hold u) changes only when g(s) or rhs(s) do, i.e. after an expansion.
+        gs, rs = g[s], rhs[s]
+        ms = gs if gs < rs else rs
+        start_bound = (((ms + km) << shift) + ms) << ub
         while heap:
             top = heap[0]
             u = top & umask
             if qkey[u] != top:
                 heappop(heap)
                 continue
-            gs, rs = g[s], rhs[s]
-            ms = gs if gs < rs else rs
-            # top_key < k_start  <=>  top < k_start << ub  (the low ub bits hold u)
-            if not (top < ((((ms + km) << shift) + ms) << ub) or rs > gs):
+            if not (top < start_bound or rs > gs):
                 break
             gu, ru = g[u], rhs[u]
             m = gu if gu < ru else ru
@@ -280,6 +282,9 @@ class DStarLitePlanner(GraphPlannerBase):
                         rhs[v] = best
                         update(v)
                 update(u)
+            gs, rs = g[s], rhs[s]
+            ms = gs if gs < rs else rs
+            start_bound = (((ms + km) << shift) + ms) << ub
 
     def _last_dirty(
         self, previous: _Path, touched: set[int] | tuple[()], expanded: list[int]

@@ -8,9 +8,13 @@ import shutil
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import httpx
 import pytest
+
+if TYPE_CHECKING:
+    from playwright.sync_api import Page
 
 from tests.processes import REPO, Stack, running_stack, wait_for
 
@@ -23,6 +27,9 @@ ARGS = [
     "--no-first-run",
 ]  # fmt: skip
 ARTIFACTS = REPO / "artifacts"
+POLL_MS = 100
+"""Waits poll on a timer: the software-rendered 3D iframe can starve animation frames (the
+default polling) to 1–3 per second on a busy machine."""
 REPEAT_KEYDOWN_JS = (
     "window.dispatchEvent(new KeyboardEvent('keydown', {code: 'KeyW', key: 'w', repeat: true}))"
 )
@@ -32,6 +39,13 @@ REPEAT_KEYDOWN_JS = (
 def stack(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Stack]:
     with running_stack(tmp_path_factory.mktemp("logs")) as started:
         yield started
+
+
+def _wait_selector(page: Page, selector: str, timeout_ms: int = 15_000) -> None:
+    page.wait_for_function(
+        "(s) => document.querySelector(s) !== null", arg=selector, timeout=timeout_ms,
+        polling=POLL_MS,
+    )  # fmt: skip
 
 
 def _view_xy(stack: Stack) -> tuple[float, float]:
@@ -70,7 +84,7 @@ def test_press_l6_hold_a_key_then_estop(stack: Stack) -> None:
             frame.locator("canvas").first.wait_for(timeout=30_000)
 
             page.locator(".mode[data-button=L6]").dispatch_event("click")
-            page.wait_for_selector(".mode.active[data-button=L6]", timeout=5_000)
+            _wait_selector(page, ".mode.active[data-button=L6]")
             start_state = page.evaluate("window.hexapod.state.pose_odom")
             start_view = _view_xy(stack)
             before_px = page.locator("#view3d").screenshot(timeout=60_000)
@@ -113,7 +127,7 @@ def test_press_l6_hold_a_key_then_estop(stack: Stack) -> None:
             assert after_px != before_px
 
             page.locator("#estop").dispatch_event("click")
-            page.wait_for_selector("#estop-banner:not([hidden])", timeout=5_000)
+            _wait_selector(page, "#estop-banner:not([hidden])")
             wait_for(
                 lambda: page.evaluate(
                     "window.hexapod.state.estop && window.hexapod.state.command.forward_m_s === 0"
@@ -131,7 +145,7 @@ def test_press_l6_hold_a_key_then_estop(stack: Stack) -> None:
             page.screenshot(path=str(ARTIFACTS / "browser_remote.png"), timeout=60_000)
 
             page.locator("#estop-release").dispatch_event("click")
-            page.wait_for_selector("#estop-banner[hidden]", state="attached", timeout=5_000)
+            _wait_selector(page, "#estop-banner[hidden]")
         finally:
             browser.close()
     assert Path(ARTIFACTS / "browser_remote.png").stat().st_size > 10_000
@@ -169,9 +183,13 @@ def test_click_on_the_map_sets_the_goal_and_the_panels_render(stack: Stack) -> N
                 "window.hexapod && window.hexapod.state !== null", timeout=20_000
             )
             page.locator(".mode[data-button=R2]").dispatch_event("click")
-            page.wait_for_function("window.hexapod.state.mode === 5", timeout=15_000)
-            page.wait_for_function("window.hexapod.map.frames > 2", timeout=20_000)
-            page.wait_for_function("window.hexapod.depthFrames > 0", timeout=20_000)
+            page.wait_for_function(
+                "window.hexapod.state.mode === 5", timeout=15_000, polling=POLL_MS
+            )
+            page.wait_for_function("window.hexapod.map.frames > 2", timeout=20_000, polling=POLL_MS)
+            page.wait_for_function(
+                "window.hexapod.depthFrames > 0", timeout=20_000, polling=POLL_MS
+            )
             # The map and depth canvases show pictures, not a flat fill.
             assert page.evaluate(NON_BLANK_JS, "map") >= 4
             assert page.evaluate(NON_BLANK_JS, "depth") >= 8
@@ -203,11 +221,11 @@ def test_click_on_the_map_sets_the_goal_and_the_panels_render(stack: Stack) -> N
             # A click that maps outside the map: robot-core refuses, its reason is a toast,
             # and the goal is kept.
             page.evaluate(CLICK_AT_JS, [40.0, 0.0])
-            page.wait_for_selector("#toast:not([hidden])", timeout=5_000)
+            _wait_selector(page, "#toast:not([hidden])")
             assert "outside the map" in (toast.text_content() or "")
             assert nav_goal() == clicked
             page.locator("[data-tool=box]").dispatch_event("click")
-            page.wait_for_selector("#map[data-tool=box]", timeout=2_000)
+            _wait_selector(page, "#map[data-tool=box]")
             page.locator("[data-tool=goal]").dispatch_event("click")
             page.screenshot(path=str(ARTIFACTS / "browser_map.png"), timeout=60_000)
         finally:
