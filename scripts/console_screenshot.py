@@ -18,6 +18,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from tests.browser.test_remote import ARGS, CHROMIUM
 from tests.processes import REPO, Stack, running_stack, wait_for
 
+CLOSE_NOTIFICATIONS_JS = (
+    "document.querySelectorAll('.mantine-Notification-closeButton').forEach(b => b.click())"
+)
 FIRST_GOALS = ((1.0, -0.25), (0.8, -0.1), (0.6, 0.0))
 SECOND_GOALS = ((0.3, 0.9), (-0.3, 0.6), (0.0, 0.6), (-0.5, 0.0))
 
@@ -39,13 +42,13 @@ def main() -> int:
         assert stack.post("mode", {"mode": 5}).status_code == 202
         wait_for(lambda: (s := stack.state()) and s["mode"] == 5, 5.0, "mode 5")
         time.sleep(2.0)  # a few camera frames
-        stack.post("sim/boxes", {"name": "drop-1", "x_m": 1.6, "y_m": -0.9, "height_m": 0.25})
         _first_accepted(stack, FIRST_GOALS)
 
         def status() -> str:
             return str(stack.get("nav").json()["status"])
 
         wait_for(lambda: status() == "goal reached", 120.0, "the first goal", poll_s=0.5)
+        stack.post("sim/boxes", {"name": "drop-1", "x_m": 1.5, "y_m": -1.0, "height_m": 0.25})
         _first_accepted(stack, SECOND_GOALS)  # a second leg, the map now filled in
         with sync_playwright() as playwright:
             browser = playwright.chromium.launch(executable_path=CHROMIUM, args=ARGS)
@@ -58,6 +61,9 @@ def main() -> int:
                 page.frame_locator("#view3d").locator("canvas").first.wait_for(timeout=30_000)
                 page.wait_for_function("window.hexapod.depthFrames > 1", timeout=20_000)
                 page.wait_for_timeout(4000)  # the 3D view loads its scene
+                # Viser warns about software WebGL (no GPU here): close that notification.
+                for frame in page.frames[1:]:
+                    frame.evaluate(CLOSE_NOTIFICATIONS_JS)
                 wait_for(lambda: status() == "following", 30.0, "following", poll_s=0.2)
                 page.screenshot(path=args.out, timeout=60_000)
             finally:

@@ -127,6 +127,7 @@ export class WorldPanels {
     this.tool = tool;
     for (const b of document.querySelectorAll("[data-tool]")) b.classList.toggle("on", b.dataset.tool === tool);
     this.canvas.dataset.tool = tool;
+    $("tool-hint").textContent = tool === "box" ? "drop a box" : "set the goal";
     this.api.request("POST", "/api/view3d", { click_tool: tool }, true);
   }
 

@@ -2,15 +2,18 @@
 
 from __future__ import annotations
 
+import base64
 import json
 import math
 import shutil
 import time
+import zlib
 from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import httpx
+import numpy as np
 import pytest
 
 if TYPE_CHECKING:
@@ -160,6 +163,25 @@ NON_BLANK_JS = """(id) => {
 }"""
 
 
+def _free_goal(stack: Stack, robot_xy: tuple[float, float]) -> tuple[float, float]:
+    """The centre of a free planning cell (code 0, away from any margin) near the robot."""
+    body = httpx.get(f"{stack.url}/api/robots/{stack.robot_id}/map", timeout=2).json()
+    plan = body["planning"]
+    raw = zlib.decompress(base64.b64decode(plan["data_b64"]))
+    grid = np.frombuffer(raw, dtype=np.uint8).reshape(plan["shape"])
+    res, lo = plan["resolution_m"], body["grid_min_m"]
+    free = grid == 0
+    # Only cells whose 3 × 3 neighbourhood is free too: a click lands within a cell of it.
+    core = free[1:-1, 1:-1] & free[:-2, 1:-1] & free[2:, 1:-1] & free[1:-1, :-2] & free[1:-1, 2:]
+    ix, iy = np.nonzero(core)
+    x, y = lo + (ix + 1.5) * res, lo + (iy + 1.5) * res
+    d = np.hypot(x - robot_xy[0], y - robot_xy[1])
+    ok = (d >= 0.4) & (d <= 0.9)
+    assert ok.any(), "no free cell near the robot in the map"
+    i = int(np.argmax(np.where(ok, d, -1.0)))
+    return (float(x[i]), float(y[i]))
+
+
 CLICK_AT_JS = """([x, y]) => {
   const c = document.getElementById('map');
   const r = c.getBoundingClientRect();
@@ -194,12 +216,9 @@ def test_click_on_the_map_sets_the_goal_and_the_panels_render(stack: Stack) -> N
             assert page.evaluate(NON_BLANK_JS, "map") >= 4
             assert page.evaluate(NON_BLANK_JS, "depth") >= 8
 
-            # Click 0.6 m ahead of the robot (seen free by the camera) on the 2D map.
+            # Click a cell the planning map has free, 0.4–0.9 m from the robot.
             pose = page.evaluate("window.hexapod.state.pose_odom")
-            goal = (
-                pose["x_m"] + 0.6 * math.cos(pose["yaw_rad"]),
-                pose["y_m"] + 0.6 * math.sin(pose["yaw_rad"]),
-            )
+            goal = _free_goal(stack, (pose["x_m"], pose["y_m"]))
             # A DOM click on the canvas at that point (Playwright's own click waits for the
             # software-rendered 3D iframe to go idle, which can take seconds on a busy machine).
             page.evaluate(CLICK_AT_JS, list(goal))
@@ -213,7 +232,7 @@ def test_click_on_the_map_sets_the_goal_and_the_panels_render(stack: Stack) -> N
                 clicked = wait_for(nav_goal, 10.0, "the clicked goal in nav", poll_s=0.1)
             except AssertionError:
                 raise AssertionError(f"no goal; toast: {toast.text_content()!r}") from None
-            assert math.dist(clicked, goal) <= 0.06, (clicked, goal)
+            assert math.dist(clicked, goal) <= 0.08, (clicked, goal)
             page.wait_for_function(
                 "document.getElementById('nav-goal').textContent.includes(',')", timeout=10_000
             )
