@@ -49,7 +49,6 @@ def main() -> int:
 
         wait_for(lambda: status() == "goal reached", 120.0, "the first goal", poll_s=0.5)
         stack.post("sim/boxes", {"name": "drop-1", "x_m": 1.5, "y_m": -1.0, "height_m": 0.25})
-        _first_accepted(stack, SECOND_GOALS)  # a second leg, the map now filled in
         with sync_playwright() as playwright:
             browser = playwright.chromium.launch(executable_path=CHROMIUM, args=ARGS)
             try:
@@ -58,13 +57,15 @@ def main() -> int:
                 page.wait_for_function(
                     "window.hexapod && window.hexapod.map.frames > 1", timeout=30_000
                 )
-                page.frame_locator("#view3d").locator("canvas").first.wait_for(timeout=30_000)
+                page.frame_locator("#view3d").locator("canvas").first.wait_for(timeout=90_000)
                 page.wait_for_function("window.hexapod.depthFrames > 1", timeout=20_000)
                 page.wait_for_timeout(4000)  # the 3D view loads its scene
                 # Viser warns about software WebGL (no GPU here): close that notification.
                 for frame in page.frames[1:]:
                     frame.evaluate(CLOSE_NOTIFICATIONS_JS)
-                wait_for(lambda: status() == "following", 30.0, "following", poll_s=0.2)
+                _first_accepted(stack, SECOND_GOALS)  # a second leg, the map now filled in
+                page.wait_for_timeout(6000)  # a few metres of path walked, the map updated
+                wait_for(lambda: status() == "following", 20.0, "following", poll_s=0.2)
                 page.screenshot(path=args.out, timeout=60_000)
             finally:
                 browser.close()

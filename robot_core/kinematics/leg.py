@@ -79,9 +79,9 @@ def leg_ik(geometry: LegGeometry, p_leg_foot: FloatArray, check_limits: bool = T
             f"reach is [{abs(t - f):.4f}, {f + t:.4f}] m"
         )
     # Interior knee angle (between femur and tibia) by the law of cosines.
-    cos_knee = np.clip((f * f + t * t - d2) / (2.0 * f * t), -1.0, 1.0)
+    cos_knee = min(1.0, max(-1.0, (f * f + t * t - d2) / (2.0 * f * t)))
     knee = math.acos(cos_knee)
-    cos_alpha = np.clip((f * f + d2 - t * t) / (2.0 * f * d), -1.0, 1.0)
+    cos_alpha = min(1.0, max(-1.0, (f * f + d2 - t * t) / (2.0 * f * d)))
     alpha = math.acos(cos_alpha)
     q1 = math.atan2(z, r) + alpha
     q2 = knee - math.pi / 2.0

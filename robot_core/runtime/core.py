@@ -112,6 +112,8 @@ class RobotCore:
         self.posture: BodyPosture = NEUTRAL_POSTURE
         self.joint_targets: FloatArray = self.kinematics.ik(self.gait.feet)
         self.frame: SensorFrame | None = None
+        self._contacts_of: SensorFrame | None = None
+        self._contacts_cache: tuple[bool, ...] = (True,) * 6
         self.output = ModeOutput(Twist(), "starting")
         self._events: list[Event] = []
         self._seq = 0
@@ -235,7 +237,7 @@ class RobotCore:
         # A tripped dead-man stops at once, like the e-stop, rather than ramping down.
         immediate = self.output.immediate or self.deadman_tripped
         contacts = (
-            foot_contacts(self.frame, self.config.fsr.contact_threshold_v)
+            self._contacts()
             if self.output.sense_ground
             else None
         )
@@ -260,6 +262,14 @@ class RobotCore:
         self._state = self._publish_state()
         return self._state
 
+    def _contacts(self) -> tuple[bool, ...]:
+        """Sensed contact per foot in the current frame (computed once per frame)."""
+        assert self.frame is not None
+        if self._contacts_of is not self.frame:
+            self._contacts_cache = foot_contacts(self.frame, self.config.fsr.contact_threshold_v)
+            self._contacts_of = self.frame
+        return self._contacts_cache
+
     def _mode_inputs(self, teleop: Twist | None) -> ModeInputs:
         assert self.frame is not None
         roll, pitch, _ = quaternion_to_rpy(self.frame.imu.quaternion_xyzw)
@@ -267,7 +277,7 @@ class RobotCore:
         return ModeInputs(
             now_s=self.now_s,
             teleop=teleop,
-            contacts=foot_contacts(self.frame, self.config.fsr.contact_threshold_v),
+            contacts=self._contacts(),
             no_ground=self.gait.no_ground,
             executed=self.gait.twist,
             roll_rad=roll,
@@ -345,7 +355,7 @@ class RobotCore:
             deadman_tripped=self.deadman_tripped,
             joint_targets=self.joint_targets,
             modes=self.mode_availability(),
-            contacts=foot_contacts(self.frame, self.config.fsr.contact_threshold_v),
+            contacts=self._contacts(),
         )
 
 
