@@ -22,7 +22,7 @@ CLOSE_NOTIFICATIONS_JS = (
     "document.querySelectorAll('.mantine-Notification-closeButton').forEach(b => b.click())"
 )
 FIRST_GOALS = ((1.0, -0.25), (0.8, -0.1), (0.6, 0.0))
-SECOND_GOALS = ((0.3, 0.9), (-0.3, 0.6), (0.0, 0.6), (-0.5, 0.0))
+SECOND_GOALS = ((0.1, 0.1), (0.3, -0.1), (0.5, 0.0))  # back over the walked, seen floor
 
 
 def _first_accepted(stack: Stack, goals: tuple[tuple[float, float], ...]) -> None:

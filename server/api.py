@@ -170,12 +170,28 @@ async def state_stream(websocket: WebSocket, robot_id: str) -> None:
             await reader
 
 
+#: States a client that acknowledges may have outstanding (≈ 0.5 s at 40 Hz).
+STATE_WINDOW = 20
+
+
 class _Sender:
-    """Serialises sends from the streaming loop and the ping answerer."""
+    """Serialises sends from the streaming loop and the ping answerer.
+
+    Flow control: a client that sends ``{"type": "ack", "n": <states received>}`` gets new
+    states only while fewer than :data:`STATE_WINDOW` are unacknowledged, so a slow page
+    skips states instead of falling seconds behind in its receive buffer. Clients that never
+    ack get every state.
+    """
 
     def __init__(self, websocket: WebSocket) -> None:
         self.websocket = websocket
         self._lock = asyncio.Lock()
+        self.states_sent = 0
+        self.states_acked: int | None = None
+
+    def may_send_state(self) -> bool:
+        acked = self.states_acked
+        return acked is None or self.states_sent - acked < STATE_WINDOW
 
     async def send(self, text: str) -> None:
         async with self._lock:
@@ -209,8 +225,10 @@ async def _stream(
             online
             and sample is not None
             and (sample.state.seq, sample.received_wall_s) != (last_seq, last_received)
+            and sender.may_send_state()
         ):
             last_seq, last_received = sample.state.seq, sample.received_wall_s
+            sender.states_sent += 1
             await sender.send(hub.state_json(sample).decode())
         event_mark, new_events = directory.events_since(robot_id, event_mark)
         for event in new_events:
@@ -265,5 +283,9 @@ async def _answer_pings(sender: _Sender) -> None:
             message = json.loads(text)
         except json.JSONDecodeError:
             continue
-        if isinstance(message, dict) and message.get("type") == "ping":
+        if not isinstance(message, dict):
+            continue
+        if message.get("type") == "ping":
             await sender.send(json.dumps({"type": "pong", "t": message.get("t")}))
+        elif message.get("type") == "ack" and isinstance(message.get("n"), int):
+            sender.states_acked = message["n"]

@@ -26,7 +26,8 @@ UNKNOWN_RGBA = (30, 41, 66, 255)
 FREE_RGBA = (214, 222, 235, 255)
 OCCUPIED_RGBA = (234, 88, 12, 255)
 MARGIN_RGBA = (245, 190, 120, 255)
-MARGIN_ALPHA = 0.45
+MARGIN_ALPHA = 0.4
+"""Opacity of the margin tint over free cells (over unknown cells: a third of it)."""
 CROP_PAD_CELLS = 12
 MIN_HALF_SIZE_M = 1.5
 MAP_MIN_M = -10.0
@@ -54,8 +55,9 @@ def render_map(update: MapUpdate) -> MapPicture:
     free = occupancy == CellState.FREE
     rgba[free] = FREE_RGBA
     tint = np.array(MARGIN_RGBA, dtype=np.float32)
-    blend = margin & (occupancy != CellState.OCCUPIED)
-    rgba[blend] = (rgba[blend] * (1 - MARGIN_ALPHA) + tint * MARGIN_ALPHA).astype(np.uint8)
+    for cells, alpha in ((free, MARGIN_ALPHA), (occupancy == CellState.UNKNOWN, MARGIN_ALPHA / 3)):
+        blend = margin & cells
+        rgba[blend] = (rgba[blend] * (1 - alpha) + tint * alpha).astype(np.uint8)
     rgba[occupancy == CellState.OCCUPIED] = OCCUPIED_RGBA
     lo, hi = _known_window(occupancy != CellState.UNKNOWN, res)
     crop = rgba[lo[0] : hi[0], lo[1] : hi[1]]  # [ix, iy]
@@ -119,13 +121,22 @@ _RAMP = np.array(
 )
 
 
-def depth_rgb(preview: DepthPreview) -> npt.NDArray[np.uint8]:
-    """The preview colour-mapped to (H, W, 3) uint8; pixels without a return are dark."""
+def depth_rgb(preview: DepthPreview) -> tuple[npt.NDArray[np.uint8], tuple[float, float]]:
+    """The preview colour-mapped to (H, W, 3) uint8 — stretched over this image's own depths
+    (2nd–98th percentile) so near scenes are not all one colour — and the range shown (m).
+    Pixels without a return are dark."""
     values = np.asarray(preview.image.to_array(), dtype=np.float32)
-    # sqrt spreads the near range (the floor and obstacles within 2 m) over more colours.
-    t = np.sqrt(np.clip((values - 1.0) / 254.0, 0.0, 1.0)) * (len(_RAMP) - 1)
+    valid = values > 0
+    lo_q, hi_q = np.percentile(values[valid], (2, 98)) if valid.any() else (1.0, 255.0)
+    hi_q = max(float(hi_q), float(lo_q) + 8.0)
+    t = np.clip((values - lo_q) / (hi_q - lo_q), 0.0, 1.0) * (len(_RAMP) - 1)
     i = np.minimum(t.astype(np.int32), len(_RAMP) - 2)
     f = (t - i)[..., None]
     rgb = _RAMP[i] * (1 - f) + _RAMP[i + 1] * f
-    rgb[values == 0] = (18, 24, 38)
-    return rgb.astype(np.uint8)
+    rgb[~valid] = (18, 24, 38)
+    span = preview.max_range_m - preview.min_range_m
+
+    def metres(code: float) -> float:
+        return preview.min_range_m + span * (code - 1.0) / 254.0
+
+    return rgb.astype(np.uint8), (metres(float(lo_q)), metres(hi_q))

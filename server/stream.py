@@ -109,12 +109,14 @@ class ChangeHub:
         key = (depth.seq, depth.stamp_s)
         frame = self._cached(depth.robot_id, "depth", key)
         if frame is None:
+            rgb, (near, far) = depth_rgb(depth)
             frame = _json.encode(
                 {
                     "type": "depth",
-                    "image": data_url(png(depth_rgb(depth))),
+                    "image": data_url(png(rgb)),
                     "min_range_m": depth.min_range_m,
                     "max_range_m": depth.max_range_m,
+                    "shown_m": (near, far),
                 }
             )
             self._world_frames[(depth.robot_id, "depth")] = (key, frame)

@@ -151,11 +151,13 @@ def get_depth(robot_id: str, console: ConsoleDep) -> dict[str, Any]:
     depth = console.directory.depth(robot_id)
     if depth is None:
         raise HTTPException(status_code=503, detail=f"robot {robot_id!r} has sent no depth yet")
+    rgb, shown = depth_rgb(depth)
     return {
         "robot_id": robot_id,
-        "png": data_url(png(depth_rgb(depth))),
+        "png": data_url(png(rgb)),
         "min_range_m": depth.min_range_m,
         "max_range_m": depth.max_range_m,
+        "shown_m": list(shown),
     }
 
 

@@ -254,7 +254,9 @@ function setConn() {
   $("conn-text").textContent = text;
 }
 
+let statesReceived = 0;
 function connect() {
+  statesReceived = 0;
   const proto = location.protocol === "https:" ? "wss" : "ws";
   const ws = new WebSocket(`${proto}://${location.host}/api/robots/${encodeURIComponent(robotId)}/ws`);
   socket = ws;
@@ -267,6 +269,9 @@ function connect() {
         if (hexapod.ages.length > 5000) hexapod.ages.splice(0, 1000);
       }
       scheduleRender(data.state);
+      statesReceived += 1;
+      // Flow control: the server keeps at most 20 states in flight to this page.
+      if (statesReceived % 5 === 0) ws.send(JSON.stringify({ type: "ack", n: statesReceived }));
     } else if (data.type === "online") {
       hexapod.online = data.online;
     } else if (data.type === "event") {

@@ -5,6 +5,7 @@
 const $ = (id) => document.getElementById(id);
 
 const MAP_FPS = 12;
+const DROPPED_RGB = "217,140,51";  // sim.hardware.DROPPED_BOX_RGBA as 0–255
 const COLORS = {
   path: "#3b82f6", trail: "#10b981", goal: "#ef4444", robot: "#facc15", grid: "rgba(148,163,184,.12)",
 };
@@ -73,14 +74,19 @@ export class WorldPanels {
       ctx.imageSmoothingEnabled = true;
       ctx.drawImage(img, 0, 0, c.width, c.height);
       window.hexapod.depthFrames += 1;
-      $("depth-range").textContent = `${frame.min_range_m.toFixed(1)}–${frame.max_range_m.toFixed(1)} m`;
+      const [near, far] = frame.shown_m || [frame.min_range_m, frame.max_range_m];
+      $("depth-near").textContent = `${near.toFixed(1)} m`;
+      $("depth-far").textContent = `${far.toFixed(1)} m`;
+      $("depth-range").textContent = `sensor ${frame.min_range_m.toFixed(1)}–${frame.max_range_m.toFixed(1)} m`;
     };
     img.src = frame.image;
   }
 
   onScene(scene) {
     if (this.initialBoxes === null) this.initialBoxes = new Set(scene.boxes.map((b) => b.name));
-    this.boxes = scene.boxes.filter((b) => !this.initialBoxes.has(b.name));
+    // Dropped boxes: not in the scene as first seen, or in the sim's colour for dropped boxes.
+    const dropped = (b) => b.color_rgb.join() === DROPPED_RGB || !this.initialBoxes.has(b.name);
+    this.boxes = scene.boxes.filter(dropped);
     this.renderBoxes();
   }
 

@@ -191,3 +191,24 @@ def test_docs_and_the_page_are_served(client: TestClient) -> None:
     page = client.get("/")
     assert page.status_code == 200 and "E-STOP" in page.text
     assert client.get("/app.js").status_code == 200
+
+
+def test_websocket_flow_control_caps_unacknowledged_states(
+    client: TestClient, robot: Robot
+) -> None:
+    with client.websocket_connect("/api/robots/hexapod/ws") as ws:
+        assert ws.receive_json()["type"] == "online"
+        ws.send_json({"type": "ack", "n": 0})
+        time.sleep(0.1)  # the ack is read by the server's reader task
+        base = 10**12 + 1000
+        states = 0
+        for i in range(40):
+            robot.node.on_tick(make_state(seq=base + i), [])
+            time.sleep(0.01)
+        ws.send_json({"type": "ping", "t": 1})
+        while True:  # everything up to the pong: the states the server let through
+            frame = ws.receive_json()
+            if frame["type"] == "pong":
+                break
+            states += frame["type"] == "state"
+        assert 1 <= states <= 20, states
