@@ -32,47 +32,12 @@ from scenarios.registry import (
     at_most,
     scenario,
 )
-from sim.scenes import Box, Scene, get_scene, register_scene, scene_names
+from sim.scenes import Box, get_scene
+from sim.terrain import planning_box
 
 GOAL_TOLERANCE_M = 0.2
 LENGTH_RATIO_LIMIT = 1.3
 TIMEOUT_S = 90.0
-WOOD = (0.62, 0.45, 0.28, 1.0)
-
-
-def _box(name: str, x: float, y: float, sx: float, sy: float, h: float = 0.3) -> Box:
-    return Box(name, (x, y, h / 2), (sx, sy, h), color=WOOD)
-
-
-PEN = 1.2  # half-size of the pen around the start (m): walls beyond the camera's 0.8 m
-
-
-def _register_scenes() -> None:
-    scenes = (
-        Scene("planning-open", description="Open floor: nothing between start and goal."),
-        Scene(
-            "planning-static",
-            boxes=(_box("blocker", 1.4, 0.0, 0.4, 0.8),),
-            description="A box between the start and the goal (2.8, 0).",
-        ),
-        Scene(
-            "planning-pen",
-            boxes=(
-                _box("gate", PEN, 0.0, 0.1, 2 * PEN + 0.1, 0.4),
-                _box("pen_back", -PEN, 0.0, 0.1, 2 * PEN + 0.1, 0.4),
-                _box("pen_left", 0.0, PEN, 2 * PEN + 0.1, 0.1, 0.4),
-                _box("pen_right", 0.0, -PEN, 2 * PEN + 0.1, 0.1, 0.4),
-            ),
-            description="The robot in a walled 2.4 m pen; the +x wall ('gate') can be removed.",
-        ),
-    )
-    known = set(scene_names())
-    for s in scenes:
-        if s.name not in known:
-            register_scene(s)
-
-
-_register_scenes()
 
 
 @dataclass
@@ -191,7 +156,7 @@ def _planning_scenario(
                 assert p is not None
                 x = p.x_m + 1.3 * math.cos(p.yaw_rad)
                 y = p.y_m + 1.3 * math.sin(p.yaw_rad)
-                box = _box("dropped", x, y, 0.4, 0.6)
+                box = planning_box("dropped", x, y, 0.4, 0.6)
                 c.submit(
                     SimBoxCommand(
                         action="add", name=box.name, center_m=box.center_m, size_m=box.size_m

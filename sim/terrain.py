@@ -174,7 +174,41 @@ def rock_platform_scene(
     )
 
 
+PEN_HALF_SIZE_M = 1.2
+"""Half-size of the planning pen around the start: its walls lie beyond the camera's 0.8 m."""
+WOOD = (0.62, 0.45, 0.28, 1.0)
+
+
+def planning_box(name: str, x: float, y: float, sx: float, sy: float, h: float = 0.3) -> Box:
+    """A static box of footprint ``sx`` × ``sy`` and height ``h`` standing at (x, y)."""
+    return Box(name, (x, y, h / 2), (sx, sy, h), color=WOOD)
+
+
+def planning_scenes() -> tuple[Scene, ...]:
+    """The scenes of the complete planning tests (thesis 4.3)."""
+    pen = PEN_HALF_SIZE_M
+    return (
+        Scene("planning-open", description="Open floor: nothing between start and goal."),
+        Scene(
+            "planning-static",
+            boxes=(planning_box("blocker", 1.4, 0.0, 0.4, 0.8),),
+            description="A box between the start and the goal (2.8, 0).",
+        ),
+        Scene(
+            "planning-pen",
+            boxes=(
+                planning_box("gate", pen, 0.0, 0.1, 2 * pen + 0.1, 0.4),
+                planning_box("pen_back", -pen, 0.0, 0.1, 2 * pen + 0.1, 0.4),
+                planning_box("pen_left", 0.0, pen, 2 * pen + 0.1, 0.1, 0.4),
+                planning_box("pen_right", 0.0, -pen, 2 * pen + 0.1, 0.1, 0.4),
+            ),
+            description="The robot in a walled 2.4 m pen; the +x wall ('gate') can be removed.",
+        ),
+    )
+
+
 TERRAIN_SCENES: tuple[Scene, ...] = (
+    *planning_scenes(),
     stone_scene(),
     step_down_scene(),
     table_scene(),
