@@ -236,11 +236,7 @@ class RobotCore:
             self.record_event(kind, text)
         # A tripped dead-man stops at once, like the e-stop, rather than ramping down.
         immediate = self.output.immediate or self.deadman_tripped
-        contacts = (
-            self._contacts()
-            if self.output.sense_ground
-            else None
-        )
+        contacts = self._contacts() if self.output.sense_ground else None
         request = GaitRequest(self.output.twist, immediate=immediate, contacts=contacts)
         dx = dy = dyaw = 0.0
         if self.modes.estop:
