@@ -23,6 +23,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import websockets
 
@@ -36,10 +37,11 @@ log = logging.getLogger("latency")
 
 
 def _summary(name: str, values_s: list[float]) -> str:
-    ms = sorted(v * 1000 for v in values_s)
-    p95 = ms[min(len(ms) - 1, round(0.95 * (len(ms) - 1)))]
-    median = statistics.median(ms)
-    return f"{name}: n={len(ms)} median {median:.1f} ms, p95 {p95:.1f} ms, max {ms[-1]:.1f} ms"
+    s = _stats(values_s)
+    return (
+        f"{name}: n={int(s['n'])} median {s['median_ms']:.1f} ms, "
+        f"p95 {s['p95_ms']:.1f} ms, max {s['max_ms']:.1f} ms"
+    )
 
 
 def rest_to_joint_targets(stack: Stack, samples: int) -> list[float]:
@@ -92,6 +94,30 @@ async def publish_to_websocket(stack: Stack, count: int) -> list[float]:
             if frame["type"] == "state" and frame["published_s"]:
                 results.append(time.time() - frame["published_s"])
     return results
+
+
+def _stats(values_s: list[float]) -> dict[str, float]:
+    ms = sorted(v * 1e3 for v in values_s)
+    p95 = ms[min(len(ms) - 1, round(0.95 * (len(ms) - 1)))] if ms else float("nan")
+    return {
+        "n": float(len(ms)),
+        "median_ms": round(statistics.median(ms), 2) if ms else float("nan"),
+        "p95_ms": round(p95, 2),
+        "max_ms": round(ms[-1], 2) if ms else float("nan"),
+    }
+
+
+def run(quick: bool = False) -> dict[str, Any]:
+    """Both latencies (median, p95) for ``hexapod bench``; target p95 ≤ 50 ms each."""
+    logging.getLogger("httpx").setLevel(logging.WARNING)
+    with running_stack(Path(tempfile.mkdtemp(prefix="latency-")), hardware="sim") as stack:
+        rest = rest_to_joint_targets(stack, 15 if quick else 30)
+        ws = asyncio.run(publish_to_websocket(stack, 200 if quick else 400))
+    return {
+        "rest_teleop_to_joint_target": _stats(rest),
+        "publish_to_websocket": _stats(ws),
+        "target_p95_ms": 50.0,
+    }
 
 
 def main() -> int:
