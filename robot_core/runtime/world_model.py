@@ -57,6 +57,7 @@ class WorldModel:
         self.last_report: FrameReport | None = None
         self.last_depth: npt.NDArray[np.float32] | None = None
         self._plan_cache: tuple[int, npt.NDArray[np.uint8]] | None = None
+        self._occupied_cache: tuple[int, npt.NDArray[np.float64]] | None = None
 
     def reset(self) -> None:
         self.mapper.reset()
@@ -104,17 +105,22 @@ class WorldModel:
     def occupancy_states(self) -> npt.NDArray[np.uint8]:
         return np.asarray(self.mapper.map.states(), dtype=np.uint8)
 
+    def _occupied_centres(self) -> npt.NDArray[np.float64]:
+        """World xy of every occupied cell, cached per map version (modes ask every tick)."""
+        if self._occupied_cache is None or self._occupied_cache[0] != self.version:
+            occupied = np.argwhere(self.mapper.map.occupied())
+            self._occupied_cache = (self.version, OCCUPANCY_GRID.cell_to_world(occupied))
+        return self._occupied_cache[1]
+
     def obstacle_ahead(self, pose: Pose2, corridor: CorridorConfig) -> bool:
         """Whether an occupied cell lies in the corridor ahead of the robot (map frame).
 
         Uses the map, not just the current image, so an obstacle that went into the camera's
         blind near field still counts until a ray clears it.
         """
-        states = self.mapper.map.states()
-        occupied = np.argwhere(states == CellState.OCCUPIED)
-        if occupied.size == 0:
+        centres = self._occupied_centres()
+        if centres.size == 0:
             return False
-        centres = OCCUPANCY_GRID.cell_to_world(occupied)
         dx = centres[:, 0] - pose.x_m
         dy = centres[:, 1] - pose.y_m
         c, s = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
