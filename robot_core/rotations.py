@@ -32,3 +32,10 @@ def quaternion_to_rpy(q_xyzw: tuple[float, float, float, float]) -> tuple[float,
     pitch = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
     yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
     return roll, pitch, yaw
+
+
+def tilt_rad(roll_rad: npt.ArrayLike, pitch_rad: npt.ArrayLike) -> FloatArray:
+    """Angle between the body's z axis and the world's (rad), from roll and pitch (scalars or
+    arrays): the body tilt the scenarios and the state report."""
+    c = np.cos(np.asarray(roll_rad, dtype=float)) * np.cos(np.asarray(pitch_rad, dtype=float))
+    return np.asarray(np.arccos(np.clip(c, -1.0, 1.0)))

@@ -14,10 +14,12 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from robot_core.config import RobotConfig
 from robot_core.hardware import create_hardware
 from robot_core.messages import RobotState, TeleopCommand
+from robot_core.rotations import tilt_rad
 from robot_core.runtime.core import RobotCore
 from sim.scenes import Scene
 
@@ -44,12 +46,14 @@ class Recorder:
         self.collisions.update(state.collisions)
         self.fallen = self.fallen or state.fallen
 
+    def tilt_deg(self, skip: int = 0) -> npt.NDArray[np.float64]:
+        """True body tilt (°) of every sample from ``skip`` on."""
+        rpy = np.array(self.truth_rpy[skip:]).reshape(-1, 3)
+        return np.degrees(tilt_rad(rpy[:, 0], rpy[:, 1]))
+
     def max_tilt_deg(self, skip: int = 0) -> float:
-        rpy = np.array(self.truth_rpy[skip:])
-        if rpy.size == 0:
-            return math.nan
-        tilt = np.degrees(np.arccos(np.clip(np.cos(rpy[:, 0]) * np.cos(rpy[:, 1]), -1.0, 1.0)))
-        return float(tilt.max())
+        tilt = self.tilt_deg(skip)
+        return float(tilt.max()) if tilt.size else math.nan
 
 
 @contextmanager
@@ -109,3 +113,27 @@ class Driver:
         for _ in range(ticks):
             state = self.drive(**twist)
         return state
+
+    def turn_by(
+        self,
+        angle_rad: float,
+        max_rate_rad_s: float,
+        decel_rad_s2: float,
+        tolerance_rad: float,
+        timeout_s: float,
+    ) -> int:
+        """Turn in place by ``angle_rad`` on odometry, at up to ``max_rate_rad_s`` and easing
+        off so that ``decel_rad_s2`` still stops it in time (v² = 2 a d); returns the ticks."""
+        turned = 0.0
+        last = self.core.state.pose_odom.yaw_rad
+        ticks = 0
+        for ticks in range(round(timeout_s / self.core.config.gait.period_s)):  # noqa: B007
+            err = angle_rad - turned
+            if abs(err) <= tolerance_rad:
+                break
+            rate = min(max_rate_rad_s, math.sqrt(2.0 * decel_rad_s2 * abs(err)))
+            self.drive(yaw_rate=math.copysign(rate, err))
+            yaw = self.core.state.pose_odom.yaw_rad
+            turned += math.remainder(yaw - last, 2 * math.pi)
+            last = yaw
+        return ticks

@@ -76,16 +76,9 @@ def turn(options: ScenarioOptions) -> ScenarioResult:
         rec.add(core.state)
         driver = Driver(core, rec)
         # Turn at full rate until odometry says 90°, easing off over the last few degrees.
-        ticks = 0
-        max_ticks = round(TURN_TIMEOUT_S / config.gait.period_s)
-        while ticks < max_ticks:
-            remaining = TURN_ANGLE_RAD - core.state.pose_odom.yaw_rad
-            if remaining <= 0.002:
-                break
-            # v² = 2 a d: the fastest rate from which the yaw ramp still stops in time.
-            stoppable = math.sqrt(2.0 * config.gait.max_yaw_accel_rad_s2 * remaining)
-            driver.drive(yaw_rate=min(rate, stoppable))
-            ticks += 1
+        ticks = driver.turn_by(
+            TURN_ANGLE_RAD, rate, config.gait.max_yaw_accel_rad_s2, 0.002, TURN_TIMEOUT_S
+        )
         driver.for_seconds(1.0)  # stop and stand
     truth = np.array(rec.truth_xyz)
     yaw = np.unwrap(np.array(rec.truth_rpy)[:, 2])

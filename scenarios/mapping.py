@@ -46,19 +46,9 @@ BAND_M = (0.04, 0.40)
 HALF_FOV_RAD = math.radians(29.0)
 
 
-def _turn_by(driver: Driver, core: RobotCore, angle_rad: float) -> None:
-    """Turn in place by ``angle_rad`` on odometry, easing off at the end."""
-    turned = 0.0
-    last = core.state.pose_odom.yaw_rad
-    for _ in range(round(40.0 / core.config.gait.period_s)):
-        err = angle_rad - turned
-        if abs(err) < 0.01:
-            break
-        rate = math.copysign(min(TURN_RATE, math.sqrt(2 * 2.5 * abs(err))), err)
-        driver.drive(yaw_rate=rate)
-        yaw = core.state.pose_odom.yaw_rad
-        turned += math.remainder(yaw - last, 2 * math.pi)
-        last = yaw
+def _turn_by(driver: Driver, angle_rad: float) -> None:
+    """Turn in place by ``angle_rad`` on odometry, then settle."""
+    driver.turn_by(angle_rad, TURN_RATE, 2.5, 0.01, 40.0)
     driver.for_seconds(0.6)
 
 
@@ -104,13 +94,13 @@ def mapping(options: ScenarioOptions) -> ScenarioResult:
         driver.for_seconds(1.0)
         driver.for_seconds(5.0, forward=0.08)
         driver.for_seconds(0.5)
-        _turn_by(driver, core, 2 * math.pi - 0.01)
+        _turn_by(driver, 2 * math.pi - 0.01)
         seen_after_turn = core.world.occupancy_states() == CellState.OCCUPIED
         # Face the box that will be removed, let the map settle, take it away.
         removed = boxes[REMOVED]
         p = core.state.pose_odom
         bearing = math.atan2(removed.center_m[1] - p.y_m, removed.center_m[0] - p.x_m)
-        _turn_by(driver, core, math.remainder(bearing - p.yaw_rad, 2 * math.pi))
+        _turn_by(driver, math.remainder(bearing - p.yaw_rad, 2 * math.pi))
         driver.for_seconds(1.0)
         box_cells = _cells_of(removed)
         near_box = inflate(box_cells, 1)
@@ -125,7 +115,7 @@ def mapping(options: ScenarioOptions) -> ScenarioResult:
                 cleared_after = core.now_s - t_removed
                 break
         # Turn away: the boxes out of view must stay in the map.
-        _turn_by(driver, core, -math.pi / 2)
+        _turn_by(driver, -math.pi / 2)
         states = core.world.occupancy_states()
         occupied = states == CellState.OCCUPIED
         free = states == CellState.FREE

@@ -24,6 +24,7 @@ import numpy as np
 
 from robot_core.config import RobotConfig
 from robot_core.messages import Mode, ModeCommand, SimBoxCommand
+from robot_core.rotations import tilt_rad
 from robot_core.runtime.core import RobotCore
 from scenarios.harness import Driver, Recorder, simulated_robot
 from scenarios.registry import (
@@ -39,10 +40,6 @@ from sim.terrain import rock_platform_scene, stone_scene, tilt_platform_scene
 
 TABLE_HEIGHT_M = 0.7
 WALK_SPEED = 0.08
-
-
-def _tilt_deg(roll: float, pitch: float) -> float:
-    return math.degrees(math.acos(max(-1.0, min(1.0, math.cos(roll) * math.cos(pitch)))))
 
 
 def _min_link_z(core: RobotCore) -> float:
@@ -350,9 +347,8 @@ def _balance_run(scene: Scene, seconds: float, seed: int, balancing: bool) -> di
             assert core.frame is not None
             raw = core.frame.extras.get("platform_rpy_rad")
             rpy = np.asarray(raw, dtype=float) if raw is not None else np.zeros(3)
-            plate.append(_tilt_deg(float(rpy[0]), float(rpy[1])))
-    rpy_body = np.array(rec.truth_rpy)
-    tilt = np.degrees(np.arccos(np.clip(np.cos(rpy_body[:, 0]) * np.cos(rpy_body[:, 1]), -1, 1)))
+            plate.append(math.degrees(float(tilt_rad(rpy[0], rpy[1]))))
+    tilt = rec.tilt_deg()
     return {
         "max_platform_tilt_deg": round(max(plate), 2),
         "max_body_tilt_deg": round(float(tilt.max()), 2),

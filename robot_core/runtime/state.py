@@ -21,7 +21,7 @@ from robot_core.messages import (
 )
 from robot_core.modes import ModeOutput
 from robot_core.odometry import Pose2
-from robot_core.rotations import quaternion_to_rpy
+from robot_core.rotations import quaternion_to_rpy, tilt_rad
 
 
 def _twist(t: Twist) -> Twist2D:
@@ -58,7 +58,7 @@ def build_state(
         t_roll, t_pitch, t_yaw = quaternion_to_rpy(truth.quaternion_xyzw)
         pose_truth = Pose3D(*truth.position_m, t_roll, t_pitch, t_yaw)
         collisions = truth.non_foot_contacts
-    tilt = math.degrees(math.acos(max(-1.0, min(1.0, math.cos(roll) * math.cos(pitch)))))
+    tilt = math.degrees(float(tilt_rad(roll, pitch)))
     return RobotState(
         stamp_s=frame.stamp_s,
         seq=seq,
