@@ -256,10 +256,8 @@ class RobotDirectory:
 
     def _on_state(self, sample: zenoh.Sample) -> None:
         received = time.time()
-        try:
-            state = codec.decode(sample.payload.to_bytes(), RobotState)
-        except codec.DecodeError as exc:
-            log.warning("dropped state on %s: %s", sample.key_expr, exc)
+        state = _decoded(sample, RobotState, "state")
+        if state is None:
             return
         entry = StateSample(state, wall_stamp_from_attachment(sample.attachment), received)
         with self._lock:
@@ -267,10 +265,8 @@ class RobotDirectory:
         self._notify(state.robot_id, "state")
 
     def _on_event(self, sample: zenoh.Sample) -> None:
-        try:
-            event = codec.decode(sample.payload.to_bytes(), Event)
-        except codec.DecodeError as exc:
-            log.warning("dropped event on %s: %s", sample.key_expr, exc)
+        event = _decoded(sample, Event, "event")
+        if event is None:
             return
         with self._lock:
             self._event_count += 1
@@ -293,10 +289,8 @@ class RobotDirectory:
         return on_sample
 
     def _on_scene(self, sample: zenoh.Sample) -> None:
-        try:
-            scene = codec.decode(sample.payload.to_bytes(), SceneInfo)
-        except codec.DecodeError as exc:
-            log.warning("dropped scene on %s: %s", sample.key_expr, exc)
+        scene = _decoded(sample, SceneInfo, "scene")
+        if scene is None:
             return
         with self._lock:
             old = self._scenes.get(scene.robot_id)
@@ -308,3 +302,12 @@ class RobotDirectory:
             self._scenes[scene.robot_id] = scene
         if changed:
             self._notify(scene.robot_id, "scene")
+
+
+def _decoded(sample: zenoh.Sample, kind: type[MessageT], what: str) -> MessageT | None:
+    """The sample's message, or None (logged) when it is not a valid ``kind``."""
+    try:
+        return codec.decode(sample.payload.to_bytes(), kind)
+    except codec.DecodeError as exc:
+        log.warning("dropped %s on %s: %s", what, sample.key_expr, exc)
+        return None
