@@ -18,7 +18,6 @@ import numpy.typing as npt
 
 from robot_core.hardware import SensorFrame
 from robot_core.mapping import OCCUPANCY_GRID, DepthMapper, PerceptionConfig
-from robot_core.mapping.grid import CellState
 from robot_core.mapping.pipeline import FrameReport
 from robot_core.modes.behaviours import CorridorConfig
 from robot_core.odometry import Pose2
