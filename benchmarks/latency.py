@@ -8,8 +8,10 @@ Starts robot-core (sim) and the server as real processes on free loopback ports,
    tick, and the tick itself). Then stops and waits for the robot to settle.
 2. Reads the state WebSocket and measures receive time − robot-core's publish wall time.
 
-Both sides run on one machine, so their wall clocks agree. Usage:
-``python benchmarks/latency.py [--samples 30] [--hardware sim]``.
+Both sides run on one machine, so their wall clocks agree. The processes are managed by
+:mod:`hexapod.stack` (shipped), so this runs from an installed wheel. The WebSocket half needs
+the ``websockets`` client (a dependency of viser, so normally present); without it that half
+says so and is skipped. Usage: ``python -m benchmarks.latency [--samples 30] [--hardware sim]``.
 """
 
 from __future__ import annotations
@@ -22,16 +24,18 @@ import statistics
 import sys
 import tempfile
 import time
+from contextlib import AbstractContextManager
 from pathlib import Path
 from typing import Any
 
-import websockets
-
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-
+from hexapod.stack import Stack, StackOptions, running_stack, wait_for
 from robot_core.bus.remote import RobotDirectory
 from robot_core.bus.session import Endpoints, open_session
-from tests.processes import Stack, running_stack, wait_for
+
+try:
+    import websockets
+except ModuleNotFoundError:  # a test-only peer when viser does not bring it
+    websockets = None
 
 log = logging.getLogger("latency")
 
@@ -65,10 +69,10 @@ def rest_to_joint_targets(stack: Stack, samples: int) -> list[float]:
             return None
 
         for _ in range(samples):
-            stack.post("teleop", {"forward_m_s": 0.0, "ttl_s": 0.2})
+            _teleop(stack, {"forward_m_s": 0.0, "ttl_s": 0.2})
             baseline = wait_for(settled, 20.0, "the robot to stand still", poll_s=0.0)
             t0 = time.time()
-            assert stack.post("teleop", {"forward_m_s": 0.12, "ttl_s": 0.3}).status_code == 202
+            _teleop(stack, {"forward_m_s": 0.12, "ttl_s": 0.3})
 
             def changed(t0: float = t0, baseline: tuple[float, ...] = baseline) -> float | None:
                 sample = directory.latest(stack.robot_id)
@@ -84,10 +88,17 @@ def rest_to_joint_targets(stack: Stack, samples: int) -> list[float]:
     return results
 
 
+def _teleop(stack: Stack, body: dict[str, float]) -> None:
+    status, payload = stack.request("POST", f"/api/robots/{stack.robot_id}/teleop", body)
+    if status != 202:
+        raise RuntimeError(f"teleop refused with {status}: {payload}")
+
+
 async def publish_to_websocket(stack: Stack, count: int) -> list[float]:
+    assert websockets is not None
     results: list[float] = []
     async with websockets.connect(
-        f"ws://127.0.0.1:{stack.http_port}/api/robots/{stack.robot_id}/ws"
+        f"ws://127.0.0.1:{stack.ports.http}/api/robots/{stack.robot_id}/ws"
     ) as ws:
         while len(results) < count:
             frame = json.loads(await ws.recv())
@@ -109,15 +120,29 @@ def _stats(values_s: list[float]) -> dict[str, float]:
 
 def run(quick: bool = False) -> dict[str, Any]:
     """Both latencies (median, p95) for ``hexapod bench``; target p95 ≤ 50 ms each."""
-    logging.getLogger("httpx").setLevel(logging.WARNING)
-    with running_stack(Path(tempfile.mkdtemp(prefix="latency-")), hardware="sim") as stack:
+    with _stack("sim") as stack:
         rest = rest_to_joint_targets(stack, 15 if quick else 30)
-        ws = asyncio.run(publish_to_websocket(stack, 200 if quick else 400))
+        ws = _websocket(stack, 200 if quick else 400)
     return {
         "rest_teleop_to_joint_target": _stats(rest),
-        "publish_to_websocket": _stats(ws),
+        "publish_to_websocket": _stats(ws) if ws is not None else NO_WEBSOCKETS,
         "target_p95_ms": 50.0,
     }
+
+
+NO_WEBSOCKETS = "skipped: needs the websockets client (pip install websockets)"
+
+
+def _stack(hardware: str) -> AbstractContextManager[Stack]:
+    log_dir = Path(tempfile.mkdtemp(prefix="latency-"))
+    return running_stack(log_dir, StackOptions(hardware=hardware))
+
+
+def _websocket(stack: Stack, count: int) -> list[float] | None:
+    if websockets is None:
+        log.warning("publish -> WebSocket %s", NO_WEBSOCKETS)
+        return None
+    return asyncio.run(publish_to_websocket(stack, count))
 
 
 def main() -> int:
@@ -126,11 +151,12 @@ def main() -> int:
     parser.add_argument("--hardware", default="sim")
     args = parser.parse_args()
     logging.basicConfig(level=logging.INFO, format="%(message)s")
-    with running_stack(Path(tempfile.mkdtemp(prefix="latency-")), hardware=args.hardware) as stack:
+    with _stack(args.hardware) as stack:
         rest = rest_to_joint_targets(stack, args.samples)
-        ws = asyncio.run(publish_to_websocket(stack, 400))
+        ws = _websocket(stack, 400)
     log.info(_summary("REST teleop -> first joint-target change", rest))
-    log.info(_summary("robot-core publish -> WebSocket receive", ws))
+    if ws is not None:
+        log.info(_summary("robot-core publish -> WebSocket receive", ws))
     return 0
 
 

@@ -39,7 +39,6 @@ from dataclasses import dataclass
 from functools import partial
 from typing import Any
 
-import networkx as nx
 import numpy as np
 import numpy.typing as npt
 
@@ -55,6 +54,12 @@ from robot_core.planning import (
     octile,
     shorten_path,
 )
+
+try:
+    import networkx as nx
+except ModuleNotFoundError:  # a test-only peer: without it its comparison says so and is skipped
+    nx = None
+NETWORKX_SKIPPED = "skipped: needs networkx (pip install networkx)"
 
 logger = logging.getLogger(__name__)
 
@@ -294,7 +299,7 @@ def run(quick: bool = False, seed: int = 1, repeats: int | None = None) -> dict[
     times: dict[str, list[float]] = {
         "dstar_lite": _min_over_passes([p["ms"] for p in d_passes]),
         "astar": _min_over_passes([p["ms"] for p in a_passes]),
-        "networkx": _pass_networkx(episodes),
+        "networkx": _pass_networkx(episodes) if nx is not None else [],
         "pyastar2d": [],
     }
     if pyastar2d is not None:
@@ -322,6 +327,8 @@ def run(quick: bool = False, seed: int = 1, repeats: int | None = None) -> dict[
         "ms": {k: _summary(v) for k, v in times.items() if v},
         "expansions": {k: _summary(v) for k, v in expansions.items()},
     }
+    if nx is None:
+        summary["networkx"] = NETWORKX_SKIPPED
     d_ms = summary["ms"]["dstar_lite"]["median"]
     d_exp = summary["expansions"]["dstar_lite"]["median"]
     summary["ratios_vs_dstar_lite"] = {

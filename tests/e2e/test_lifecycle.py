@@ -47,7 +47,7 @@ def test_killed_robot_core_shows_offline_within_two_seconds(log_dir: Path) -> No
 
 
 def test_core_exits_cleanly_on_sigint(log_dir: Path) -> None:
-    stack = Stack(log_dir, hardware="sim")
+    stack = Stack.make(log_dir, hardware="sim")
     core = stack.start_core()
     try:
         wait_for(
