@@ -35,7 +35,16 @@ from server.world_api import router as world_router
 
 log = logging.getLogger(__name__)
 
-WEB_DIR = Path(__file__).resolve().parent.parent / "web"
+
+def _web_dir() -> Path:
+    """The web page: ``server/web`` in an installed wheel (setup.py copies it there), the
+    checkout's top-level ``web/`` otherwise (editable install, tests)."""
+    here = Path(__file__).resolve().parent
+    installed = here / "web"
+    return installed if (installed / "index.html").is_file() else here.parent / "web"
+
+
+WEB_DIR = _web_dir()
 
 
 @dataclass(frozen=True)
