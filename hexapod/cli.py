@@ -74,9 +74,29 @@ def _add_bus_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) 
     p.set_defaults(func=launcher.run_demo)
 
 
+def _version() -> str:
+    """The installed distribution's version (pyproject.toml's, once installed)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version(DISTRIBUTION)
+    except PackageNotFoundError:
+        return "unknown (not installed: pip install -e .)"
+
+
+DISTRIBUTION = "hexapod-console"
+
+
+def _cmd_doctor(args: argparse.Namespace) -> int:
+    from hexapod import doctor
+
+    return doctor.run(args)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="hexapod", description=__doc__)
     parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("scenario", help="run a headless, scored scenario")
@@ -93,6 +113,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_bench)
 
     _add_bus_commands(sub)
+
+    p = sub.add_parser(
+        "doctor", help="check Python, dependencies, default ports and chromium; prints fixes"
+    )
+    p.set_defaults(func=_cmd_doctor)
 
     p = sub.add_parser("scenarios", help="list the scenarios")
     p.set_defaults(

@@ -21,9 +21,10 @@ import urllib.request
 from collections.abc import Callable
 from types import FrameType
 
+from hexapod.ports import PortInUse, PortRequest, choose_ports
 from robot_core.bus.node import add_core_arguments
 from robot_core.bus.session import DEFAULT_PORT
-from server.options import add_server_arguments
+from server.options import DEFAULT_HTTP_PORT, DEFAULT_VISER_PORT, add_server_arguments
 
 __all__ = [
     "add_core_arguments",
@@ -56,13 +57,36 @@ def run_server(args: argparse.Namespace) -> int:
 
 def add_demo_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--host", default="127.0.0.1", help="HTTP address; 0.0.0.0 to serve a LAN")
-    parser.add_argument("--port", type=int, default=8000, help="HTTP port of the remote")
-    parser.add_argument("--viser-port", type=int, default=8080, help="port of the 3D view")
-    parser.add_argument("--zenoh-port", type=int, default=DEFAULT_PORT, help="loopback Zenoh port")
+    busy = "; when the default is busy, the next free port"
+    parser.add_argument(
+        "--port", type=int, default=None, help=f"HTTP port (default {DEFAULT_HTTP_PORT}{busy})"
+    )
+    parser.add_argument(
+        "--viser-port", type=int, default=None, help=f"3D view port (default {DEFAULT_VISER_PORT})"
+    )
+    parser.add_argument(
+        "--zenoh-port", type=int, default=None, help=f"loopback Zenoh port (default {DEFAULT_PORT})"
+    )
     parser.add_argument("--scene", default="room", help="sim scene")
     parser.add_argument("--hardware", default="sim", help="hardware backend (sim or fake)")
     parser.add_argument("--robot-id", default=None, help="robot id (default: from the config)")
     parser.add_argument("--config", default=None, metavar="FILE.toml", help="robot config")
+
+
+def resolve_ports(args: argparse.Namespace) -> None:
+    """Set the three ports on ``args``: a port given must be free (else PortInUse naming it,
+    its holder and the option), a busy default moves to the next free port (logged)."""
+    http_host = args.host or "0.0.0.0"
+    wanted = [
+        ("--port", "HTTP", args.port, DEFAULT_HTTP_PORT, http_host),
+        ("--viser-port", "3D view", args.viser_port, DEFAULT_VISER_PORT, http_host),
+        ("--zenoh-port", "Zenoh", args.zenoh_port, DEFAULT_PORT, "127.0.0.1"),
+    ]
+    requests = [
+        PortRequest(option, what, default if given is None else given, given is not None, host)
+        for option, what, given, default, host in wanted
+    ]
+    args.port, args.viser_port, args.zenoh_port = choose_ports(requests)
 
 
 def child_commands(args: argparse.Namespace) -> tuple[list[str], list[str]]:
@@ -119,6 +143,11 @@ def run_demo(args: argparse.Namespace) -> int:
         log.info("%s: stopping the demo", signal.Signals(signum).name)
         stop.set()
 
+    try:
+        resolve_ports(args)
+    except PortInUse as exc:
+        log.error("%s", exc)
+        return 2
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     core_cmd, server_cmd = child_commands(args)

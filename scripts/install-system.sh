@@ -2,11 +2,10 @@
 # System packages the project needs: Debian's Chromium for the browser test and the page
 # screenshots (never a browser downloaded by a test tool).
 set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/lib.sh
 if command -v chromium >/dev/null 2>&1 || [ -x /usr/bin/chromium ]; then
     exit 0
 fi
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-echo "installing Debian chromium (for the browser test)…"
-$SUDO apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq chromium >/dev/null
+say "installing chromium for the browser tests (apt)…"
+apt_install chromium

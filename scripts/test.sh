@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# Installs what the tests need and runs every check: lint, format, types, layer rules, and the
-# whole pytest suite (unit, property, sim, scenario, real-process and real-browser tests).
+# Installs what the tests need (the project with its test extras into the active virtual
+# environment or .venv, and Debian's chromium) and runs every check: lint, format, types, layer
+# rules, and the whole pytest suite (unit, property, sim, scenario, real-process and
+# real-browser tests). Arguments go to pytest. A second run installs nothing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-PYTHON="${PYTHON:-python3}"
-
+source scripts/lib.sh
+ensure_project test
 bash scripts/install-system.sh
-"$PYTHON" -m pip install -q --disable-pip-version-check -e '.[test]'
 
 echo "== ruff check";   "$PYTHON" -m ruff check .
 echo "== ruff format";  "$PYTHON" -m ruff format --check .
