@@ -144,7 +144,10 @@ class StackProcess:
             log.warning("%s left processes behind in group %d: killing them", self.name, self.pid)
             self.left_behind = True
             self._kill_group()
-            wait_for(lambda: not self.group_alive(), 2.0, f"group {self.pid} to be gone")
+            try:
+                wait_for(lambda: not self.group_alive(), 2.0, f"group {self.pid} to be gone")
+            except StackTimeout as exc:  # reported by group_alive() / StopReport.still_alive
+                log.error("%s: %s", self.name, exc)
         return int(self.popen.returncode)
 
     def _kill_group(self) -> None:
