@@ -1,6 +1,6 @@
 # Shared by scripts/demo.sh and scripts/test.sh (sourced, not run).
 #
-# ensure_project EXTRAS   EXTRAS is "" (the demo) or "test" (the tests)
+# ensure_project EXTRAS   ensure_venv, then install_project EXTRAS ("" for the demo, "test")
 #   Uses the active virtual environment, or else `.venv` in the checkout (created when missing,
 #   with the python3-venv package installed through apt where `python3 -m venv` is missing), and
 #   installs the project into it (editable) — but only when pyproject.toml or setup.py changed
@@ -34,44 +34,51 @@ _install_hash() {  # what an install depends on: the build files and the interpr
         sha256sum | cut -d' ' -f1
 }
 
-ensure_project() {
-    local extras="$1" env_dir where base
+ensure_venv() {  # sets PYTHON, ENV_DIR and ENV_WHERE
+    local base
     if [ -n "${VIRTUAL_ENV:-}" ]; then
-        env_dir="$VIRTUAL_ENV"
-        where="the active virtual environment ($VIRTUAL_ENV)"
+        ENV_DIR="$VIRTUAL_ENV"
+        ENV_WHERE="the active virtual environment ($VIRTUAL_ENV)"
         PYTHON="$VIRTUAL_ENV/bin/python"
         [ -x "$PYTHON" ] || die "VIRTUAL_ENV=$VIRTUAL_ENV has no bin/python: deactivate it or fix it"
-    else
-        env_dir=".venv"
-        where=".venv"
-        PYTHON=".venv/bin/python"
-        if ! _python_ok "$PYTHON"; then
-            base="${BASE_PYTHON:-python3}"
-            command -v "$base" >/dev/null 2>&1 ||
-                die "$base not found: install Python >= $MIN_PYTHON (apt-get install python3 python3-venv)"
-            _python_ok "$base" ||
-                die "$("$base" --version 2>&1) is too old: the project needs Python >= $MIN_PYTHON"
-            if ! "$base" -c "import ensurepip, venv" >/dev/null 2>&1; then
-                say "installing python3-venv ('$base -m venv' is missing)…"
-                apt_install python3-venv
-            fi
-            rm -rf .venv
-            say "creating .venv with $("$base" --version 2>&1) ($(command -v "$base"))…"
-            "$base" -m venv .venv
-        fi
-    fi
-    # One stamp per install kind ("base" or "test"); a test install is a base install too.
-    local kind="${extras:-base}" want
-    want="$(_install_hash)"
-    if [ "$(cat "$env_dir/.hexapod-installed-$kind" 2>/dev/null)" = "$want" ]; then
-        say "the project is already installed in $where (pyproject.toml unchanged): nothing to install"
         return 0
     fi
-    local target="."
+    ENV_DIR=".venv"
+    ENV_WHERE=".venv"
+    PYTHON=".venv/bin/python"
+    _python_ok "$PYTHON" && return 0
+    base="${BASE_PYTHON:-python3}"
+    command -v "$base" >/dev/null 2>&1 ||
+        die "$base not found: install Python >= $MIN_PYTHON (apt-get install python3 python3-venv)"
+    _python_ok "$base" ||
+        die "$("$base" --version 2>&1) is too old: the project needs Python >= $MIN_PYTHON"
+    if ! "$base" -c "import ensurepip, venv" >/dev/null 2>&1; then
+        say "installing python3-venv ('$base -m venv' is missing)…"
+        apt_install python3-venv
+        "$base" -c "import ensurepip, venv" >/dev/null 2>&1 ||
+            die "'$base -m venv' is still missing after installing python3-venv"
+    fi
+    rm -rf .venv
+    say "creating .venv with $("$base" --version 2>&1) ($(command -v "$base"))…"
+    "$base" -m venv .venv
+}
+
+install_project() {  # EXTRAS: "" or "test"; needs ensure_venv first
+    local extras="$1" kind="${1:-base}" want target="."
+    want="$(_install_hash)"
+    # One stamp per install kind ("base" or "test"); a test install is a base install too.
+    if [ "$(cat "$ENV_DIR/.hexapod-installed-$kind" 2>/dev/null)" = "$want" ]; then
+        say "the project is already installed in $ENV_WHERE (pyproject.toml unchanged): nothing to install"
+        return 0
+    fi
     [ -n "$extras" ] && target=".[$extras]"
-    say "installing the project${extras:+ and its $extras extras} into $where (pip; a few minutes the first time)…"
+    say "installing the project${extras:+ and its $extras extras} into $ENV_WHERE (pip; a few minutes the first time)…"
     "$PYTHON" -m pip install -q --disable-pip-version-check -e "$target"
-    printf '%s\n' "$want" >"$env_dir/.hexapod-installed-base"
-    [ -n "$extras" ] && printf '%s\n' "$want" >"$env_dir/.hexapod-installed-$kind"
-    return 0
+    printf '%s\n' "$want" >"$ENV_DIR/.hexapod-installed-base"
+    if [ -n "$extras" ]; then printf '%s\n' "$want" >"$ENV_DIR/.hexapod-installed-$kind"; fi
+}
+
+ensure_project() {
+    ensure_venv
+    install_project "$1"
 }
