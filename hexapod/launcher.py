@@ -21,7 +21,7 @@ import urllib.request
 from collections.abc import Callable
 from types import FrameType
 
-from hexapod.ports import PortInUse, PortRequest, choose_ports
+from hexapod.ports import PortError, PortRequest, choose_ports
 from robot_core.bus.node import add_core_arguments
 from robot_core.bus.session import DEFAULT_PORT
 from server.options import DEFAULT_HTTP_PORT, DEFAULT_VISER_PORT, add_server_arguments
@@ -145,7 +145,7 @@ def run_demo(args: argparse.Namespace) -> int:
 
     try:
         resolve_ports(args)
-    except PortInUse as exc:
+    except PortError as exc:
         log.error("%s", exc)
         return 2
     signal.signal(signal.SIGINT, on_signal)

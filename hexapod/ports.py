@@ -24,7 +24,11 @@ PORT_SEARCH_SPAN = 100
 """How many ports above a busy default the demo tries before giving up."""
 
 
-class PortInUse(HexapodError):
+class PortError(HexapodError):
+    """A port of the demo cannot be used (the message says which and what to do)."""
+
+
+class PortInUse(PortError):
     """A port the user asked for is taken (the message says by whom and what to do)."""
 
 
@@ -129,7 +133,13 @@ def choose_ports(requests: list[PortRequest]) -> list[int]:
     chosen: list[int] = []
     for request in requests:
         host = request.host
-        if port_free(request.port, host) and request.port not in chosen:
+        try:
+            free = port_free(request.port, host)
+        except OSError as exc:  # e.g. an address that is not this machine's
+            raise PortError(
+                f"cannot listen on {host}:{request.port} ({request.what}): {exc.strerror}"
+            ) from exc
+        if free and request.port not in chosen:
             chosen.append(request.port)
             continue
         holder = describe_holder(request.port) if request.port not in chosen else "taken"

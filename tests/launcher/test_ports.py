@@ -9,6 +9,7 @@ from collections.abc import Iterator
 import pytest
 
 from hexapod.ports import (
+    PortError,
     PortInUse,
     PortRequest,
     choose_ports,
@@ -83,3 +84,8 @@ def test_two_requests_never_get_the_same_port() -> None:
                 PortRequest("--zenoh-port", "Z", port, True),
             ]
         )
+
+
+def test_an_address_that_is_not_ours_is_a_port_error_not_a_traceback() -> None:
+    with pytest.raises(PortError, match=r"cannot listen on 192\.0\.2\.1:\d+ \(HTTP\)"):
+        choose_ports([PortRequest("--port", "HTTP", free_port(), False, host="192.0.2.1")])
