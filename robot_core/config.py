@@ -198,6 +198,8 @@ class SafetyConfig:
 
     teleop_deadman_s: float = 0.5
     max_teleop_ttl_s: float = 2.0
+    torque_off_on_estop: bool = False
+    """Policy: a latched e-stop also turns the servos' torque off (the robot drops)."""
 
     def __post_init__(self) -> None:
         _require(self.teleop_deadman_s > 0, "safety.teleop_deadman_s must be > 0")
@@ -390,6 +392,79 @@ class OdometryConfig:
 
 
 @dataclass(frozen=True)
+class BatteryConfig:
+    """Low-battery rule (issue 17): below ``low_v`` for ``debounce_s`` the robot sits down and
+    refuses to walk until the supply is back above ``resume_v``. The defaults suit the
+    PhantomX's 3S LiPo (11.1 V nominal, ≈ 3.3 V per cell at ``low_v``)."""
+
+    low_v: float = 10.0
+    resume_v: float = 10.5
+    debounce_s: float = 1.0
+    """The voltage sags under load: it must stay low this long before the robot sits."""
+    sit_dz_m: float = -0.045
+    """Body height change (m) of the sitting pose, relative to the stance height."""
+
+    def __post_init__(self) -> None:
+        _require(self.low_v > 0, "battery.low_v must be > 0")
+        _require(self.resume_v >= self.low_v, "battery.resume_v must be >= battery.low_v")
+        _require(self.debounce_s >= 0, "battery.debounce_s must be >= 0")
+        _require(-0.08 <= self.sit_dz_m <= 0, "battery.sit_dz_m must be in [-0.08, 0]")
+
+
+@dataclass(frozen=True)
+class DynamixelConfig:
+    """The real servo bus (``--hardware dynamixel``; see docs/hardware.md)."""
+
+    port: str = "/dev/ttyUSB0"
+    baud_bps: int = 1_000_000
+    """1 Mbps on a direct bus (USB2AX, U2D2); 115200 to an ArbotiX-M bridge."""
+    calibration_path: str = ""
+    """Calibration TOML (``hexapod servos calibrate``); empty: stock IDs, no offsets."""
+    reads_per_tick: int = 3
+    """Servos whose position, load, voltage and temperature are read each tick (round robin)."""
+    packet_timeout_ms: float = 5.0
+    """How long a read waits for a reply; a missing servo costs this much."""
+    return_delay_us: int = 20
+    """Written to every servo at start (register 5, 2 µs units; factory 500 µs)."""
+    min_speed_rad_s: float = 1.0
+    """Slowest moving speed sent with a goal (AX speed 0 means full speed, so never 0)."""
+    start_speed_rad_s: float = 0.6
+    """Moving speed of the slow move to the first pose at reset."""
+    start_timeout_s: float = 6.0
+    start_tolerance_rad: float = 0.03
+    max_comm_failures: int = 3
+    """Consecutive failed reads of one servo before it is a fault."""
+    fsr_adc_channels: tuple[int, ...] = ()
+    """BeagleBone ADC channel (AIN0–6) of each foot's FSR in leg order, −1 for none; empty:
+    no foot sensors."""
+    iio_device: str = "/sys/bus/iio/devices/iio:device0"
+    imu_i2c_bus: int = -1
+    """I²C bus number of an MPU-6050 (``/dev/i2c-N``); −1: no IMU."""
+    imu_address: int = 0x68
+    depth_camera: bool = False
+    """An OpenNI2 depth camera (Xtion Pro Live) is fitted."""
+
+    def __post_init__(self) -> None:
+        _require(bool(self.port), "dynamixel.port must not be empty")
+        _require(9600 <= self.baud_bps <= 4_500_000, "dynamixel.baud_bps must be 9600–4500000")
+        _require(1 <= self.reads_per_tick <= 18, "dynamixel.reads_per_tick must be in [1, 18]")
+        _require(0 < self.packet_timeout_ms <= 100, "dynamixel.packet_timeout_ms must be (0, 100]")
+        _require(0 <= self.return_delay_us <= 508, "dynamixel.return_delay_us must be 0–508")
+        for name in ("min_speed_rad_s", "start_speed_rad_s", "start_timeout_s"):
+            _require(getattr(self, name) > 0, f"dynamixel.{name} must be > 0")
+        _require(self.start_tolerance_rad > 0, "dynamixel.start_tolerance_rad must be > 0")
+        _require(self.max_comm_failures >= 1, "dynamixel.max_comm_failures must be >= 1")
+        _require(
+            not self.fsr_adc_channels
+            or (
+                len(self.fsr_adc_channels) == N_LEGS
+                and all(-1 <= c <= 6 for c in self.fsr_adc_channels)
+            ),
+            "dynamixel.fsr_adc_channels must be empty or 6 channels (0–6, −1 for none)",
+        )
+
+
+@dataclass(frozen=True)
 class RobotConfig:
     """Everything robot-core and the simulator need to know about the robot."""
 
@@ -408,6 +483,8 @@ class RobotConfig:
     navigation: NavigationConfig = field(default_factory=NavigationConfig)
     obstacle_check: ObstacleCheckConfig = field(default_factory=ObstacleCheckConfig)
     balance: BalanceConfig = field(default_factory=BalanceConfig)
+    battery: BatteryConfig = field(default_factory=BatteryConfig)
+    dynamixel: DynamixelConfig = field(default_factory=DynamixelConfig)
     map_pose_source: str = "odometry"
     """Pose the map is built with: ``odometry`` (as on the real robot) or ``ground_truth`` (sim)."""
 

@@ -1,5 +1,6 @@
 """The hardware protocol robot-core drives, its typed readings and commands, the backend lookup."""
 
+from robot_core.hardware.health import FaultKind, HardwareHealth, ServoFault
 from robot_core.hardware.interface import (
     GroundTruth,
     Hardware,
@@ -12,13 +13,16 @@ from robot_core.hardware.interface import (
 from robot_core.hardware.registry import available_backends, create_hardware
 
 __all__ = [
+    "FaultKind",
     "GroundTruth",
     "Hardware",
+    "HardwareHealth",
     "HardwareInfo",
     "ImuReading",
     "JointCommand",
     "SceneEditor",
     "SensorFrame",
+    "ServoFault",
     "available_backends",
     "create_hardware",
 ]

@@ -17,6 +17,8 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 import numpy.typing as npt
 
+from robot_core.hardware.health import HardwareHealth
+
 FloatArray = npt.NDArray[np.float64]
 
 
@@ -65,6 +67,8 @@ class SensorFrame:
     ground_truth: GroundTruth | None = None
     extras: dict[str, object] = field(default_factory=dict)
     """Backend-specific readings later sensors add (depth image, FSR voltages)."""
+    health: HardwareHealth | None = None
+    """Servo faults and battery voltage, from backends that measure them (a real servo bus)."""
 
 
 @dataclass(frozen=True)
