@@ -21,6 +21,7 @@ from typing import Any, TypeVar
 
 from robot_core.control.follower import FollowerConfig
 from robot_core.errors import ConfigError
+from robot_core.estimation.attitude import AttitudeConfig
 from robot_core.mapping.pipeline import PerceptionConfig
 from robot_core.model import LEG_NAMES, N_LEGS
 from robot_core.planning.grid import PlannerConfig
@@ -404,6 +405,8 @@ class RobotConfig:
     sim: SimConfig = field(default_factory=SimConfig)
     fsr: FsrConfig = field(default_factory=FsrConfig)
     odometry: OdometryConfig = field(default_factory=OdometryConfig)
+    attitude: AttitudeConfig = field(default_factory=AttitudeConfig)
+    """Robot-core's attitude filter (gyro + accelerometer; robot_core/estimation/attitude.py)."""
     perception: PerceptionConfig = field(default_factory=PerceptionConfig)
     navigation: NavigationConfig = field(default_factory=NavigationConfig)
     obstacle_check: ObstacleCheckConfig = field(default_factory=ObstacleCheckConfig)

@@ -1,6 +1,6 @@
 """Ground contact per foot from the foot sensors (thesis 3.15: FSR voltage above 0.1 V).
 
-With FSR voltages in the frame (``extras["fsr_voltage_v"]``) a foot touches when its voltage
+With FSR voltages in the frame (``SensorFrame.fsr_voltage_v``) a foot touches when its voltage
 exceeds the threshold; a backend without FSRs gives the normal force instead, thresholded at
 :data:`FORCE_THRESHOLD_N`.
 """
@@ -19,7 +19,7 @@ FORCE_THRESHOLD_N = 0.5
 
 def fsr_voltages(frame: SensorFrame) -> np.ndarray | None:
     """The six FSR voltages (V) of the frame, or None when the backend has no FSRs."""
-    raw = frame.extras.get("fsr_voltage_v")
+    raw = frame.fsr_voltage_v
     if raw is None:
         return None
     v = np.asarray(raw, dtype=float)

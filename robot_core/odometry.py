@@ -6,7 +6,8 @@ onto their new ones. We recover that motion with a 2-D least-squares rigid fit (
 the feet that were on the ground during the tick, and integrate it in the world frame.
 
 The heading can come from the same fit (``feet``) or from the IMU's gyro (``gyro``, the
-default): feet slip most when turning in place, and a 2° heading error puts a wall 2 m away
+default: the bias-corrected rate of :mod:`robot_core.estimation.attitude` projected on the
+world vertical): feet slip most when turning in place, and a 2° heading error puts a wall 2 m away
 7 cm off in the map, while a gyro integrates the turn to a fraction of that.
 """
 
@@ -17,8 +18,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
-
-from robot_core.hardware.interface import ImuReading
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -62,14 +61,3 @@ def integrate(pose: Pose2, dx: float, dy: float, dyaw: float) -> Pose2:
     c, s = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
     yaw = math.atan2(math.sin(pose.yaw_rad + dyaw), math.cos(pose.yaw_rad + dyaw))
     return Pose2(pose.x_m + c * dx - s * dy, pose.y_m + s * dx + c * dy, yaw)
-
-
-def yaw_rate_from_imu(imu: ImuReading) -> float:
-    """Yaw rate (rad/s) about the world's z axis from the body-frame gyro and the attitude."""
-    x, y, z, w = imu.quaternion_xyzw
-    # Third row of R_world_body: the world z axis in body coordinates.
-    r20 = 2.0 * (x * z - w * y)
-    r21 = 2.0 * (y * z + w * x)
-    r22 = 1.0 - 2.0 * (x * x + y * y)
-    gx, gy, gz = imu.angular_velocity_rad_s
-    return r20 * gx + r21 * gy + r22 * gz

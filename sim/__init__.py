@@ -1,7 +1,7 @@
 """PyBullet stand-in for the PhantomX: the URDF, scenes, the world and ``SimHardware``."""
 
 from sim.backend import create_hardware
-from sim.fsr import FSR_ADC_KEY, FSR_VOLTAGE_KEY, FsrSensor
+from sim.fsr import FSR_ADC_KEY, FsrSensor
 from sim.hardware import GRAVITY_M_S2, SimHardware
 from sim.model import RobotHandles, link_names, load_robot, robot_urdf
 from sim.scenes import (
@@ -15,10 +15,10 @@ from sim.scenes import (
     scene_names,
 )
 from sim.sensors import (
-    DEPTH_KEY,
-    DEPTH_STAMP_KEY,
     JOINT_TORQUE_KEY,
     PLATFORM_RPY_KEY,
+    Reading,
+    SensorReadings,
     SimSensor,
 )
 from sim.terrain import (
@@ -32,20 +32,19 @@ from sim.terrain import (
 from sim.world import FLOOR_NAME, SimWorld
 
 __all__ = [
-    "DEPTH_KEY",
-    "DEPTH_STAMP_KEY",
     "FLOOR_NAME",
     "FSR_ADC_KEY",
-    "FSR_VOLTAGE_KEY",
     "GRAVITY_M_S2",
     "JOINT_TORQUE_KEY",
     "PLATFORM_RPY_KEY",
     "Box",
     "FsrSensor",
     "Platform",
+    "Reading",
     "RobotHandles",
     "RockMotion",
     "Scene",
+    "SensorReadings",
     "SimHardware",
     "SimSensor",
     "SimWorld",

@@ -9,7 +9,7 @@ grazing incidence (the thesis's floor, 5.1), zeros on shiny bodies.
 
 As a sensor plug-in: call :meth:`DepthCamera.poll` with the backend time after each control
 step; it renders only when a camera period has elapsed and returns a
-:class:`robot_core.perception.DepthImage` for ``SensorFrame.extras["depth"]``, else ``None``.
+:class:`robot_core.hardware.DepthImage` for ``SensorFrame.depth``, else ``None``.
 """
 
 from __future__ import annotations

@@ -1,16 +1,11 @@
 """The depth camera as a :mod:`sim.sensors` plug-in: :class:`sim.camera.DepthCamera` on the robot.
 
 At the camera rate (``CameraConfig.rate_hz``, default 10 Hz: the reset frame and then every 4th
-40 Hz control tick) the plug-in renders a frame from the body's camera mount and adds to that
-tick's ``SensorFrame.extras``:
-
-- ``"depth_m"`` (:data:`~sim.sensors.DEPTH_KEY`): (H, W) float32, metres along the optical axis,
-  0 where there is no return (out of range, nothing there, a shiny surface);
-- ``"depth_stamp_s"`` (:data:`~sim.sensors.DEPTH_STAMP_KEY`): capture time (s, backend time);
-- ``"depth"`` (:data:`DEPTH_IMAGE_KEY`): the same frame as a
-  :class:`robot_core.perception.DepthImage` (the perception package's type; no copy).
-
-Ticks without a new image carry none of these keys. Shiny surfaces come from the scene
+40 Hz control tick) the plug-in renders a frame from the body's camera mount and puts it in
+that tick's :attr:`SensorFrame.depth <robot_core.hardware.SensorFrame.depth>`: a
+:class:`~robot_core.hardware.DepthImage`, (H, W) float32 metres along the optical axis, 0 where
+there is no return (out of range, nothing there, a shiny surface, a grazing angle), with its
+capture stamp. Ticks without a new image carry ``depth = None``. Shiny surfaces come from the scene
 (``Box.shiny``, ``Scene.shiny_floor``, also for boxes added at runtime), because PyBullet body
 ids change on every reset; the other :class:`~sim.camera.DepthEffects` (noise, grazing
 dropout) are passed in and reseeded from the simulator's seeded generator on every reset.
@@ -19,19 +14,15 @@ dropout) are passed in and reseeded from the simulator's seeded generator on eve
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
 from robot_core.hardware import SensorFrame
 from robot_core.perception import CameraConfig
 from sim.camera import DepthCamera, DepthEffects
-from sim.sensors import DEPTH_KEY, DEPTH_STAMP_KEY
+from sim.sensors import NO_READINGS, Reading, SensorReadings
 
 if TYPE_CHECKING:
     from sim.hardware import SimHardware
-
-DEPTH_IMAGE_KEY = "depth"
-"""Extras key of the frame as a :class:`robot_core.perception.DepthImage`."""
 
 
 class DepthSensor:
@@ -46,8 +37,8 @@ class DepthSensor:
         self._shiny: frozenset[int] = frozenset()
 
     @property
-    def extras_keys(self) -> frozenset[str]:
-        return frozenset({DEPTH_KEY, DEPTH_STAMP_KEY, DEPTH_IMAGE_KEY})
+    def provides(self) -> frozenset[Reading]:
+        return frozenset({Reading.DEPTH})
 
     @property
     def camera(self) -> DepthCamera:
@@ -63,7 +54,7 @@ class DepthSensor:
         self._camera = DepthCamera(sim.client_id, sim.robot_id, self.config, effects)
         self._camera.reset(seed=int(sim.rng.integers(2**63)))
 
-    def read(self, sim: SimHardware, frame: SensorFrame) -> Mapping[str, object]:
+    def read(self, sim: SimHardware, frame: SensorFrame) -> SensorReadings:
         camera = self.camera
         shiny = sim.world.shiny_body_ids()
         if shiny != self._shiny:  # a shiny box was added or removed at runtime
@@ -71,5 +62,5 @@ class DepthSensor:
             camera.effects = dataclasses.replace(camera.effects, shiny_body_ids=shiny)
         image = camera.poll(frame.stamp_s)
         if image is None:
-            return {}
-        return {DEPTH_KEY: image.depth_m, DEPTH_STAMP_KEY: image.stamp_s, DEPTH_IMAGE_KEY: image}
+            return NO_READINGS
+        return SensorReadings(depth=image)

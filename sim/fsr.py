@@ -15,14 +15,13 @@ The constants live in :class:`robot_core.config.FsrConfig`. With the defaults (1
 pressing with at least the actuation force.
 
 :class:`FsrSensor` is the :mod:`sim.sensors` plug-in; it reads the simulator's per-foot normal
-force (averaged over the control period) and adds :data:`FSR_VOLTAGE_KEY` (V, what the ADC
-reports: counts × LSB) and :data:`FSR_ADC_KEY` (counts). Feet without a sensor
-(``FsrConfig.legs``) read NaN volts and −1 counts.
+force (averaged over the control period) and fills ``SensorFrame.fsr_voltage_v`` (V, what the
+ADC reports: counts × LSB) and the sim-only extra :data:`FSR_ADC_KEY` (counts). Feet without a
+sensor (``FsrConfig.legs``) read NaN volts and −1 counts.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -32,14 +31,13 @@ from robot_core.config import FsrConfig
 from robot_core.hardware import SensorFrame
 from robot_core.hardware.interface import FloatArray
 from robot_core.model import LEG_NAMES
+from sim.sensors import Reading, SensorReadings
 
 if TYPE_CHECKING:
     from sim.hardware import SimHardware
 
 IntArray = npt.NDArray[np.int64]
 
-FSR_VOLTAGE_KEY = "fsr_voltage_v"
-"""Extras key: (6,) float64, the analog input of each foot's divider (V), leg order."""
 FSR_ADC_KEY = "fsr_adc"
 """Extras key: (6,) int64, the raw ADC reading of each foot (counts), leg order."""
 
@@ -105,15 +103,15 @@ class FsrSensor:
         self._rng = np.random.default_rng(0)
 
     @property
-    def extras_keys(self) -> frozenset[str]:
-        return frozenset({FSR_VOLTAGE_KEY, FSR_ADC_KEY})
+    def provides(self) -> frozenset[Reading]:
+        return frozenset({Reading.FSR_VOLTAGE})
 
     def reset(self, sim: SimHardware) -> None:
         """Take a noise stream of its own from the simulator's seeded generator."""
         self._rng = np.random.default_rng(int(sim.rng.integers(2**63)))
 
-    def read(self, sim: SimHardware, frame: SensorFrame) -> Mapping[str, object]:
+    def read(self, sim: SimHardware, frame: SensorFrame) -> SensorReadings:
         volts, counts = read_fsr(frame.foot_force_n, self.config, self._rng)
         volts = np.where(self._fitted, volts, np.nan)
         counts = np.where(self._fitted, counts, -1)
-        return {FSR_VOLTAGE_KEY: volts, FSR_ADC_KEY: counts}
+        return SensorReadings(fsr_voltage_v=volts, extras={FSR_ADC_KEY: counts})

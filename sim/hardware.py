@@ -11,13 +11,15 @@ no-load speed as the joint velocity limit. Targets are held until the next comma
 Sensors, in the frames of :mod:`robot_core.hardware.interface`:
 
 - joints: angles (rad) and rates (rad/s) in joint order, as the joint encoders read them;
-- IMU: body quaternion (x, y, z, w) in the world frame; angular rate in the body frame;
-  specific force ``R_world_body^T (a - g)`` in the body frame, with the base acceleration ``a``
-  finite-differenced over the control period (≈ (0, 0, +9.81) m/s² at rest);
+- IMU (a rate gyro and an accelerometer, no orientation): mean body rate over the period in
+  the body frame plus bias and noise; specific force ``R_world_body^T (a - g)`` in the body
+  frame, with the base acceleration ``a`` finite-differenced over the control period
+  (≈ (0, 0, +9.81) m/s² at rest);
 - feet: normal force (N) on each foot sphere, averaged over the substeps of the period;
 - ground truth: body pose and linear velocity (world), and ``non_foot_contacts``: every robot
   link other than a foot that touched anything (floor, box, platform) during the period; in a
-  scene with a platform, ``extras["platform_rpy_rad"]`` is the plate's true (roll, pitch, yaw).
+  scene with a platform, ``extras["platform_rpy_rad"]`` is the plate's true (roll, pitch, yaw);
+- plug-ins (:mod:`sim.sensors`): the FSRs fill ``fsr_voltage_v``, the camera ``depth``.
   :meth:`SimHardware.link_positions_m`, :meth:`~SimHardware.foot_positions_m` and
   :meth:`~SimHardware.link_aabbs_m` give every link's place in the world on demand.
 
@@ -30,6 +32,7 @@ commands give identical frames, in one instance or in two.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import tempfile
@@ -54,7 +57,7 @@ from robot_core.kinematics import BodyKinematics, standing_joint_angles
 from robot_core.model import N_JOINTS, N_LEGS
 from sim.model import RobotHandles, load_robot, robot_urdf
 from sim.scenes import Box, Scene, get_scene
-from sim.sensors import DEPTH_KEY, JOINT_TORQUE_KEY, PLATFORM_RPY_KEY, SimSensor
+from sim.sensors import JOINT_TORQUE_KEY, PLATFORM_RPY_KEY, Reading, SimSensor
 from sim.world import SimWorld
 
 #: Colour of boxes dropped while the sim runs (console tool, scenarios).
@@ -87,12 +90,16 @@ class SimHardware:
         self.physics_dt_s = 1.0 / config.sim.physics_rate_hz
         self.sensors: list[SimSensor] = list(sensors)
         self._kinematics = BodyKinematics(config)
-        keys = frozenset().union(*(s.extras_keys for s in self.sensors))
+        provided: list[Reading] = [r for s in self.sensors for r in s.provides]
+        twice = sorted({r.value for r in provided if provided.count(r) > 1})
+        if twice:
+            raise ConfigError(f"more than one sim sensor plug-in fills {', '.join(twice)}")
         self._info = HardwareInfo(
             name="sim",
             control_period_s=self.period_s,
             has_ground_truth=True,
-            has_depth_camera=DEPTH_KEY in keys,
+            has_depth_camera=Reading.DEPTH in provided,
+            has_fsr=Reading.FSR_VOLTAGE in provided,
             has_foot_sensors=True,
         )
         self._tmpdir = tempfile.TemporaryDirectory(prefix="hexapod_sim_")
@@ -377,7 +384,6 @@ class SimHardware:
             joint_positions_rad=q,
             joint_velocities_rad_s=dq,
             imu=ImuReading(
-                quaternion_xyzw=quaternion,
                 angular_velocity_rad_s=(float(gyro[0]), float(gyro[1]), float(gyro[2])),
                 linear_acceleration_m_s2=(
                     float(specific_force[0]),
@@ -397,7 +403,18 @@ class SimHardware:
         if self.world.platform is not None:
             frame.extras[PLATFORM_RPY_KEY] = np.array(self.world.platform.rpy_rad())
         for sensor in self.sensors:
-            frame.extras.update(sensor.read(self, frame))
+            readings = sensor.read(self, frame)
+            frame.extras.update(readings.extras)
+            if readings.depth is not None or readings.fsr_voltage_v is not None:
+                frame = dataclasses.replace(
+                    frame,
+                    depth=readings.depth if readings.depth is not None else frame.depth,
+                    fsr_voltage_v=(
+                        readings.fsr_voltage_v
+                        if readings.fsr_voltage_v is not None
+                        else frame.fsr_voltage_v
+                    ),
+                )
         return frame
 
 

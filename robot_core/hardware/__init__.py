@@ -1,6 +1,7 @@
 """The hardware protocol robot-core drives, its typed readings and commands, the backend lookup."""
 
 from robot_core.hardware.interface import (
+    DepthImage,
     GroundTruth,
     Hardware,
     HardwareInfo,
@@ -12,6 +13,7 @@ from robot_core.hardware.interface import (
 from robot_core.hardware.registry import available_backends, create_hardware
 
 __all__ = [
+    "DepthImage",
     "GroundTruth",
     "Hardware",
     "HardwareInfo",

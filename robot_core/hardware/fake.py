@@ -4,8 +4,9 @@ Model (deliberately simple, deterministic, no physics):
 
 - joints follow their targets with a first-order lag of time constant ``JOINT_TIME_CONSTANT_S``,
   never faster than the servo's no-load speed; joint rates are the finite differences;
-- the body never moves: the IMU reads level and still (identity quaternion, zero rate,
-  specific force (0, 0, +g) in the body frame);
+- the body never moves: the IMU reads level and still (zero rate, specific force (0, 0, +g)
+  in the body frame);
+- no FSRs and no camera (``fsr_voltage_v`` and ``depth`` stay ``None``);
 - the weight ``m·g`` is shared equally among the feet whose FK height (body frame) lies within
   ``CONTACT_BAND_M`` of the lowest foot;
 - there is no ground truth (``info.has_ground_truth`` is False).
@@ -40,7 +41,6 @@ CONTACT_BAND_M = 0.005
 """Feet within this height (m) of the lowest foot carry the weight."""
 
 _LEVEL = ImuReading(
-    quaternion_xyzw=(0.0, 0.0, 0.0, 1.0),
     angular_velocity_rad_s=(0.0, 0.0, 0.0),
     linear_acceleration_m_s2=(0.0, 0.0, GRAVITY_M_S2),
 )

@@ -7,6 +7,13 @@ latest readings, while robot-core's loop paces the wall clock.
 
 Joint arrays are 18 long in the order of :mod:`robot_core.model` (leg RF RM RR LF LM LR, joint
 coxa femur tibia); per-foot arrays are 6 long in leg order.
+
+Every reading robot-core uses is a typed field of :class:`SensorFrame` (joints, IMU rates and
+specific force, foot forces, FSR voltages, depth image): a driver fills exactly these, and the
+conformance checker (tests/hardware/conformance.py) checks exactly these. The IMU is what an
+MPU-6050-class part measures — a rate gyro and an accelerometer, no orientation: robot-core
+estimates its attitude itself (:mod:`robot_core.estimation.attitude`). What only a simulator
+knows stays in :attr:`SensorFrame.ground_truth`, which robot-core's control never reads.
 """
 
 from __future__ import annotations
@@ -17,7 +24,22 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 import numpy.typing as npt
 
+# The depth frame type is perception's (pure, no hardware import), part of this contract.
+from robot_core.perception.camera_model import DepthImage
+
 FloatArray = npt.NDArray[np.float64]
+
+__all__ = [
+    "DepthImage",
+    "FloatArray",
+    "GroundTruth",
+    "Hardware",
+    "HardwareInfo",
+    "ImuReading",
+    "JointCommand",
+    "SceneEditor",
+    "SensorFrame",
+]
 
 
 @dataclass(frozen=True)
@@ -28,15 +50,22 @@ class HardwareInfo:
     control_period_s: float
     has_ground_truth: bool
     has_depth_camera: bool = False
+    """Frames carry ``SensorFrame.depth`` at the camera rate."""
     has_foot_sensors: bool = True
+    """``SensorFrame.foot_force_n`` (or the FSRs) tell a foot on the ground."""
+    has_fsr: bool = False
+    """Every frame carries ``SensorFrame.fsr_voltage_v``."""
 
 
 @dataclass(frozen=True)
 class ImuReading:
-    """Body orientation as a quaternion (x, y, z, w), angular rate in the body frame (rad/s) and
-    specific force (accelerometer, m/s², body frame; ≈ (0, 0, +9.81) when level and still)."""
+    """One sample of a 6-axis IMU (MPU-6050 class), both in the body frame (x fwd, y left, z up).
 
-    quaternion_xyzw: tuple[float, float, float, float]
+    ``angular_velocity_rad_s``: the rate gyro (rad/s), bias and noise included.
+    ``linear_acceleration_m_s2``: the accelerometer's specific force (m/s²), ≈ (0, 0, +9.81)
+    when level and still. There is deliberately no orientation: a real part does not give one.
+    """
+
     angular_velocity_rad_s: tuple[float, float, float]
     linear_acceleration_m_s2: tuple[float, float, float]
 
@@ -62,9 +91,16 @@ class SensorFrame:
     imu: ImuReading
     foot_force_n: FloatArray
     """Normal force on each foot (N), in leg order."""
+    fsr_voltage_v: FloatArray | None = None
+    """(6,) analog input (V) of each foot's FSR divider, leg order; NaN for a foot without a
+    sensor; ``None`` for a backend without FSRs (robot-core then thresholds ``foot_force_n``)."""
+    depth: DepthImage | None = None
+    """The depth image captured since the previous frame, or ``None`` (camera rate < tick)."""
     ground_truth: GroundTruth | None = None
+    """Simulator truth; only scenarios, benchmarks and the console's truth readout read it."""
     extras: dict[str, object] = field(default_factory=dict)
-    """Backend-specific readings later sensors add (depth image, FSR voltages)."""
+    """Readings only one backend has and robot-core never reads (the sim's joint torques, raw
+    FSR ADC counts, a platform's true attitude). Never the contract's readings."""
 
 
 @dataclass(frozen=True)

@@ -100,8 +100,8 @@ class CameraConfig:
 class DepthImage:
     """One depth frame: metres along the optical axis, (H, W) float32, 0 = no return.
 
-    A backend with a depth camera puts one in ``SensorFrame.extras["depth"]`` when a frame is
-    captured (at the camera rate), stamped in backend time.
+    A backend with a depth camera puts one in ``SensorFrame.depth`` when a frame is captured
+    (at the camera rate); ``stamp_s`` is the capture time in backend time (≤ the frame's stamp).
     """
 
     stamp_s: float

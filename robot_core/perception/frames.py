@@ -52,7 +52,8 @@ class BodyPose:
     """The body's pose in the world frame as mapping uses it.
 
     ``x_m, y_m, yaw_rad`` come from odometry (or ground truth), ``roll_rad, pitch_rad`` from
-    the IMU, ``z_m`` is the body height above the floor (the stance height by default).
+    robot-core's attitude estimate, ``z_m`` is the body height above the floor (the stance
+    height by default).
     """
 
     x_m: float = 0.0
@@ -63,15 +64,16 @@ class BodyPose:
     pitch_rad: float = 0.0
 
     @staticmethod
-    def from_imu(
+    def from_attitude(
         x_m: float,
         y_m: float,
         yaw_rad: float,
-        imu_quaternion_xyzw: tuple[float, float, float, float],
+        attitude_xyzw: tuple[float, float, float, float],
         body_height_m: float,
     ) -> BodyPose:
-        """Planar pose from odometry, roll and pitch from the IMU quaternion (its yaw ignored)."""
-        roll, pitch, _ = quaternion_to_rpy(imu_quaternion_xyzw)
+        """Planar pose from odometry, roll and pitch from an attitude estimate (its yaw
+        ignored: the planar yaw is odometry's)."""
+        roll, pitch, _ = quaternion_to_rpy(attitude_xyzw)
         return BodyPose(x_m, y_m, yaw_rad, body_height_m, roll, pitch)
 
     def T_level_body(self) -> RigidTransform:

@@ -22,6 +22,7 @@ import numpy.typing as npt
 from robot_core.config import RobotConfig
 from robot_core.contact import foot_contacts
 from robot_core.errors import InvalidCommand, JointLimitViolation, UnreachableTarget
+from robot_core.estimation import AttitudeEstimate, AttitudeFilter
 from robot_core.gait import (
     ZERO_TWIST,
     GaitParams,
@@ -58,8 +59,7 @@ from robot_core.modes import (
 )
 from robot_core.modes.teleop import accept
 from robot_core.navigation import Navigator
-from robot_core.odometry import Pose2, body_motion_from_feet, integrate, yaw_rate_from_imu
-from robot_core.rotations import quaternion_to_rpy
+from robot_core.odometry import Pose2, body_motion_from_feet, integrate
 from robot_core.runtime.state import build_state
 from robot_core.runtime.world_model import WorldModel
 
@@ -112,6 +112,8 @@ class RobotCore:
         self.posture: BodyPosture = NEUTRAL_POSTURE
         self.joint_targets: FloatArray = self.kinematics.ik(self.gait.feet)
         self.frame: SensorFrame | None = None
+        self.attitude_filter = AttitudeFilter(config.attitude)
+        """Robot-core's own attitude from the IMU's gyro and accelerometer (never the sim's)."""
         self._contacts_of: SensorFrame | None = None
         self._contacts_cache: tuple[bool, ...] = (True,) * 6
         self.output = ModeOutput(Twist(), "starting")
@@ -126,6 +128,8 @@ class RobotCore:
         self.gait = initial_state(self.gait_params)
         self.joint_targets = self.kinematics.ik(self.gait.feet)
         self.frame = self.hardware.reset(self.joint_targets.copy(), seed=seed)
+        self.attitude_filter.reset()
+        self._update_attitude(still=True)
         self.pose = Pose2()
         self.teleop = None
         self.deadman_tripped = False
@@ -146,6 +150,11 @@ class RobotCore:
     @property
     def now_s(self) -> float:
         return self.frame.stamp_s if self.frame is not None else 0.0
+
+    @property
+    def attitude(self) -> AttitudeEstimate:
+        """The current attitude estimate (roll, pitch from gravity; yaw from the gyro)."""
+        return self.attitude_filter.estimate
 
     @property
     def state(self) -> RobotState:
@@ -250,13 +259,28 @@ class RobotCore:
             dx, dy, dyaw = body_motion_from_feet(previous.feet, self.gait.feet, previous.stance)
         self.joint_targets = targets
         self.frame = self.hardware.step(JointCommand(now, targets.copy()))
+        still = self.modes.estop or (
+            self.gait.twist.is_zero() and not bool(np.any(self.gait.swinging))
+        )
+        attitude = self._update_attitude(still)
         if self.config.odometry.heading_source == "gyro":
-            dyaw = yaw_rate_from_imu(self.frame.imu) * self.config.gait.period_s
+            dyaw = attitude.world_yaw_rate_rad_s * self.config.gait.period_s
         self.pose = integrate(self.pose, dx, dy, dyaw)
         if self.world is not None:
-            self.world.integrate(self.frame, self.pose)
+            self.world.integrate(self.frame, self.pose, attitude)
         self._state = self._publish_state()
         return self._state
+
+    def _update_attitude(self, still: bool) -> AttitudeEstimate:
+        """Fold the current frame's IMU sample into the attitude estimate."""
+        assert self.frame is not None
+        imu = self.frame.imu
+        return self.attitude_filter.update(
+            imu.angular_velocity_rad_s,
+            imu.linear_acceleration_m_s2,
+            self.config.gait.period_s,
+            still=still,
+        )
 
     def _contacts(self) -> tuple[bool, ...]:
         """Sensed contact per foot in the current frame (computed once per frame)."""
@@ -268,8 +292,8 @@ class RobotCore:
 
     def _mode_inputs(self, teleop: Twist | None) -> ModeInputs:
         assert self.frame is not None
-        roll, pitch, _ = quaternion_to_rpy(self.frame.imu.quaternion_xyzw)
-        gyro = self.frame.imu.angular_velocity_rad_s
+        roll, pitch, _ = self.attitude.rpy_rad
+        gyro = self.attitude.rate_rad_s
         return ModeInputs(
             now_s=self.now_s,
             teleop=teleop,
@@ -342,6 +366,7 @@ class RobotCore:
             robot_id=self.config.robot_id,
             seq=self._seq,
             frame=self.frame,
+            attitude=self.attitude,
             gait=self.gait,
             pose=self.pose,
             mode=self.modes.mode,

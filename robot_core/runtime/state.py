@@ -8,6 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 from robot_core.contact import fsr_voltages
+from robot_core.estimation import AttitudeEstimate
 from robot_core.gait import GaitState, Twist
 from robot_core.hardware import SensorFrame
 from robot_core.messages import (
@@ -37,6 +38,7 @@ def build_state(
     robot_id: str,
     seq: int,
     frame: SensorFrame,
+    attitude: AttitudeEstimate,
     gait: GaitState,
     pose: Pose2,
     mode: Mode,
@@ -48,7 +50,8 @@ def build_state(
     modes: tuple[ModeAvailability, ...],
     contacts: tuple[bool, ...],
 ) -> RobotState:
-    roll, pitch, yaw = quaternion_to_rpy(frame.imu.quaternion_xyzw)
+    # The IMU block reports robot-core's estimate; only pose_truth is the simulator's truth.
+    roll, pitch, yaw = attitude.rpy_rad
     volts = fsr_voltages(frame)
     fsr = () if volts is None else tuple(round(float(v), 4) for v in np.nan_to_num(volts))
     truth = frame.ground_truth

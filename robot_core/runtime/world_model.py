@@ -16,6 +16,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
+from robot_core.estimation import AttitudeEstimate
 from robot_core.hardware import SensorFrame
 from robot_core.mapping import OCCUPANCY_GRID, DepthMapper, PerceptionConfig
 from robot_core.mapping.pipeline import FrameReport
@@ -26,16 +27,12 @@ from robot_core.rotations import quaternion_to_rpy
 
 log = logging.getLogger(__name__)
 
-DEPTH_KEY = "depth"
-
 
 def depth_of(frame: SensorFrame) -> npt.NDArray[np.float32] | None:
     """The depth image (H, W) in metres in this frame, or None when no new image came."""
-    raw = frame.extras.get(DEPTH_KEY)
-    if raw is None:
+    if frame.depth is None:
         return None
-    depth = getattr(raw, "depth_m", raw)
-    return np.asarray(depth, dtype=np.float32)
+    return np.asarray(frame.depth.depth_m, dtype=np.float32)
 
 
 class WorldModel:
@@ -64,24 +61,28 @@ class WorldModel:
         self.last_report = None
         self._plan_cache = None
 
-    def pose_for(self, frame: SensorFrame, odom: Pose2) -> BodyPose:
+    def pose_for(self, frame: SensorFrame, odom: Pose2, attitude: AttitudeEstimate) -> BodyPose:
+        """The camera's body pose: odometry's x, y, yaw and the estimated roll and pitch (or,
+        with ``use_ground_truth``, the simulator's true pose — a sim-only comparison)."""
         truth = frame.ground_truth
         if self.use_ground_truth and truth is not None:
             roll, pitch, yaw = quaternion_to_rpy(truth.quaternion_xyzw)
             x, y, z = truth.position_m
             return BodyPose(x, y, yaw, z, roll, pitch)
-        return BodyPose.from_imu(
-            odom.x_m, odom.y_m, odom.yaw_rad, frame.imu.quaternion_xyzw, self.body_height_m
+        return BodyPose.from_attitude(
+            odom.x_m, odom.y_m, odom.yaw_rad, attitude.quaternion_xyzw, self.body_height_m
         )
 
-    def integrate(self, frame: SensorFrame, odom: Pose2) -> FrameReport | None:
+    def integrate(
+        self, frame: SensorFrame, odom: Pose2, attitude: AttitudeEstimate
+    ) -> FrameReport | None:
         """Fold the frame's depth image, if it has one, into the map."""
         depth = depth_of(frame)
         if depth is None:
             return None
         self.frames += 1
         try:
-            report = self.mapper.process(depth, self.pose_for(frame, odom))
+            report = self.mapper.process(depth, self.pose_for(frame, odom, attitude))
         except ValueError as exc:
             self.bad_frames += 1
             log.warning("depth frame skipped: %s", exc)

@@ -2,28 +2,33 @@
 
 Each check takes a factory that builds a fresh backend and the config it was built with; a
 check closes what it opens. ``CHECKS`` lists them for parametrized tests.
+
+The sensor checks read the frames through robot-core's own readers (``depth_of``,
+``fsr_voltages``, the attitude filter's inputs), so a backend passes only if robot-core gets
+its readings: a driver that puts its depth image anywhere but ``SensorFrame.depth`` fails.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 
 import numpy as np
 
 from robot_core.config import RobotConfig
-from robot_core.hardware import Hardware, JointCommand, SensorFrame
+from robot_core.contact import fsr_voltages
+from robot_core.hardware import DepthImage, Hardware, JointCommand, SensorFrame
 from robot_core.kinematics import BodyKinematics, BodyPosture, standing_joint_angles
 from robot_core.model import LEG_NAMES
+from robot_core.runtime.world_model import depth_of
 
 Factory = Callable[[], Hardware]
 
-# Extras keys of the optional sensors (the sim's names are the contract; a real driver uses
-# the same strings). Spelled out here so this checker imports no backend.
-FSR_VOLTAGE_KEY = "fsr_voltage_v"
-FSR_ADC_KEY = "fsr_adc"
-DEPTH_KEY = "depth_m"
-DEPTH_STAMP_KEY = "depth_stamp_s"
+CONTRACT_FIELDS = frozenset(f.name for f in dataclasses.fields(SensorFrame)) - {"extras"}
+"""The typed readings; an extras key shadowing one (or its old ``depth_m`` spelling) means a
+backend put a contract reading where robot-core does not look."""
+SHADOW_KEYS = CONTRACT_FIELDS | {"depth_m", "depth_stamp_s", "depth_image"}
 
 TRACK_STEPS = 20
 """Control periods (0.5 s at 40 Hz) a backend gets to reach a small posture change."""
@@ -38,14 +43,12 @@ def _check_frame(frame: SensorFrame) -> None:
     for array in (frame.joint_positions_rad, frame.joint_velocities_rad_s, frame.foot_force_n):
         assert np.all(np.isfinite(array))
     assert np.all(frame.foot_force_n >= 0.0)
-    values = (
-        *frame.imu.quaternion_xyzw,
-        *frame.imu.angular_velocity_rad_s,
-        *frame.imu.linear_acceleration_m_s2,
-    )
-    assert len(values) == 10 and all(math.isfinite(v) for v in values)
-    assert abs(np.linalg.norm(frame.imu.quaternion_xyzw) - 1.0) < 1e-6
+    values = (*frame.imu.angular_velocity_rad_s, *frame.imu.linear_acceleration_m_s2)
+    assert len(values) == 6 and all(math.isfinite(v) for v in values)
+    assert not hasattr(frame.imu, "quaternion_xyzw"), "the IMU gives rates and forces only"
     assert math.isfinite(frame.stamp_s)
+    shadowed = SHADOW_KEYS & set(frame.extras)
+    assert not shadowed, f"contract readings in extras, where robot-core never looks: {shadowed}"
 
 
 def _posed(config: RobotConfig) -> np.ndarray:
@@ -155,6 +158,12 @@ def check_deterministic(factory: Factory, config: RobotConfig) -> None:
             assert np.array_equal(fa.joint_velocities_rad_s, fb.joint_velocities_rad_s)
             assert np.array_equal(fa.foot_force_n, fb.foot_force_n)
             assert fa.imu == fb.imu
+            assert (fa.depth is None) == (fb.depth is None)
+            if fa.depth is not None and fb.depth is not None:
+                assert fa.depth.stamp_s == fb.depth.stamp_s
+                assert np.array_equal(fa.depth.depth_m, fb.depth.depth_m)
+            if fa.fsr_voltage_v is not None or fb.fsr_voltage_v is not None:
+                assert np.array_equal(fa.fsr_voltage_v, fb.fsr_voltage_v, equal_nan=True)
             assert fa.ground_truth == fb.ground_truth
             assert sorted(fa.extras) == sorted(fb.extras)
             for key, value in fa.extras.items():
@@ -162,32 +171,38 @@ def check_deterministic(factory: Factory, config: RobotConfig) -> None:
                     assert np.array_equal(value, fb.extras[key], equal_nan=True), key
 
 
-def check_extras_contract(factory: Factory, config: RobotConfig) -> None:
-    """The optional sensors, when a backend has them: FSR voltages and counts per foot
-    (standing feet above the contact threshold), and depth frames at the camera rate."""
+def check_sensor_contract(factory: Factory, config: RobotConfig) -> None:
+    """The optional sensors, read as robot-core reads them: FSR voltages per foot in every
+    frame of a backend with ``info.has_fsr`` (standing feet above the contact threshold, NaN
+    for a foot without a sensor), and depth images at the camera rate for one with
+    ``info.has_depth_camera`` — and neither for a backend that does not claim them."""
     hw = factory()
     try:
         q = standing_joint_angles(config)
         frames = [hw.reset(q, seed=0)]
         frames += [hw.step(JointCommand(0.0, q)) for _ in range(8)]
+        fitted = np.array([leg in config.fsr.legs for leg in LEG_NAMES])
         for frame in frames:
-            if FSR_VOLTAGE_KEY in frame.extras:
-                volts = np.asarray(frame.extras[FSR_VOLTAGE_KEY])
-                counts = np.asarray(frame.extras[FSR_ADC_KEY])
-                assert volts.shape == (6,) and counts.shape == (6,)
-                fitted = np.array([leg in config.fsr.legs for leg in LEG_NAMES])
-                assert np.all(volts[fitted] > config.fsr.contact_threshold_v)
-                assert np.all(np.isnan(volts[~fitted]))
-        depth_frames = [f for f in frames if DEPTH_KEY in f.extras]
+            volts = fsr_voltages(frame)
+            if not hw.info.has_fsr:
+                assert volts is None, "FSR voltages from a backend that says it has no FSRs"
+                continue
+            assert volts is not None, "a backend with FSRs sent a frame without fsr_voltage_v"
+            assert np.all(volts[fitted] > config.fsr.contact_threshold_v)
+            assert np.all(np.isnan(volts[~fitted]))
+        depth_frames = [f for f in frames if depth_of(f) is not None]
         if not hw.info.has_depth_camera:
-            assert not depth_frames
+            assert not depth_frames, "depth images from a backend without a depth camera"
             return
-        assert depth_frames, "a depth camera delivered no frame in 0.2 s"
+        assert depth_frames, "a depth camera delivered no SensorFrame.depth in 0.2 s"
+        assert frames[0].depth is not None, "the reset frame carries no depth image"
         for frame in depth_frames:
-            depth = frame.extras[DEPTH_KEY]
+            assert isinstance(frame.depth, DepthImage)
+            depth = frame.depth.depth_m
             assert isinstance(depth, np.ndarray) and depth.ndim == 2
             assert depth.dtype == np.float32 and np.all(np.isfinite(depth)) and depth.min() >= 0
-            stamp = frame.extras[DEPTH_STAMP_KEY]
+            assert depth.size > 0
+            stamp = frame.depth.stamp_s
             assert isinstance(stamp, float) and stamp <= frame.stamp_s + 1e-9
     finally:
         hw.close()
@@ -201,5 +216,5 @@ CHECKS: tuple[Callable[[Factory, RobotConfig], None], ...] = (
     check_rejects_bad_commands,
     check_close_idempotent,
     check_deterministic,
-    check_extras_contract,
+    check_sensor_contract,
 )

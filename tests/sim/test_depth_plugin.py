@@ -11,9 +11,9 @@ from robot_core.config import RobotConfig
 from robot_core.hardware import JointCommand
 from robot_core.kinematics import standing_joint_angles
 from robot_core.perception import CameraConfig, DepthImage, depth_to_points
-from sim import DEPTH_KEY, DEPTH_STAMP_KEY, Box, create_hardware, get_scene
+from sim import Box, create_hardware, get_scene
 from sim.camera import DepthEffects
-from sim.depth import DEPTH_IMAGE_KEY, DepthSensor
+from sim.depth import DepthSensor
 
 CONFIG = RobotConfig()
 Q = standing_joint_angles(CONFIG)
@@ -30,32 +30,30 @@ def test_frames_come_at_10_hz_with_their_stamps() -> None:
         assert sim.info.has_depth_camera
         frames = [sim.reset(Q, seed=0)]
         frames += [sim.step(JointCommand(0.0, Q)) for _ in range(40)]
-        with_depth = [i for i, f in enumerate(frames) if DEPTH_KEY in f.extras]
+        with_depth = [i for i, f in enumerate(frames) if f.depth is not None]
         assert with_depth == list(range(0, 41, 4))  # the reset frame, then every 4th tick
         for i in with_depth:
-            extras = frames[i].extras
-            depth = extras[DEPTH_KEY]
+            image = frames[i].depth
+            assert isinstance(image, DepthImage)
+            depth = image.depth_m
             assert depth.shape == (60, 80) and depth.dtype == np.float32
             assert np.all(np.isfinite(depth)) and depth.min() >= 0.0
-            assert extras[DEPTH_STAMP_KEY] == pytest.approx(frames[i].stamp_s)
-            image = extras[DEPTH_IMAGE_KEY]
-            assert isinstance(image, DepthImage) and image.depth_m is depth
+            assert image.stamp_s == pytest.approx(frames[i].stamp_s)
         for f in frames:
-            if DEPTH_KEY not in f.extras:
-                assert DEPTH_STAMP_KEY not in f.extras and DEPTH_IMAGE_KEY not in f.extras
+            assert not {"depth", "depth_m", "depth_stamp_s"} & set(f.extras)
 
 
 def test_camera_off_has_no_depth() -> None:
     with create_hardware(CONFIG, camera=False) as sim:
         assert not sim.info.has_depth_camera
-        assert DEPTH_KEY not in sim.reset(Q).extras
+        assert sim.reset(Q).depth is None
 
 
 def test_the_obstacle_box_is_seen_where_it_is() -> None:
     box = get_scene("obstacle-box").boxes[0]
     near_face_x = box.center_m[0] - box.size_m[0] / 2
     with create_hardware(CONFIG, scene="obstacle-box", camera_config=SMALL) as sim:
-        depth = sim.reset(Q, seed=0).extras[DEPTH_KEY]
+        depth = sim.reset(Q, seed=0).depth.depth_m
         pts = _world_points(sim, depth, SMALL)
         on_face = pts[pts[:, 2] > 0.03]  # above the floor: only the box is there
         assert len(on_face) > 50
@@ -73,7 +71,7 @@ def test_shiny_boxes_return_nothing_also_when_added_at_runtime() -> None:
         boxes=(dataclasses.replace(get_scene("obstacle-box").boxes[0], shiny=True),),
     )
     with create_hardware(CONFIG, scene=scene, camera_config=SMALL) as sim:
-        depth = sim.reset(Q, seed=0).extras[DEPTH_KEY]
+        depth = sim.reset(Q, seed=0).depth.depth_m
         pts = _world_points(sim, depth, SMALL)
         assert (pts[:, 2] > 0.03).sum() == 0  # the floor is seen, the box is not
         assert len(pts) > 100
@@ -81,9 +79,9 @@ def test_shiny_boxes_return_nothing_also_when_added_at_runtime() -> None:
         sim.world.add_box(Box("mirror", (1.5, 0.0, 0.15), (0.3, 0.3, 0.3), shiny=True))
         sim.world.add_box(Box("crate", (1.5, 0.5, 0.15), (0.3, 0.3, 0.3)))
         frame = sim.step(JointCommand(0.0, Q))
-        while DEPTH_KEY not in frame.extras:
+        while frame.depth is None:
             frame = sim.step(JointCommand(0.0, Q))
-        pts = _world_points(sim, frame.extras[DEPTH_KEY], SMALL)
+        pts = _world_points(sim, frame.depth.depth_m, SMALL)
         high = pts[pts[:, 2] > 0.03]
         assert len(high) > 10 and high[:, 1].min() > 0.3  # only the crate, not the mirror
 
@@ -91,7 +89,7 @@ def test_shiny_boxes_return_nothing_also_when_added_at_runtime() -> None:
 def test_shiny_floor_leaves_only_obstacles() -> None:
     scene = dataclasses.replace(get_scene("obstacle-box"), name="shiny-floor", shiny_floor=True)
     with create_hardware(CONFIG, scene=scene, camera_config=SMALL) as sim:
-        depth = sim.reset(Q, seed=0).extras[DEPTH_KEY]
+        depth = sim.reset(Q, seed=0).depth.depth_m
         pts = _world_points(sim, depth, SMALL)
         assert len(pts) > 50 and pts[:, 2].min() > 0.0
 
@@ -106,7 +104,7 @@ def test_noisy_depth_follows_the_seed() -> None:
             sim.reset(Q, seed=seed)
             for _ in range(4):
                 frame = sim.step(JointCommand(0.0, Q))
-            return frame.extras[DEPTH_KEY]
+            return frame.depth.depth_m
 
     a, b, c = first_depth(1), first_depth(1), first_depth(2)
     np.testing.assert_array_equal(a, b)

@@ -12,7 +12,7 @@ from robot_core.errors import ConfigError
 from robot_core.hardware import JointCommand
 from robot_core.kinematics import standing_joint_angles
 from robot_core.model import Leg
-from sim import FSR_ADC_KEY, FSR_VOLTAGE_KEY, create_hardware
+from sim import FSR_ADC_KEY, create_hardware
 from sim.fsr import (
     adc_counts,
     counts_to_voltage_v,
@@ -97,13 +97,13 @@ def test_plugin_reads_standing_feet_high_and_a_lifted_foot_low() -> None:
     with create_hardware(CONFIG, camera=False, seed=0) as sim:
         assert sim.info.has_foot_sensors
         frame = sim.reset(q, seed=0)
-        v, counts = frame.extras[FSR_VOLTAGE_KEY], frame.extras[FSR_ADC_KEY]
+        v, counts = frame.fsr_voltage_v, frame.extras[FSR_ADC_KEY]
         assert v.shape == (6,) and counts.shape == (6,) and counts.dtype == np.int64
         assert np.all(v > 0.8), v  # ≈ 0.95 V at ≈ 2.9 N
         np.testing.assert_allclose(v, counts * FSR.adc_reference_v / FSR.adc_max_counts)
         for _ in range(20):
             frame = sim.step(JointCommand(0.0, lifted))
-        v = frame.extras[FSR_VOLTAGE_KEY]
+        v = frame.fsr_voltage_v
         assert frame.foot_force_n[Leg.RM] == 0.0
         assert v[Leg.RM] < THRESHOLD / 5, v
         others = np.delete(v, Leg.RM)
@@ -127,4 +127,4 @@ def test_only_fitted_feet_read_and_noise_follows_the_seed() -> None:
     assert np.all(fitted > 1000)
     assert np.all(np.delete(a[0], [Leg.RF, Leg.LF]) == -1)
     with create_hardware(config, camera=False, fsr=False) as sim:
-        assert FSR_VOLTAGE_KEY not in sim.reset(q).extras
+        assert sim.reset(q).fsr_voltage_v is None

@@ -1,0 +1,223 @@
+"""Robot-core's own attitude estimate from a rate gyro and an accelerometer (no magnetometer).
+
+A nonlinear complementary filter on SO(3) (Mahony, Hamel & Pflimlin, IEEE TAC 2008, "explicit
+complementary filter"): the gyro is integrated for the fast motion; the accelerometer's
+direction, which at low frequency is gravity, pulls roll and pitch back with gain ``kp`` and
+an integral term ``ki`` learns the gyro bias about the two horizontal axes. Yaw has no
+absolute reference, so it is the integral of the bias-corrected gyro.
+
+Two guards keep the accelerometer honest on a walking robot:
+
+- its correction is weighted by how close ``|a|`` is to g (full weight within
+  ``accel_trust_band_m_s2``, none beyond twice that), so foot impacts and body accelerations
+  do not tilt the estimate;
+- the yaw-axis bias, which the accelerometer cannot see, is learnt only while the robot is
+  known to be still (the caller says so: gait idle, no command) and the gyro agrees
+  (``|ω − b̂| < still_rate_rad_s``) — the "zero-rate update" of an MPU-6050 driver calibrating
+  at rest.
+
+Frames: body x forward, y left, z up; the quaternion is ``q_world_body`` as (x, y, z, w), the
+order of :mod:`robot_core.rotations`. Pure: no time source, no I/O; the caller passes ``dt_s``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from robot_core.errors import ConfigError
+from robot_core.rotations import quaternion_to_rpy
+
+GRAVITY_M_S2 = 9.81
+
+Vec3 = tuple[float, float, float]
+Quat = tuple[float, float, float, float]
+
+
+@dataclass(frozen=True)
+class AttitudeConfig:
+    """Gains and guards of :class:`AttitudeFilter` (the defaults are tuned for the 40 Hz tick
+    and an MPU-6050-class part; see docs/sim.md "Sensors")."""
+
+    kp_per_s: float = 1.0
+    """Proportional gain of the gravity correction (1/s): roll/pitch follow the accelerometer
+    with a time constant ≈ 1/kp (1 s) and the gyro above that."""
+    ki_per_s2: float = 0.25
+    """Integral gain (1/s²) learning the gyro bias about the horizontal axes; kp² = 4 ki
+    makes the tilt loop critically damped (a double pole at kp/2: 2 s)."""
+    accel_trust_band_m_s2: float = 0.5
+    """``||a| − g|`` below which the accelerometer is fully trusted; none beyond twice it."""
+    still_rate_rad_s: float = 0.02
+    """Largest bias-corrected rate (rad/s) at which a still robot learns its gyro bias."""
+    still_time_constant_s: float = 1.0
+    """Time constant (s) of the at-rest bias learning (all three axes)."""
+    max_bias_rad_s: float = 0.05
+    """The bias estimate is clamped to ±this (rad/s, ≈ 3 °/s; MPU-6050 ZRO is ±20 °/s
+    uncalibrated, a few tenths of °/s after factory trim)."""
+
+    def __post_init__(self) -> None:
+        for name in ("kp_per_s", "ki_per_s2", "still_rate_rad_s", "max_bias_rad_s"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ConfigError(f"attitude.{name} must be finite and >= 0, not {value}")
+        for name in ("accel_trust_band_m_s2", "still_time_constant_s"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ConfigError(f"attitude.{name} must be finite and > 0, not {value}")
+
+
+@dataclass(frozen=True)
+class AttitudeEstimate:
+    """The filter's state after an update."""
+
+    quaternion_xyzw: Quat
+    """Estimated ``q_world_body`` (x, y, z, w); yaw relative to the heading at the first
+    sample."""
+    gyro_bias_rad_s: Vec3
+    """Estimated gyro bias (body frame, rad/s)."""
+    rate_rad_s: Vec3
+    """Bias-corrected body rate (rad/s, body frame) of the last sample."""
+
+    @property
+    def rpy_rad(self) -> tuple[float, float, float]:
+        return quaternion_to_rpy(self.quaternion_xyzw)
+
+    @property
+    def world_yaw_rate_rad_s(self) -> float:
+        """Rate of turn about the world's vertical (rad/s) of the bias-corrected gyro."""
+        x, y, z, w = self.quaternion_xyzw
+        # Third row of R_world_body: the world z axis in body coordinates.
+        r20 = 2.0 * (x * z - w * y)
+        r21 = 2.0 * (y * z + w * x)
+        r22 = 1.0 - 2.0 * (x * x + y * y)
+        gx, gy, gz = self.rate_rad_s
+        return r20 * gx + r21 * gy + r22 * gz
+
+
+LEVEL = AttitudeEstimate((0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+
+
+def quaternion_from_gravity(accel_m_s2: Vec3) -> Quat:
+    """The attitude with zero yaw whose body-frame "up" is the measured specific force."""
+    ax, ay, az = accel_m_s2
+    roll = math.atan2(ay, az)
+    pitch = math.atan2(-ax, math.hypot(ay, az))
+    cr, sr = math.cos(roll / 2.0), math.sin(roll / 2.0)
+    cp, sp = math.cos(pitch / 2.0), math.sin(pitch / 2.0)
+    # q = qz(0) · qy(pitch) · qx(roll)
+    return (sr * cp, cr * sp, -sr * sp, cr * cp)
+
+
+def _accel_weight(norm_m_s2: float, band_m_s2: float) -> float:
+    off = abs(norm_m_s2 - GRAVITY_M_S2)
+    if off <= band_m_s2:
+        return 1.0
+    return max(0.0, 2.0 - off / band_m_s2)
+
+
+def _clamp(v: float, limit: float) -> float:
+    return max(-limit, min(limit, v))
+
+
+def attitude_step(
+    estimate: AttitudeEstimate,
+    gyro_rad_s: Vec3,
+    accel_m_s2: Vec3,
+    dt_s: float,
+    config: AttitudeConfig,
+    still: bool = False,
+) -> AttitudeEstimate:
+    """One filter update with a gyro and accelerometer sample taken ``dt_s`` after the last.
+
+    ``still``: the caller knows the body is not meant to move (gait idle, nothing commanded);
+    the gyro bias is then also learnt from the rate itself. Non-finite samples leave the
+    estimate as it was (a dropped sample is not a reason to stop the loop).
+    """
+    if not (math.isfinite(dt_s) and dt_s > 0.0):
+        raise ValueError(f"attitude update needs a finite dt_s > 0, not {dt_s}")
+    if not all(math.isfinite(v) for v in (*gyro_rad_s, *accel_m_s2)):
+        return estimate
+    x, y, z, w = estimate.quaternion_xyzw
+    bx, by, bz = estimate.gyro_bias_rad_s
+    gx, gy, gz = gyro_rad_s
+    # Gravity direction the estimate predicts in the body frame (world z in body coordinates).
+    vx = 2.0 * (x * z - w * y)
+    vy = 2.0 * (y * z + w * x)
+    vz = 1.0 - 2.0 * (x * x + y * y)
+    ax, ay, az = accel_m_s2
+    norm = math.sqrt(ax * ax + ay * ay + az * az)
+    ex = ey = ez = 0.0
+    if norm > 1e-6:
+        k = _accel_weight(norm, config.accel_trust_band_m_s2) / norm
+        ax, ay, az = ax * k, ay * k, az * k
+        # Error: measured × predicted "up" (a rotation that brings the prediction onto it).
+        ex = ay * vz - az * vy
+        ey = az * vx - ax * vz
+        ez = ax * vy - ay * vx
+    limit = config.max_bias_rad_s
+    bx = _clamp(bx - config.ki_per_s2 * ex * dt_s, limit)
+    by = _clamp(by - config.ki_per_s2 * ey * dt_s, limit)
+    bz = _clamp(bz - config.ki_per_s2 * ez * dt_s, limit)
+    if still:
+        rx, ry, rz = gx - bx, gy - by, gz - bz
+        if math.sqrt(rx * rx + ry * ry + rz * rz) < config.still_rate_rad_s:
+            alpha = min(1.0, dt_s / config.still_time_constant_s)
+            bx = _clamp(bx + alpha * rx, limit)
+            by = _clamp(by + alpha * ry, limit)
+            bz = _clamp(bz + alpha * rz, limit)
+    rate = (gx - bx, gy - by, gz - bz)
+    wx = rate[0] + config.kp_per_s * ex
+    wy = rate[1] + config.kp_per_s * ey
+    wz = rate[2] + config.kp_per_s * ez
+    # q ← q ⊗ exp(ω dt / 2), exact for a constant rate over the step.
+    angle = math.sqrt(wx * wx + wy * wy + wz * wz) * dt_s
+    if angle > 1e-12:
+        s = math.sin(angle / 2.0) / (angle / dt_s)
+        c = math.cos(angle / 2.0)
+    else:
+        s, c = dt_s / 2.0, 1.0
+    dx, dy, dz, dw = wx * s, wy * s, wz * s, c
+    nx = w * dx + x * dw + y * dz - z * dy
+    ny = w * dy - x * dz + y * dw + z * dx
+    nz = w * dz + x * dy - y * dx + z * dw
+    nw = w * dw - x * dx - y * dy - z * dz
+    n = math.sqrt(nx * nx + ny * ny + nz * nz + nw * nw)
+    return AttitudeEstimate((nx / n, ny / n, nz / n, nw / n), (bx, by, bz), rate)
+
+
+class AttitudeFilter:
+    """:func:`attitude_step` with its state: what robot-core's tick owns."""
+
+    def __init__(self, config: AttitudeConfig | None = None) -> None:
+        self.config = config if config is not None else AttitudeConfig()
+        self.estimate = LEVEL
+        self._started = False
+
+    def reset(self) -> None:
+        """Forget everything; the next sample initialises roll and pitch from gravity."""
+        self.estimate = LEVEL
+        self._started = False
+
+    def update(
+        self, gyro_rad_s: Vec3, accel_m_s2: Vec3, dt_s: float, still: bool = False
+    ) -> AttitudeEstimate:
+        if not self._started:
+            if all(math.isfinite(v) for v in accel_m_s2) and any(accel_m_s2):
+                q = quaternion_from_gravity(accel_m_s2)
+                self.estimate = AttitudeEstimate(q, self.estimate.gyro_bias_rad_s, (0.0, 0.0, 0.0))
+                self._started = True
+            return self.estimate
+        self.estimate = attitude_step(
+            self.estimate, gyro_rad_s, accel_m_s2, dt_s, self.config, still
+        )
+        return self.estimate
+
+
+__all__ = [
+    "LEVEL",
+    "AttitudeConfig",
+    "AttitudeEstimate",
+    "AttitudeFilter",
+    "attitude_step",
+    "quaternion_from_gravity",
+]
