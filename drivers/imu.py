@@ -1,9 +1,9 @@
 """An MPU-6050-class IMU over I²C (smbus2): gyro in rad/s, accelerometer in m/s², body frame.
 
-The part gives rates and specific force, not an orientation: :func:`tilt_quaternion` derives
-roll and pitch from gravity (yaw 0) for the contract's quaternion, which is right only when
-the body is not accelerating. The mounting is assumed axis-aligned with the body frame
-(x forward, y left, z up); ``gyro_bias_rad_s`` is subtracted (measure it at rest).
+The part gives rates and specific force, not an orientation (robot-core estimates its
+attitude itself, :mod:`robot_core.estimation.attitude`). The mounting is assumed
+axis-aligned with the body frame (x forward, y left, z up); ``gyro_bias_rad_s`` is
+subtracted (measure it at rest).
 """
 
 from __future__ import annotations
@@ -41,15 +41,6 @@ class I2cBus(Protocol):
 def _s16(hi: int, lo: int) -> int:
     v = hi << 8 | lo
     return v - 0x10000 if v & 0x8000 else v
-
-
-def tilt_quaternion(ax: float, ay: float, az: float) -> tuple[float, float, float, float]:
-    """(x, y, z, w) of roll and pitch from a specific-force reading (yaw 0)."""
-    roll = math.atan2(ay, az)
-    pitch = math.atan2(-ax, math.hypot(ay, az))
-    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
-    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
-    return (sr * cp, cr * sp, -sr * sp, cr * cp)
 
 
 class Mpu6050:
@@ -99,7 +90,6 @@ class Mpu6050:
             for i, b in zip((8, 10, 12), self.gyro_bias_rad_s, strict=True)
         ]
         return ImuReading(
-            quaternion_xyzw=tilt_quaternion(a[0], a[1], a[2]),
             angular_velocity_rad_s=(g[0], g[1], g[2]),
             linear_acceleration_m_s2=(a[0], a[1], a[2]),
         )

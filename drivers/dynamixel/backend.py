@@ -42,6 +42,7 @@ from drivers.imu import GRAVITY_M_S2, Mpu6050
 from robot_core.config import RobotConfig
 from robot_core.errors import HardwareError
 from robot_core.hardware import (
+    DepthImage,
     HardwareHealth,
     HardwareInfo,
     ImuReading,
@@ -55,16 +56,13 @@ from robot_core.model import JOINT_NAMES, N_JOINTS, N_LEGS
 
 log = logging.getLogger(__name__)
 
-FSR_VOLTAGE_KEY = "fsr_voltage_v"
 FSR_ADC_KEY = "fsr_adc"
+"""Extras key of the raw ADC counts (robot-core reads the typed ``fsr_voltage_v``)."""
 CONTACT_BAND_M = 0.005
 START_PING_TRIES = 3
 """A servo is missing at start when this many pings in a row go unanswered."""
 SPEED_MARGIN = 1.5
 """Moving speed = this × the goal's change per period, so a servo keeps up with its goal."""
-
-DEPTH_KEY = "depth_m"
-DEPTH_STAMP_KEY = "depth_stamp_s"
 
 
 class DepthSource(Protocol):
@@ -77,7 +75,7 @@ class DepthSource(Protocol):
     def close(self) -> None: ...
 
 
-_LEVEL = ImuReading((0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0), (0.0, 0.0, GRAVITY_M_S2))
+_LEVEL = ImuReading((0.0, 0.0, 0.0), (0.0, 0.0, GRAVITY_M_S2))
 
 
 class DynamixelHardware:
@@ -107,6 +105,7 @@ class DynamixelHardware:
             has_ground_truth=False,
             has_depth_camera=camera is not None,
             has_foot_sensors=foot_sensors is not None,
+            has_fsr=foot_sensors is not None,
         )
         self._kinematics = BodyKinematics(config)
         ids = calibration.ids
@@ -288,20 +287,22 @@ class DynamixelHardware:
         signs = np.array([s.direction for s in self.calibration.servos])
         dq = signs * np.array([t.speed_units for t in telemetry]) * RAD_S_PER_SPEED_UNIT
         extras: dict[str, object] = {}
+        volts = None
         if self.foot_sensors is not None:
             feet = self.foot_sensors.read()
-            force = feet.force_n
-            extras = {FSR_VOLTAGE_KEY: feet.voltage_v, FSR_ADC_KEY: feet.counts}
+            force, volts = feet.force_n, feet.voltage_v
+            extras = {FSR_ADC_KEY: feet.counts}
         else:
             force = self._estimated_forces(q)
         stamp_s = self._steps * self.period_s
-        extras.update(self._depth(stamp_s))
         return SensorFrame(
             stamp_s=stamp_s,
             joint_positions_rad=q,
             joint_velocities_rad_s=dq,
             imu=self.imu.read() if self.imu is not None else _LEVEL,
             foot_force_n=force,
+            fsr_voltage_v=volts,
+            depth=self._depth(stamp_s),
             extras=extras,
             health=HardwareHealth(
                 faults=self.faults.faults,
@@ -309,15 +310,15 @@ class DynamixelHardware:
             ),
         )
 
-    def _depth(self, stamp_s: float) -> dict[str, object]:
+    def _depth(self, stamp_s: float) -> DepthImage | None:
         """A new camera frame, stamped in backend time (its age subtracted from now)."""
         latest = self.camera.latest() if self.camera is not None else None
         if latest is None or latest[1] == self._last_depth_capture:
-            return {}
+            return None
         depth, captured = latest
         self._last_depth_capture = captured
         age_s = max(0.0, time.monotonic() - captured)
-        return {DEPTH_KEY: depth, DEPTH_STAMP_KEY: stamp_s - age_s}
+        return DepthImage(stamp_s=stamp_s - age_s, depth_m=depth)
 
     def _estimated_forces(self, q: FloatArray) -> FloatArray:
         z = self._kinematics.fk(q)[:, 2]

@@ -2,6 +2,7 @@
 
 from robot_core.hardware.health import FaultKind, HardwareHealth, ServoFault
 from robot_core.hardware.interface import (
+    DepthImage,
     GroundTruth,
     Hardware,
     HardwareInfo,
@@ -13,6 +14,7 @@ from robot_core.hardware.interface import (
 from robot_core.hardware.registry import available_backends, create_hardware
 
 __all__ = [
+    "DepthImage",
     "FaultKind",
     "GroundTruth",
     "Hardware",
