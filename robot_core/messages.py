@@ -214,6 +214,13 @@ class RobotState(Message, frozen=True, kw_only=True):
     """Mode 3's moving state per leg (0–3, thesis Fig. 3.19) while it swings; −1 on the ground."""
     tilt_deg: float = 0.0
     """Body tilt from the IMU (angle between body z and world z)."""
+    faults: tuple[str, ...] = ()
+    """Hardware faults present now, each naming the servo: "servo 14 (RM_coxa): overheating".
+    While any is present the e-stop is engaged and cannot be released."""
+    battery_v: float | None = None
+    """Supply voltage measured by the servos (V); None where nothing measures it (sim)."""
+    battery_low: bool = False
+    """Below ``battery.low_v``: the robot sits down and refuses to walk (``mode_status`` says)."""
 
 
 class Event(Message, frozen=True, kw_only=True):

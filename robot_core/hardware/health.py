@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import Enum
+from typing import Protocol, runtime_checkable
 
 from robot_core.model import JOINT_NAMES
 
@@ -45,3 +46,10 @@ class HardwareHealth:
 
     faults: tuple[ServoFault, ...] = ()
     battery_v: float | None = None
+
+
+@runtime_checkable
+class TorqueControl(Protocol):
+    """A backend whose servos' torque robot-core can switch (policy on a latched e-stop)."""
+
+    def set_torque(self, enabled: bool) -> None: ...

@@ -34,6 +34,7 @@ from robot_core.gait import (
 )
 from robot_core.hardware import Hardware, JointCommand, SceneEditor, SensorFrame
 from robot_core.hardware.commands import checked_positions
+from robot_core.hardware.health import TorqueControl
 from robot_core.kinematics import NEUTRAL_POSTURE, BodyKinematics, BodyPosture
 from robot_core.messages import (
     MODE_BUTTONS,
@@ -60,6 +61,7 @@ from robot_core.modes import (
 from robot_core.modes.teleop import accept
 from robot_core.navigation import Navigator
 from robot_core.odometry import Pose2, body_motion_from_feet, integrate
+from robot_core.runtime.guard import HealthGuard
 from robot_core.runtime.state import build_state
 from robot_core.runtime.world_model import WorldModel
 
@@ -109,6 +111,7 @@ class RobotCore:
         self.pose = Pose2()
         self.teleop: TeleopInput | None = None
         self.deadman_tripped = False
+        self.guard = HealthGuard(config.battery)
         self.posture: BodyPosture = NEUTRAL_POSTURE
         self.joint_targets: FloatArray = self.kinematics.ik(self.gait.feet)
         self.frame: SensorFrame | None = None
@@ -128,6 +131,7 @@ class RobotCore:
         self.gait = initial_state(self.gait_params)
         self.joint_targets = self.kinematics.ik(self.gait.feet)
         self.frame = self.hardware.reset(self.joint_targets.copy(), seed=seed)
+        self.guard.reset()
         self.attitude_filter.reset()
         self._update_attitude(still=True)
         self.pose = Pose2()
@@ -140,7 +144,8 @@ class RobotCore:
         if self.world is not None:
             self.world.reset()
         self.posture = NEUTRAL_POSTURE
-        self.output = self.modes.step(self._mode_inputs(None))
+        self._check_health()
+        self.output = self._guarded(self.modes.step(self._mode_inputs(None)))
         self._state = self._publish_state()
         return self._state
 
@@ -180,8 +185,11 @@ class RobotCore:
         elif isinstance(command, SimBoxCommand):
             self._sim_box(command)
         elif isinstance(command, EStopCommand):
+            if not command.engaged and self.guard.verdict.faults:
+                raise InvalidCommand(f"cannot release the e-stop: {self.guard.verdict.reason}")
             if command.engaged != self.modes.estop:
                 self.record_event("estop", self.modes.set_estop(command.engaged).text)
+                self._torque_policy()
             if command.engaged:
                 self.teleop = None
         else:
@@ -218,6 +226,8 @@ class RobotCore:
         twist = validate_teleop(command, self.config)
         if self.modes.estop:
             raise InvalidCommand("e-stop is engaged: release it before driving")
+        if self.guard.verdict.battery_low:
+            raise InvalidCommand(self.guard.verdict.reason)
         accepted = accept(
             self.teleop,
             twist,
@@ -240,7 +250,7 @@ class RobotCore:
             raise RuntimeError("RobotCore.reset() has not been called")
         now = self.now_s
         teleop = self._fresh_teleop(now)
-        self.output = self.modes.step(self._mode_inputs(teleop))
+        self.output = self._guarded(self.modes.step(self._mode_inputs(teleop)))
         for kind, text in self.output.events:
             self.record_event(kind, text)
         # A tripped dead-man stops at once, like the e-stop, rather than ramping down.
@@ -259,6 +269,7 @@ class RobotCore:
             dx, dy, dyaw = body_motion_from_feet(previous.feet, self.gait.feet, previous.stance)
         self.joint_targets = targets
         self.frame = self.hardware.step(JointCommand(now, targets.copy()))
+        self._check_health()
         still = self.modes.estop or (
             self.gait.twist.is_zero() and not bool(np.any(self.gait.swinging))
         )
@@ -270,6 +281,42 @@ class RobotCore:
             self.world.integrate(self.frame, self.pose, attitude)
         self._state = self._publish_state()
         return self._state
+
+    def _check_health(self) -> None:
+        """Apply the stop rules to the newest frame's health (robot_core.runtime.guard)."""
+        assert self.frame is not None
+        before = self.guard.verdict
+        verdict = self.guard.update(self.frame.health, self.now_s)
+        for fault in verdict.faults:
+            if fault not in before.faults:
+                log.error("hardware fault: %s", fault)
+                self.record_event("fault", fault)
+        if verdict.faults and not self.modes.estop:
+            self.record_event("estop", self.modes.set_estop(True).text)
+            self.teleop = None
+            self._torque_policy()
+        if verdict.battery_low != before.battery_low:
+            text = verdict.reason if verdict.battery_low else "battery recovered: walking allowed"
+            log.warning("%s", text)
+            self.record_event("battery", text)
+            self.teleop = None
+
+    def _guarded(self, output: ModeOutput) -> ModeOutput:
+        """The mode's output, overruled by a fault (status) or a low battery (sit, no walk)."""
+        verdict = self.guard.verdict
+        if verdict.faults:
+            return dataclasses.replace(output, status=verdict.reason)
+        if verdict.battery_low:
+            sit = BodyPosture(dz_m=self.config.battery.sit_dz_m)
+            return dataclasses.replace(
+                output, twist=ZERO_TWIST, posture=sit, status=verdict.reason, switch_to=None
+            )
+        return output
+
+    def _torque_policy(self) -> None:
+        """``safety.torque_off_on_estop``: a latched e-stop also switches the torque off."""
+        if self.config.safety.torque_off_on_estop and isinstance(self.hardware, TorqueControl):
+            self.hardware.set_torque(not self.modes.estop)
 
     def _update_attitude(self, still: bool) -> AttitudeEstimate:
         """Fold the current frame's IMU sample into the attitude estimate."""
@@ -377,6 +424,7 @@ class RobotCore:
             joint_targets=self.joint_targets,
             modes=self.mode_availability(),
             contacts=self._contacts(),
+            guard=self.guard.verdict,
         )
 
 

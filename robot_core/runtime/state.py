@@ -23,6 +23,7 @@ from robot_core.messages import (
 from robot_core.modes import ModeOutput
 from robot_core.odometry import Pose2
 from robot_core.rotations import quaternion_to_rpy, tilt_rad
+from robot_core.runtime.guard import GuardVerdict
 
 
 def _twist(t: Twist) -> Twist2D:
@@ -49,6 +50,7 @@ def build_state(
     joint_targets: npt.NDArray[np.float64],
     modes: tuple[ModeAvailability, ...],
     contacts: tuple[bool, ...],
+    guard: GuardVerdict | None = None,
 ) -> RobotState:
     # The IMU block reports robot-core's estimate; only pose_truth is the simulator's truth.
     roll, pitch, yaw = attitude.rpy_rad
@@ -96,4 +98,7 @@ def build_state(
             for m, s in zip(gait.moving_state, gait.swing_tick, strict=True)
         ),
         tilt_deg=round(tilt, 3),
+        faults=guard.faults if guard is not None else (),
+        battery_v=guard.battery_v if guard is not None else None,
+        battery_low=guard.battery_low if guard is not None else False,
     )
