@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable, Iterator
 
 import numpy as np
@@ -31,12 +32,10 @@ def core(rig: Rig) -> Iterator[RobotCore]:
 def drive(core: RobotCore, ticks: int, forward: float = 0.1) -> RobotState:
     state = core.state
     for _ in range(ticks):
-        try:
+        with contextlib.suppress(InvalidCommand):  # refused once stopped: that is the point
             core.submit(
                 TeleopCommand(forward_m_s=forward, ttl_s=0.3, seq=core.state.seq, source="t")
             )
-        except InvalidCommand:
-            pass  # refused once stopped: that is the point
         state = core.tick()
     return state
 
