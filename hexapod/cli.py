@@ -87,12 +87,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_scenario)
 
     p = sub.add_parser("bench", help="print measured performance figures")
-    p.add_argument("--only", nargs="+", metavar="NAME", help="control, planning, mapping, latency")
+    p.add_argument(
+        "--only", nargs="+", metavar="NAME", help="control, planning, mapping, latency, servo-bus"
+    )
     p.add_argument("--quick", action="store_true", help="shorter runs")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_bench)
 
     _add_bus_commands(sub)
+
+    p = sub.add_parser("servos", help="servo tools: scan, set-id, center, calibrate, monitor")
+    from drivers.dynamixel.cli import add_servo_commands
+
+    add_servo_commands(p)
 
     p = sub.add_parser("scenarios", help="list the scenarios")
     p.set_defaults(

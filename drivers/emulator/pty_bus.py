@@ -36,6 +36,7 @@ from drivers.emulator.ax12 import EmulatedAx12
 log = logging.getLogger(__name__)
 
 _POLL_S = 0.05
+_SPIN_S = 0.0003
 
 
 class PtyBus:
@@ -119,6 +120,9 @@ class PtyBus:
             if servo is None or servo.inject.silent:
                 return
             answer = servo.handle(instruction, params)
+            if servo.servo_id != servo_id:  # its ID was rewritten: it answers on the new one
+                del self.servos[servo_id]
+                self.servos[servo.servo_id] = servo
             if answer is not None:
                 self._reply(servo, answer[0], answer[1], request_end)
 
@@ -143,6 +147,9 @@ class PtyBus:
         done = max(start, self._bus_free_at) + self._wire_s(len(reply))
         self._bus_free_at = done
         if self.wire_baud_bps is not None:
+            # Sleep through most of a long wait (slow bauds), spin only the last bit.
+            if done - time.perf_counter() > _SPIN_S:
+                time.sleep(done - time.perf_counter() - _SPIN_S)
             while time.perf_counter() < done:
                 pass
         os.write(self._master, bytes(reply))

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from drivers.dynamixel.backend import DynamixelHardware
-from drivers.dynamixel.calibration import stock_calibration
+from drivers.dynamixel.calibration import Calibration, stock_calibration
 from drivers.emulator import PtyBus, phantomx_bus
 from robot_core.config import RobotConfig
 from robot_core.hardware import create_hardware
@@ -17,7 +17,7 @@ from robot_core.kinematics import standing_joint_angles
 
 # A generous reply timeout: the emulator shares two busy cores with the whole test run.
 CONFIG = dataclasses.replace(
-    RobotConfig(), dynamixel=dataclasses.replace(RobotConfig().dynamixel, packet_timeout_ms=30.0)
+    RobotConfig(), dynamixel=dataclasses.replace(RobotConfig().dynamixel, packet_timeout_ms=50.0)
 )
 CALIBRATION = stock_calibration(CONFIG.leg)
 
@@ -35,6 +35,11 @@ class Rig:
 
     def bus(self, q_rad: np.ndarray | None = None, **kw: object) -> PtyBus:
         bus = phantomx_bus(CALIBRATION, q_rad, **kw)  # type: ignore[arg-type]
+        self.buses.append(bus)
+        return bus
+
+    def bus_of(self, calibration: Calibration, q_rad: np.ndarray | None = None) -> PtyBus:
+        bus = phantomx_bus(calibration, q_rad)
         self.buses.append(bus)
         return bus
 
