@@ -160,7 +160,10 @@ function render(state) {
     if (mode === state.mode) b.classList.remove("pending");
   }
   $("ov-mode").textContent = modeInfo ? `${modeInfo.button} · ${state.mode} · ${modeInfo.title}` : `${state.mode}`;
-  $("ov-status").textContent = state.mode_status;
+  // A real robot reports its supply voltage; a fault or a low battery is in mode_status.
+  const battery = state.battery_v == null ? "" : ` · battery ${state.battery_v.toFixed(1)} V`;
+  $("ov-status").textContent = state.mode_status + battery;
+  $("ov-status").classList.toggle("fault", (state.faults || []).length > 0 || !!state.battery_low);
 
   $("estop-banner").hidden = !state.estop;
   $("estop").classList.toggle("engaged", state.estop);
