@@ -270,6 +270,7 @@ class RobotCore:
         self.joint_targets = targets
         self.frame = self.hardware.step(JointCommand(now, targets.copy()))
         self._check_health()
+        self.output = self._guarded(self.output)  # this tick's state already says why
         still = self.modes.estop or (
             self.gait.twist.is_zero() and not bool(np.any(self.gait.swinging))
         )
