@@ -262,7 +262,9 @@ def add_core_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``hexapod core`` (shared with the launcher's CLI)."""
     parser.add_argument("--robot-id", default=None, help="robot id (default: from the config)")
     parser.add_argument("--config", default=None, metavar="FILE.toml", help="robot config")
-    parser.add_argument("--hardware", default="sim", help="hardware backend: sim or fake")
+    parser.add_argument(
+        "--hardware", default="sim", help="hardware backend: sim, fake or dynamixel"
+    )
     parser.add_argument("--scene", default="room", help="sim scene (sim backend only)")
     parser.add_argument("--seed", type=int, default=None, help="sim seed")
     parser.add_argument(
