@@ -26,7 +26,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from drivers.dynamixel.bus import ServoBus
+from drivers.dynamixel.bus import Reply, ServoBus
 from drivers.dynamixel.calibration import Calibration, load_calibration
 from drivers.dynamixel.control_table import (
     AX12_MODEL_NUMBER,
@@ -112,7 +112,6 @@ class DynamixelHardware:
         self.faults = FaultTracker(ids, self._dxl.max_comm_failures)
         self.schedule = RoundRobin(N_JOINTS, self._dxl.reads_per_tick)
         self._telemetry: list[Telemetry | None] = [None] * N_JOINTS
-        self._goal_ticks = np.zeros(N_JOINTS, dtype=np.int64)
         self._goal_rad = np.zeros(N_JOINTS)
         self._steps = 0
         self._closed = False
@@ -153,7 +152,7 @@ class DynamixelHardware:
                 )
         self.set_torque(True)
 
-    def _must(self, reply: Any, servo_id: int, what: str) -> None:
+    def _must(self, reply: Reply, servo_id: int, what: str) -> None:
         if not reply.ok:
             raise HardwareError(f"servo {servo_id}: could not {what} ({reply.comm.value})")
 
@@ -222,7 +221,7 @@ class DynamixelHardware:
                 raise HardwareError(f"servos did not reach the start pose: {', '.join(late)}")
             self._sleep(self.period_s)
         self._read_all()
-        self._goal_ticks, self._goal_rad = goal, q
+        self._goal_rad = q
         self._steps = 0
         self.schedule.reset()
         return self._frame()
@@ -237,7 +236,7 @@ class DynamixelHardware:
             for d in q - self._goal_rad
         ]
         self.bus.sync_write_goals(self._goals(goal, speeds))
-        self._goal_ticks, self._goal_rad = goal, q
+        self._goal_rad = q
         for joint in self.schedule.batch(self.faults.failing):
             self._read_one(joint)
         self._steps += 1
@@ -326,10 +325,6 @@ class DynamixelHardware:
         forces = np.zeros(N_LEGS)
         forces[loaded] = self.config.mass.total_kg * 9.81 / int(loaded.sum())
         return forces
-
-    @property
-    def temperatures_c(self) -> tuple[int, ...]:
-        return tuple(t.temperature_c if t is not None else -1 for t in self._telemetry)
 
 
 def create_hardware(config: RobotConfig, **options: Any) -> DynamixelHardware:
