@@ -16,7 +16,11 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
     if args.name not in names:
         print(f"unknown scenario {args.name!r}; known: {', '.join(names)}", file=sys.stderr)
         return 2
-    options = ScenarioOptions(seed=args.seed, plot_path=Path(args.plot) if args.plot else None)
+    options = ScenarioOptions(
+        seed=args.seed,
+        plot_path=Path(args.plot) if args.plot else None,
+        ideal_sensors=args.ideal_sensors,
+    )
     result = run_scenario(args.name, options)
     if args.json:
         print(json.dumps(result.to_json(), indent=2))
@@ -84,6 +88,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print metrics as JSON")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--plot", metavar="FILE.png", help="write a figure of the run")
+    p.add_argument(
+        "--ideal-sensors",
+        action="store_true",
+        help="exact sensors (default: IMU, depth, FSR noise and servo quantisation)",
+    )
     p.set_defaults(func=_cmd_scenario)
 
     p = sub.add_parser("bench", help="print measured performance figures")

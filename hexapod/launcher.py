@@ -63,6 +63,11 @@ def add_demo_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--hardware", default="sim", help="hardware backend (sim or fake)")
     parser.add_argument("--robot-id", default=None, help="robot id (default: from the config)")
     parser.add_argument("--config", default=None, metavar="FILE.toml", help="robot config")
+    parser.add_argument(
+        "--ideal-sensors",
+        action="store_true",
+        help="sim with exact sensors (no IMU/depth/FSR noise, no servo quantisation)",
+    )
 
 
 def child_commands(args: argparse.Namespace) -> tuple[list[str], list[str]]:
@@ -73,6 +78,7 @@ def child_commands(args: argparse.Namespace) -> tuple[list[str], list[str]]:
         sys.executable, "-m", "robot_core.bus.node", "--listen", endpoint,
         "--hardware", args.hardware, "--scene", args.scene, *common,
         *(["--robot-id", args.robot_id] if args.robot_id else []),
+        *(["--ideal-sensors"] if getattr(args, "ideal_sensors", False) else []),
     ]  # fmt: skip
     server = [
         sys.executable, "-m", "server", "--connect", endpoint, "--host", args.host,

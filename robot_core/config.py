@@ -205,6 +205,63 @@ class SafetyConfig:
         _require(self.max_teleop_ttl_s >= self.teleop_deadman_s, "safety.max_teleop_ttl_s too low")
 
 
+DEG = math.pi / 180.0
+MILLI_G_M_S2 = 9.81e-3
+
+
+@dataclass(frozen=True)
+class SensorNoiseConfig:
+    """How imperfect the simulated sensors are (docs/sim.md "Sensors"); all drawn from the
+    run's seed. ``SimConfig.ideal_sensors`` switches every one of them off.
+
+    IMU: an MPU-6050-class part (InvenSense PS-MPU-6000A rev 3.4: gyro rate noise spectral
+    density 0.005 °/s/√Hz, accelerometer 400 µg/√Hz; zero-rate output and zero-g offset are
+    trimmed to a few tenths of °/s and tens of mg in practice). Depth: an Xtion-class
+    structured-light camera, σ ≈ 1.5 mm at 1 m growing ∝ z². Servos: AX-12A, 1024 position
+    ticks over 300°.
+    """
+
+    gyro_noise_density_rad_s_rthz: float = 0.005 * DEG
+    """Gyro white noise (rad/s/√Hz); a reading averaged over one period T has
+    σ = density · √(1 / (2T)) (0.022 °/s at 40 Hz)."""
+    gyro_bias_rad_s: float = 0.3 * DEG
+    """σ of the gyro's turn-on bias per axis (rad/s), drawn per reset."""
+    gyro_bias_walk_rad_s_rts: float = 0.002 * DEG
+    """Gyro bias random walk (rad/s/√s): after t seconds the bias has moved by σ·√t."""
+    accel_noise_density_m_s2_rthz: float = 400e-6 * 9.81
+    """Accelerometer white noise (m/s²/√Hz): 400 µg/√Hz, 0.018 m/s² per 40 Hz reading."""
+    accel_bias_m_s2: float = 20.0 * MILLI_G_M_S2
+    """σ of the accelerometer's turn-on offset per axis (m/s²), drawn per reset (20 mg)."""
+    accel_bias_walk_m_s2_rts: float = 0.1 * MILLI_G_M_S2
+    """Accelerometer offset random walk (m/s²/√s)."""
+    depth_noise_coeff_per_m: float = 0.0015
+    """Depth noise σ = coeff · z² (m): 1.5 mm at 1 m, 6 mm at 2 m."""
+    depth_grazing_dropout_deg: tuple[float, float] = (78.0, 88.0)
+    """Incidence angles (from the surface normal) where depth returns start to vanish and are
+    all gone, linearly in between."""
+    fsr_gain_spread: float = 0.06
+    """σ of each FSR's force sensitivity around 1 (part-to-part, Interlink: ±6 %)."""
+    servo_tick_rad: float = (300.0 / 1024.0) * DEG
+    """AX-12A position resolution (rad): readback and goal quantised to it."""
+    servo_deadband_ticks: int = 2
+    """Goal changes of at most this many ticks from the servo's current goal are ignored
+    (the AX-12A compliance margin)."""
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            values = value if isinstance(value, tuple) else (value,)
+            _require(
+                all(math.isfinite(v) and v >= 0 for v in values),
+                f"sim.noise.{f.name} must be finite and >= 0, not {value}",
+            )
+        lo, hi = self.depth_grazing_dropout_deg
+        _require(
+            lo <= hi <= 90.0, "sim.noise.depth_grazing_dropout_deg must be (start, full) ≤ 90°"
+        )
+        _require(self.servo_tick_rad > 0, "sim.noise.servo_tick_rad must be > 0")
+
+
 @dataclass(frozen=True)
 class SimConfig:
     """PyBullet stand-in: fixed physics step, control step a whole multiple of it."""
@@ -216,16 +273,16 @@ class SimConfig:
     floor_friction: float = 1.0
     foot_contact_stiffness: float = 4000.0
     foot_contact_damping: float = 80.0
-    gyro_noise_rad_s: float = 0.003
-    """White noise of the simulated rate gyro per reading (σ)."""
-    gyro_bias_rad_s: float = 0.0005
-    """Spread (σ) of the gyro's constant bias, drawn per reset (≈ 0.03 °/s, a calibrated MEMS)."""
     foot_radius_m: float = 0.01
     """Radius of the simulated foot sphere, centred on the FK foot point."""
     settle_s: float = 0.25
     """Physics time a reset lets the robot settle on its feet before the first reading."""
     solver_iterations: int = 50
     """Constraint-solver iterations per physics step (PyBullet's default is 50)."""
+    ideal_sensors: bool = False
+    """Exact sensors (no noise, bias, quantisation, dropouts): only for comparisons."""
+    noise: SensorNoiseConfig = field(default_factory=SensorNoiseConfig)
+    """The sensor imperfections simulated unless ``ideal_sensors``."""
 
     def __post_init__(self) -> None:
         _require(self.physics_rate_hz > 0, "sim.physics_rate_hz must be > 0")
@@ -461,6 +518,11 @@ def _tuplify(value: Any) -> Any:
     if isinstance(value, list):
         return tuple(_tuplify(v) for v in value)
     return value
+
+
+def with_ideal_sensors(config: RobotConfig, ideal: bool = True) -> RobotConfig:
+    """``config`` with the simulator's sensors exact (``ideal=True``) or imperfect."""
+    return dataclasses.replace(config, sim=dataclasses.replace(config.sim, ideal_sensors=ideal))
 
 
 def config_from_dict(values: dict[str, Any]) -> RobotConfig:

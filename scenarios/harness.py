@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from robot_core.config import RobotConfig
+from robot_core.config import RobotConfig, with_ideal_sensors
 from robot_core.hardware import create_hardware
 from robot_core.messages import RobotState, TeleopCommand
 from robot_core.rotations import tilt_rad
@@ -62,11 +62,15 @@ def simulated_robot(
     seed: int = 0,
     config: RobotConfig | None = None,
     camera: bool = False,
+    ideal_sensors: bool = False,
     **options: Any,
 ) -> Iterator[RobotCore]:
     """A reset RobotCore on the PyBullet backend, closed afterwards. The depth camera (and so
-    the world model) is on only when asked for: rendering costs ≈ 20 ms a frame."""
+    the world model) is on only when asked for: rendering costs ≈ 20 ms a frame. The sensors
+    are imperfect (``config.sim.noise``) unless ``ideal_sensors`` (or the config says so)."""
     config = config or RobotConfig()
+    if ideal_sensors:
+        config = with_ideal_sensors(config)
     hardware = create_hardware("sim", config, scene=scene, camera=camera, **options)
     core = RobotCore(config, hardware)
     try:

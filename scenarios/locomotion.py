@@ -34,7 +34,9 @@ def walk(options: ScenarioOptions) -> ScenarioResult:
     config = RobotConfig()
     speed = config.gait.max_forward_m_s
     rec = Recorder()
-    with simulated_robot("empty", options.seed, config) as core:
+    with simulated_robot(
+        "empty", options.seed, config, ideal_sensors=options.ideal_sensors
+    ) as core:
         rec.add(core.state)
         driver = Driver(core, rec)
         driver.for_seconds(WALK_SECONDS, forward=speed)
@@ -72,7 +74,9 @@ def turn(options: ScenarioOptions) -> ScenarioResult:
     config = RobotConfig()
     rate = config.gait.max_yaw_rate_rad_s
     rec = Recorder()
-    with simulated_robot("empty", options.seed, config) as core:
+    with simulated_robot(
+        "empty", options.seed, config, ideal_sensors=options.ideal_sensors
+    ) as core:
         rec.add(core.state)
         driver = Driver(core, rec)
         # Turn at full rate until odometry says 90°, easing off over the last few degrees.

@@ -87,7 +87,9 @@ def mapping(options: ScenarioOptions) -> ScenarioResult:
     scene = get_scene(SCENE)
     boxes = {b.name: b for b in scene.boxes}
     rec = Recorder()
-    with simulated_robot(SCENE, options.seed, camera=True) as core:
+    with simulated_robot(
+        SCENE, options.seed, camera=True, ideal_sensors=options.ideal_sensors
+    ) as core:
         assert core.world is not None
         driver = Driver(core, rec)
         rec.add(core.state)

@@ -143,7 +143,9 @@ def _planning_scenario(
 ) -> ScenarioResult:
     run = Run()
     dropped: list[Box] = []
-    with simulated_robot(scene, options.seed, camera=True) as core:
+    with simulated_robot(
+        scene, options.seed, camera=True, ideal_sensors=options.ideal_sensors
+    ) as core:
         driver = Driver(core, run.rec)
         run.rec.add(core.state)
         _start(core, driver, goal)
@@ -205,7 +207,9 @@ def planning_dynamic(options: ScenarioOptions) -> ScenarioResult:
 def planning_unreachable(options: ScenarioOptions) -> ScenarioResult:
     goal = (2.2, 0.0)
     run = Run()
-    with simulated_robot("planning-pen", options.seed, camera=True) as core:
+    with simulated_robot(
+        "planning-pen", options.seed, camera=True, ideal_sensors=options.ideal_sensors
+    ) as core:
         driver = Driver(core, run.rec)
         run.rec.add(core.state)
         # Look around once (mode 1, in place) so the map holds the whole pen.

@@ -27,6 +27,9 @@ SCENARIO_MODULES: tuple[str, ...] = (
 class ScenarioOptions:
     seed: int = 0
     plot_path: Path | None = None
+    ideal_sensors: bool = False
+    """Exact simulated sensors; by default the IMU, depth camera, FSRs and servos are
+    imperfect (``SimConfig.noise``)."""
     extra: dict[str, Any] = field(default_factory=dict)
 
 

@@ -84,7 +84,7 @@ def fsr_stone(options: ScenarioOptions) -> ScenarioResult:
     rec = Recorder()
     on_stone_foot_z: list[float] = []
     commanded_lift: list[float] = []
-    with simulated_robot(scene, options.seed, config) as core:
+    with simulated_robot(scene, options.seed, config, ideal_sensors=options.ideal_sensors) as core:
         driver = Driver(core, rec)
         core.submit(ModeCommand(mode=int(Mode.SENSOR_TOUCH)))
         nominal_z = -config.stance.body_height_m
@@ -135,7 +135,9 @@ def fsr_step_down(options: ScenarioOptions) -> ScenarioResult:
     rec = Recorder()
     extended = 0
     no_ground = 0
-    with simulated_robot("step-down", options.seed, config) as core:
+    with simulated_robot(
+        "step-down", options.seed, config, ideal_sensors=options.ideal_sensors
+    ) as core:
         driver = Driver(core, rec)
         core.submit(ModeCommand(mode=int(Mode.SENSOR_TOUCH)))
         start_x = core.state.pose_truth.x_m  # type: ignore[union-attr]
@@ -197,13 +199,13 @@ class EdgeRun:
     final_status: str
 
 
-def _edge_run(approach: Approach, seed: int, sensing: bool) -> EdgeRun:
+def _edge_run(approach: Approach, seed: int, sensing: bool, ideal_sensors: bool = False) -> EdgeRun:
     config = RobotConfig()
     rec = Recorder()
     speed = (approach.forward * WALK_SPEED, approach.sideways * WALK_SPEED)
     min_z = math.inf
     no_ground_at: tuple[float, float] | None = None
-    with simulated_robot("table", seed, config) as core:
+    with simulated_robot("table", seed, config, ideal_sensors=ideal_sensors) as core:
         driver = Driver(core, rec)
         mode = Mode.SENSOR_TOUCH if sensing else Mode.WALK
         core.submit(ModeCommand(mode=int(mode)))
@@ -237,8 +239,9 @@ def _edge_run(approach: Approach, seed: int, sensing: bool) -> EdgeRun:
 @scenario("fsr-table-edge", "mode 3 on a 0.7 m table, five approach directions; mode 1 falls")
 def fsr_table_edge(options: ScenarioOptions) -> ScenarioResult:
     probe = RobotConfig().gait.probe_depth_m
-    runs = [_edge_run(a, options.seed, sensing=True) for a in APPROACHES]
-    control = _edge_run(APPROACHES[0], options.seed, sensing=False)
+    ideal = options.ideal_sensors
+    runs = [_edge_run(a, options.seed, sensing=True, ideal_sensors=ideal) for a in APPROACHES]
+    control = _edge_run(APPROACHES[0], options.seed, sensing=False, ideal_sensors=ideal)
     # A probing foot dips over the edge by at most the probe depth; nothing else goes lower.
     dip_limit = probe + 0.015
     criteria = []
@@ -276,7 +279,9 @@ def obstacle_stop(options: ScenarioOptions) -> ScenarioResult:
     config = RobotConfig()
     rec = Recorder()
     modes_seen: list[int] = []
-    with simulated_robot("obstacle-box", options.seed, config, camera=True) as core:
+    with simulated_robot(
+        "obstacle-box", options.seed, config, camera=True, ideal_sensors=options.ideal_sensors
+    ) as core:
         driver = Driver(core, rec)
         core.submit(ModeCommand(mode=int(Mode.OBSTACLE_CHECK)))
         stopped_at = None
@@ -334,11 +339,13 @@ def obstacle_stop(options: ScenarioOptions) -> ScenarioResult:
 # --- balance --------------------------------------------------------------------------------
 
 
-def _balance_run(scene: Scene, seconds: float, seed: int, balancing: bool) -> dict[str, float]:
+def _balance_run(
+    scene: Scene, seconds: float, seed: int, balancing: bool, ideal_sensors: bool = False
+) -> dict[str, float]:
     config = RobotConfig()
     rec = Recorder()
     plate: list[float] = []
-    with simulated_robot(scene, seed, config) as core:
+    with simulated_robot(scene, seed, config, ideal_sensors=ideal_sensors) as core:
         driver = Driver(core, rec)
         if balancing:
             core.submit(ModeCommand(mode=int(Mode.BALANCING)))
@@ -364,8 +371,11 @@ def balance(options: ScenarioOptions) -> ScenarioResult:
         "tilt roll 10°": (tilt_platform_scene("balance-roll", 10.0, 0.0, 1.0, 3.0), 8.0),
         "rock ±8° at 0.2 Hz": (rock_platform_scene("balance-rock", 0.0, 8.0, 0.2), 12.0),
     }
-    results = {name: _balance_run(s, t, options.seed, True) for name, (s, t) in scenes.items()}
-    control = _balance_run(scenes["tilt pitch 10°"][0], 8.0, options.seed, False)
+    ideal = options.ideal_sensors
+    results = {
+        name: _balance_run(s, t, options.seed, True, ideal) for name, (s, t) in scenes.items()
+    }
+    control = _balance_run(scenes["tilt pitch 10°"][0], 8.0, options.seed, False, ideal)
     criteria = [
         Criterion(
             f"{name}: body within ±2° of level",

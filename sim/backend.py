@@ -29,15 +29,29 @@ def create_hardware(
     Built-in plug-ins: ``fsr`` adds the foot FSRs of ``config.fsr`` (:mod:`sim.fsr`; none if
     ``config.fsr.legs`` is empty); ``camera`` adds the depth camera (:mod:`sim.depth`) with
     ``camera_config`` (default: ``config.perception.camera``, the thesis's Xtion, 320×240 at
-    10 Hz — the same model robot-core's perception assumes) and ``depth_effects``
-    (default: exact depth). ``camera=False`` saves ≈ 20 ms per camera frame. ``sensors`` are
-    further plug-ins, read after these; ``seed`` seeds the first reset (later resets take
-    their own seed).
+    10 Hz — the same model robot-core's perception assumes) and ``depth_effects`` (default:
+    :func:`default_depth_effects`, the noise and dropouts of ``config.sim.noise``, or exact
+    depth with ``config.sim.ideal_sensors``). ``camera=False`` saves ≈ 20 ms per camera
+    frame. ``sensors`` are further plug-ins, read after these; ``seed`` seeds the first reset
+    (later resets take their own seed).
     """
+    ideal = config.sim.ideal_sensors
     plugins: list[SimSensor] = []
     if fsr and config.fsr.legs:
-        plugins.append(FsrSensor(config.fsr))
+        plugins.append(FsrSensor(config.fsr, config.sim.noise.fsr_gain_spread, ideal=ideal))
     if camera:
-        plugins.append(DepthSensor(camera_config or config.perception.camera, depth_effects))
+        effects = depth_effects if depth_effects is not None else default_depth_effects(config)
+        plugins.append(DepthSensor(camera_config or config.perception.camera, effects))
     plugins.extend(sensors)
     return SimHardware(config, scene=scene, sensors=plugins, seed=seed)
+
+
+def default_depth_effects(config: RobotConfig) -> DepthEffects:
+    """The depth camera's imperfections from ``config.sim.noise`` (none if ideal sensors)."""
+    if config.sim.ideal_sensors:
+        return DepthEffects()
+    noise = config.sim.noise
+    return DepthEffects(
+        noise_coeff_per_m=noise.depth_noise_coeff_per_m,
+        grazing_dropout_deg=noise.depth_grazing_dropout_deg,
+    )

@@ -95,23 +95,36 @@ def read_fsr(
 
 
 class FsrSensor:
-    """The six foot FSRs as a :class:`~sim.sensors.SimSensor` plug-in (see the module doc)."""
+    """The six foot FSRs as a :class:`~sim.sensors.SimSensor` plug-in (see the module doc).
 
-    def __init__(self, config: FsrConfig) -> None:
+    ``gain_spread``: σ of each part's force sensitivity around 1, drawn per reset (the part-to-
+    part spread; the foot reads ``gain · F``). ``ideal``: no input noise and no spread (the
+    noise-free curve, divider and ADC rounding).
+    """
+
+    def __init__(self, config: FsrConfig, gain_spread: float = 0.0, ideal: bool = False) -> None:
+        if not (np.isfinite(gain_spread) and 0.0 <= gain_spread < 0.5):
+            raise ValueError(f"FSR gain_spread must be in [0, 0.5), not {gain_spread}")
         self.config = config
+        self.gain_spread = 0.0 if ideal else gain_spread
+        self.ideal = ideal
         self._fitted = np.array([leg in config.legs for leg in LEG_NAMES])
         self._rng = np.random.default_rng(0)
+        self.gains: FloatArray = np.ones(len(LEG_NAMES))
 
     @property
     def provides(self) -> frozenset[Reading]:
         return frozenset({Reading.FSR_VOLTAGE})
 
     def reset(self, sim: SimHardware) -> None:
-        """Take a noise stream of its own from the simulator's seeded generator."""
+        """Take a noise stream of its own from the simulator's seeded generator; new parts."""
         self._rng = np.random.default_rng(int(sim.rng.integers(2**63)))
+        spread = self._rng.normal(0.0, self.gain_spread, len(LEG_NAMES))
+        self.gains = np.clip(1.0 + spread, 0.5, 1.5)
 
     def read(self, sim: SimHardware, frame: SensorFrame) -> SensorReadings:
-        volts, counts = read_fsr(frame.foot_force_n, self.config, self._rng)
+        force = np.asarray(frame.foot_force_n) * self.gains
+        volts, counts = read_fsr(force, self.config, None if self.ideal else self._rng)
         volts = np.where(self._fitted, volts, np.nan)
         counts = np.where(self._fitted, counts, -1)
         return SensorReadings(fsr_voltage_v=volts, extras={FSR_ADC_KEY: counts})

@@ -6,13 +6,19 @@ is one control period ``1 / config.gait.rate_hz``, a whole number of physics sub
 
 Actuators: each joint is PyBullet POSITION_CONTROL towards the commanded angle with the AX-12A
 stall torque as force limit, ``config.sim.position_gain``/``velocity_gain``, and the servo's
-no-load speed as the joint velocity limit. Targets are held until the next command.
+no-load speed as the joint velocity limit. Targets are held until the next command; unless
+``config.sim.ideal_sensors``, they are rounded to AX-12A ticks with a deadband of a few ticks
+and the joint readback is quantised the same way (:mod:`sim.servo`).
+
+Imperfect sensors by default (``config.sim.noise``, seeded per reset; ``ideal_sensors`` turns
+them off): IMU noise, turn-on bias and bias drift (:mod:`sim.imu`), FSR noise and part spread
+(:mod:`sim.fsr`), depth noise and dropouts (:func:`sim.backend.default_depth_effects`).
 
 Sensors, in the frames of :mod:`robot_core.hardware.interface`:
 
 - joints: angles (rad) and rates (rad/s) in joint order, as the joint encoders read them;
 - IMU (a rate gyro and an accelerometer, no orientation): mean body rate over the period in
-  the body frame plus bias and noise; specific force ``R_world_body^T (a - g)`` in the body
+  the body frame; specific force ``R_world_body^T (a - g)`` in the body
   frame, with the base acceleration ``a`` finite-differenced over the control period
   (≈ (0, 0, +9.81) m/s² at rest);
 - feet: normal force (N) on each foot sphere, averaged over the substeps of the period;
@@ -55,9 +61,11 @@ from robot_core.hardware.commands import checked_positions
 from robot_core.hardware.interface import FloatArray
 from robot_core.kinematics import BodyKinematics, standing_joint_angles
 from robot_core.model import N_JOINTS, N_LEGS
+from sim.imu import ImuNoise
 from sim.model import RobotHandles, load_robot, robot_urdf
 from sim.scenes import Box, Scene, get_scene
 from sim.sensors import JOINT_TORQUE_KEY, PLATFORM_RPY_KEY, Reading, SimSensor
+from sim.servo import ServoModel
 from sim.world import SimWorld
 
 #: Colour of boxes dropped while the sim runs (console tool, scenarios).
@@ -121,7 +129,9 @@ class SimHardware:
         self._step_count = 0
         self._prev_velocity = np.zeros(3)
         self._prev_R: FloatArray | None = None
-        self._gyro_bias = np.zeros(3)
+        noise = None if config.sim.ideal_sensors else config.sim.noise
+        self.imu_noise = ImuNoise(noise, self.period_s)
+        self.servos = ServoModel(noise)
         self.reset(standing_joint_angles(config), seed)
 
     # -- Hardware protocol -----------------------------------------------------------------
@@ -161,12 +171,10 @@ class SimHardware:
         self._configure_dynamics()
         for joint, angle in zip(self.robot.joint_indices, q, strict=True):
             p.resetJointState(self.robot_id, joint, float(angle), 0.0, physicsClientId=cid)
-        self._set_targets(q)
+        self._set_targets(self.servos.reset(q))
         self._prev_velocity = np.zeros(3)
         self._prev_R = None
-        imu_rng = np.random.default_rng(None if seed is None else seed + 7919)
-        self._imu_rng = imu_rng
-        self._gyro_bias = imu_rng.normal(0.0, self.config.sim.gyro_bias_rad_s, 3)
+        self.imu_noise.reset(np.random.default_rng(None if seed is None else seed + 7919))
         settle_ticks = math.ceil(self.config.sim.settle_s / self.period_s - 1e-9)
         forces: FloatArray = np.zeros(N_LEGS)
         contacts: tuple[str, ...] = ()
@@ -182,7 +190,7 @@ class SimHardware:
         """Hold ``command``'s targets for one control period and read every sensor."""
         self._check_open()
         q = checked_positions(self.config.leg, command.positions_rad)
-        self._set_targets(q)
+        self._set_targets(self.servos.goal(q))
         self._remember_motion()
         forces, contacts = self._advance(self.stamp_s)
         self._step_count += 1
@@ -361,8 +369,7 @@ class SimHardware:
     def _read(self, foot_forces: FloatArray, contacts: tuple[str, ...]) -> SensorFrame:
         cid, body = self.client_id, self.robot_id
         states = p.getJointStates(body, self.robot.joint_indices, physicsClientId=cid)
-        q = np.array([s[0] for s in states])
-        dq = np.array([s[1] for s in states])
+        q, dq = self.servos.read(np.array([s[0] for s in states]), np.array([s[1] for s in states]))
         torque = np.array([s[3] for s in states])
         position, quat = p.getBasePositionAndOrientation(body, physicsClientId=cid)
         linear, angular = self._base_velocity()
@@ -375,9 +382,7 @@ class SimHardware:
             gyro = R.T @ angular
         else:
             gyro = mean_body_rate(self._prev_R, R, self.period_s)
-        gyro = (
-            gyro + self._gyro_bias + self._imu_rng.normal(0.0, self.config.sim.gyro_noise_rad_s, 3)
-        )
+        gyro, specific_force = self.imu_noise.apply(gyro, specific_force)
         quaternion = (float(quat[0]), float(quat[1]), float(quat[2]), float(quat[3]))
         frame = SensorFrame(
             stamp_s=self.stamp_s,

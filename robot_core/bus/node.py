@@ -40,7 +40,7 @@ from robot_core.bus.session import (
     undeclare_all,
 )
 from robot_core.bus.world import WorldPublisher
-from robot_core.config import load_config
+from robot_core.config import load_config, with_ideal_sensors
 from robot_core.errors import HexapodError
 from robot_core.messages import (
     Command,
@@ -268,6 +268,11 @@ def add_core_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--no-camera", action="store_true", help="sim without the depth camera (no map, no mode 5)"
     )
+    parser.add_argument(
+        "--ideal-sensors",
+        action="store_true",
+        help="sim with exact sensors (no IMU/depth/FSR noise, no servo quantisation)",
+    )
     add_endpoint_arguments(parser)
 
 
@@ -284,6 +289,8 @@ def run(args: argparse.Namespace) -> int:
         config = load_config(args.config)
         if args.robot_id:
             config = dataclasses.replace(config, robot_id=args.robot_id)
+        if getattr(args, "ideal_sensors", False):
+            config = with_ideal_sensors(config)
         endpoints = endpoints_from_args(args, Endpoints.robot_default())
         options: dict[str, object] = {}
         if args.hardware == "sim":

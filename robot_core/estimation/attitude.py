@@ -16,6 +16,14 @@ Two guards keep the accelerometer honest on a walking robot:
   (``|ω − b̂| < still_rate_rad_s``) — the "zero-rate update" of an MPU-6050 driver calibrating
   at rest.
 
+Level calibration (``level_calibration_s`` > 0): an accelerometer's zero-g offset (tens of mg
+on an MPU-6050, i.e. 1–2° of tilt) is indistinguishable from tilt, so it is measured the way
+a real robot's is — standing on level ground. :class:`AttitudeFilter` assumes the body is
+level when it is reset (the robot starts on level ground, as every thesis experiment did) and
+takes the mean horizontal specific force of the still samples in the first
+``level_calibration_s`` as the offset. A robot reset on a slope would carry the slope as an
+offset: set ``level_calibration_s = 0`` there.
+
 Frames: body x forward, y left, z up; the quaternion is ``q_world_body`` as (x, y, z, w), the
 order of :mod:`robot_core.rotations`. Pure: no time source, no I/O; the caller passes ``dt_s``.
 """
@@ -54,9 +62,18 @@ class AttitudeConfig:
     max_bias_rad_s: float = 0.05
     """The bias estimate is clamped to ±this (rad/s, ≈ 3 °/s; MPU-6050 ZRO is ±20 °/s
     uncalibrated, a few tenths of °/s after factory trim)."""
+    level_calibration_s: float = 0.5
+    """Window (s) after a reset in which still samples calibrate the accelerometer's
+    horizontal offset on the (assumed) level start; 0 = no calibration."""
 
     def __post_init__(self) -> None:
-        for name in ("kp_per_s", "ki_per_s2", "still_rate_rad_s", "max_bias_rad_s"):
+        for name in (
+            "kp_per_s",
+            "ki_per_s2",
+            "still_rate_rad_s",
+            "max_bias_rad_s",
+            "level_calibration_s",
+        ):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ConfigError(f"attitude.{name} must be finite and >= 0, not {value}")
@@ -186,29 +203,63 @@ def attitude_step(
 
 
 class AttitudeFilter:
-    """:func:`attitude_step` with its state: what robot-core's tick owns."""
+    """:func:`attitude_step` with its state and the level calibration: what robot-core's tick
+    owns."""
 
     def __init__(self, config: AttitudeConfig | None = None) -> None:
         self.config = config if config is not None else AttitudeConfig()
         self.estimate = LEVEL
+        self.accel_offset_m_s2: tuple[float, float] = (0.0, 0.0)
+        """Calibrated horizontal accelerometer offset (x, y; m/s²), subtracted from samples."""
         self._started = False
+        self._elapsed_s = 0.0
+        self._calibration: list[tuple[float, float]] = []
 
     def reset(self) -> None:
-        """Forget everything; the next sample initialises roll and pitch from gravity."""
+        """Forget everything; the next sample starts the estimate (level, if calibrating)."""
         self.estimate = LEVEL
+        self.accel_offset_m_s2 = (0.0, 0.0)
         self._started = False
+        self._elapsed_s = 0.0
+        self._calibration = []
+
+    def _calibrate(self, accel_m_s2: Vec3, dt_s: float, still: bool) -> None:
+        window = self.config.level_calibration_s
+        self._elapsed_s += dt_s
+        if window <= 0.0 or self._elapsed_s > window + 1e-9 or not still:
+            return
+        norm = math.sqrt(sum(a * a for a in accel_m_s2))
+        if _accel_weight(norm, self.config.accel_trust_band_m_s2) < 1.0:
+            return
+        self._calibration.append((accel_m_s2[0], accel_m_s2[1]))
+        n = len(self._calibration)
+        self.accel_offset_m_s2 = (
+            sum(c[0] for c in self._calibration) / n,
+            sum(c[1] for c in self._calibration) / n,
+        )
 
     def update(
         self, gyro_rad_s: Vec3, accel_m_s2: Vec3, dt_s: float, still: bool = False
     ) -> AttitudeEstimate:
-        if not self._started:
-            if all(math.isfinite(v) for v in accel_m_s2) and any(accel_m_s2):
-                q = quaternion_from_gravity(accel_m_s2)
-                self.estimate = AttitudeEstimate(q, self.estimate.gyro_bias_rad_s, (0.0, 0.0, 0.0))
-                self._started = True
+        """Fold in one sample; the first one after a reset initialises the estimate."""
+        if not all(math.isfinite(v) for v in accel_m_s2) or not any(accel_m_s2):
             return self.estimate
+        if not self._started:
+            self._started = True
+            if self.config.level_calibration_s > 0.0:
+                self._calibrate(accel_m_s2, 0.0, still=True)
+                self.estimate = AttitudeEstimate(
+                    LEVEL.quaternion_xyzw, (0.0, 0.0, 0.0), LEVEL.rate_rad_s
+                )
+            else:
+                q = quaternion_from_gravity(accel_m_s2)
+                self.estimate = AttitudeEstimate(q, (0.0, 0.0, 0.0), LEVEL.rate_rad_s)
+            return self.estimate
+        self._calibrate(accel_m_s2, dt_s, still)
+        ox, oy = self.accel_offset_m_s2
+        corrected = (accel_m_s2[0] - ox, accel_m_s2[1] - oy, accel_m_s2[2])
         self.estimate = attitude_step(
-            self.estimate, gyro_rad_s, accel_m_s2, dt_s, self.config, still
+            self.estimate, gyro_rad_s, corrected, dt_s, self.config, still
         )
         return self.estimate
 

@@ -34,7 +34,7 @@ def _run(f: AttitudeFilter, gyro, accel, seconds: float, still: bool = False):
     pitch=st.floats(-0.5, 0.5),
 )
 def test_the_first_sample_sets_roll_and_pitch_from_gravity(roll: float, pitch: float) -> None:
-    f = AttitudeFilter()
+    f = AttitudeFilter(AttitudeConfig(level_calibration_s=0.0))
     r, p, y = f.update((0.0, 0.0, 0.0), _gravity_in_body(roll, pitch), DT_S).rpy_rad
     assert (r, p, y) == pytest.approx((roll, pitch, 0.0), abs=1e-9)
 
@@ -125,6 +125,27 @@ def test_large_accelerations_do_not_tilt_the_estimate() -> None:
         _run(f, (0.0, 0.0, 0.0), pushed, 0.5)
     assert abs(guarded.estimate.rpy_rad[1]) < math.radians(0.5)
     assert abs(open_.estimate.rpy_rad[1]) > math.radians(3.0)
+
+
+@settings(max_examples=20, deadline=None)
+@given(ox=st.floats(-0.5, 0.5), oy=st.floats(-0.5, 0.5))
+def test_level_calibration_removes_the_accelerometer_offset(ox: float, oy: float) -> None:
+    """An offset of up to 50 mg, read standing level after a reset, is taken out; the body
+    then tilts by 5° and the estimate follows the true tilt, not tilt + offset. Control:
+    without calibration the same offset reads as up to 2.9° of tilt."""
+    calibrated = AttitudeFilter()
+    raw = AttitudeFilter(AttitudeConfig(level_calibration_s=0.0))
+    roll = math.radians(5.0)
+    for f in (calibrated, raw):
+        gx, gy, gz = _gravity_in_body(0.0, 0.0)
+        _run(f, (0.0, 0.0, 0.0), (gx + ox, gy + oy, gz), 0.5, still=True)
+        gx, gy, gz = _gravity_in_body(roll, 0.0)
+        _run(f, (0.0, 0.0, 0.0), (gx + ox, gy + oy, gz), 20.0)
+    assert calibrated.estimate.rpy_rad[0] == pytest.approx(roll, abs=math.radians(0.05))
+    assert calibrated.estimate.rpy_rad[1] == pytest.approx(0.0, abs=math.radians(0.05))
+    offset_tilt = math.atan2(math.hypot(ox, oy), GRAVITY_M_S2)
+    raw_error = float(tilt_rad(raw.estimate.rpy_rad[0] - roll, raw.estimate.rpy_rad[1]))
+    assert raw_error == pytest.approx(offset_tilt, abs=math.radians(0.3))
 
 
 def test_non_finite_samples_are_skipped_and_bad_dt_refused() -> None:

@@ -7,12 +7,14 @@ import math
 import numpy as np
 import pybullet as p
 
-from robot_core.config import RobotConfig
+from robot_core.config import RobotConfig, with_ideal_sensors
 from robot_core.hardware import JointCommand
 from robot_core.kinematics import standing_joint_angles
 from sim import GRAVITY_M_S2, SimHardware
 
-CONFIG = RobotConfig()
+CONFIG = with_ideal_sensors(RobotConfig())
+"""The physics is under test here, read through exact sensors (tests/sim/test_noise.py has the
+imperfect ones)."""
 
 
 def _tilt_deg(quaternion) -> float:
