@@ -243,9 +243,9 @@ class SensorNoiseConfig:
     """σ of each FSR's force sensitivity around 1 (part-to-part, Interlink: ±6 %)."""
     servo_tick_rad: float = (300.0 / 1024.0) * DEG
     """AX-12A position resolution (rad): readback and goal quantised to it."""
-    servo_deadband_ticks: int = 2
-    """Goal changes of at most this many ticks from the servo's current goal are ignored
-    (the AX-12A compliance margin)."""
+    servo_deadband_ticks: int = 1
+    """Goal changes of at most this many ticks from the servo's held goal are ignored: the
+    AX-12A compliance margin (factory default 1 tick each side, a 3-tick-wide deadband)."""
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -439,11 +439,19 @@ class OdometryConfig:
     """Internal positioning (thesis 3.9): translation from the feet, heading from feet or gyro."""
 
     heading_source: str = "gyro"
+    feet_source: str = "measured"
+    """Feet the motion is fitted to: ``measured`` (FK of the servos' position readback, so a
+    servo that lags its goal inside its deadband does not count as motion) or ``commanded``
+    (the gait's feet: the thesis's assumption of exact actuation)."""
 
     def __post_init__(self) -> None:
         _require(
             self.heading_source in ("gyro", "feet"),
             f"odometry.heading_source must be gyro or feet, not {self.heading_source!r}",
+        )
+        _require(
+            self.feet_source in ("measured", "commanded"),
+            f"odometry.feet_source must be measured or commanded, not {self.feet_source!r}",
         )
 
 

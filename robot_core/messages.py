@@ -168,6 +168,9 @@ class Twist2D(msgspec.Struct, frozen=True):
 
 
 class ImuState(msgspec.Struct, frozen=True):
+    """Robot-core's attitude estimate (gyro + accelerometer filter, yaw from the gyro since
+    the reset) and the raw IMU sample; the simulator's true attitude is ``pose_truth``."""
+
     roll_rad: float
     pitch_rad: float
     yaw_rad: float
@@ -213,7 +216,7 @@ class RobotState(Message, frozen=True, kw_only=True):
     moving_state: tuple[int, ...] = ()
     """Mode 3's moving state per leg (0–3, thesis Fig. 3.19) while it swings; −1 on the ground."""
     tilt_deg: float = 0.0
-    """Body tilt from the IMU (angle between body z and world z)."""
+    """Body tilt of the attitude estimate (angle between body z and world z)."""
 
 
 class Event(Message, frozen=True, kw_only=True):

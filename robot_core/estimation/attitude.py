@@ -14,7 +14,10 @@ Two guards keep the accelerometer honest on a walking robot:
 - the yaw-axis bias, which the accelerometer cannot see, is learnt only while the robot is
   known to be still (the caller says so: gait idle, no command) and the gyro agrees
   (``|ω − b̂| < still_rate_rad_s``) — the "zero-rate update" of an MPU-6050 driver calibrating
-  at rest.
+  at rest — and, walking, from the legs: when the caller passes the yaw rate the stance feet
+  imply (leg odometry, only while the gait is not turning, where the feet do not slip), the
+  difference to the gyro's z rate is learnt as bias with the slower
+  ``odometry_bias_time_constant_s``.
 
 Level calibration (``level_calibration_s`` > 0): an accelerometer's zero-g offset (tens of mg
 on an MPU-6050, i.e. 1–2° of tilt) is indistinguishable from tilt, so it is measured the way
@@ -62,6 +65,10 @@ class AttitudeConfig:
     max_bias_rad_s: float = 0.05
     """The bias estimate is clamped to ±this (rad/s, ≈ 3 °/s; MPU-6050 ZRO is ±20 °/s
     uncalibrated, a few tenths of °/s after factory trim)."""
+    odometry_bias_time_constant_s: float = 5.0
+    """Time constant (s) of the yaw-bias learning against the legs' yaw rate."""
+    odometry_rate_gate_rad_s: float = 0.2
+    """Samples whose gyro and leg yaw rates differ by more (rad/s) are not used (impacts)."""
     level_calibration_s: float = 0.5
     """Window (s) after a reset in which still samples calibrate the accelerometer's
     horizontal offset on the (assumed) level start; 0 = no calibration."""
@@ -73,11 +80,16 @@ class AttitudeConfig:
             "still_rate_rad_s",
             "max_bias_rad_s",
             "level_calibration_s",
+            "odometry_rate_gate_rad_s",
         ):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ConfigError(f"attitude.{name} must be finite and >= 0, not {value}")
-        for name in ("accel_trust_band_m_s2", "still_time_constant_s"):
+        for name in (
+            "accel_trust_band_m_s2",
+            "still_time_constant_s",
+            "odometry_bias_time_constant_s",
+        ):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ConfigError(f"attitude.{name} must be finite and > 0, not {value}")
@@ -143,11 +155,14 @@ def attitude_step(
     dt_s: float,
     config: AttitudeConfig,
     still: bool = False,
+    leg_yaw_rate_rad_s: float | None = None,
 ) -> AttitudeEstimate:
     """One filter update with a gyro and accelerometer sample taken ``dt_s`` after the last.
 
     ``still``: the caller knows the body is not meant to move (gait idle, nothing commanded);
-    the gyro bias is then also learnt from the rate itself. Non-finite samples leave the
+    the gyro bias is then also learnt from the rate itself. ``leg_yaw_rate_rad_s``: the yaw
+    rate (rad/s) leg odometry measured over the same period, when the caller trusts it (not
+    turning); the z bias then follows the gyro − legs difference. Non-finite samples leave the
     estimate as it was (a dropped sample is not a reason to stop the loop).
     """
     if not (math.isfinite(dt_s) and dt_s > 0.0):
@@ -182,6 +197,11 @@ def attitude_step(
             bx = _clamp(bx + alpha * rx, limit)
             by = _clamp(by + alpha * ry, limit)
             bz = _clamp(bz + alpha * rz, limit)
+    elif leg_yaw_rate_rad_s is not None and math.isfinite(leg_yaw_rate_rad_s):
+        diff = gz - bz - leg_yaw_rate_rad_s
+        if abs(diff) < config.odometry_rate_gate_rad_s:
+            alpha = min(1.0, dt_s / config.odometry_bias_time_constant_s)
+            bz = _clamp(bz + alpha * diff, limit)
     rate = (gx - bx, gy - by, gz - bz)
     wx = rate[0] + config.kp_per_s * ex
     wy = rate[1] + config.kp_per_s * ey
@@ -239,7 +259,12 @@ class AttitudeFilter:
         )
 
     def update(
-        self, gyro_rad_s: Vec3, accel_m_s2: Vec3, dt_s: float, still: bool = False
+        self,
+        gyro_rad_s: Vec3,
+        accel_m_s2: Vec3,
+        dt_s: float,
+        still: bool = False,
+        leg_yaw_rate_rad_s: float | None = None,
     ) -> AttitudeEstimate:
         """Fold in one sample; the first one after a reset initialises the estimate."""
         if not all(math.isfinite(v) for v in accel_m_s2) or not any(accel_m_s2):
@@ -259,7 +284,7 @@ class AttitudeFilter:
         ox, oy = self.accel_offset_m_s2
         corrected = (accel_m_s2[0] - ox, accel_m_s2[1] - oy, accel_m_s2[2])
         self.estimate = attitude_step(
-            self.estimate, gyro_rad_s, corrected, dt_s, self.config, still
+            self.estimate, gyro_rad_s, corrected, dt_s, self.config, still, leg_yaw_rate_rad_s
         )
         return self.estimate
 

@@ -112,6 +112,8 @@ class RobotCore:
         self.posture: BodyPosture = NEUTRAL_POSTURE
         self.joint_targets: FloatArray = self.kinematics.ik(self.gait.feet)
         self.frame: SensorFrame | None = None
+        self._measured_feet: FloatArray | None = None
+        """Body-frame feet of the last frame's joint readback (for measured-feet odometry)."""
         self.attitude_filter = AttitudeFilter(config.attitude)
         """Robot-core's own attitude from the IMU's gyro and accelerometer (never the sim's)."""
         self._contacts_of: SensorFrame | None = None
@@ -130,6 +132,7 @@ class RobotCore:
         self.frame = self.hardware.reset(self.joint_targets.copy(), seed=seed)
         self.attitude_filter.reset()
         self._update_attitude(still=True)
+        self._measured_feet = self.kinematics.fk(self.frame.joint_positions_rad, self.posture)
         self.pose = Pose2()
         self.teleop = None
         self.deadman_tripped = False
@@ -248,6 +251,7 @@ class RobotCore:
         contacts = self._contacts() if self.output.sense_ground else None
         request = GaitRequest(self.output.twist, immediate=immediate, contacts=contacts)
         dx = dy = dyaw = 0.0
+        stance_before: npt.NDArray[np.bool_] | None = None
         if self.modes.estop:
             # Frozen: the gait does not advance, the joints hold their targets.
             self.gait = dataclasses.replace(self.gait, twist=ZERO_TWIST)
@@ -257,21 +261,42 @@ class RobotCore:
             self.gait = gait_step(previous, request, self.gait_params)
             targets = self._solve_ik(previous)
             dx, dy, dyaw = body_motion_from_feet(previous.feet, self.gait.feet, previous.stance)
+            stance_before = previous.stance
         self.joint_targets = targets
         self.frame = self.hardware.step(JointCommand(now, targets.copy()))
+        measured = self.kinematics.fk(self.frame.joint_positions_rad, self.posture)
+        if (
+            self.config.odometry.feet_source == "measured"
+            and stance_before is not None
+            and self._measured_feet is not None
+        ):
+            stance = stance_before & self.gait.stance
+            dx, dy, dyaw = body_motion_from_feet(self._measured_feet, measured, stance)
+        self._measured_feet = measured
         still = self.modes.estop or (
             self.gait.twist.is_zero() and not bool(np.any(self.gait.swinging))
         )
-        attitude = self._update_attitude(still)
+        # Walking without turning, the stance feet's yaw is a bias-free reference for the
+        # gyro's z bias (turning, the feet slip, so it is not used then).
+        straight = not still and not self.modes.estop and self.gait.twist.yaw_rate_rad_s == 0.0
+        leg_yaw_rate = dyaw / self.config.gait.period_s if straight else None
+        attitude = self._update_attitude(still, leg_yaw_rate)
         if self.config.odometry.heading_source == "gyro":
-            dyaw = attitude.world_yaw_rate_rad_s * self.config.gait.period_s
+            rate = attitude.world_yaw_rate_rad_s
+            # Standing still, a rate below the still gate is what the bias learning takes for
+            # bias, so it is not a turn (zero-velocity update); a push above it still counts.
+            if still and abs(rate) < self.config.attitude.still_rate_rad_s:
+                rate = 0.0
+            dyaw = rate * self.config.gait.period_s
         self.pose = integrate(self.pose, dx, dy, dyaw)
         if self.world is not None:
             self.world.integrate(self.frame, self.pose, attitude)
         self._state = self._publish_state()
         return self._state
 
-    def _update_attitude(self, still: bool) -> AttitudeEstimate:
+    def _update_attitude(
+        self, still: bool, leg_yaw_rate_rad_s: float | None = None
+    ) -> AttitudeEstimate:
         """Fold the current frame's IMU sample into the attitude estimate."""
         assert self.frame is not None
         imu = self.frame.imu
@@ -280,6 +305,7 @@ class RobotCore:
             imu.linear_acceleration_m_s2,
             self.config.gait.period_s,
             still=still,
+            leg_yaw_rate_rad_s=leg_yaw_rate_rad_s,
         )
 
     def _contacts(self) -> tuple[bool, ...]:

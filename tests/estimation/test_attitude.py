@@ -155,3 +155,24 @@ def test_non_finite_samples_are_skipped_and_bad_dt_refused() -> None:
         attitude_step(LEVEL, (0.0, 0.0, 0.0), (0.0, 0.0, 9.81), 0.0, AttitudeConfig())
     with pytest.raises(ConfigError, match="kp_per_s"):
         AttitudeConfig(kp_per_s=-1.0)
+
+
+def test_walking_straight_the_legs_teach_the_yaw_bias() -> None:
+    """Leg odometry says "not turning" (0 rad/s): a 0.3 °/s z bias is learnt within ~3 τ;
+    without the legs' rate it is not, and yaw drifts by the bias × time."""
+    level = (0.0, 0.0, GRAVITY_M_S2)
+    bias = math.radians(0.3)
+    aided, unaided = AttitudeFilter(), AttitudeFilter()
+    for f in (aided, unaided):
+        f.update((0.0, 0.0, 0.0), level, DT_S)
+    for _ in range(round(20.0 / DT_S)):
+        aided.update((0.0, 0.0, bias), level, DT_S, leg_yaw_rate_rad_s=0.0)
+        unaided.update((0.0, 0.0, bias), level, DT_S)
+    assert aided.estimate.gyro_bias_rad_s[2] == pytest.approx(bias, rel=0.05)
+    assert abs(aided.estimate.rpy_rad[2]) < 0.4 * bias * 20.0
+    assert unaided.estimate.rpy_rad[2] == pytest.approx(bias * 20.0, rel=1e-3)
+    # An impact (gyro and legs differing by more than the gate) is not taken for bias.
+    jolted = AttitudeFilter()
+    jolted.update((0.0, 0.0, 0.0), level, DT_S)
+    jolted.update((0.0, 0.0, 1.0), level, DT_S, leg_yaw_rate_rad_s=0.0)
+    assert jolted.estimate.gyro_bias_rad_s[2] == 0.0
