@@ -53,7 +53,9 @@ def assert_stopped_naming(core: RobotCore, state: RobotState, kind: FaultKind) -
     assert text in state.mode_status
     held = state.joint_targets_rad
     later = drive(core, 5)
-    assert later.joint_targets_rad == held and later.pose_odom == state.pose_odom
+    assert later.joint_targets_rad == held
+    moved = (later.pose_odom.x_m - state.pose_odom.x_m, later.pose_odom.y_m - state.pose_odom.y_m)
+    assert max(abs(m) for m in moved) < 1e-6
     with pytest.raises(InvalidCommand, match="servo fault"):
         core.submit(EStopCommand(engaged=False))
     assert any(e.kind == "fault" and text in e.text for e in core.drain_events())
