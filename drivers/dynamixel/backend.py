@@ -115,6 +115,14 @@ class DynamixelHardware:
         self._goal_rad = np.zeros(N_JOINTS)
         self._steps = 0
         self._closed = False
+        if config.odometry.feet_source == "measured" and self._dxl.reads_per_tick < N_JOINTS:
+            log.warning(
+                "odometry.feet_source = measured with %d of 18 servos read per tick: the "
+                "readings are up to %d ticks old and the odometry undercounts (≈ 35%% on the "
+                'emulator); set [odometry] feet_source = "commanded" (docs/hardware.md)',
+                self._dxl.reads_per_tick,
+                -(-N_JOINTS // self._dxl.reads_per_tick),
+            )
         self._start()
 
     # --- start and stop -----------------------------------------------------------------
