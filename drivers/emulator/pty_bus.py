@@ -7,10 +7,11 @@ SYNC WRITE and broadcast WRITE (no reply), and stays silent for IDs it does not 
 times out exactly as on a real bus. A packet with a wrong checksum gets a status with the
 checksum error bit, like the real servo.
 
-Wire time: with ``wire_baud_bps`` set, every byte occupies the emulated half-duplex bus for
-10 bit times and a reply leaves only after the request has been "transmitted", the servo's
-return delay (register 5, 2 µs units) has passed and the bus is free, so timings measured
-through the pty include what a real bus at that baud would cost. ``None`` answers at once.
+Timing: a reply leaves only after the servo's return delay (register 5, 2 µs units; the
+factory 500 µs until the driver lowers it). With ``wire_baud_bps`` set, every byte also
+occupies the emulated half-duplex bus for 10 bit times and a reply waits until the request
+has been "transmitted" and the bus is free, so timings measured through the pty include what
+a real bus at that baud would cost; ``None`` transmits in no time.
 """
 
 from __future__ import annotations
@@ -146,12 +147,11 @@ class PtyBus:
         start = request_end + servo.table[5] * 2e-6
         done = max(start, self._bus_free_at) + self._wire_s(len(reply))
         self._bus_free_at = done
-        if self.wire_baud_bps is not None:
-            # Sleep through most of a long wait (slow bauds), spin only the last bit.
-            if done - time.perf_counter() > _SPIN_S:
-                time.sleep(done - time.perf_counter() - _SPIN_S)
-            while time.perf_counter() < done:
-                pass
+        # Sleep through most of a long wait (slow bauds, return delay), spin only the last bit.
+        if done - time.perf_counter() > _SPIN_S:
+            time.sleep(done - time.perf_counter() - _SPIN_S)
+        while time.perf_counter() < done:
+            pass
         os.write(self._master, bytes(reply))
 
 

@@ -134,3 +134,9 @@ def test_packets_and_bits() -> None:
     assert baud_register(1_000_000) == 1 and baud_register(115_200) == 16
     with pytest.raises(ValueError):
         baud_register(300)
+
+
+def test_the_backend_is_registered() -> None:
+    from robot_core.hardware import available_backends
+
+    assert "dynamixel" in available_backends()

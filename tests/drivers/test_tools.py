@@ -108,3 +108,26 @@ def _standing():
 
 
 CONFIG_STANDING = _standing()
+
+
+def test_the_emulator_honours_the_return_delay(rig: Rig) -> None:
+    import time
+
+    from drivers.dynamixel.bus import ServoBus
+
+    bus = rig.bus_of(PHOENIX)
+    port = ServoBus(bus.port_path, 1_000_000, 50.0)
+    try:
+        fastest = {}
+        for delay_us in (0, 508):  # register 5 in 2 µs units: 0 and the maximum 254
+            with bus.lock:
+                bus.servo(2).table[5] = delay_us // 2
+            times = []
+            for _ in range(20):
+                start = time.perf_counter()
+                assert port.read(2, 36, 2).ok
+                times.append(time.perf_counter() - start)
+            fastest[delay_us] = min(times)
+        assert fastest[508] >= 508e-6 > fastest[0]
+    finally:
+        port.close()
