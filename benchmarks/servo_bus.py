@@ -5,7 +5,9 @@ The emulator runs in a child process (as a real bus is outside this process), an
 pty; it holds every reply until the request and the reply would have crossed a half-duplex
 bus at ``baud`` (10 bits per byte) plus the servo's return delay, so the figures are
 software + emulated wire time. The target (issue 17) is ≤ 3 ms per tick at 1 Mbps.
-The wire-only figure is the arithmetic floor: what the bytes alone cost at that baud.
+The wire-only figure is the arithmetic floor: what the bytes alone cost at that baud; the
+driver's CPU time (this thread's, waits excluded) is what a slower computer multiplies. The
+wall-clock figures depend on how busy the machine is: the 1-minute load average is printed.
 
 Usage: ``hexapod bench --only servo-bus`` or ``python -m benchmarks.servo_bus``.
 """
@@ -14,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import multiprocessing as mp
+import os
 import statistics
 import time
 from multiprocessing.connection import Connection
@@ -51,6 +54,7 @@ def measure(baud: int, reads_per_tick: int, ticks: int) -> dict[str, float]:
     base = RobotConfig()
     config = dataclasses.replace(
         base,
+        odometry=dataclasses.replace(base.odometry, feet_source="commanded"),
         dynamixel=dataclasses.replace(
             base.dynamixel, baud_bps=baud, reads_per_tick=reads_per_tick, packet_timeout_ms=20.0
         ),
@@ -65,13 +69,14 @@ def measure(baud: int, reads_per_tick: int, ticks: int) -> dict[str, float]:
         try:
             q = standing_joint_angles(config)
             hw.reset(q)
-            times = []
+            times, cpu = [], []
             for k in range(ticks):
                 q_k = q.copy()
                 q_k[::3] += 0.02 * (k % 2)  # every coxa moves a little: a real write each tick
-                start = time.perf_counter()
+                start, start_cpu = time.perf_counter(), time.thread_time()
                 hw.step(JointCommand(0.0, q_k))
                 times.append(time.perf_counter() - start)
+                cpu.append(time.thread_time() - start_cpu)
         finally:
             hw.close()
     finally:
@@ -83,6 +88,8 @@ def measure(baud: int, reads_per_tick: int, ticks: int) -> dict[str, float]:
         "p95_ms": round(times_ms[int(0.95 * (len(times_ms) - 1))], 3),
         "max_ms": round(times_ms[-1], 3),
         "wire_only_ms": round(wire_ms(baud, reads_per_tick, config.dynamixel.return_delay_us), 3),
+        "driver_cpu_median_ms": round(1e3 * statistics.median(cpu), 3),
+        "load_average_1min": round(os.getloadavg()[0], 1),
     }
 
 
@@ -95,6 +102,7 @@ def run(quick: bool = False) -> dict[str, Any]:
             result[f"tick_{baud}bps_{key}"] = value
     full = measure(1_000_000, 18, ticks // 4)
     result["tick_1000000bps_all_18_reads_median_ms"] = full["median_ms"]
+    result["tick_1000000bps_all_18_reads_wire_only_ms"] = full["wire_only_ms"]
     return result
 
 
