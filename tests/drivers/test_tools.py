@@ -10,6 +10,7 @@ import pytest
 from drivers.dynamixel.calibration import load_calibration
 from drivers.emulator import PtyBus
 from hexapod.cli import main
+from robot_core.kinematics import standing_joint_angles
 from tests.drivers.conftest import CALIBRATION, CONFIG, Rig
 
 # Phoenix's habit: LF coxa renumbered from 1 to 19, so ID 1 only ever means "a reset servo".
@@ -62,7 +63,7 @@ def test_set_id_refuses_a_taken_id(rig: Rig, tmp_path: Path, capsys) -> None:
 
 
 def test_center_sends_every_servo_to_512(rig: Rig, tmp_path: Path) -> None:
-    bus = rig.bus_of(PHOENIX, CONFIG_STANDING)
+    bus = rig.bus_of(PHOENIX, standing_joint_angles(CONFIG))
     assert any(s.word(30) != 512 for s in bus.servos.values())
     assert servos(bus, robot_toml(tmp_path), "center") == 0
     assert all(s.word(30) == 512 and s.torque_enabled for s in bus.servos.values())
@@ -96,18 +97,6 @@ def test_monitor_prints_a_table(rig: Rig, tmp_path: Path, capsys) -> None:
 def test_a_missing_port_is_a_clear_error(tmp_path: Path, capsys) -> None:
     code = main(["servos", "--port", str(tmp_path / "ttyNONE"), "scan"])
     assert code == 2 and "cannot open the servo bus" in capsys.readouterr().err
-
-
-CONFIG_STANDING = None  # set below (standing pose) to keep the imports at the top
-
-
-def _standing():
-    from robot_core.kinematics import standing_joint_angles
-
-    return standing_joint_angles(CONFIG)
-
-
-CONFIG_STANDING = _standing()
 
 
 def test_the_emulator_honours_the_return_delay(rig: Rig) -> None:
