@@ -120,3 +120,24 @@ def test_the_emulator_honours_the_return_delay(rig: Rig) -> None:
         assert fastest[508] >= 508e-6 > fastest[0]
     finally:
         port.close()
+
+
+def test_the_emulator_flags_a_request_with_a_bad_checksum(rig: Rig) -> None:
+    import os
+    import select
+
+    from drivers.dynamixel.control_table import ErrorBit, packet
+
+    bus = rig.bus_of(PHOENIX)
+    fd = os.open(bus.port_path, os.O_RDWR | os.O_NOCTTY)
+    try:
+        good = packet(2, 0x01)
+        for request, expected_error in ((good, 0), (good[:-1] + bytes([good[-1] ^ 1]), 0x10)):
+            os.write(fd, request)
+            reply = b""
+            while len(reply) < 6 and select.select([fd], [], [], 2.0)[0]:
+                reply += os.read(fd, 64)
+            assert reply == packet(2, expected_error), reply
+        assert ErrorBit(0x10) is ErrorBit.CHECKSUM
+    finally:
+        os.close(fd)
