@@ -140,3 +140,16 @@ def test_the_backend_is_registered() -> None:
     from robot_core.hardware import available_backends
 
     assert "dynamixel" in available_backends()
+
+
+def test_the_config_example_in_the_docs_loads(tmp_path) -> None:
+    from pathlib import Path
+
+    from robot_core.config import load_config
+
+    text = (Path(__file__).parents[2] / "docs" / "hardware.md").read_text()
+    example = text.split("```toml\n", 1)[1].split("```", 1)[0]
+    (tmp_path / "robot.toml").write_text(example)
+    config = load_config(tmp_path / "robot.toml")
+    assert config.dynamixel.fsr_adc_channels == (0, 1, 2, 3, 4, 5)
+    assert config.odometry.feet_source == "commanded" and config.battery.low_v == 10.0
