@@ -21,6 +21,7 @@ from typing import Any, TypeVar
 
 from robot_core.control.follower import FollowerConfig
 from robot_core.errors import ConfigError
+from robot_core.estimation.attitude import AttitudeConfig
 from robot_core.mapping.pipeline import PerceptionConfig
 from robot_core.model import LEG_NAMES, N_LEGS
 from robot_core.planning.grid import PlannerConfig
@@ -198,10 +199,69 @@ class SafetyConfig:
 
     teleop_deadman_s: float = 0.5
     max_teleop_ttl_s: float = 2.0
+    torque_off_on_estop: bool = False
+    """Policy: a latched e-stop also turns the servos' torque off (the robot drops)."""
 
     def __post_init__(self) -> None:
         _require(self.teleop_deadman_s > 0, "safety.teleop_deadman_s must be > 0")
         _require(self.max_teleop_ttl_s >= self.teleop_deadman_s, "safety.max_teleop_ttl_s too low")
+
+
+DEG = math.pi / 180.0
+MILLI_G_M_S2 = 9.81e-3
+
+
+@dataclass(frozen=True)
+class SensorNoiseConfig:
+    """How imperfect the simulated sensors are (docs/sim.md "Sensors"); all drawn from the
+    run's seed. ``SimConfig.ideal_sensors`` switches every one of them off.
+
+    IMU: an MPU-6050-class part (InvenSense PS-MPU-6000A rev 3.4: gyro rate noise spectral
+    density 0.005 °/s/√Hz, accelerometer 400 µg/√Hz; zero-rate output and zero-g offset are
+    trimmed to a few tenths of °/s and tens of mg in practice). Depth: an Xtion-class
+    structured-light camera, σ ≈ 1.5 mm at 1 m growing ∝ z². Servos: AX-12A, 1024 position
+    ticks over 300°.
+    """
+
+    gyro_noise_density_rad_s_rthz: float = 0.005 * DEG
+    """Gyro white noise (rad/s/√Hz); a reading averaged over one period T has
+    σ = density · √(1 / (2T)) (0.022 °/s at 40 Hz)."""
+    gyro_bias_rad_s: float = 0.3 * DEG
+    """σ of the gyro's turn-on bias per axis (rad/s), drawn per reset."""
+    gyro_bias_walk_rad_s_rts: float = 0.002 * DEG
+    """Gyro bias random walk (rad/s/√s): after t seconds the bias has moved by σ·√t."""
+    accel_noise_density_m_s2_rthz: float = 400e-6 * 9.81
+    """Accelerometer white noise (m/s²/√Hz): 400 µg/√Hz, 0.018 m/s² per 40 Hz reading."""
+    accel_bias_m_s2: float = 20.0 * MILLI_G_M_S2
+    """σ of the accelerometer's turn-on offset per axis (m/s²), drawn per reset (20 mg)."""
+    accel_bias_walk_m_s2_rts: float = 0.1 * MILLI_G_M_S2
+    """Accelerometer offset random walk (m/s²/√s)."""
+    depth_noise_coeff_per_m: float = 0.0015
+    """Depth noise σ = coeff · z² (m): 1.5 mm at 1 m, 6 mm at 2 m."""
+    depth_grazing_dropout_deg: tuple[float, float] = (78.0, 88.0)
+    """Incidence angles (from the surface normal) where depth returns start to vanish and are
+    all gone, linearly in between."""
+    fsr_gain_spread: float = 0.06
+    """σ of each FSR's force sensitivity around 1 (part-to-part, Interlink: ±6 %)."""
+    servo_tick_rad: float = (300.0 / 1024.0) * DEG
+    """AX-12A position resolution (rad): readback and goal quantised to it."""
+    servo_deadband_ticks: int = 1
+    """Goal changes of at most this many ticks from the servo's held goal are ignored: the
+    AX-12A compliance margin (factory default 1 tick each side, a 3-tick-wide deadband)."""
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            values = value if isinstance(value, tuple) else (value,)
+            _require(
+                all(math.isfinite(v) and v >= 0 for v in values),
+                f"sim.noise.{f.name} must be finite and >= 0, not {value}",
+            )
+        lo, hi = self.depth_grazing_dropout_deg
+        _require(
+            lo <= hi <= 90.0, "sim.noise.depth_grazing_dropout_deg must be (start, full) ≤ 90°"
+        )
+        _require(self.servo_tick_rad > 0, "sim.noise.servo_tick_rad must be > 0")
 
 
 @dataclass(frozen=True)
@@ -215,16 +275,16 @@ class SimConfig:
     floor_friction: float = 1.0
     foot_contact_stiffness: float = 4000.0
     foot_contact_damping: float = 80.0
-    gyro_noise_rad_s: float = 0.003
-    """White noise of the simulated rate gyro per reading (σ)."""
-    gyro_bias_rad_s: float = 0.0005
-    """Spread (σ) of the gyro's constant bias, drawn per reset (≈ 0.03 °/s, a calibrated MEMS)."""
     foot_radius_m: float = 0.01
     """Radius of the simulated foot sphere, centred on the FK foot point."""
     settle_s: float = 0.25
     """Physics time a reset lets the robot settle on its feet before the first reading."""
     solver_iterations: int = 50
     """Constraint-solver iterations per physics step (PyBullet's default is 50)."""
+    ideal_sensors: bool = False
+    """Exact sensors (no noise, bias, quantisation, dropouts): only for comparisons."""
+    noise: SensorNoiseConfig = field(default_factory=SensorNoiseConfig)
+    """The sensor imperfections simulated unless ``ideal_sensors``."""
 
     def __post_init__(self) -> None:
         _require(self.physics_rate_hz > 0, "sim.physics_rate_hz must be > 0")
@@ -381,11 +441,92 @@ class OdometryConfig:
     """Internal positioning (thesis 3.9): translation from the feet, heading from feet or gyro."""
 
     heading_source: str = "gyro"
+    feet_source: str = "measured"
+    """Feet the motion is fitted to: ``measured`` (FK of the servos' position readback, so a
+    servo that lags its goal inside its deadband does not count as motion) or ``commanded``
+    (the gait's feet: the thesis's assumption of exact actuation)."""
 
     def __post_init__(self) -> None:
         _require(
             self.heading_source in ("gyro", "feet"),
             f"odometry.heading_source must be gyro or feet, not {self.heading_source!r}",
+        )
+        _require(
+            self.feet_source in ("measured", "commanded"),
+            f"odometry.feet_source must be measured or commanded, not {self.feet_source!r}",
+        )
+
+
+@dataclass(frozen=True)
+class BatteryConfig:
+    """Low-battery rule (issue 17): below ``low_v`` for ``debounce_s`` the robot sits down and
+    refuses to walk until the supply is back above ``resume_v``. The defaults suit the
+    PhantomX's 3S LiPo (11.1 V nominal, ≈ 3.3 V per cell at ``low_v``)."""
+
+    low_v: float = 10.0
+    resume_v: float = 10.5
+    debounce_s: float = 1.0
+    """The voltage sags under load: it must stay low this long before the robot sits."""
+    sit_dz_m: float = -0.045
+    """Body height change (m) of the sitting pose, relative to the stance height."""
+
+    def __post_init__(self) -> None:
+        _require(self.low_v > 0, "battery.low_v must be > 0")
+        _require(self.resume_v >= self.low_v, "battery.resume_v must be >= battery.low_v")
+        _require(self.debounce_s >= 0, "battery.debounce_s must be >= 0")
+        _require(-0.08 <= self.sit_dz_m <= 0, "battery.sit_dz_m must be in [-0.08, 0]")
+
+
+@dataclass(frozen=True)
+class DynamixelConfig:
+    """The real servo bus (``--hardware dynamixel``; see docs/hardware.md)."""
+
+    port: str = "/dev/ttyUSB0"
+    baud_bps: int = 1_000_000
+    """1 Mbps on a direct bus (USB2AX, U2D2); 115200 to an ArbotiX-M bridge."""
+    calibration_path: str = ""
+    """Calibration TOML (``hexapod servos calibrate``); empty: stock IDs, no offsets."""
+    reads_per_tick: int = 3
+    """Servos whose position, load, voltage and temperature are read each tick (round robin)."""
+    packet_timeout_ms: float = 5.0
+    """How long a read waits for a reply; a missing servo costs this much."""
+    return_delay_us: int = 20
+    """Written to every servo at start (register 5, 2 µs units; factory 500 µs)."""
+    min_speed_rad_s: float = 1.0
+    """Slowest moving speed sent with a goal (AX speed 0 means full speed, so never 0)."""
+    start_speed_rad_s: float = 0.6
+    """Moving speed of the slow move to the first pose at reset."""
+    start_timeout_s: float = 6.0
+    start_tolerance_rad: float = 0.03
+    max_comm_failures: int = 3
+    """Consecutive failed reads of one servo before it is a fault."""
+    fsr_adc_channels: tuple[int, ...] = ()
+    """BeagleBone ADC channel (AIN0–6) of each foot's FSR in leg order, −1 for none; empty:
+    no foot sensors."""
+    iio_device: str = "/sys/bus/iio/devices/iio:device0"
+    imu_i2c_bus: int = -1
+    """I²C bus number of an MPU-6050 (``/dev/i2c-N``); −1: no IMU."""
+    imu_address: int = 0x68
+    depth_camera: bool = False
+    """An OpenNI2 depth camera (Xtion Pro Live) is fitted."""
+
+    def __post_init__(self) -> None:
+        _require(bool(self.port), "dynamixel.port must not be empty")
+        _require(9600 <= self.baud_bps <= 4_500_000, "dynamixel.baud_bps must be 9600–4500000")
+        _require(1 <= self.reads_per_tick <= 18, "dynamixel.reads_per_tick must be in [1, 18]")
+        _require(0 < self.packet_timeout_ms <= 100, "dynamixel.packet_timeout_ms must be (0, 100]")
+        _require(0 <= self.return_delay_us <= 508, "dynamixel.return_delay_us must be 0–508")
+        for name in ("min_speed_rad_s", "start_speed_rad_s", "start_timeout_s"):
+            _require(getattr(self, name) > 0, f"dynamixel.{name} must be > 0")
+        _require(self.start_tolerance_rad > 0, "dynamixel.start_tolerance_rad must be > 0")
+        _require(self.max_comm_failures >= 1, "dynamixel.max_comm_failures must be >= 1")
+        _require(
+            not self.fsr_adc_channels
+            or (
+                len(self.fsr_adc_channels) == N_LEGS
+                and all(-1 <= c <= 6 for c in self.fsr_adc_channels)
+            ),
+            "dynamixel.fsr_adc_channels must be empty or 6 channels (0–6, −1 for none)",
         )
 
 
@@ -404,10 +545,14 @@ class RobotConfig:
     sim: SimConfig = field(default_factory=SimConfig)
     fsr: FsrConfig = field(default_factory=FsrConfig)
     odometry: OdometryConfig = field(default_factory=OdometryConfig)
+    attitude: AttitudeConfig = field(default_factory=AttitudeConfig)
+    """Robot-core's attitude filter (gyro + accelerometer; robot_core/estimation/attitude.py)."""
     perception: PerceptionConfig = field(default_factory=PerceptionConfig)
     navigation: NavigationConfig = field(default_factory=NavigationConfig)
     obstacle_check: ObstacleCheckConfig = field(default_factory=ObstacleCheckConfig)
     balance: BalanceConfig = field(default_factory=BalanceConfig)
+    battery: BatteryConfig = field(default_factory=BatteryConfig)
+    dynamixel: DynamixelConfig = field(default_factory=DynamixelConfig)
     map_pose_source: str = "odometry"
     """Pose the map is built with: ``odometry`` (as on the real robot) or ``ground_truth`` (sim)."""
 
@@ -458,6 +603,11 @@ def _tuplify(value: Any) -> Any:
     if isinstance(value, list):
         return tuple(_tuplify(v) for v in value)
     return value
+
+
+def with_ideal_sensors(config: RobotConfig, ideal: bool = True) -> RobotConfig:
+    """``config`` with the simulator's sensors exact (``ideal=True``) or imperfect."""
+    return dataclasses.replace(config, sim=dataclasses.replace(config.sim, ideal_sensors=ideal))
 
 
 def config_from_dict(values: dict[str, Any]) -> RobotConfig:

@@ -15,14 +15,13 @@ The constants live in :class:`robot_core.config.FsrConfig`. With the defaults (1
 pressing with at least the actuation force.
 
 :class:`FsrSensor` is the :mod:`sim.sensors` plug-in; it reads the simulator's per-foot normal
-force (averaged over the control period) and adds :data:`FSR_VOLTAGE_KEY` (V, what the ADC
-reports: counts × LSB) and :data:`FSR_ADC_KEY` (counts). Feet without a sensor
-(``FsrConfig.legs``) read NaN volts and −1 counts.
+force (averaged over the control period) and fills ``SensorFrame.fsr_voltage_v`` (V, what the
+ADC reports: counts × LSB) and the sim-only extra :data:`FSR_ADC_KEY` (counts). Feet without a
+sensor (``FsrConfig.legs``) read NaN volts and −1 counts.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -32,14 +31,13 @@ from robot_core.config import FsrConfig
 from robot_core.hardware import SensorFrame
 from robot_core.hardware.interface import FloatArray
 from robot_core.model import LEG_NAMES
+from sim.sensors import Reading, SensorReadings
 
 if TYPE_CHECKING:
     from sim.hardware import SimHardware
 
 IntArray = npt.NDArray[np.int64]
 
-FSR_VOLTAGE_KEY = "fsr_voltage_v"
-"""Extras key: (6,) float64, the analog input of each foot's divider (V), leg order."""
 FSR_ADC_KEY = "fsr_adc"
 """Extras key: (6,) int64, the raw ADC reading of each foot (counts), leg order."""
 
@@ -97,23 +95,36 @@ def read_fsr(
 
 
 class FsrSensor:
-    """The six foot FSRs as a :class:`~sim.sensors.SimSensor` plug-in (see the module doc)."""
+    """The six foot FSRs as a :class:`~sim.sensors.SimSensor` plug-in (see the module doc).
 
-    def __init__(self, config: FsrConfig) -> None:
+    ``gain_spread``: σ of each part's force sensitivity around 1, drawn per reset (the part-to-
+    part spread; the foot reads ``gain · F``). ``ideal``: no input noise and no spread (the
+    noise-free curve, divider and ADC rounding).
+    """
+
+    def __init__(self, config: FsrConfig, gain_spread: float = 0.0, ideal: bool = False) -> None:
+        if not (np.isfinite(gain_spread) and 0.0 <= gain_spread < 0.5):
+            raise ValueError(f"FSR gain_spread must be in [0, 0.5), not {gain_spread}")
         self.config = config
+        self.gain_spread = 0.0 if ideal else gain_spread
+        self.ideal = ideal
         self._fitted = np.array([leg in config.legs for leg in LEG_NAMES])
         self._rng = np.random.default_rng(0)
+        self.gains: FloatArray = np.ones(len(LEG_NAMES))
 
     @property
-    def extras_keys(self) -> frozenset[str]:
-        return frozenset({FSR_VOLTAGE_KEY, FSR_ADC_KEY})
+    def provides(self) -> frozenset[Reading]:
+        return frozenset({Reading.FSR_VOLTAGE})
 
     def reset(self, sim: SimHardware) -> None:
-        """Take a noise stream of its own from the simulator's seeded generator."""
+        """Take a noise stream of its own from the simulator's seeded generator; new parts."""
         self._rng = np.random.default_rng(int(sim.rng.integers(2**63)))
+        spread = self._rng.normal(0.0, self.gain_spread, len(LEG_NAMES))
+        self.gains = np.clip(1.0 + spread, 0.5, 1.5)
 
-    def read(self, sim: SimHardware, frame: SensorFrame) -> Mapping[str, object]:
-        volts, counts = read_fsr(frame.foot_force_n, self.config, self._rng)
+    def read(self, sim: SimHardware, frame: SensorFrame) -> SensorReadings:
+        force = np.asarray(frame.foot_force_n) * self.gains
+        volts, counts = read_fsr(force, self.config, None if self.ideal else self._rng)
         volts = np.where(self._fitted, volts, np.nan)
         counts = np.where(self._fitted, counts, -1)
-        return {FSR_VOLTAGE_KEY: volts, FSR_ADC_KEY: counts}
+        return SensorReadings(fsr_voltage_v=volts, extras={FSR_ADC_KEY: counts})

@@ -6,18 +6,26 @@ is one control period ``1 / config.gait.rate_hz``, a whole number of physics sub
 
 Actuators: each joint is PyBullet POSITION_CONTROL towards the commanded angle with the AX-12A
 stall torque as force limit, ``config.sim.position_gain``/``velocity_gain``, and the servo's
-no-load speed as the joint velocity limit. Targets are held until the next command.
+no-load speed as the joint velocity limit. Targets are held until the next command; unless
+``config.sim.ideal_sensors``, they are rounded to AX-12A ticks with a deadband of a few ticks
+and the joint readback is quantised the same way (:mod:`sim.servo`).
+
+Imperfect sensors by default (``config.sim.noise``, seeded per reset; ``ideal_sensors`` turns
+them off): IMU noise, turn-on bias and bias drift (:mod:`sim.imu`), FSR noise and part spread
+(:mod:`sim.fsr`), depth noise and dropouts (:func:`sim.backend.default_depth_effects`).
 
 Sensors, in the frames of :mod:`robot_core.hardware.interface`:
 
 - joints: angles (rad) and rates (rad/s) in joint order, as the joint encoders read them;
-- IMU: body quaternion (x, y, z, w) in the world frame; angular rate in the body frame;
-  specific force ``R_world_body^T (a - g)`` in the body frame, with the base acceleration ``a``
-  finite-differenced over the control period (≈ (0, 0, +9.81) m/s² at rest);
+- IMU (a rate gyro and an accelerometer, no orientation): mean body rate over the period in
+  the body frame; specific force ``R_world_body^T (a - g)`` in the body
+  frame, with the base acceleration ``a`` finite-differenced over the control period
+  (≈ (0, 0, +9.81) m/s² at rest);
 - feet: normal force (N) on each foot sphere, averaged over the substeps of the period;
 - ground truth: body pose and linear velocity (world), and ``non_foot_contacts``: every robot
   link other than a foot that touched anything (floor, box, platform) during the period; in a
-  scene with a platform, ``extras["platform_rpy_rad"]`` is the plate's true (roll, pitch, yaw).
+  scene with a platform, ``extras["platform_rpy_rad"]`` is the plate's true (roll, pitch, yaw);
+- plug-ins (:mod:`sim.sensors`): the FSRs fill ``fsr_voltage_v``, the camera ``depth``.
   :meth:`SimHardware.link_positions_m`, :meth:`~SimHardware.foot_positions_m` and
   :meth:`~SimHardware.link_aabbs_m` give every link's place in the world on demand.
 
@@ -30,6 +38,7 @@ commands give identical frames, in one instance or in two.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import tempfile
@@ -52,9 +61,11 @@ from robot_core.hardware.commands import checked_positions
 from robot_core.hardware.interface import FloatArray
 from robot_core.kinematics import BodyKinematics, standing_joint_angles
 from robot_core.model import N_JOINTS, N_LEGS
+from sim.imu import ImuNoise
 from sim.model import RobotHandles, load_robot, robot_urdf
 from sim.scenes import Box, Scene, get_scene
-from sim.sensors import DEPTH_KEY, JOINT_TORQUE_KEY, PLATFORM_RPY_KEY, SimSensor
+from sim.sensors import JOINT_TORQUE_KEY, PLATFORM_RPY_KEY, Reading, SimSensor
+from sim.servo import ServoModel
 from sim.world import SimWorld
 
 #: Colour of boxes dropped while the sim runs (console tool, scenarios).
@@ -87,12 +98,16 @@ class SimHardware:
         self.physics_dt_s = 1.0 / config.sim.physics_rate_hz
         self.sensors: list[SimSensor] = list(sensors)
         self._kinematics = BodyKinematics(config)
-        keys = frozenset().union(*(s.extras_keys for s in self.sensors))
+        provided: list[Reading] = [r for s in self.sensors for r in s.provides]
+        twice = sorted({r.value for r in provided if provided.count(r) > 1})
+        if twice:
+            raise ConfigError(f"more than one sim sensor plug-in fills {', '.join(twice)}")
         self._info = HardwareInfo(
             name="sim",
             control_period_s=self.period_s,
             has_ground_truth=True,
-            has_depth_camera=DEPTH_KEY in keys,
+            has_depth_camera=Reading.DEPTH in provided,
+            has_fsr=Reading.FSR_VOLTAGE in provided,
             has_foot_sensors=True,
         )
         self._tmpdir = tempfile.TemporaryDirectory(prefix="hexapod_sim_")
@@ -114,7 +129,9 @@ class SimHardware:
         self._step_count = 0
         self._prev_velocity = np.zeros(3)
         self._prev_R: FloatArray | None = None
-        self._gyro_bias = np.zeros(3)
+        noise = None if config.sim.ideal_sensors else config.sim.noise
+        self.imu_noise = ImuNoise(noise, self.period_s)
+        self.servos = ServoModel(noise)
         self.reset(standing_joint_angles(config), seed)
 
     # -- Hardware protocol -----------------------------------------------------------------
@@ -154,12 +171,10 @@ class SimHardware:
         self._configure_dynamics()
         for joint, angle in zip(self.robot.joint_indices, q, strict=True):
             p.resetJointState(self.robot_id, joint, float(angle), 0.0, physicsClientId=cid)
-        self._set_targets(q)
+        self._set_targets(self.servos.reset(q))
         self._prev_velocity = np.zeros(3)
         self._prev_R = None
-        imu_rng = np.random.default_rng(None if seed is None else seed + 7919)
-        self._imu_rng = imu_rng
-        self._gyro_bias = imu_rng.normal(0.0, self.config.sim.gyro_bias_rad_s, 3)
+        self.imu_noise.reset(np.random.default_rng(None if seed is None else seed + 7919))
         settle_ticks = math.ceil(self.config.sim.settle_s / self.period_s - 1e-9)
         forces: FloatArray = np.zeros(N_LEGS)
         contacts: tuple[str, ...] = ()
@@ -175,7 +190,7 @@ class SimHardware:
         """Hold ``command``'s targets for one control period and read every sensor."""
         self._check_open()
         q = checked_positions(self.config.leg, command.positions_rad)
-        self._set_targets(q)
+        self._set_targets(self.servos.goal(q))
         self._remember_motion()
         forces, contacts = self._advance(self.stamp_s)
         self._step_count += 1
@@ -354,8 +369,7 @@ class SimHardware:
     def _read(self, foot_forces: FloatArray, contacts: tuple[str, ...]) -> SensorFrame:
         cid, body = self.client_id, self.robot_id
         states = p.getJointStates(body, self.robot.joint_indices, physicsClientId=cid)
-        q = np.array([s[0] for s in states])
-        dq = np.array([s[1] for s in states])
+        q, dq = self.servos.read(np.array([s[0] for s in states]), np.array([s[1] for s in states]))
         torque = np.array([s[3] for s in states])
         position, quat = p.getBasePositionAndOrientation(body, physicsClientId=cid)
         linear, angular = self._base_velocity()
@@ -368,16 +382,13 @@ class SimHardware:
             gyro = R.T @ angular
         else:
             gyro = mean_body_rate(self._prev_R, R, self.period_s)
-        gyro = (
-            gyro + self._gyro_bias + self._imu_rng.normal(0.0, self.config.sim.gyro_noise_rad_s, 3)
-        )
+        gyro, specific_force = self.imu_noise.apply(gyro, specific_force)
         quaternion = (float(quat[0]), float(quat[1]), float(quat[2]), float(quat[3]))
         frame = SensorFrame(
             stamp_s=self.stamp_s,
             joint_positions_rad=q,
             joint_velocities_rad_s=dq,
             imu=ImuReading(
-                quaternion_xyzw=quaternion,
                 angular_velocity_rad_s=(float(gyro[0]), float(gyro[1]), float(gyro[2])),
                 linear_acceleration_m_s2=(
                     float(specific_force[0]),
@@ -397,7 +408,18 @@ class SimHardware:
         if self.world.platform is not None:
             frame.extras[PLATFORM_RPY_KEY] = np.array(self.world.platform.rpy_rad())
         for sensor in self.sensors:
-            frame.extras.update(sensor.read(self, frame))
+            readings = sensor.read(self, frame)
+            frame.extras.update(readings.extras)
+            if readings.depth is not None or readings.fsr_voltage_v is not None:
+                frame = dataclasses.replace(
+                    frame,
+                    depth=readings.depth if readings.depth is not None else frame.depth,
+                    fsr_voltage_v=(
+                        readings.fsr_voltage_v
+                        if readings.fsr_voltage_v is not None
+                        else frame.fsr_voltage_v
+                    ),
+                )
         return frame
 
 

@@ -22,6 +22,7 @@ import numpy.typing as npt
 from robot_core.config import RobotConfig
 from robot_core.contact import foot_contacts
 from robot_core.errors import InvalidCommand, JointLimitViolation, UnreachableTarget
+from robot_core.estimation import AttitudeEstimate, AttitudeFilter
 from robot_core.gait import (
     ZERO_TWIST,
     GaitParams,
@@ -33,6 +34,7 @@ from robot_core.gait import (
 )
 from robot_core.hardware import Hardware, JointCommand, SceneEditor, SensorFrame
 from robot_core.hardware.commands import checked_positions
+from robot_core.hardware.health import TorqueControl
 from robot_core.kinematics import NEUTRAL_POSTURE, BodyKinematics, BodyPosture
 from robot_core.messages import (
     MODE_BUTTONS,
@@ -58,8 +60,8 @@ from robot_core.modes import (
 )
 from robot_core.modes.teleop import accept
 from robot_core.navigation import Navigator
-from robot_core.odometry import Pose2, body_motion_from_feet, integrate, yaw_rate_from_imu
-from robot_core.rotations import quaternion_to_rpy
+from robot_core.odometry import Pose2, body_motion_from_feet, integrate
+from robot_core.runtime.guard import HealthGuard
 from robot_core.runtime.state import build_state
 from robot_core.runtime.world_model import WorldModel
 
@@ -109,9 +111,14 @@ class RobotCore:
         self.pose = Pose2()
         self.teleop: TeleopInput | None = None
         self.deadman_tripped = False
+        self.guard = HealthGuard(config.battery)
         self.posture: BodyPosture = NEUTRAL_POSTURE
         self.joint_targets: FloatArray = self.kinematics.ik(self.gait.feet)
         self.frame: SensorFrame | None = None
+        self._measured_feet: FloatArray | None = None
+        """Body-frame feet of the last frame's joint readback (for measured-feet odometry)."""
+        self.attitude_filter = AttitudeFilter(config.attitude)
+        """Robot-core's own attitude from the IMU's gyro and accelerometer (never the sim's)."""
         self._contacts_of: SensorFrame | None = None
         self._contacts_cache: tuple[bool, ...] = (True,) * 6
         self.output = ModeOutput(Twist(), "starting")
@@ -126,6 +133,10 @@ class RobotCore:
         self.gait = initial_state(self.gait_params)
         self.joint_targets = self.kinematics.ik(self.gait.feet)
         self.frame = self.hardware.reset(self.joint_targets.copy(), seed=seed)
+        self.guard.reset()
+        self.attitude_filter.reset()
+        self._update_attitude(still=True)
+        self._measured_feet = self.kinematics.fk(self.frame.joint_positions_rad, self.posture)
         self.pose = Pose2()
         self.teleop = None
         self.deadman_tripped = False
@@ -136,7 +147,8 @@ class RobotCore:
         if self.world is not None:
             self.world.reset()
         self.posture = NEUTRAL_POSTURE
-        self.output = self.modes.step(self._mode_inputs(None))
+        self._check_health()
+        self.output = self._guarded(self.modes.step(self._mode_inputs(None)))
         self._state = self._publish_state()
         return self._state
 
@@ -146,6 +158,11 @@ class RobotCore:
     @property
     def now_s(self) -> float:
         return self.frame.stamp_s if self.frame is not None else 0.0
+
+    @property
+    def attitude(self) -> AttitudeEstimate:
+        """The current attitude estimate (roll, pitch from gravity; yaw from the gyro)."""
+        return self.attitude_filter.estimate
 
     @property
     def state(self) -> RobotState:
@@ -171,8 +188,11 @@ class RobotCore:
         elif isinstance(command, SimBoxCommand):
             self._sim_box(command)
         elif isinstance(command, EStopCommand):
+            if not command.engaged and self.guard.verdict.faults:
+                raise InvalidCommand(f"cannot release the e-stop: {self.guard.verdict.reason}")
             if command.engaged != self.modes.estop:
                 self.record_event("estop", self.modes.set_estop(command.engaged).text)
+                self._torque_policy()
             if command.engaged:
                 self.teleop = None
         else:
@@ -209,6 +229,8 @@ class RobotCore:
         twist = validate_teleop(command, self.config)
         if self.modes.estop:
             raise InvalidCommand("e-stop is engaged: release it before driving")
+        if self.guard.verdict.battery_low:
+            raise InvalidCommand(self.guard.verdict.reason)
         accepted = accept(
             self.teleop,
             twist,
@@ -231,7 +253,7 @@ class RobotCore:
             raise RuntimeError("RobotCore.reset() has not been called")
         now = self.now_s
         teleop = self._fresh_teleop(now)
-        self.output = self.modes.step(self._mode_inputs(teleop))
+        self.output = self._guarded(self.modes.step(self._mode_inputs(teleop)))
         for kind, text in self.output.events:
             self.record_event(kind, text)
         # A tripped dead-man stops at once, like the e-stop, rather than ramping down.
@@ -239,6 +261,7 @@ class RobotCore:
         contacts = self._contacts() if self.output.sense_ground else None
         request = GaitRequest(self.output.twist, immediate=immediate, contacts=contacts)
         dx = dy = dyaw = 0.0
+        stance_before: npt.NDArray[np.bool_] | None = None
         if self.modes.estop:
             # Frozen: the gait does not advance, the joints hold their targets.
             self.gait = dataclasses.replace(self.gait, twist=ZERO_TWIST)
@@ -248,15 +271,90 @@ class RobotCore:
             self.gait = gait_step(previous, request, self.gait_params)
             targets = self._solve_ik(previous)
             dx, dy, dyaw = body_motion_from_feet(previous.feet, self.gait.feet, previous.stance)
+            stance_before = previous.stance
         self.joint_targets = targets
         self.frame = self.hardware.step(JointCommand(now, targets.copy()))
+        self._check_health()
+        self.output = self._guarded(self.output)  # this tick's state already says why
+        measured = self.kinematics.fk(self.frame.joint_positions_rad, self.posture)
+        if (
+            self.config.odometry.feet_source == "measured"
+            and stance_before is not None
+            and self._measured_feet is not None
+        ):
+            stance = stance_before & self.gait.stance
+            dx, dy, dyaw = body_motion_from_feet(self._measured_feet, measured, stance)
+        self._measured_feet = measured
+        still = self.modes.estop or (
+            self.gait.twist.is_zero() and not bool(np.any(self.gait.swinging))
+        )
+        # Walking without turning, the stance feet's yaw is a bias-free reference for the
+        # gyro's z bias (turning, the feet slip, so it is not used then).
+        straight = not still and not self.modes.estop and self.gait.twist.yaw_rate_rad_s == 0.0
+        leg_yaw_rate = dyaw / self.config.gait.period_s if straight else None
+        attitude = self._update_attitude(still, leg_yaw_rate)
         if self.config.odometry.heading_source == "gyro":
-            dyaw = yaw_rate_from_imu(self.frame.imu) * self.config.gait.period_s
+            rate = attitude.world_yaw_rate_rad_s
+            # Standing still, a rate below the still gate is what the bias learning takes for
+            # bias, so it is not a turn (zero-velocity update); a push above it still counts.
+            if still and abs(rate) < self.config.attitude.still_rate_rad_s:
+                rate = 0.0
+            dyaw = rate * self.config.gait.period_s
         self.pose = integrate(self.pose, dx, dy, dyaw)
         if self.world is not None:
-            self.world.integrate(self.frame, self.pose)
+            self.world.integrate(self.frame, self.pose, attitude)
         self._state = self._publish_state()
         return self._state
+
+    def _check_health(self) -> None:
+        """Apply the stop rules to the newest frame's health (robot_core.runtime.guard)."""
+        assert self.frame is not None
+        before = self.guard.verdict
+        verdict = self.guard.update(self.frame.health, self.now_s)
+        for fault in verdict.faults:
+            if fault not in before.faults:
+                log.error("hardware fault: %s", fault)
+                self.record_event("fault", fault)
+        if verdict.faults and not self.modes.estop:
+            self.record_event("estop", self.modes.set_estop(True).text)
+            self.teleop = None
+            self._torque_policy()
+        if verdict.battery_low != before.battery_low:
+            text = verdict.reason if verdict.battery_low else "battery recovered: walking allowed"
+            log.warning("%s", text)
+            self.record_event("battery", text)
+            self.teleop = None
+
+    def _guarded(self, output: ModeOutput) -> ModeOutput:
+        """The mode's output, overruled by a fault (status) or a low battery (sit, no walk)."""
+        verdict = self.guard.verdict
+        if verdict.faults:
+            return dataclasses.replace(output, status=verdict.reason)
+        if verdict.battery_low:
+            sit = BodyPosture(dz_m=self.config.battery.sit_dz_m)
+            return dataclasses.replace(
+                output, twist=ZERO_TWIST, posture=sit, status=verdict.reason, switch_to=None
+            )
+        return output
+
+    def _torque_policy(self) -> None:
+        """``safety.torque_off_on_estop``: a latched e-stop also switches the torque off."""
+        if self.config.safety.torque_off_on_estop and isinstance(self.hardware, TorqueControl):
+            self.hardware.set_torque(not self.modes.estop)
+
+    def _update_attitude(
+        self, still: bool, leg_yaw_rate_rad_s: float | None = None
+    ) -> AttitudeEstimate:
+        """Fold the current frame's IMU sample into the attitude estimate."""
+        assert self.frame is not None
+        imu = self.frame.imu
+        return self.attitude_filter.update(
+            imu.angular_velocity_rad_s,
+            imu.linear_acceleration_m_s2,
+            self.config.gait.period_s,
+            still=still,
+            leg_yaw_rate_rad_s=leg_yaw_rate_rad_s,
+        )
 
     def _contacts(self) -> tuple[bool, ...]:
         """Sensed contact per foot in the current frame (computed once per frame)."""
@@ -268,8 +366,8 @@ class RobotCore:
 
     def _mode_inputs(self, teleop: Twist | None) -> ModeInputs:
         assert self.frame is not None
-        roll, pitch, _ = quaternion_to_rpy(self.frame.imu.quaternion_xyzw)
-        gyro = self.frame.imu.angular_velocity_rad_s
+        roll, pitch, _ = self.attitude.rpy_rad
+        gyro = self.attitude.rate_rad_s
         return ModeInputs(
             now_s=self.now_s,
             teleop=teleop,
@@ -342,6 +440,7 @@ class RobotCore:
             robot_id=self.config.robot_id,
             seq=self._seq,
             frame=self.frame,
+            attitude=self.attitude,
             gait=self.gait,
             pose=self.pose,
             mode=self.modes.mode,
@@ -352,6 +451,7 @@ class RobotCore:
             joint_targets=self.joint_targets,
             modes=self.mode_availability(),
             contacts=self._contacts(),
+            guard=self.guard.verdict,
         )
 
 

@@ -8,6 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 from robot_core.contact import fsr_voltages
+from robot_core.estimation import AttitudeEstimate
 from robot_core.gait import GaitState, Twist
 from robot_core.hardware import SensorFrame
 from robot_core.messages import (
@@ -22,6 +23,7 @@ from robot_core.messages import (
 from robot_core.modes import ModeOutput
 from robot_core.odometry import Pose2
 from robot_core.rotations import quaternion_to_rpy, tilt_rad
+from robot_core.runtime.guard import GuardVerdict
 
 
 def _twist(t: Twist) -> Twist2D:
@@ -37,6 +39,7 @@ def build_state(
     robot_id: str,
     seq: int,
     frame: SensorFrame,
+    attitude: AttitudeEstimate,
     gait: GaitState,
     pose: Pose2,
     mode: Mode,
@@ -47,8 +50,10 @@ def build_state(
     joint_targets: npt.NDArray[np.float64],
     modes: tuple[ModeAvailability, ...],
     contacts: tuple[bool, ...],
+    guard: GuardVerdict | None = None,
 ) -> RobotState:
-    roll, pitch, yaw = quaternion_to_rpy(frame.imu.quaternion_xyzw)
+    # The IMU block reports robot-core's estimate; only pose_truth is the simulator's truth.
+    roll, pitch, yaw = attitude.rpy_rad
     volts = fsr_voltages(frame)
     fsr = () if volts is None else tuple(round(float(v), 4) for v in np.nan_to_num(volts))
     truth = frame.ground_truth
@@ -93,4 +98,7 @@ def build_state(
             for m, s in zip(gait.moving_state, gait.swing_tick, strict=True)
         ),
         tilt_deg=round(tilt, 3),
+        faults=guard.faults if guard is not None else (),
+        battery_v=guard.battery_v if guard is not None else None,
+        battery_low=guard.battery_low if guard is not None else False,
     )
