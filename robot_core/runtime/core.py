@@ -14,7 +14,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 
 import numpy as np
 import numpy.typing as npt
@@ -118,6 +118,8 @@ class RobotCore:
         self._events: list[Event] = []
         self._seq = 0
         self._state: RobotState | None = None
+        self.tick_listeners: list[Callable[[RobotCore], None]] = []
+        """Called at the end of every tick (an in-process recorder); must not change the core."""
 
     # --- lifecycle ------------------------------------------------------------------------
 
@@ -152,6 +154,11 @@ class RobotCore:
         if self._state is None:
             raise RuntimeError("RobotCore.reset() has not been called")
         return self._state
+
+    @property
+    def pending_events(self) -> tuple[Event, ...]:
+        """The events recorded since the last :meth:`drain_events`, oldest first."""
+        return tuple(self._events)
 
     def drain_events(self) -> list[Event]:
         events, self._events = self._events, []
@@ -256,6 +263,8 @@ class RobotCore:
         if self.world is not None:
             self.world.integrate(self.frame, self.pose)
         self._state = self._publish_state()
+        for listener in self.tick_listeners:
+            listener(self)
         return self._state
 
     def _contacts(self) -> tuple[bool, ...]:
