@@ -17,7 +17,12 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
         print(f"unknown scenario {args.name!r}; known: {', '.join(names)}", file=sys.stderr)
         return 2
     options = ScenarioOptions(seed=args.seed, plot_path=Path(args.plot) if args.plot else None)
-    result = run_scenario(args.name, options)
+    if args.record or args.foxglove is not None:
+        from hexapod.recording.scenario import run_recorded
+
+        result = run_recorded(args.name, options, args)
+    else:
+        result = run_scenario(args.name, options)
     if args.json:
         print(json.dumps(result.to_json(), indent=2))
     else:
@@ -59,8 +64,11 @@ def _add_bus_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) 
     """``core``, ``server`` and ``demo``; each imports its part only when it runs."""
     from hexapod import launcher
 
+    from hexapod.recording.options import add_recording_arguments
+
     p = sub.add_parser("core", help="run robot-core for one robot on the Zenoh bus")
     launcher.add_core_arguments(p)
+    add_recording_arguments(p)
     p.set_defaults(func=launcher.run_core)
 
     p = sub.add_parser(
@@ -71,7 +79,20 @@ def _add_bus_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) 
 
     p = sub.add_parser("demo", help="robot-core with the sim plus the server; prints the URL")
     launcher.add_demo_arguments(p)
+    add_recording_arguments(p)
     p.set_defaults(func=launcher.run_demo)
+
+    from hexapod.recording import __main__ as recording
+
+    p = sub.add_parser("record", help="record one robot from the bus to MCAP (or serve Foxglove)")
+    recording.add_arguments(p)
+    p.set_defaults(func=recording.run)
+
+    from hexapod.recording import replay_cli
+
+    p = sub.add_parser("replay", help="play a recording on the bus as a robot marked replay")
+    replay_cli.add_replay_arguments(p)
+    p.set_defaults(func=replay_cli.run_replay)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -84,6 +105,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print metrics as JSON")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--plot", metavar="FILE.png", help="write a figure of the run")
+    from hexapod.recording.options import add_recording_arguments
+
+    add_recording_arguments(p)
     p.set_defaults(func=_cmd_scenario)
 
     p = sub.add_parser("bench", help="print measured performance figures")

@@ -44,6 +44,12 @@ def run_core(args: argparse.Namespace) -> int:
     """``hexapod core``: robot-core in this process (imported only now)."""
     from robot_core.bus import node
 
+    from hexapod.recording.options import wants_recording
+
+    if wants_recording(args):
+        from hexapod.recording.alongside import run_core_recorded
+
+        return run_core_recorded(args)
     return node.run(args)
 
 
@@ -79,6 +85,20 @@ def child_commands(args: argparse.Namespace) -> tuple[list[str], list[str]]:
         "--port", str(args.port), "--viser-port", str(args.viser_port), *common,
     ]  # fmt: skip
     return core, server
+
+
+def recorder_command(args: argparse.Namespace) -> list[str] | None:
+    """The recorder's command line of ``hexapod demo --record/--foxglove``, or None."""
+    from hexapod.recording.options import recording_argv, wants_recording
+
+    if not wants_recording(args):
+        return None
+    endpoint = f"tcp/127.0.0.1:{args.zenoh_port}"
+    return [
+        sys.executable, "-m", "hexapod.recording", "--connect", endpoint,
+        *(["--config", args.config] if args.config else []),
+        *(["--robot-id", args.robot_id] if args.robot_id else []), *recording_argv(args),
+    ]  # fmt: skip
 
 
 def wait_http(url: str, timeout_s: float, give_up: Callable[[], bool]) -> bool:
@@ -122,10 +142,22 @@ def run_demo(args: argparse.Namespace) -> int:
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     core_cmd, server_cmd = child_commands(args)
+    record_cmd = recorder_command(args)
+    names = ["robot-core", "server"] + (["recorder"] if record_cmd else [])
     processes: list[subprocess.Popen[bytes]] = []
     try:
+        if record_cmd is not None:
+            from hexapod.recording.alongside import check_recording_arguments
+
+            problem = check_recording_arguments(args)
+            if problem is not None:
+                log.error("%s", problem)
+                return 2
+            processes.append(subprocess.Popen(record_cmd))
         processes.append(subprocess.Popen(core_cmd))
         processes.append(subprocess.Popen(server_cmd))
+        if record_cmd is not None:  # signalled last, so it records the others' last words
+            processes.append(processes.pop(0))
         host = "127.0.0.1" if args.host in ("0.0.0.0", "") else args.host
         url = f"http://{host}:{args.port}/"
 
@@ -135,7 +167,7 @@ def run_demo(args: argparse.Namespace) -> int:
         if wait_http(f"{url}api/info", READY_TIMEOUT_S, give_up):
             log.info("remote ready: %s  (API docs: %sdocs) — Ctrl-C stops everything", url, url)
         while not stop.is_set():
-            for name, process in zip(("robot-core", "server"), processes, strict=True):
+            for name, process in zip(names, processes, strict=True):
                 if process.poll() is not None:
                     log.error("%s exited with %s: stopping", name, process.returncode)
                     return 1

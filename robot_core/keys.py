@@ -76,6 +76,21 @@ def sim_scene(robot_id: str) -> str:
     return f"{robot_prefix(robot_id)}/sim/scene"
 
 
+def replay_status(robot_id: str) -> str:
+    """ReplayStatus of a robot that is a recording played back (``hexapod replay``), 4 Hz."""
+    return f"{robot_prefix(robot_id)}/replay/status"
+
+
+def cmd_replay(robot_id: str) -> str:
+    """ReplayCommand (play, pause, seek, speed), sent as a query; answered with a CommandReply."""
+    return f"{robot_prefix(robot_id)}/cmd/replay"
+
+
+def replay_status_all() -> str:
+    """Selector matching every replayed robot's status key."""
+    return f"{ROOT}/*/replay/status"
+
+
 def state_all() -> str:
     """Selector matching every robot's state key."""
     return f"{ROOT}/*/state"

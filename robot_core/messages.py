@@ -295,6 +295,38 @@ class DepthPreview(Message, frozen=True, kw_only=True):
     max_range_m: float
 
 
+# --- replay (a recording played back as a robot; ``hexapod replay``) ------------------------
+
+
+class ReplayAction(IntEnum):
+    PLAY = 1
+    PAUSE = 2
+    SEEK = 3
+    SPEED = 4
+
+
+class ReplayCommand(Message, frozen=True, kw_only=True):
+    """Control a replay: play, pause, seek to ``position_s`` (from the recording's start), or
+    set ``speed`` (0.1–10×)."""
+
+    action: ReplayAction
+    position_s: float = 0.0
+    speed: float = 1.0
+
+
+class ReplayStatus(Message, frozen=True, kw_only=True):
+    """Where a replay is. Its robot's commands are refused; the console shows a timeline."""
+
+    robot_id: str
+    file: str
+    duration_s: float
+    position_s: float
+    playing: bool
+    speed: float
+    loop: bool
+    recorded_robot_id: str = ""
+
+
 ALL_MESSAGES: Final[tuple[type[Message], ...]] = (
     TeleopCommand,
     ModeCommand,
@@ -309,4 +341,6 @@ ALL_MESSAGES: Final[tuple[type[Message], ...]] = (
     MapUpdate,
     NavStatus,
     DepthPreview,
+    ReplayCommand,
+    ReplayStatus,
 )

@@ -8,7 +8,7 @@ commands the bus would carry, and the recorder keeps what the score needs.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
@@ -56,6 +56,11 @@ class Recorder:
         return float(tilt.max()) if tilt.size else math.nan
 
 
+#: Called with every RobotCore :func:`simulated_robot` builds, once it is reset (for example
+#: ``hexapod scenario --record`` attaching its recorder).
+CORE_OBSERVERS: list[Callable[[RobotCore], None]] = []
+
+
 @contextmanager
 def simulated_robot(
     scene: str | Scene = "empty",
@@ -71,6 +76,8 @@ def simulated_robot(
     core = RobotCore(config, hardware)
     try:
         core.reset(seed=seed)
+        for observe in CORE_OBSERVERS:
+            observe(core)
         yield core
     finally:
         core.close()

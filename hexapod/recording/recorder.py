@@ -245,6 +245,12 @@ class Recorder:
             self._cloud_at_ns = t
             self._cloud.log(cloud, log_time=t)
 
+    def write_metadata(self, name: str, values: dict[str, str]) -> None:
+        """A metadata record in the current file (e.g. the scenario's result)."""
+        with self._lock:
+            if self._writer is not None:
+                self._writer.write_metadata(name, values)
+
     # --- end ------------------------------------------------------------------------------
 
     def close(self) -> None:
