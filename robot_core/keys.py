@@ -67,7 +67,7 @@ def nav(robot_id: str) -> str:
 
 
 def depth(robot_id: str) -> str:
-    """DepthPreview, ≤ 5 Hz."""
+    """DepthPreview, per camera frame (≤ 10 Hz)."""
     return f"{robot_prefix(robot_id)}/depth"
 
 

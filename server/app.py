@@ -24,12 +24,14 @@ from fastapi.responses import JSONResponse
 from fastapi.staticfiles import StaticFiles
 
 from robot_core.bus.remote import RobotDirectory
+from robot_core.bus.replay_client import ReplayWatcher
 from robot_core.bus.session import Endpoints, endpoints_from_args, open_session
 from robot_core.config import RobotConfig, load_config
 from robot_core.errors import HexapodError
 from server.api import router
 from server.console import Console
 from server.options import DEFAULT_HTTP_PORT, DEFAULT_VISER_PORT, add_server_arguments
+from server.replay_api import router as replay_router
 from server.stream import ChangeHub
 from server.world_api import router as world_router
 
@@ -86,6 +88,7 @@ def create_app(settings: ServerSettings) -> FastAPI:
         directory = RobotDirectory(session)
         console = Console(directory, settings.config)
         console.hub = ChangeHub(directory, asyncio.get_running_loop())
+        app.state.replays = replays = ReplayWatcher(session)
         view = None
         try:
             if settings.viser_port is not None:
@@ -100,6 +103,7 @@ def create_app(settings: ServerSettings) -> FastAPI:
             if view is not None:
                 view.close()
             console.hub.close()
+            replays.close()
             directory.close()
             session.close()
             log.info("server stopped: bus closed")
@@ -114,6 +118,7 @@ def create_app(settings: ServerSettings) -> FastAPI:
     app.add_exception_handler(RequestValidationError, _validation_error)
     app.include_router(router)
     app.include_router(world_router)
+    app.include_router(replay_router)
     app.mount("/", StaticFiles(directory=settings.web_dir, html=True), name="web")
     return app
 

@@ -34,6 +34,7 @@ from foxglove.channels import (
     RawImageChannel,
     SceneUpdateChannel,
 )
+from foxglove.messages import Log, LogLevel
 from foxglove.mcap import MCAPCompression, MCAPWriteOptions, MCAPWriter
 
 from hexapod.recording import convert, topics
@@ -156,6 +157,11 @@ class Recorder:
                 media_type=topics.URDF_MEDIA_TYPE, data=data,
             )  # fmt: skip
             self._description.log({"data": self.urdf}, log_time=now_ns)
+        self._events.log(
+            Log(timestamp=convert.timestamp(now_ns), level=LogLevel.Info, name="recorder",
+                message=f"recording {target.name} ({self.metadata.get('source', '')})"),
+            log_time=now_ns,
+        )  # fmt: skip
         self._file_started_ns = None
         self.files.append(target)
         log.info("recording to %s", target)

@@ -27,7 +27,8 @@ log = logging.getLogger(__name__)
 
 MAP_HZ = 5.0
 NAV_HZ = 2.0
-DEPTH_HZ = 5.0
+DEPTH_HZ = 10.0
+"""The camera's rate: every depth frame is published (a recording keeps them all)."""
 
 
 @dataclass
@@ -88,7 +89,8 @@ class WorldPublisher:
 
     def _publish_depth(self, now: float) -> None:
         world = self._core.world
-        if world is None or world.last_depth is None or now - self._depth_at < 1 / DEPTH_HZ:
+        # 0.9: a frame that comes a little early on the wall clock is not held back a tick.
+        if world is None or world.last_depth is None or now - self._depth_at < 0.9 / DEPTH_HZ:
             return
         if world.frames == self._depth_id:
             return

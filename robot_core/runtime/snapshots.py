@@ -1,7 +1,7 @@
 """Bus messages of robot-core's world model: the map, the navigation status, a depth preview.
 
 Built on demand by the bus node at their own rates (map ≤ 5 Hz on change, nav on change and
-at 2 Hz, depth ≤ 5 Hz); building one never changes robot-core's state.
+at 2 Hz, depth per camera frame ≤ 10 Hz); building one never changes robot-core's state.
 """
 
 from __future__ import annotations
