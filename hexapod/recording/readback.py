@@ -116,3 +116,15 @@ def trail_metrics(trail: dict[str, np.ndarray]) -> dict[str, float]:
         "sim_seconds": float(trail["t_s"][-1]),
         "fallen": float(trail["fallen"].any()),
     }
+
+
+def stored_scenario_result(path: Path) -> dict[str, Any] | None:
+    """The scenario's JSON result stored in the file (``hexapod scenario --record``), if any."""
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as f:
+        for metadata in make_reader(f).iter_metadata():
+            if metadata.name == "scenario":
+                result: dict[str, Any] = json.loads(metadata.metadata["result"])
+                return result
+    return None
