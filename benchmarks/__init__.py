@@ -14,6 +14,7 @@ BENCHMARKS: dict[str, str] = {
     "planning": "benchmarks.planning",
     "mapping": "benchmarks.mapping",
     "latency": "benchmarks.latency",
+    "recording": "benchmarks.recording",
 }
 
 

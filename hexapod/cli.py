@@ -111,7 +111,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_scenario)
 
     p = sub.add_parser("bench", help="print measured performance figures")
-    p.add_argument("--only", nargs="+", metavar="NAME", help="control, planning, mapping, latency")
+    p.add_argument("--only", nargs="+", metavar="NAME", help="control, planning, mapping, latency, recording")
     p.add_argument("--quick", action="store_true", help="shorter runs")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_bench)

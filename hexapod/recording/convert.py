@@ -100,8 +100,8 @@ def float32_values(values: npt.ArrayLike) -> list[float]:
     return np.asarray(values, dtype=np.float32).astype(np.float64).tolist()  # type: ignore[no-any-return]
 
 
-def _fox(t: frames.Transform, ts: Timestamp) -> FrameTransform:
-    px, py, pz, x, y, z, w = float32_values((*t.translation_m, *t.rotation_xyzw))
+def _fox(t: frames.Transform, values: list[float], ts: Timestamp) -> FrameTransform:
+    px, py, pz, x, y, z, w = values
     return FrameTransform(
         timestamp=ts,
         parent_frame_id=t.parent,
@@ -124,8 +124,11 @@ def state_transforms(state: RobotState, config: RobotConfig, log_time_ns: int) -
         frames.camera_transform(config.perception.camera),
         *frames.leg_transforms(config, state.joint_positions_rad),
     ]
+    values = float32_values([(*t.translation_m, *t.rotation_xyzw) for t in chain])
     ts = timestamp(log_time_ns)
-    return FrameTransforms(transforms=[_fox(t, ts) for t in chain])
+    return FrameTransforms(
+        transforms=[_fox(t, v, ts) for t, v in zip(chain, values, strict=True)]  # type: ignore[arg-type]
+    )
 
 
 def joint_states(state: RobotState, log_time_ns: int) -> JointStates:

@@ -10,6 +10,7 @@ turns about +z of the mount, femur and tibia about −y of their parent link.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -99,6 +100,7 @@ def leg_transforms(config: RobotConfig, joint_positions_rad: tuple[float, ...]) 
     return out
 
 
+@functools.cache
 def camera_transform(camera: CameraConfig) -> Transform:
     """body → the camera's optical frame (z along the view, x right, y down)."""
     T = camera.T_body_camera()
