@@ -63,7 +63,6 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 def _add_bus_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """``core``, ``server`` and ``demo``; each imports its part only when it runs."""
     from hexapod import launcher
-
     from hexapod.recording.options import add_recording_arguments
 
     p = sub.add_parser("core", help="run robot-core for one robot on the Zenoh bus")
@@ -111,7 +110,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_scenario)
 
     p = sub.add_parser("bench", help="print measured performance figures")
-    p.add_argument("--only", nargs="+", metavar="NAME", help="control, planning, mapping, latency, recording")
+    p.add_argument(
+        "--only", nargs="+", metavar="NAME", help="control, planning, mapping, latency, recording"
+    )
     p.add_argument("--quick", action="store_true", help="shorter runs")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_bench)

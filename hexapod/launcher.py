@@ -42,9 +42,8 @@ READY_TIMEOUT_S = 30.0
 
 def run_core(args: argparse.Namespace) -> int:
     """``hexapod core``: robot-core in this process (imported only now)."""
-    from robot_core.bus import node
-
     from hexapod.recording.options import wants_recording
+    from robot_core.bus import node
 
     if wants_recording(args):
         from hexapod.recording.alongside import run_core_recorded

@@ -17,6 +17,7 @@ from collections.abc import Callable
 
 import zenoh
 
+from hexapod.recording.recorder import Recorder
 from robot_core import codec, keys
 from robot_core.bus.session import undeclare_all
 from robot_core.messages import (
@@ -29,11 +30,7 @@ from robot_core.messages import (
     SceneInfo,
 )
 
-from hexapod.recording.recorder import Recorder
-
 log = logging.getLogger(__name__)
-
-_STOP = object()
 
 
 class BusFeed:
@@ -41,7 +38,7 @@ class BusFeed:
         self.recorder = recorder
         self.failed = threading.Event()
         self.received = 0
-        self._queue: queue.SimpleQueue[tuple[Message, int] | object] = queue.SimpleQueue()
+        self._queue: queue.SimpleQueue[tuple[Message, int] | None] = queue.SimpleQueue()
         subscriptions: tuple[tuple[str, type[Message]], ...] = (
             (keys.state(robot_id), RobotState),
             (keys.events(robot_id), Event),
@@ -71,9 +68,9 @@ class BusFeed:
     def _write(self) -> None:
         while True:
             item = self._queue.get()
-            if item is _STOP:
+            if not isinstance(item, tuple):  # the stop marker
                 return
-            message, arrived = item  # type: ignore[misc]
+            message, arrived = item
             try:
                 self.recorder.record(message, arrived)
                 self.received += 1
@@ -86,5 +83,5 @@ class BusFeed:
         """Stop receiving, write what was queued, and return (the owner closes the recorder)."""
         undeclare_all(self._subscribers)
         self._subscribers = []
-        self._queue.put(_STOP)
+        self._queue.put(None)
         self._thread.join(timeout_s)

@@ -97,7 +97,8 @@ def timestamp(log_time_ns: int) -> Timestamp:
 def float32_values(values: npt.ArrayLike) -> list[float]:
     """``values`` rounded to float32 precision (≈ 1e-7 relative), still as Python floats: the
     zeroed low mantissa bits let zstd shrink the 40 Hz transforms and joints ≈ 3×."""
-    return np.asarray(values, dtype=np.float32).astype(np.float64).tolist()  # type: ignore[no-any-return]
+    out: list[float] = np.asarray(values, dtype=np.float32).astype(np.float64).tolist()
+    return out
 
 
 def _fox(t: frames.Transform, values: list[float], ts: Timestamp) -> FrameTransform:
@@ -136,9 +137,7 @@ def joint_states(state: RobotState, log_time_ns: int) -> JointStates:
         timestamp=timestamp(log_time_ns),
         joints=[
             JointState(name=name, position=q)
-            for name, q in zip(
-                JOINT_NAMES, float32_values(state.joint_positions_rad), strict=True
-            )
+            for name, q in zip(JOINT_NAMES, float32_values(state.joint_positions_rad), strict=True)
         ],
     )
 
@@ -197,7 +196,9 @@ def truth_pose(state: RobotState, log_time_ns: int) -> PoseInFrame | None:
 def _grid(cells: npt.NDArray[np.generic], spec: GridSpec, field: str, ts: Timestamp) -> Grid:
     """A ``[ix, iy]`` uint8 grid as a Foxglove Grid: rows are y, columns x, origin its corner."""
     if cells.shape != (spec.size_cells, spec.size_cells):
-        raise ValueError(f"{field} grid is {cells.shape}, expected {(spec.size_cells, spec.size_cells)}")
+        raise ValueError(
+            f"{field} grid is {cells.shape}, expected {(spec.size_cells, spec.size_cells)}"
+        )
     rows = np.ascontiguousarray(np.asarray(cells, dtype=np.uint8).T)
     return Grid(
         timestamp=ts,
@@ -210,9 +211,7 @@ def _grid(cells: npt.NDArray[np.generic], spec: GridSpec, field: str, ts: Timest
         cell_size=Vector2(x=spec.resolution_m, y=spec.resolution_m),
         row_stride=spec.size_cells,
         cell_stride=1,
-        fields=[
-            PackedElementField(name=field, offset=0, type=PackedElementFieldNumericType.Uint8)
-        ],
+        fields=[PackedElementField(name=field, offset=0, type=PackedElementFieldNumericType.Uint8)],
         data=rows.tobytes(),
     )
 

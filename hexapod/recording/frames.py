@@ -16,10 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hexapod.recording.topics import CAMERA_FRAME, ODOM_FRAME, WORLD_FRAME
 from robot_core.config import RobotConfig
 from robot_core.model import LEG_NAMES, N_JOINTS
 from robot_core.perception.camera_model import CameraConfig
-from hexapod.recording.topics import CAMERA_FRAME, ODOM_FRAME, WORLD_FRAME
 from sim.model import BODY_LINK, link_names
 
 Quat = tuple[float, float, float, float]
@@ -112,7 +112,9 @@ def body_transform(
     x_m: float, y_m: float, yaw_rad: float, roll_rad: float, pitch_rad: float, z_m: float
 ) -> Transform:
     """odom → body: robot-core's belief (odometry x, y, yaw; IMU roll, pitch)."""
-    return Transform(ODOM_FRAME, BODY_LINK, (x_m, y_m, z_m), quat_from_rpy(roll_rad, pitch_rad, yaw_rad))
+    return Transform(
+        ODOM_FRAME, BODY_LINK, (x_m, y_m, z_m), quat_from_rpy(roll_rad, pitch_rad, yaw_rad)
+    )
 
 
 WORLD_ODOM = Transform(WORLD_FRAME, ODOM_FRAME, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))

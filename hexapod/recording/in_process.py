@@ -82,7 +82,11 @@ class _Tracker:
         self.ticks += 1
         world = core.world
         heavy = False
-        if world is not None and world.version != self.map_version and now - self.map_at >= 1 / MAP_HZ:
+        if (
+            world is not None
+            and world.version != self.map_version
+            and now - self.map_at >= 1 / MAP_HZ
+        ):
             update = snapshots.map_update(core, self._next())
             if update is not None:
                 rec.record(update, t)

@@ -31,7 +31,9 @@ def add_recording_arguments(parser: argparse.ArgumentParser) -> None:
         default="127.0.0.1",
         help="address of the Foxglove server (loopback by default; it has no authentication)",
     )
-    parser.add_argument("--split-mb", type=float, default=None, help="start a new file at this size")
+    parser.add_argument(
+        "--split-mb", type=float, default=None, help="start a new file at this size"
+    )
     parser.add_argument(
         "--split-minutes", type=float, default=None, help="start a new file after this long"
     )
@@ -55,9 +57,7 @@ def recording_argv(args: argparse.Namespace) -> list[str]:
     return argv
 
 
-def recorder_from_args(
-    args: argparse.Namespace, config: RobotConfig, source: str
-) -> Recorder:
+def recorder_from_args(args: argparse.Namespace, config: RobotConfig, source: str) -> Recorder:
     """The recorder the options ask for (raises ``ValueError``/``ConfigError`` when bad)."""
     from sim.model import robot_urdf
 

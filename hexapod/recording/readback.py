@@ -17,7 +17,8 @@ from typing import Any
 import msgspec
 import numpy as np
 from mcap.exceptions import McapError
-from mcap.records import Channel, Message as McapMessage
+from mcap.records import Channel
+from mcap.records import Message as McapMessage
 from mcap.stream_reader import StreamReader
 
 from hexapod.recording import topics

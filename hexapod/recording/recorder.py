@@ -34,8 +34,8 @@ from foxglove.channels import (
     RawImageChannel,
     SceneUpdateChannel,
 )
-from foxglove.messages import Log, LogLevel
 from foxglove.mcap import MCAPCompression, MCAPWriteOptions, MCAPWriter
+from foxglove.messages import Log, LogLevel
 
 from hexapod.recording import convert, topics
 from hexapod.recording.settings import RecordingSettings
@@ -149,7 +149,9 @@ class Recorder:
         self._writer = foxglove.open_mcap(
             target, allow_overwrite=True, context=self.context, writer_options=options
         )
-        self._writer.write_metadata("hexapod", {**self.metadata, "file_index": str(self._file_index)})
+        self._writer.write_metadata(
+            "hexapod", {**self.metadata, "file_index": str(self._file_index)}
+        )
         if self.urdf is not None:
             data = self.urdf.encode()
             self._writer.attach(
@@ -177,7 +179,9 @@ class Recorder:
         if self._since_size_check >= _SIZE_CHECK_EVERY:
             self._since_size_check = 0
             current = self.files[-1]
-            too_big = current.exists() and current.stat().st_size >= self.settings.split_size_mb * 1e6
+            too_big = (
+                current.exists() and current.stat().st_size >= self.settings.split_size_mb * 1e6
+            )
         if too_long or too_big:
             self._writer.close()
             self._file_index += 1

@@ -104,8 +104,7 @@ class ReplayNode:
     @property
     def refusal(self) -> str:
         return (
-            f"robot {self.robot_id} is a replay of {self.recording.path.name}: "
-            "it takes no commands"
+            f"robot {self.robot_id} is a replay of {self.recording.path.name}: it takes no commands"
         )
 
     # --- commands (Zenoh threads: tiny) ---------------------------------------------------
@@ -115,7 +114,9 @@ class ReplayNode:
         if now - self._refused_at < REFUSAL_EVENT_EVERY_S:
             return
         self._refused_at = now
-        event = Event(robot_id=self.robot_id, kind="refused", text=self.refusal, stamp_s=time.time())
+        event = Event(
+            robot_id=self.robot_id, kind="refused", text=self.refusal, stamp_s=time.time()
+        )
         self._session.put(keys.events(self.robot_id), codec.encode(event))
 
     def _refuse_query(self, query: zenoh.Query) -> None:
@@ -160,7 +161,7 @@ class ReplayNode:
 
     def _publish(self, message: Message) -> None:
         self._seq += 1
-        out = msgspec.structs.replace(message, robot_id=self.robot_id, seq=self._seq)  # type: ignore[type-var]
+        out = msgspec.structs.replace(message, robot_id=self.robot_id, seq=self._seq)
         if isinstance(out, RobotState):
             self._pubs[RobotState].put(
                 codec.encode(out), attachment=wall_stamp_attachment(time.time())

@@ -66,7 +66,9 @@ def run_replay(args: argparse.Namespace) -> int:
                 "--host", args.host, "--port", str(args.port),
                 "--viser-port", str(args.viser_port),
             ])  # fmt: skip
-            url = f"http://{'127.0.0.1' if args.host in ('0.0.0.0', '') else args.host}:{args.port}/"
+            url = (
+                f"http://{'127.0.0.1' if args.host in ('0.0.0.0', '') else args.host}:{args.port}/"
+            )
 
             def give_up() -> bool:
                 return stop.is_set() or (server is not None and server.poll() is not None)

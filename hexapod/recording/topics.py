@@ -141,6 +141,7 @@ def bus_schema(kind: type[Message]) -> dict[str, Any]:
     schema["title"] = f"hexapod.bus.{kind.__name__}"
     return schema
 
+
 ROBOT_DESCRIPTION: Final = "/robot_description"
 """The URDF as text (``{"data": ...}``, as ROS's std_msgs/String), once per file, for the 3D
 panel's URDF layer (source "topic")."""

@@ -10,7 +10,8 @@ from hexapod.recording.in_process import CoreFeed
 from hexapod.recording.recorder import Recorder
 from robot_core.config import RobotConfig
 from robot_core.messages import ModeCommand
-from scenarios.harness import Driver, Recorder as Samples, simulated_robot
+from scenarios.harness import Driver, simulated_robot
+from scenarios.harness import Recorder as Samples
 from sim.model import robot_urdf
 
 WALK_S = 4.0

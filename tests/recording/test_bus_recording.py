@@ -145,8 +145,13 @@ def test_counts_match_the_rates(terminated: tuple[Path, int, str]) -> None:
     assert counts[topics.DEPTH] == counts[topics.BUS[DepthPreview]]
     sim_s = states[-1].stamp_s - states[0].stamp_s
     assert counts[topics.OCCUPANCY] <= sim_s * 1.0 + 2, "maps above the 1 Hz setting"
-    wall_hz = _rate_hz([t / 1e9 for t, m in zip(recording.times_ns, recording.messages,
-                                                 strict=True) if isinstance(m, RobotState)])
+    wall_hz = _rate_hz(
+        [
+            t / 1e9
+            for t, m in zip(recording.times_ns, recording.messages, strict=True)
+            if isinstance(m, RobotState)
+        ]
+    )
     print(f"state: {state_hz:.2f} Hz simulation time, {wall_hz:.2f} Hz wall clock")
 
 

@@ -18,7 +18,8 @@ async def _advertised(port: int, wanted: set[str], timeout_s: float = 10.0) -> s
     """Topics the server advertises to a client speaking ``foxglove.sdk.v1``."""
     seen: set[str] = set()
     async with websockets.connect(
-        f"ws://127.0.0.1:{port}", subprotocols=["foxglove.sdk.v1"]  # type: ignore[list-item]
+        f"ws://127.0.0.1:{port}",
+        subprotocols=["foxglove.sdk.v1"],  # type: ignore[list-item]
     ) as ws:
         async with asyncio.timeout(timeout_s):
             while not wanted <= seen:
