@@ -54,6 +54,8 @@ log = logging.getLogger(__name__)
 
 _COMPRESSION = {"zstd": MCAPCompression.Zstd, "lz4": MCAPCompression.Lz4, "none": None}
 _SIZE_CHECK_EVERY = 200
+DESCRIPTION_EVERY_NS = 10_000_000_000
+"""With a live server, the URDF goes out again every 10 s."""
 
 
 @dataclass(frozen=True)
@@ -113,6 +115,7 @@ class Recorder:
             kind: Channel(topic, schema=topics.bus_schema(kind), context=ctx)
             for kind, topic in topics.BUS.items()
         }
+        self._description_at_ns = -(10**18)
         self._map_at_ns = -(10**18)
         self._cloud_at_ns = -(10**18)
         self._scene: SceneInfo | None = None
@@ -196,6 +199,14 @@ class Recorder:
             if self.closed:
                 return
             self._maybe_split(log_time_ns)
+            if (
+                self._server is not None
+                and self.urdf is not None
+                and log_time_ns - self._description_at_ns >= DESCRIPTION_EVERY_NS
+            ):
+                # Live clients connect at any time and the server keeps no history.
+                self._description_at_ns = log_time_ns
+                self._description.log({"data": self.urdf}, log_time=log_time_ns)
             kind = type(message)
             bus = self._bus.get(kind)
             if bus is None:
