@@ -81,17 +81,15 @@ def _add_bus_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) 
     add_recording_arguments(p)
     p.set_defaults(func=launcher.run_demo)
 
-    from hexapod.recording import __main__ as recording
+    from hexapod.recording import arguments
 
     p = sub.add_parser("record", help="record one robot from the bus to MCAP (or serve Foxglove)")
-    recording.add_arguments(p)
-    p.set_defaults(func=recording.run)
-
-    from hexapod.recording import replay_cli
+    arguments.add_record_arguments(p)
+    p.set_defaults(func=arguments.run_record)
 
     p = sub.add_parser("replay", help="play a recording on the bus as a robot marked replay")
-    replay_cli.add_replay_arguments(p)
-    p.set_defaults(func=replay_cli.run_replay)
+    arguments.add_replay_arguments(p)
+    p.set_defaults(func=arguments.run_replay)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -110,9 +108,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_scenario)
 
     p = sub.add_parser("bench", help="print measured performance figures")
-    p.add_argument(
-        "--only", nargs="+", metavar="NAME", help="control, planning, mapping, latency, recording"
-    )
+    p.add_argument("--only", nargs="+", metavar="NAME", help="control, planning, mapping, latency")
     p.add_argument("--quick", action="store_true", help="shorter runs")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_bench)

@@ -13,26 +13,18 @@ import logging
 import sys
 import threading
 
+from hexapod.recording.arguments import add_record_arguments
 from hexapod.recording.bus_source import BusFeed
-from hexapod.recording.options import add_recording_arguments, recorder_from_args
+from hexapod.recording.options import recorder_from_args
 from robot_core.bus.node import install_stop_signals
-from robot_core.bus.session import (
-    Endpoints,
-    add_endpoint_arguments,
-    endpoints_from_args,
-    open_session,
-)
+from robot_core.bus.session import Endpoints, endpoints_from_args, open_session
 from robot_core.config import load_config
 from robot_core.errors import HexapodError
 
 log = logging.getLogger("hexapod.recording")
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--robot-id", default=None, help="robot id (default: from the config)")
-    parser.add_argument("--config", default=None, metavar="FILE.toml", help="robot config")
-    add_recording_arguments(parser)
-    add_endpoint_arguments(parser)
+add_arguments = add_record_arguments
 
 
 def run(args: argparse.Namespace, stop: threading.Event | None = None) -> int:

@@ -5,10 +5,12 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from hexapod.recording.recorder import LiveServer, Recorder
-from hexapod.recording.settings import RecordingSettings
 from robot_core.config import RobotConfig
+
+if TYPE_CHECKING:
+    from hexapod.recording.recorder import Recorder
 
 DEFAULT_FOXGLOVE_PORT = 8765
 
@@ -59,6 +61,8 @@ def recording_argv(args: argparse.Namespace) -> list[str]:
 
 def recorder_from_args(args: argparse.Namespace, config: RobotConfig, source: str) -> Recorder:
     """The recorder the options ask for (raises ``ValueError``/``ConfigError`` when bad)."""
+    from hexapod.recording.recorder import LiveServer, Recorder
+    from hexapod.recording.settings import RecordingSettings
     from sim.model import robot_urdf
 
     defaults = RecordingSettings()

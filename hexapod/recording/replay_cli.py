@@ -18,25 +18,9 @@ from hexapod.recording.readback import load_recording
 from hexapod.recording.replay import ReplayNode
 from hexapod.recording.timeline import check_speed
 from robot_core.bus.node import install_stop_signals
-from robot_core.bus.session import DEFAULT_PORT, Endpoints, endpoints_from_args, open_session
+from robot_core.bus.session import Endpoints, endpoints_from_args, open_session
 
 log = logging.getLogger(__name__)
-
-
-def add_replay_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("file", metavar="FILE.mcap", help="a recording (hexapod ... --record)")
-    parser.add_argument("--speed", type=float, default=1.0, help="playback speed (0.1–10)")
-    parser.add_argument("--loop", action="store_true", help="start again at the end")
-    parser.add_argument(
-        "--robot-id", default=None, help="robot id on the bus (default: the recorded one)"
-    )
-    parser.add_argument("--no-server", action="store_true", help="publish only, no console")
-    parser.add_argument("--host", default="127.0.0.1", help="HTTP address of the console")
-    parser.add_argument("--port", type=int, default=8000, help="HTTP port of the console")
-    parser.add_argument("--viser-port", type=int, default=8080, help="port of the 3D view")
-    parser.add_argument("--zenoh-port", type=int, default=DEFAULT_PORT, help="loopback Zenoh port")
-    parser.add_argument("--connect", action="append", default=None, metavar="ENDPOINT")
-    parser.add_argument("--listen", action="append", default=None, metavar="ENDPOINT")
 
 
 def run_replay(args: argparse.Namespace) -> int:
