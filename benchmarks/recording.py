@@ -42,6 +42,9 @@ class _Timed:
         self.seconds = 0.0
         self.wall_s = 0.0
 
+    def set_config(self, config: RobotConfig) -> None:
+        self.inner.set_config(config)
+
     def record(self, message: Message, log_time_ns: int) -> None:
         t0, w0 = time.thread_time(), time.perf_counter()
         self.inner.record(message, log_time_ns)
@@ -60,7 +63,7 @@ def run(quick: bool = False) -> dict[str, Any]:
             core.reset(seed=0)
             recorder = Recorder(config, path, metadata={"source": "bench"})
             timed = _Timed(recorder)
-            feed = CoreFeed(timed)  # type: ignore[arg-type]
+            feed = CoreFeed(timed)
             listener_s = [0.0, 0.0]
             feed.attach(core)
             inner = core.tick_listeners[-1]

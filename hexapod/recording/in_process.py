@@ -11,19 +11,29 @@ each other in one file, one second apart.
 from __future__ import annotations
 
 import time
+from typing import Protocol
 
-from hexapod.recording.recorder import Recorder
 from robot_core.bus.node import SCENE_EVERY_TICKS
 from robot_core.bus.scene import scene_info
 from robot_core.bus.world import DEPTH_HZ, MAP_HZ, NAV_HZ
+from robot_core.config import RobotConfig
+from robot_core.messages import Message
 from robot_core.runtime import snapshots
 from robot_core.runtime.core import RobotCore
 
 _GAP_NS = 1_000_000_000
 
 
+class MessageSink(Protocol):
+    """What the feed hands messages to: a :class:`~hexapod.recording.recorder.Recorder`."""
+
+    def record(self, message: Message, log_time_ns: int) -> None: ...
+
+    def set_config(self, config: RobotConfig) -> None: ...
+
+
 class CoreFeed:
-    def __init__(self, recorder: Recorder) -> None:
+    def __init__(self, recorder: MessageSink) -> None:
         self.recorder = recorder
         self._base_ns: int | None = None
         self._last_ns = 0
@@ -31,6 +41,7 @@ class CoreFeed:
 
     def attach(self, core: RobotCore) -> None:
         """Record ``core`` from now on (its current state first)."""
+        self.recorder.set_config(core.config)
         start_ns = time.time_ns() if self.cores == 0 else self._last_ns + _GAP_NS
         self._base_ns = start_ns - round(core.now_s * 1e9)
         self.cores += 1

@@ -266,6 +266,12 @@ class Recorder:
             self._cloud_at_ns = t
             self._cloud.log(cloud, log_time=t)
 
+    def set_config(self, config: RobotConfig) -> None:
+        """The robot's config from now on (geometry for the transforms, the camera model): a
+        scenario may run a core with its own."""
+        with self._lock:
+            self.config = config
+
     def write_metadata(self, name: str, values: dict[str, str]) -> None:
         """A metadata record in the current file (e.g. the scenario's result)."""
         with self._lock:
