@@ -43,6 +43,8 @@ log = logging.getLogger(__name__)
 
 TICK_S = 0.01
 STATUS_EVERY_S = 0.25
+HOLD_STATE_EVERY_S = 0.25
+"""While paused, the state at the position again (4 Hz): the console keeps seeing a live robot."""
 REFUSAL_EVENT_EVERY_S = 1.0
 """At most one "refused" event a second (teleop arrives at 20 Hz)."""
 
@@ -196,14 +198,28 @@ class ReplayNode:
         else:
             self._publish_span(step)
 
+    def hold(self) -> None:
+        """Publish the state at the current position again (while paused or at the end)."""
+        entry = self._by_kind.get(RobotState)
+        if entry is None:
+            return
+        times, indices = entry
+        k = max(0, bisect.bisect_right(times, self.timeline.position_s) - 1)
+        self._publish(self.recording.messages[indices[k]])
+
     def run(self, stop: threading.Event) -> None:
         """Play until ``stop`` is set (a finished replay keeps its robot online, paused)."""
         last = time.monotonic()
-        status_at = -1e9
+        status_at = held_at = -1e9
         while not stop.is_set():
             now = time.monotonic()
             self.step(now - last)
             last = now
+            if self.timeline.playing:
+                held_at = now
+            elif now - held_at >= HOLD_STATE_EVERY_S:
+                held_at = now
+                self.hold()
             if now - status_at >= STATUS_EVERY_S:
                 status_at = now
                 self._status_pub.put(codec.encode(self.status()))

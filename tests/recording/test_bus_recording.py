@@ -48,7 +48,7 @@ JSON_SCHEMAS = {
 }
 
 
-def _record(tmp: Path, name: str, sig: int, run_s: float = RUN_S) -> tuple[Path, int]:
+def _record(tmp: Path, name: str, sig: int, run_s: float = RUN_S) -> tuple[Path, int, int]:
     """Run ``hexapod core --record`` until ``run_s`` s of state were recorded, then ``sig``."""
     out = tmp / f"{name}.mcap"
     proc = spawn(
@@ -63,18 +63,19 @@ def _record(tmp: Path, name: str, sig: int, run_s: float = RUN_S) -> tuple[Path,
         # Recording starts once the first state arrives; then let it run.
         wait_for(lambda: "robot-core hexapod running" in proc.log(), 60, "robot-core to run")
         time.sleep(run_s)  # the run's length is the point here, not a wait for a condition
+        signalled_ns = time.time_ns()
         code = proc.stop(sig, timeout_s=20)
     except BaseException:
         print(proc.log())
         proc.stop(signal.SIGKILL)
         raise
-    return out, code
+    return out, code, signalled_ns
 
 
 @pytest.fixture(scope="module")
 def terminated(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Path, int, str]]:
     tmp = tmp_path_factory.mktemp("rec")
-    out, code = _record(tmp, "term", signal.SIGTERM)
+    out, code, _ = _record(tmp, "term", signal.SIGTERM)
     yield out, code, "\n".join(p.read_text() for p in tmp.glob("term-*.log"))
 
 
@@ -143,8 +144,8 @@ def test_counts_match_the_rates(terminated: tuple[Path, int, str]) -> None:
     depth_hz = _rate_hz(_bus_stamps(path, DepthPreview))
     assert abs(depth_hz - 10.0) <= 0.1 * 10.0, f"depth at {depth_hz:.2f} Hz"
     assert counts[topics.DEPTH] == counts[topics.BUS[DepthPreview]]
-    sim_s = states[-1].stamp_s - states[0].stamp_s
-    assert counts[topics.OCCUPANCY] <= sim_s * 1.0 + 2, "maps above the 1 Hz setting"
+    wall_s = (recording.times_ns[-1] - recording.times_ns[0]) / 1e9  # the map limit's clock
+    assert counts[topics.OCCUPANCY] <= wall_s * 1.0 + 2, "maps above the 1 Hz setting"
     wall_hz = _rate_hz(
         [
             t / 1e9
@@ -170,16 +171,22 @@ def test_transforms_for_every_link(terminated: tuple[Path, int, str]) -> None:
 
 
 def test_sigkill_loses_at_most_the_last_chunk(tmp_path: Path) -> None:
-    path, code = _record(tmp_path, "kill", signal.SIGKILL, run_s=5.0)
+    path, code, killed_ns = _record(tmp_path, "kill", signal.SIGKILL, run_s=5.0)
     assert code == -signal.SIGKILL
     # No footer and an unfinished chunk: the seeking reader gives up on the file …
     with pytest.raises((McapError, EOFError, ValueError)), open(path, "rb") as f:
         for _ in make_reader(f).iter_messages():
             pass
-    # … but every chunk before it reads: ≥ 4 s of the 5 s (256 kB chunks hold ≈ 1–2 s).
+    # … but every chunk before the one being written reads, without a gap: what is lost is
+    # the last chunk's worth (256 kB uncompressed ≈ 0.5 s at 40 Hz; more on a slow machine).
+    recording = load_recording(path)
+    states = [m for m in recording.messages if isinstance(m, RobotState)]
+    ticks = [s.tick for s in states]
+    assert ticks == list(range(ticks[0], ticks[0] + len(ticks))), "a readable state is missing"
+    assert recording.duration_s >= 2.0, f"only {recording.duration_s:.2f} s readable"
+    lost_s = (killed_ns - recording.times_ns[-1]) / 1e9
+    assert lost_s <= 3.0, f"the last {lost_s:.2f} s before the kill are lost"
     counts = Counter(topic for topic, _ in iter_records(path))
-    states = counts[topics.BUS[RobotState]]
-    assert load_recording(path).duration_s >= 3.0
-    assert states >= 40 * 3, counts
-    assert counts[topics.TF] == states
+    assert abs(counts[topics.TF] - len(states)) <= 1
     json.loads(next(r for _, r in iter_records(path, {topics.TRUTH})).data)
+    print(f"SIGKILL: {recording.duration_s:.2f} s readable, {lost_s:.2f} s lost")

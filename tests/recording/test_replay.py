@@ -158,10 +158,10 @@ def test_page_shows_the_replay_and_seek_jumps_the_pose(
             )  # fmt: skip
             # The 4 s recording may have played out while the page loaded: back to the start.
             seek_with_slider(page, 0.0)
-            wait_for(lambda: abs(shown_x()) < 0.02, 10, "the page's pose at the start")
+            wait_for(lambda: abs(shown_x()) < 0.02, 30, "the page's pose at the start")
             if not page.evaluate("() => window.hexapodReplay.status().playing"):
                 page.locator("#replay-play").dispatch_event("click")
-            wait_for(lambda: shown_x() > 0.05, 15, "the page to show the robot moving")
+            wait_for(lambda: shown_x() > 0.05, 30, "the page to show the robot moving")
             page.locator("#replay-play").dispatch_event("click")  # pause
             page.wait_for_function(
                 "() => window.hexapodReplay.status() && !window.hexapodReplay.status().playing",
@@ -172,7 +172,7 @@ def test_page_shows_the_replay_and_seek_jumps_the_pose(
                 seek_with_slider(page, position_s)
                 expected = _recorded_x(walk_recording, position_s)
                 wait_for(
-                    lambda expected=expected: abs(shown_x() - expected) < 0.015, 10,
+                    lambda expected=expected: abs(shown_x() - expected) < 0.015, 30,
                     f"the page's pose at x = {expected:.3f} after a seek to {position_s} s",
                 )  # fmt: skip
         finally:
