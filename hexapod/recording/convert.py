@@ -7,6 +7,7 @@ the file, and returns what goes on the channels of :mod:`hexapod.recording.topic
 from __future__ import annotations
 
 import math
+import re
 from typing import Any
 
 import msgspec
@@ -68,26 +69,19 @@ CLOUD_DECIMATION = 2
 WARNING_EVENTS = frozenset({"refused", "deadman", "estop", "ik", "fallen"})
 
 
-#: Decimal places of the floats in the ``/bus`` JSON copies (µm, µrad, µN: far below what the
-#: robot resolves; full doubles double the compressed size of the 40 Hz state).
+#: Decimal places kept of the floats in the ``/bus`` JSON copies (µm, µrad, µN: far below what
+#: the robot resolves; full doubles double the compressed size of the 40 Hz state).
 BUS_DECIMALS = 6
 _json = msgspec.json.Encoder()
-
-
-def _rounded(value: Any) -> Any:
-    if isinstance(value, float):
-        return round(value, BUS_DECIMALS)
-    if isinstance(value, dict):
-        return {k: _rounded(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_rounded(v) for v in value]
-    return value
+_LONG_FRACTION = re.compile(rb"(\.\d{%d})\d+" % BUS_DECIMALS)
 
 
 def bus_json(message: Message) -> bytes:
-    """The bus message as JSON (msgspec's tagged form, decodable into its class), floats
-    rounded to :data:`BUS_DECIMALS` places."""
-    return _json.encode(_rounded(msgspec.to_builtins(message)))
+    """The bus message as JSON (msgspec's tagged form, decodable into its class), every
+    fraction cut after :data:`BUS_DECIMALS` digits. A regex on the encoded bytes costs a tenth
+    of rounding field by field; in JSON a dot followed by digits is a number (the messages'
+    texts — statuses, events, names — carry no 7-digit fractions, base64 has no dot)."""
+    return _LONG_FRACTION.sub(rb"\1", _json.encode(message))
 
 
 def timestamp(log_time_ns: int) -> Timestamp:
