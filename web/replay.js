@@ -46,7 +46,7 @@ async function send(body) {
     method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify(body),
   });
   if (!response.ok) console.warn("replay:", (await response.json()).detail);
-  await poll();
+  await poll(true);
   return response.ok;
 }
 
@@ -62,14 +62,23 @@ function render() {
   file.textContent = `${s.file} (recorded as ${s.recorded_robot_id})${s.loop ? " · loop" : ""}`;
 }
 
-async function poll() {
+let pollsInFlight = 0;
+let generation = 0;
+
+async function poll(force = false) {
+  if (pollsInFlight > 0 && !force) return; // a slow server: no pile of requests
   state.robot = selectedRobot();
   if (!state.robot) { state.status = null; render(); return; }
+  const mine = ++generation;
+  pollsInFlight += 1;
   try {
     const response = await fetch(`/api/robots/${encodeURIComponent(state.robot)}/replay`);
-    state.status = response.ok ? await response.json() : null;
+    const status = response.ok ? await response.json() : null;
+    if (mine === generation) state.status = status; // an older answer never overwrites a newer
   } catch {
-    state.status = null;
+    if (mine === generation) state.status = null;
+  } finally {
+    pollsInFlight -= 1;
   }
   render();
 }
@@ -77,7 +86,14 @@ async function poll() {
 if (bar) {
   document.head.append(el("style", { textContent: STYLE }));
   bar.replaceChildren(el("span", { className: "tag" }, "REPLAY"), play, slider, time, speed, file);
-  play.addEventListener("click", () => send({ action: state.status?.playing ? "pause" : "play" }));
+  play.addEventListener("click", async () => {
+    if (state.status === null) return;
+    const playing = !state.status.playing;
+    // Shown at once: a slow status poll must not turn the next click into the same action.
+    state.status = { ...state.status, playing };
+    render();
+    await send({ action: playing ? "play" : "pause" });
+  });
   slider.addEventListener("input", () => { state.dragging = true; });
   slider.addEventListener("change", async () => {
     await send({ action: "seek", position_s: Number(slider.value) });

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import shutil
 import signal
+import time
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -141,6 +142,15 @@ def test_page_shows_the_replay_and_seek_jumps_the_pose(
         browser = playwright.chromium.launch(executable_path=CHROMIUM, args=ARGS)
         try:
             page = browser.new_page(viewport={"width": 1280, "height": 800})
+            posts: list[str] = []  # the page's replay commands, shown when a check fails
+            page.on(
+                "request",
+                lambda r: (
+                    posts.append(f"{time.monotonic():.2f} {r.post_data}")
+                    if r.url.endswith("/replay") and r.method == "POST"
+                    else None
+                ),
+            )
             page.goto(f"{replay.url}/?robot={replay.robot_id}")
             page.wait_for_function(
                 "() => !document.getElementById('replay-bar').hidden", timeout=20_000,
@@ -159,21 +169,29 @@ def test_page_shows_the_replay_and_seek_jumps_the_pose(
             # The 4 s recording may have played out while the page loaded: back to the start.
             seek_with_slider(page, 0.0)
             wait_for(lambda: abs(shown_x()) < 0.02, 30, "the page's pose at the start")
+            # A quarter speed (the page's speed control): 16 s to pause it on a slow machine.
+            page.select_option("#replay-speed", "0.25")
+            wait_for(lambda: (s := replay.status()) is not None and s["speed"] == 0.25, 10,
+                     "speed 0.25")  # fmt: skip
             if not page.evaluate("() => window.hexapodReplay.status().playing"):
                 page.locator("#replay-play").dispatch_event("click")
             wait_for(lambda: shown_x() > 0.05, 30, "the page to show the robot moving")
             page.locator("#replay-play").dispatch_event("click")  # pause
-            page.wait_for_function(
-                "() => window.hexapodReplay.status() && !window.hexapodReplay.status().playing",
-                timeout=10_000, polling=POLL_MS,
-            )  # fmt: skip
+            paused = wait_for(
+                lambda: (s := replay.status()) is not None and not s["playing"] and s, 10, "paused"
+            )
+            assert float(paused["position_s"]) < 4.0, f"ran to the end instead of pausing: {posts}"
             # Seek with the slider; the pose jumps to the recorded one each time.
             for position_s in (0.5, 3.5, 1.5):
                 seek_with_slider(page, position_s)
                 expected = _recorded_x(walk_recording, position_s)
-                wait_for(
-                    lambda expected=expected: abs(shown_x() - expected) < 0.015, 30,
-                    f"the page's pose at x = {expected:.3f} after a seek to {position_s} s",
-                )  # fmt: skip
+                try:
+                    wait_for(
+                        lambda expected=expected: abs(shown_x() - expected) < 0.015, 30,
+                        f"the page's pose at x = {expected:.3f} after a seek to {position_s} s",
+                    )  # fmt: skip
+                except AssertionError:
+                    print(f"page x {shown_x()}, bus x {_x(replay)}, {replay.status()}", posts)
+                    raise
         finally:
             browser.close()
