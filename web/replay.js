@@ -31,7 +31,7 @@ const slider = el("input", { type: "range", id: "replay-seek", min: 0, max: 1, s
   title: "seek" });
 const time = el("span", { className: "time", id: "replay-time" }, "0.0 / 0.0 s");
 const speed = el("select", { id: "replay-speed", title: "speed" },
-  ...[0.25, 0.5, 1, 2, 4].map((s) => new Option(`${s}×`, String(s), s === 1, s === 1)));
+  ...[0.1, 0.25, 0.5, 1, 2, 4].map((s) => new Option(`${s}×`, String(s), s === 1, s === 1)));
 const file = el("span", { className: "file", id: "replay-file" });
 
 function selectedRobot() {
