@@ -2,6 +2,7 @@
 
     python scripts/sensor_table.py [--seeds 0-2] [--jobs 2] [--save DIR]   # run, print markdown
     python scripts/sensor_table.py --load DIR                            # print from saved JSON
+    python scripts/sensor_table.py --only mapping --save DIR             # (re)run some
 
 Each run is ``hexapod scenario NAME --seed S --json`` with and without ``--ideal-sensors``
 (in-process, ``--jobs`` processes in parallel); ``--save`` keeps every result as
@@ -134,6 +135,7 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--save", type=Path, default=None)
     parser.add_argument("--load", type=Path, default=None)
+    parser.add_argument("--only", nargs="+", choices=SCENARIOS, default=None, help="run these")
     args = parser.parse_args()
     seeds = _seeds(args.seeds)
     results: dict[tuple[str, str, int], dict[str, Any]] = {}
@@ -145,7 +147,8 @@ def main() -> None:
                     if path.exists() and path.stat().st_size:
                         results[(name, mode, seed)] = json.loads(path.read_text())
     else:
-        jobs = [(n, m, s) for n in SCENARIOS for m in MODES for s in seeds]
+        names = args.only or SCENARIOS
+        jobs = [(n, m, s) for n in names for m in MODES for s in seeds]
         with ProcessPoolExecutor(max_workers=args.jobs) as pool:
             for name, mode, seed, result in pool.map(_run, jobs):
                 results[(name, mode, seed)] = result

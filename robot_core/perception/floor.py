@@ -29,8 +29,14 @@ class FloorConfig:
     ransac: RansacConfig = field(default_factory=RansacConfig)
     ransop: RansopConfig = field(default_factory=lambda: RansopConfig(sample_sets=1000))
     """The thesis's production advice (4.1): the 1000 sample sets of its cluttered Test 3."""
-    max_tilt_deg: float = 10.0
-    max_offset_m: float = 0.10
+    max_tilt_deg: float = 3.0
+    """A fit further than this from the prior is not the floor. The prior's attitude is
+    robot-core's estimate (≤ 0.3° off with MPU-6050-class noise, docs/sim.md "Sensors"); 10°
+    let fits on box faces and tops through that tilted the floor by 4–6° and erased a 0.2 m
+    box from the room map under depth noise."""
+    max_offset_m: float = 0.04
+    """Largest floor height difference (m) to the prior: the stance height is known within
+    ≈ 2 cm (foot tips, the gait's bob)."""
 
     def __post_init__(self) -> None:
         if self.method not in ("ransac", "ransop", "prior"):
