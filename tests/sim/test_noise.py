@@ -163,3 +163,17 @@ def test_depth_noise_grows_with_range_squared_and_grazing_returns_drop() -> None
     np.testing.assert_array_equal(ideal, ideal_again)  # exact and repeatable
     np.testing.assert_array_equal(noisy, noisy_again)  # the noise is the seed's
     assert not np.array_equal(noisy, _depth_pair(1)[0])
+
+
+def test_the_switch_and_the_numbers_come_from_the_config_file_and_are_checked() -> None:
+    from robot_core.config import config_from_dict
+    from robot_core.errors import ConfigError
+
+    cfg = config_from_dict({"sim": {"ideal_sensors": True, "noise": {"servo_deadband_ticks": 2}}})
+    assert cfg.sim.ideal_sensors and cfg.sim.noise.servo_deadband_ticks == 2
+    with pytest.raises(ConfigError, match="gyro_bias_rad_s"):
+        config_from_dict({"sim": {"noise": {"gyro_bias_rad_s": -1.0}}})
+    with pytest.raises(ConfigError, match="depth_grazing_dropout_deg"):
+        SensorNoiseConfig(depth_grazing_dropout_deg=(85.0, 80.0))
+    with pytest.raises(ValueError, match="gain_spread"):
+        FsrSensor(CONFIG.fsr, gain_spread=0.7)
