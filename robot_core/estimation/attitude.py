@@ -19,13 +19,14 @@ Two guards keep the accelerometer honest on a walking robot:
   difference to the gyro's z rate is learnt as bias with the slower
   ``odometry_bias_time_constant_s``.
 
-Level calibration (``level_calibration_s`` > 0): an accelerometer's zero-g offset (tens of mg
+Calibration at rest (``calibration_s`` > 0): an accelerometer's zero-g offset (tens of mg
 on an MPU-6050, i.e. 1–2° of tilt) is indistinguishable from tilt, so it is measured the way
 a real robot's is — standing on level ground. :class:`AttitudeFilter` assumes the body is
 level when it is reset (the robot starts on level ground, as every thesis experiment did) and
 takes the mean horizontal specific force of the still samples in the first
-``level_calibration_s`` as the offset. A robot reset on a slope would carry the slope as an
-offset: set ``level_calibration_s = 0`` there.
+``calibration_s`` as the offset, and their mean rate as the gyro bias (samples whose rate
+exceeds ``max_bias_rad_s + still_rate_rad_s`` are motion, not bias, and are skipped).
+A robot reset on a slope would carry the slope as an offset: set ``calibration_s = 0`` there.
 
 Frames: body x forward, y left, z up; the quaternion is ``q_world_body`` as (x, y, z, w), the
 order of :mod:`robot_core.rotations`. Pure: no time source, no I/O; the caller passes ``dt_s``.
@@ -33,6 +34,7 @@ order of :mod:`robot_core.rotations`. Pure: no time source, no I/O; the caller p
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -69,9 +71,9 @@ class AttitudeConfig:
     """Time constant (s) of the yaw-bias learning against the legs' yaw rate."""
     odometry_rate_gate_rad_s: float = 0.2
     """Samples whose gyro and leg yaw rates differ by more (rad/s) are not used (impacts)."""
-    level_calibration_s: float = 0.5
+    calibration_s: float = 0.5
     """Window (s) after a reset in which still samples calibrate the accelerometer's
-    horizontal offset on the (assumed) level start; 0 = no calibration."""
+    horizontal offset on the (assumed) level start and the gyro bias; 0 = no calibration."""
 
     def __post_init__(self) -> None:
         for name in (
@@ -79,7 +81,7 @@ class AttitudeConfig:
             "ki_per_s2",
             "still_rate_rad_s",
             "max_bias_rad_s",
-            "level_calibration_s",
+            "calibration_s",
             "odometry_rate_gate_rad_s",
         ):
             value = getattr(self, name)
@@ -233,7 +235,7 @@ class AttitudeFilter:
         """Calibrated horizontal accelerometer offset (x, y; m/s²), subtracted from samples."""
         self._started = False
         self._elapsed_s = 0.0
-        self._calibration: list[tuple[float, float]] = []
+        self._calibration: list[tuple[float, ...]] = []
 
     def reset(self) -> None:
         """Forget everything; the next sample starts the estimate (level, if calibrating)."""
@@ -243,19 +245,24 @@ class AttitudeFilter:
         self._elapsed_s = 0.0
         self._calibration = []
 
-    def _calibrate(self, accel_m_s2: Vec3, dt_s: float, still: bool) -> None:
-        window = self.config.level_calibration_s
+    def _calibrate(self, gyro_rad_s: Vec3, accel_m_s2: Vec3, dt_s: float, still: bool) -> None:
+        cfg = self.config
         self._elapsed_s += dt_s
-        if window <= 0.0 or self._elapsed_s > window + 1e-9 or not still:
+        if cfg.calibration_s <= 0.0 or self._elapsed_s > cfg.calibration_s + 1e-9 or not still:
             return
         norm = math.sqrt(sum(a * a for a in accel_m_s2))
-        if _accel_weight(norm, self.config.accel_trust_band_m_s2) < 1.0:
+        if _accel_weight(norm, cfg.accel_trust_band_m_s2) < 1.0:
             return
-        self._calibration.append((accel_m_s2[0], accel_m_s2[1]))
+        if not all(math.isfinite(g) for g in gyro_rad_s):
+            return
+        if math.sqrt(sum(g * g for g in gyro_rad_s)) > cfg.max_bias_rad_s + cfg.still_rate_rad_s:
+            return
+        self._calibration.append((accel_m_s2[0], accel_m_s2[1], *gyro_rad_s))
         n = len(self._calibration)
-        self.accel_offset_m_s2 = (
-            sum(c[0] for c in self._calibration) / n,
-            sum(c[1] for c in self._calibration) / n,
+        mean = [sum(c[i] for c in self._calibration) / n for i in range(5)]
+        self.accel_offset_m_s2 = (mean[0], mean[1])
+        self.estimate = dataclasses.replace(
+            self.estimate, gyro_bias_rad_s=(mean[2], mean[3], mean[4])
         )
 
     def update(
@@ -271,16 +278,14 @@ class AttitudeFilter:
             return self.estimate
         if not self._started:
             self._started = True
-            if self.config.level_calibration_s > 0.0:
-                self._calibrate(accel_m_s2, 0.0, still=True)
-                self.estimate = AttitudeEstimate(
-                    LEVEL.quaternion_xyzw, (0.0, 0.0, 0.0), LEVEL.rate_rad_s
-                )
+            if self.config.calibration_s > 0.0:
+                self.estimate = LEVEL
+                self._calibrate(gyro_rad_s, accel_m_s2, 0.0, still=True)
             else:
                 q = quaternion_from_gravity(accel_m_s2)
                 self.estimate = AttitudeEstimate(q, (0.0, 0.0, 0.0), LEVEL.rate_rad_s)
             return self.estimate
-        self._calibrate(accel_m_s2, dt_s, still)
+        self._calibrate(gyro_rad_s, accel_m_s2, dt_s, still)
         ox, oy = self.accel_offset_m_s2
         corrected = (accel_m_s2[0] - ox, accel_m_s2[1] - oy, accel_m_s2[2])
         self.estimate = attitude_step(

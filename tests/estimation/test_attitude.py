@@ -34,7 +34,7 @@ def _run(f: AttitudeFilter, gyro, accel, seconds: float, still: bool = False):
     pitch=st.floats(-0.5, 0.5),
 )
 def test_the_first_sample_sets_roll_and_pitch_from_gravity(roll: float, pitch: float) -> None:
-    f = AttitudeFilter(AttitudeConfig(level_calibration_s=0.0))
+    f = AttitudeFilter(AttitudeConfig(calibration_s=0.0))
     r, p, y = f.update((0.0, 0.0, 0.0), _gravity_in_body(roll, pitch), DT_S).rpy_rad
     assert (r, p, y) == pytest.approx((roll, pitch, 0.0), abs=1e-9)
 
@@ -134,7 +134,7 @@ def test_level_calibration_removes_the_accelerometer_offset(ox: float, oy: float
     then tilts by 5° and the estimate follows the true tilt, not tilt + offset. Control:
     without calibration the same offset reads as up to 2.9° of tilt."""
     calibrated = AttitudeFilter()
-    raw = AttitudeFilter(AttitudeConfig(level_calibration_s=0.0))
+    raw = AttitudeFilter(AttitudeConfig(calibration_s=0.0))
     roll = math.radians(5.0)
     for f in (calibrated, raw):
         gx, gy, gz = _gravity_in_body(0.0, 0.0)
@@ -176,3 +176,20 @@ def test_walking_straight_the_legs_teach_the_yaw_bias() -> None:
     jolted.update((0.0, 0.0, 0.0), level, DT_S)
     jolted.update((0.0, 0.0, 1.0), level, DT_S, leg_yaw_rate_rad_s=0.0)
     assert jolted.estimate.gyro_bias_rad_s[2] == 0.0
+
+
+def test_the_calibration_at_rest_takes_the_mean_gyro_as_bias_and_skips_motion() -> None:
+    level = (0.0, 0.0, GRAVITY_M_S2)
+    bias = (0.004, -0.003, 0.005)
+    f = AttitudeFilter()
+    rng = np.random.default_rng(0)
+    for _ in range(round(0.5 / DT_S) + 1):
+        noisy = tuple(b + rng.normal(0.0, 4e-4) for b in bias)
+        f.update(noisy, level, DT_S, still=True)
+    assert f.estimate.gyro_bias_rad_s == pytest.approx(bias, abs=3e-4)
+    # A body that rotates (faster than any bias) during the window is not calibrated on.
+    moving = AttitudeFilter()
+    for _ in range(round(0.5 / DT_S) + 1):
+        moving.update((0.2, 0.0, 0.0), level, DT_S, still=True)
+    assert moving.accel_offset_m_s2 == (0.0, 0.0)
+    assert abs(moving.estimate.gyro_bias_rad_s[2]) < 1e-9
