@@ -99,32 +99,34 @@ def _fmt(v: float) -> str:
     return f"{v:.3g}" if abs(v) < 10 else f"{v:.1f}"
 
 
-def markdown(results: dict[tuple[str, str, int], dict[str, Any]], seeds: list[int]) -> str:
+def markdown(results: dict[tuple[str, str, int], dict[str, Any]]) -> str:
+    """One row per metric: the imperfect-sensor seeds, then the ideal-sensor seeds."""
+    seeds = {m: sorted({s for (_, mode, s) in results if mode == m}) for m in MODES}
+
+    def span(m: str) -> str:
+        got = seeds[m]
+        return (
+            "—" if not got else f"seed {got[0]}" if len(got) == 1 else f"seeds {got[0]}–{got[-1]}"
+        )
+
     lines = [
-        f"| scenario | metric | imperfect sensors, seeds {seeds[0]}–{seeds[-1]} | ideal sensors |",
+        f"| scenario | metric | imperfect sensors, {span('noisy')} "
+        f"| ideal sensors, {span('ideal')} |",
         "|---|---|---|---|",
     ]
     for name in SCENARIOS:
-        passed = {
-            mode: sum(
-                bool(results[(name, mode, s)]["passed"])
-                for s in seeds
-                if (name, mode, s) in results
-            )
-            for mode in MODES
-        }
-        n = len(seeds)
-        lines.append(f"| **{name}** | passed | {passed['noisy']}/{n} | {passed['ideal']}/{n} |")
+        if not any((name, m, s) in results for m in MODES for s in seeds[m]):
+            continue
+        cells = []
+        for mode in MODES:
+            runs = [results[(name, mode, s)] for s in seeds[mode] if (name, mode, s) in results]
+            cells.append(f"{sum(bool(r['passed']) for r in runs)}/{len(runs)}")
+        lines.append(f"| **{name}** | passed | {cells[0]} | {cells[1]} |")
         for label, get in METRICS[name]:
             cells = []
             for mode in MODES:
-                vals = [
-                    _fmt(get(results[(name, mode, s)]["metrics"]))
-                    if (name, mode, s) in results
-                    else "—"
-                    for s in seeds
-                ]
-                cells.append(" / ".join(vals))
+                runs = [results[(name, mode, s)] for s in seeds[mode] if (name, mode, s) in results]
+                cells.append(" / ".join(_fmt(get(r["metrics"])) for r in runs) or "—")
             lines.append(f"| | {label} | {cells[0]} | {cells[1]} |")
     return "\n".join(lines)
 
@@ -136,26 +138,34 @@ def main() -> None:
     parser.add_argument("--save", type=Path, default=None)
     parser.add_argument("--load", type=Path, default=None)
     parser.add_argument("--only", nargs="+", choices=SCENARIOS, default=None, help="run these")
+    parser.add_argument(
+        "--ideal-seeds",
+        default=None,
+        help="seeds of the ideal-sensor runs (default: --seeds; with nothing random left "
+        "they are the same for every seed)",
+    )
     args = parser.parse_args()
     seeds = _seeds(args.seeds)
     results: dict[tuple[str, str, int], dict[str, Any]] = {}
     if args.load is not None:
         for name in SCENARIOS:
             for mode in MODES:
-                for seed in seeds:
+                for seed in range(100):
                     path = args.load / f"{name}_{mode}_{seed}.json"
                     if path.exists() and path.stat().st_size:
                         results[(name, mode, seed)] = json.loads(path.read_text())
     else:
         names = args.only or SCENARIOS
-        jobs = [(n, m, s) for n in names for m in MODES for s in seeds]
+        ideal_seeds = _seeds(args.ideal_seeds) if args.ideal_seeds else seeds
+        jobs = [(n, "noisy", s) for n in names for s in seeds]
+        jobs += [(n, "ideal", s) for n in names for s in ideal_seeds]
         with ProcessPoolExecutor(max_workers=args.jobs) as pool:
             for name, mode, seed, result in pool.map(_run, jobs):
                 results[(name, mode, seed)] = result
                 if args.save is not None:
                     args.save.mkdir(parents=True, exist_ok=True)
                     (args.save / f"{name}_{mode}_{seed}.json").write_text(json.dumps(result))
-    print(markdown(results, seeds))
+    print(markdown(results))
 
 
 if __name__ == "__main__":
