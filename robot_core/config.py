@@ -389,6 +389,31 @@ class OdometryConfig:
         )
 
 
+#: Where a world-model or planning worker runs (``robot_core.runtime.workers.WorkerMode``).
+WORKER_MODES = ("inline", "thread", "process")
+
+
+@dataclass(frozen=True)
+class WorkersConfig:
+    """Where perception/mapping and mode 5's planning run (docs/architecture.md, "Workers").
+
+    ``inline`` runs them inside the 40 Hz tick (deterministic: the scenarios' mode);
+    ``thread`` / ``process`` run them beside it on the newest input, the tick reading their
+    newest immutable snapshot. ``hexapod core`` defaults to the measured best pair.
+    """
+
+    mapping: str = "inline"
+    planning: str = "inline"
+
+    def __post_init__(self) -> None:
+        for name in ("mapping", "planning"):
+            value = getattr(self, name)
+            _require(
+                value in WORKER_MODES,
+                f"workers.{name} must be one of {', '.join(WORKER_MODES)}, not {value!r}",
+            )
+
+
 @dataclass(frozen=True)
 class RobotConfig:
     """Everything robot-core and the simulator need to know about the robot."""
@@ -408,6 +433,7 @@ class RobotConfig:
     navigation: NavigationConfig = field(default_factory=NavigationConfig)
     obstacle_check: ObstacleCheckConfig = field(default_factory=ObstacleCheckConfig)
     balance: BalanceConfig = field(default_factory=BalanceConfig)
+    workers: WorkersConfig = field(default_factory=WorkersConfig)
     map_pose_source: str = "odometry"
     """Pose the map is built with: ``odometry`` (as on the real robot) or ``ground_truth`` (sim)."""
 

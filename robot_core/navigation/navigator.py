@@ -26,7 +26,8 @@ from robot_core.errors import InvalidCommand
 from robot_core.mapping import PLANNING_GRID
 from robot_core.mapping.grid import is_blocked
 from robot_core.odometry import Pose2
-from robot_core.planning import DStarLitePlanner, NoPath, PathFound, shorten_path
+from robot_core.navigation.path_planner import InlinePlanPort, PlanJob, PlanOutcome, PlanPort
+from robot_core.planning import NoPath
 
 Cell = tuple[int, int]
 
@@ -48,9 +49,12 @@ class NavOutput:
 
 
 class Navigator:
-    def __init__(self, config: NavigationConfig | None = None) -> None:
+    """``port`` is where plan requests go: planned at once in :meth:`step` by default, or a
+    worker (robot-core's runtime) whose answer :meth:`step` picks up in a later tick."""
+
+    def __init__(self, config: NavigationConfig | None = None, port: PlanPort | None = None) -> None:
         self.config = config or NavigationConfig()
-        self.planner = DStarLitePlanner(self.config.planner)
+        self.port: PlanPort = port if port is not None else InlinePlanPort(self.config.planner)
         self.follower = PathFollower(self.config.follower)
         self.goal_xy: tuple[float, float] | None = None
         self.path_xy: tuple[tuple[float, float], ...] = ()
@@ -66,7 +70,8 @@ class Navigator:
         self._last_plan_s = -math.inf
         self._last_follow_s = -math.inf
         self._command = (0.0, 0.0)
-        self._has_map = False
+        self._goal_epoch = 0
+        self._applied_seq = 0
 
     # --- goal -----------------------------------------------------------------------------
 
@@ -91,6 +96,7 @@ class Navigator:
         """Set a new goal (validated first: a refused goal keeps the current one)."""
         self.check_goal(x_m, y_m, plan)
         self.goal_xy = (float(x_m), float(y_m))
+        self._goal_epoch += 1
         self.path_xy = ()
         self.path_length_m = 0.0
         self.follower.reset()
@@ -99,6 +105,7 @@ class Navigator:
 
     def cancel(self) -> None:
         self.goal_xy = None
+        self._goal_epoch += 1
         self.path_xy = ()
         self.follower.reset()
         self._command = (0.0, 0.0)
@@ -122,8 +129,9 @@ class Navigator:
         cfg = self.config
         due = now_s - self._last_plan_s >= 1.0 / cfg.replan_rate_hz - 1e-9
         if due and (map_version != self._map_version or not self.path_xy):
-            self._replan(pose, plan, map_version)
+            self._request_plan(pose, plan, map_version)
             self._last_plan_s = now_s
+        self._collect_plan()
         if now_s - self._last_follow_s >= 1.0 / cfg.follower.rate_hz - 1e-9:
             dt = min(now_s - self._last_follow_s, 1.0 / cfg.follower.rate_hz)
             self._follow(pose, dt)
@@ -145,32 +153,43 @@ class Navigator:
                 self._set_state(NavState.FOLLOWING, "")
         self._command = (out.forward_m_s, out.yaw_rate_rad_s)
 
-    def _replan(self, pose: Pose2, plan: npt.NDArray[np.uint8], map_version: int) -> None:
+    def _request_plan(self, pose: Pose2, plan: npt.NDArray[np.uint8], map_version: int) -> None:
         assert self.goal_xy is not None
         if self.state is NavState.GOAL_REACHED:
             return
-        if not self._has_map:
-            self.planner.set_map(plan)
-            self._has_map = True
-        else:
-            self.planner.update_map(plan)
         self._map_version = map_version
-        start = self._start_cell(pose, plan)
         goal_cells, _ = PLANNING_GRID.world_to_cell([self.goal_xy])
-        goal = (int(goal_cells[0, 0]), int(goal_cells[0, 1]))
+        job = PlanJob(
+            goal_epoch=self._goal_epoch,
+            start=self._start_cell(pose, plan),
+            goal=(int(goal_cells[0, 0]), int(goal_cells[0, 1])),
+            start_xy_m=(pose.x_m, pose.y_m),
+            goal_xy_m=self.goal_xy,
+            plan=plan,
+            map_version=map_version,
+        )
+        self.port.submit(job)
+
+    def _collect_plan(self) -> None:
+        """Apply the port's newest answer once, if it answers the current goal."""
+        done = self.port.latest()
+        if done is None or done.seq == self._applied_seq:
+            return
+        self._applied_seq = done.seq
+        outcome: PlanOutcome = done.result
+        if (
+            outcome.goal_epoch != self._goal_epoch
+            or self.goal_xy is None
+            or self.state is NavState.GOAL_REACHED
+        ):
+            return  # answers a goal that was replaced, cancelled or reached meanwhile
         self.replans += 1
-        result = self.planner.plan(start, goal)
-        if isinstance(result, NoPath):
+        if isinstance(outcome.result, NoPath):
             self.path_xy = ()
             self.path_length_m = 0.0
-            self._set_state(NavState.NO_PATH, result.detail or result.reason.value)
+            self._set_state(NavState.NO_PATH, outcome.result.detail or outcome.result.reason.value)
             return
-        assert isinstance(result, PathFound)
-        cells = shorten_path(list(result.cells), self.planner.graph.mask)  # type: ignore[union-attr]
-        points = [tuple(p) for p in PLANNING_GRID.cell_to_world(np.array(cells)).tolist()]
-        points[0] = (pose.x_m, pose.y_m)
-        points[-1] = self.goal_xy
-        path = tuple((float(x), float(y)) for x, y in points)
+        path = outcome.result
         if self.path_xy and _departs(self.path_xy, path, self.config.route_change_m):
             self.route_changes += 1
         self.path_xy = path

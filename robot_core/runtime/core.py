@@ -58,9 +58,11 @@ from robot_core.modes import (
 )
 from robot_core.modes.teleop import accept
 from robot_core.navigation import Navigator
+from robot_core.navigation.path_planner import PlanPort, PlannerFactory
 from robot_core.odometry import Pose2, body_motion_from_feet, integrate, yaw_rate_from_imu
 from robot_core.rotations import quaternion_to_rpy
 from robot_core.runtime.state import build_state
+from robot_core.runtime.workers import WorkerMode, make_executor
 from robot_core.runtime.world_model import WorldModel
 
 log = logging.getLogger(__name__)
@@ -97,8 +99,9 @@ class RobotCore:
                 config.perception,
                 body_height_m=config.stance.body_height_m,
                 use_ground_truth=config.map_pose_source == "ground_truth",
+                workers=WorkerMode(config.workers.mapping),
             )
-        self.navigator = Navigator(config.navigation)
+        self.navigator = Navigator(config.navigation, _plan_port(config))
         self.modes = ModeMachine(
             behaviours
             or default_behaviours(
@@ -141,6 +144,11 @@ class RobotCore:
         return self._state
 
     def close(self) -> None:
+        if self.world is not None:
+            self.world.close()
+        close_port = getattr(self.navigator.port, "close", None)
+        if close_port is not None:
+            close_port()
         self.hardware.close()
 
     @property
@@ -230,6 +238,8 @@ class RobotCore:
         if self.frame is None:
             raise RuntimeError("RobotCore.reset() has not been called")
         now = self.now_s
+        if self.world is not None:
+            self.world.refresh()  # the workers' newest map snapshot (a reference read)
         teleop = self._fresh_teleop(now)
         self.output = self.modes.step(self._mode_inputs(teleop))
         for kind, text in self.output.events:
@@ -353,6 +363,14 @@ class RobotCore:
             modes=self.mode_availability(),
             contacts=self._contacts(),
         )
+
+
+def _plan_port(config: RobotConfig) -> PlanPort | None:
+    """Mode 5's planning worker, or None for the navigator's own inline planning."""
+    mode = WorkerMode(config.workers.planning)
+    if mode is WorkerMode.INLINE:
+        return None
+    return make_executor(mode, PlannerFactory(config.navigation.planner), "planner")
 
 
 def validate_teleop(command: TeleopCommand, config: RobotConfig) -> Twist:

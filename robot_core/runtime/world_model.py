@@ -17,12 +17,14 @@ import numpy as np
 import numpy.typing as npt
 
 from robot_core.hardware import SensorFrame
-from robot_core.mapping import OCCUPANCY_GRID, DepthMapper, PerceptionConfig
+from robot_core.mapping import DepthMapper, PerceptionConfig
 from robot_core.mapping.pipeline import FrameReport
 from robot_core.modes.behaviours import CorridorConfig
 from robot_core.odometry import Pose2
 from robot_core.perception import BodyPose
 from robot_core.rotations import quaternion_to_rpy
+from robot_core.runtime.workers import Done, Executor, InlineExecutor, WorkerMode, make_executor
+from robot_core.runtime.world_worker import FrameJob, MapperCore, MapperFactory, MapSnapshot, empty_snapshot
 
 log = logging.getLogger(__name__)
 
@@ -39,30 +41,70 @@ def depth_of(frame: SensorFrame) -> npt.NDArray[np.float32] | None:
 
 
 class WorldModel:
+    """The tick's view of the map: the newest :class:`MapSnapshot` of the mapping worker.
+
+    ``workers`` picks where the depth → map pipeline runs (:class:`WorkerMode`): ``INLINE``
+    integrates each frame inside :meth:`integrate` (the old in-tick path, deterministic);
+    ``THREAD`` / ``PROCESS`` hand the newest frame to a worker and return at once — the
+    queries below then answer from the newest snapshot the worker published.
+    """
+
     def __init__(
         self,
         perception: PerceptionConfig | None = None,
         body_height_m: float = 0.09,
         use_ground_truth: bool = False,
         seed: int = 0,
+        workers: WorkerMode = WorkerMode.INLINE,
     ) -> None:
         self.config = perception or PerceptionConfig()
         self.body_height_m = body_height_m
         self.use_ground_truth = use_ground_truth
-        self.mapper = DepthMapper(self.config, seed=seed)
+        self.workers = workers
+        self.executor: Executor[FrameJob, MapSnapshot] = make_executor(
+            workers, MapperFactory(self.config, seed), "world-model"
+        )
         self.version = 0
-        self.frames = 0
-        self.bad_frames = 0
-        self.last_report: FrameReport | None = None
-        self.last_depth: npt.NDArray[np.float32] | None = None
-        self._plan_cache: tuple[int, npt.NDArray[np.uint8]] | None = None
-        self._occupied_cache: tuple[int, npt.NDArray[np.float64]] | None = None
+        """Bumped whenever the tick adopts a changed snapshot (and on reset)."""
+        self.epoch = 0
+        self._adopted: Done[MapSnapshot] | None = None
+        self.snapshot: MapSnapshot = empty_snapshot(DepthMapper(self.config), 0)
+        self.frames_submitted = 0
+
+    @property
+    def mapper(self) -> DepthMapper:
+        """The inline worker's mapper (scenarios' plots); not reachable in a worker."""
+        if not isinstance(self.executor, InlineExecutor):
+            raise RuntimeError("the depth mapper runs in a worker: read the snapshot instead")
+        core: MapperCore = self.executor.core  # type: ignore[assignment]
+        return core.mapper
+
+    @property
+    def frames(self) -> int:
+        return self.snapshot.frames
+
+    @property
+    def bad_frames(self) -> int:
+        return self.snapshot.bad_frames
+
+    @property
+    def last_report(self) -> FrameReport | None:
+        return self.snapshot.report
+
+    @property
+    def last_depth(self) -> npt.NDArray[np.float32] | None:
+        return self.snapshot.depth_m
 
     def reset(self) -> None:
-        self.mapper.reset()
+        self.epoch += 1
         self.version += 1
-        self.last_report = None
-        self._plan_cache = None
+        self.snapshot = empty_snapshot(DepthMapper(self.config), self.epoch)
+        if isinstance(self.executor, InlineExecutor):
+            core: MapperCore = self.executor.core  # type: ignore[assignment]
+            core.reset(self.epoch)
+
+    def close(self) -> None:
+        self.executor.close()
 
     def pose_for(self, frame: SensorFrame, odom: Pose2) -> BodyPose:
         truth = frame.ground_truth
@@ -74,42 +116,42 @@ class WorldModel:
             odom.x_m, odom.y_m, odom.yaw_rad, frame.imu.quaternion_xyzw, self.body_height_m
         )
 
-    def integrate(self, frame: SensorFrame, odom: Pose2) -> FrameReport | None:
-        """Fold the frame's depth image, if it has one, into the map."""
+    def integrate(self, frame: SensorFrame, odom: Pose2) -> None:
+        """Hand the frame's depth image, if it has one, to the mapper (inline: integrate it
+        now; worker: replace any frame the worker has not started, return at once)."""
         depth = depth_of(frame)
         if depth is None:
-            return None
-        self.frames += 1
-        try:
-            report = self.mapper.process(depth, self.pose_for(frame, odom))
-        except ValueError as exc:
-            self.bad_frames += 1
-            log.warning("depth frame skipped: %s", exc)
-            return None
-        if report.skipped:
-            self.bad_frames += 1
-        self.last_report = report
-        self.last_depth = depth
-        self.version += 1
-        return report
+            return
+        self.frames_submitted += 1
+        self.executor.submit(FrameJob(self.epoch, depth, self.pose_for(frame, odom), frame.stamp_s))
+        self.refresh()
+
+    def refresh(self) -> bool:
+        """Adopt the worker's newest snapshot, if it is new (a reference read, never waits).
+        Returns whether the map changed."""
+        done = self.executor.latest()
+        if done is None or done is self._adopted:
+            return False
+        self._adopted = done
+        if done.result.epoch != self.epoch:
+            return False  # made before a reset
+        self.snapshot = done.result
+        if done.result.changed:
+            self.version += 1
+        return done.result.changed
 
     # --- queries --------------------------------------------------------------------------
 
     def planning_map(self) -> npt.NDArray[np.uint8]:
-        """The 200 × 200 planning map (``PlanCell`` codes), cached per map version."""
-        if self._plan_cache is None or self._plan_cache[0] != self.version:
-            self._plan_cache = (self.version, self.mapper.planning_map())
-        return self._plan_cache[1]
+        """The 200 × 200 planning map (``PlanCell`` codes) of the newest snapshot (read-only)."""
+        return self.snapshot.planning
 
     def occupancy_states(self) -> npt.NDArray[np.uint8]:
-        return np.asarray(self.mapper.map.states(), dtype=np.uint8)
+        return self.snapshot.occupancy
 
     def _occupied_centres(self) -> npt.NDArray[np.float64]:
-        """World xy of every occupied cell, cached per map version (modes ask every tick)."""
-        if self._occupied_cache is None or self._occupied_cache[0] != self.version:
-            occupied = np.argwhere(self.mapper.map.occupied())
-            self._occupied_cache = (self.version, OCCUPANCY_GRID.cell_to_world(occupied))
-        return self._occupied_cache[1]
+        """World xy of every occupied cell (computed once per frame by the worker)."""
+        return self.snapshot.occupied_xy_m
 
     def obstacle_ahead(self, pose: Pose2, corridor: CorridorConfig) -> bool:
         """Whether an occupied cell lies in the corridor ahead of the robot (map frame).
