@@ -14,6 +14,7 @@ BENCHMARKS: dict[str, str] = {
     "planning": "benchmarks.planning",
     "mapping": "benchmarks.mapping",
     "latency": "benchmarks.latency",
+    "realtime": "benchmarks.realtime",
 }
 
 
@@ -30,6 +31,13 @@ def available() -> list[str]:
     return found
 
 
-def run(name: str, quick: bool = False) -> dict[str, Any]:
-    result: dict[str, Any] = importlib.import_module(BENCHMARKS[name]).run(quick)
+def run(name: str, quick: bool = False, minutes: float | None = None) -> dict[str, Any]:
+    """Run one benchmark; ``minutes`` (per run) only for those that take it (realtime)."""
+    module = importlib.import_module(BENCHMARKS[name])
+    if minutes is None:
+        result: dict[str, Any] = module.run(quick)
+    elif getattr(module, "ACCEPTS_MINUTES", False):
+        result = module.run(quick, minutes=minutes)
+    else:
+        raise ValueError(f"benchmark {name!r} has no --minutes option")
     return result

@@ -27,6 +27,8 @@ class TimedHardware:
     def __init__(self, inner: Hardware) -> None:
         self.inner = inner
         self.step_wall_s: list[float] = []
+        self.step_cpu_s: list[float] = []
+        """CPU time of the calling thread inside ``step`` (excludes time preempted)."""
 
     @property
     def info(self) -> HardwareInfo:
@@ -39,9 +41,10 @@ class TimedHardware:
         return self.inner.reset(joint_positions_rad, seed)
 
     def step(self, command: JointCommand) -> SensorFrame:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         frame = self.inner.step(command)
         self.step_wall_s.append(time.perf_counter() - t0)
+        self.step_cpu_s.append(time.thread_time() - c0)
         return frame
 
     def close(self) -> None:

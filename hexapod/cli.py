@@ -44,7 +44,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         names = args.only
     results = {}
     for name in names:
-        results[name] = benchmarks.run(name, quick=args.quick)
+        minutes = args.minutes if name == "realtime" else None
+        results[name] = benchmarks.run(name, quick=args.quick, minutes=minutes)
         if not args.json:
             print(f"[{name}]")
             for key, value in results[name].items():
@@ -87,8 +88,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_scenario)
 
     p = sub.add_parser("bench", help="print measured performance figures")
-    p.add_argument("--only", nargs="+", metavar="NAME", help="control, planning, mapping, latency")
+    p.add_argument("--only", nargs="+", metavar="NAME", help="control, planning, mapping, latency, realtime")
     p.add_argument("--quick", action="store_true", help="shorter runs")
+    p.add_argument(
+        "--minutes", type=float, default=None, help="realtime: minutes per run (default 1)"
+    )
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_bench)
 

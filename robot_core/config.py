@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -202,6 +203,39 @@ class SafetyConfig:
     def __post_init__(self) -> None:
         _require(self.teleop_deadman_s > 0, "safety.teleop_deadman_s must be > 0")
         _require(self.max_teleop_ttl_s >= self.teleop_deadman_s, "safety.max_teleop_ttl_s too low")
+
+
+_NAME_CHARS = re.compile(r"^[A-Za-z0-9_.-]+$")
+
+
+@dataclass(frozen=True)
+class CommandLimits:
+    """What a command may ask for, beyond the gait's speeds and the dead-man: the one set of
+    limits the server checks requests against and robot-core refuses commands by."""
+
+    name_max_chars: int = 48
+    """Box names: 1 … this many letters, digits, '.', '_' or '-'."""
+    source_max_chars: int = 32
+    """Command sources (api, keyboard, …): the same characters."""
+    box_side_m: tuple[float, float] = (0.05, 2.0)
+    """Smallest and largest box footprint side."""
+    box_height_m: tuple[float, float] = (0.02, 1.0)
+    goal_max_abs_m: float = 1000.0
+    """Goal coordinates beyond this are refused outright (robot-core then checks the map)."""
+
+    def __post_init__(self) -> None:
+        _require(self.name_max_chars >= 1, "limits.name_max_chars must be ≥ 1")
+        _require(self.source_max_chars >= 1, "limits.source_max_chars must be ≥ 1")
+        for name in ("box_side_m", "box_height_m"):
+            lo, hi = getattr(self, name)
+            _require(0 < lo <= hi, f"limits.{name} must be (min, max) with 0 < min ≤ max")
+        _require(self.goal_max_abs_m > 0, "limits.goal_max_abs_m must be > 0")
+
+    def name_ok(self, name: str) -> bool:
+        return 1 <= len(name) <= self.name_max_chars and bool(_NAME_CHARS.match(name))
+
+    def source_ok(self, source: str) -> bool:
+        return 1 <= len(source) <= self.source_max_chars and bool(_NAME_CHARS.match(source))
 
 
 @dataclass(frozen=True)
@@ -414,6 +448,11 @@ class WorkersConfig:
             )
 
 
+#: The workers ``hexapod core`` runs with unless told otherwise (chosen by
+#: ``hexapod bench --only realtime``: a thread's mapping contends for the GIL with the tick).
+REALTIME_WORKERS = WorkersConfig(mapping="process", planning="process")
+
+
 @dataclass(frozen=True)
 class RobotConfig:
     """Everything robot-core and the simulator need to know about the robot."""
@@ -426,6 +465,7 @@ class RobotConfig:
     stance: StanceConfig = field(default_factory=StanceConfig)
     gait: GaitConfig = field(default_factory=GaitConfig)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
+    limits: CommandLimits = field(default_factory=CommandLimits)
     sim: SimConfig = field(default_factory=SimConfig)
     fsr: FsrConfig = field(default_factory=FsrConfig)
     odometry: OdometryConfig = field(default_factory=OdometryConfig)

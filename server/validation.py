@@ -7,14 +7,13 @@ robot-core's ``--config``); robot-core checks every command again on arrival.
 from __future__ import annotations
 
 import math
-import re
 import time
 from dataclasses import dataclass
 from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from robot_core.config import RobotConfig
+from robot_core.config import CommandLimits, RobotConfig
 from robot_core.messages import (
     BUTTON_MODES,
     MODE_BUTTONS,
@@ -25,9 +24,6 @@ from robot_core.messages import (
     SimBoxCommand,
     TeleopCommand,
 )
-
-_SOURCE = re.compile(r"^[A-Za-z0-9_.-]{1,32}$")
-
 
 class InvalidRequest(ValueError):
     """A request that is well-formed JSON but asks for something out of range (HTTP 422)."""
@@ -62,6 +58,8 @@ class Limits:
     max_sideways_m_s: float
     max_yaw_rate_rad_s: float
     max_ttl_s: float
+    commands: CommandLimits
+    """Names, sources, box sizes, goal range: robot-core refuses by the same object."""
 
     @classmethod
     def from_config(cls, config: RobotConfig) -> Limits:
@@ -70,6 +68,7 @@ class Limits:
             max_sideways_m_s=config.gait.max_sideways_m_s,
             max_yaw_rate_rad_s=config.gait.max_yaw_rate_rad_s,
             max_ttl_s=config.safety.max_teleop_ttl_s,
+            commands=config.limits,
         )
 
 
@@ -103,8 +102,9 @@ def teleop_command(request: TeleopRequest, limits: Limits, seq: int) -> TeleopCo
             raise InvalidRequest(f"{name} must be within ±{limit:g} {unit}, not {value:g}")
     if not math.isfinite(request.ttl_s) or not 0.0 < request.ttl_s <= limits.max_ttl_s:
         raise InvalidRequest(f"ttl_s must be in (0, {limits.max_ttl_s:g}] s, not {request.ttl_s:g}")
-    if not _SOURCE.match(request.source):
-        raise InvalidRequest("source must be 1–32 letters, digits, '.', '_' or '-'")
+    if not limits.commands.source_ok(request.source):
+        n = limits.commands.source_max_chars
+        raise InvalidRequest(f"source must be 1–{n} letters, digits, '.', '_' or '-'")
     return TeleopCommand(
         forward_m_s=request.forward_m_s,
         sideways_m_s=request.sideways_m_s,
@@ -120,7 +120,6 @@ def estop_command(engaged: bool, seq: int, source: str = "api") -> EStopCommand:
     return EStopCommand(engaged=engaged, source=source, stamp_s=time.time(), seq=seq)
 
 
-_BOX_NAME = re.compile(r"^[A-Za-z0-9_.-]{1,48}$")
 #: Half-size (m) of the map around the start (robot-core checks the exact bounds again).
 MAP_HALF_SIZE_M = 10.0
 
@@ -149,11 +148,14 @@ def _finite(name: str, value: float) -> None:
         raise InvalidRequest(f"{name} must be a finite number, not {value}")
 
 
-def goal_command(request: GoalRequest, seq: int) -> GoalCommand:
+def goal_command(
+    request: GoalRequest, seq: int, limits: CommandLimits
+) -> GoalCommand:
+    bound = limits.goal_max_abs_m
     for name, value in (("x_m", request.x_m), ("y_m", request.y_m)):
         _finite(name, value)
-        if abs(value) > 1e3:
-            raise InvalidRequest(f"{name} must be within ±1000 m, not {value:g}")
+        if abs(value) > bound:
+            raise InvalidRequest(f"{name} must be within ±{bound:g} m, not {value:g}")
     return GoalCommand(x_m=request.x_m, y_m=request.y_m, stamp_s=time.time(), seq=seq)
 
 
@@ -161,18 +163,21 @@ def cancel_goal_command(seq: int) -> GoalCommand:
     return GoalCommand(cancel=True, stamp_s=time.time(), seq=seq)
 
 
-def box_command(request: BoxRequest, seq: int) -> SimBoxCommand:
+def box_command(
+    request: BoxRequest, seq: int, limits: CommandLimits
+) -> SimBoxCommand:
     name = request.name if request.name is not None else f"drop-{seq % 1_000_000:06d}"
-    if not _BOX_NAME.match(name):
-        raise InvalidRequest("name must be 1–48 letters, digits, '.', '_' or '-'")
+    if not limits.name_ok(name):
+        n = limits.name_max_chars
+        raise InvalidRequest(f"name must be 1–{n} letters, digits, '.', '_' or '-'")
     for field_name, value in (("x_m", request.x_m), ("y_m", request.y_m)):
         _finite(field_name, value)
         if abs(value) > MAP_HALF_SIZE_M:
             limit = MAP_HALF_SIZE_M
             raise InvalidRequest(f"{field_name} must be within ±{limit:g} m, not {value:g}")
     for field_name, value, lo, hi in (
-        ("size_m", request.size_m, 0.05, 2.0),
-        ("height_m", request.height_m, 0.02, 1.0),
+        ("size_m", request.size_m, *limits.box_side_m),
+        ("height_m", request.height_m, *limits.box_height_m),
     ):
         _finite(field_name, value)
         if not lo <= value <= hi:
@@ -187,7 +192,10 @@ def box_command(request: BoxRequest, seq: int) -> SimBoxCommand:
     )
 
 
-def remove_box_command(name: str, seq: int) -> SimBoxCommand:
-    if not _BOX_NAME.match(name):
-        raise InvalidRequest("box name must be 1–48 letters, digits, '.', '_' or '-'")
+def remove_box_command(
+    name: str, seq: int, limits: CommandLimits
+) -> SimBoxCommand:
+    if not limits.name_ok(name):
+        n = limits.name_max_chars
+        raise InvalidRequest(f"box name must be 1–{n} letters, digits, '.', '_' or '-'")
     return SimBoxCommand(action="remove", name=name, stamp_s=time.time(), seq=seq)

@@ -215,12 +215,13 @@ class View3D:
     ) -> None:
         """Set the goal at (or drop a box on) the clicked floor point; notify a refusal."""
         seq = self._directory.next_seq()
+        limits = self._console.limits.commands
         command: Command
         try:
             if self.click_tool == "box":
-                command = box_command(BoxRequest(x_m=xy[0], y_m=xy[1]), seq)
+                command = box_command(BoxRequest(x_m=xy[0], y_m=xy[1]), seq, limits)
             else:
-                command = goal_command(GoalRequest(x_m=xy[0], y_m=xy[1]), seq)
+                command = goal_command(GoalRequest(x_m=xy[0], y_m=xy[1]), seq, limits)
             reply = self._console.request(robot_id, command)
         except (InvalidRequest, NoAnswer, RobotNotFound) as exc:
             reason = str(exc)

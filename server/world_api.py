@@ -69,7 +69,7 @@ def _build(builder: Any, *args: Any) -> Any:
 @router.post("/robots/{robot_id}/goal", summary="Set the mode-5 goal (robot-core checks it)")
 def set_goal(robot_id: str, body: GoalRequest, console: ConsoleDep) -> dict[str, Any]:
     _online(console, robot_id)
-    command = _build(goal_command, body, console.directory.next_seq())
+    command = _build(goal_command, body, console.directory.next_seq(), console.limits.commands)
     _ask(console, robot_id, command)
     return {"robot_id": robot_id, "accepted": True, "goal_xy_m": [command.x_m, command.y_m]}
 
@@ -84,7 +84,7 @@ def cancel_goal(robot_id: str, console: ConsoleDep) -> dict[str, Any]:
 @router.post("/robots/{robot_id}/sim/boxes", summary="Drop a box into the simulated world")
 def add_box(robot_id: str, body: BoxRequest, console: ConsoleDep) -> dict[str, Any]:
     _online(console, robot_id)
-    command = _build(box_command, body, console.directory.next_seq())
+    command = _build(box_command, body, console.directory.next_seq(), console.limits.commands)
     _ask(console, robot_id, command)
     return {
         "robot_id": robot_id,
@@ -97,7 +97,7 @@ def add_box(robot_id: str, body: BoxRequest, console: ConsoleDep) -> dict[str, A
 @router.delete("/robots/{robot_id}/sim/boxes/{name}", summary="Remove a box from the sim")
 def remove_box(robot_id: str, name: str, console: ConsoleDep) -> dict[str, Any]:
     _online(console, robot_id)
-    command = _build(remove_box_command, name, console.directory.next_seq())
+    command = _build(remove_box_command, name, console.directory.next_seq(), console.limits.commands)
     _ask(console, robot_id, command)
     return {"robot_id": robot_id, "removed": name}
 

@@ -40,7 +40,7 @@ from robot_core.bus.session import (
     undeclare_all,
 )
 from robot_core.bus.world import WorldPublisher
-from robot_core.config import load_config
+from robot_core.config import REALTIME_WORKERS, WORKER_MODES, WorkersConfig, load_config
 from robot_core.errors import HexapodError
 from robot_core.messages import (
     Command,
@@ -268,6 +268,18 @@ def add_core_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--no-camera", action="store_true", help="sim without the depth camera (no map, no mode 5)"
     )
+    parser.add_argument(
+        "--mapping-worker",
+        choices=WORKER_MODES,
+        default=REALTIME_WORKERS.mapping,
+        help=f"where depth → map runs (default {REALTIME_WORKERS.mapping}; inline = in the tick)",
+    )
+    parser.add_argument(
+        "--planning-worker",
+        choices=WORKER_MODES,
+        default=REALTIME_WORKERS.planning,
+        help=f"where mode 5's D* Lite runs (default {REALTIME_WORKERS.planning})",
+    )
     add_endpoint_arguments(parser)
 
 
@@ -284,6 +296,11 @@ def run(args: argparse.Namespace) -> int:
         config = load_config(args.config)
         if args.robot_id:
             config = dataclasses.replace(config, robot_id=args.robot_id)
+        workers = WorkersConfig(
+            mapping=getattr(args, "mapping_worker", REALTIME_WORKERS.mapping),
+            planning=getattr(args, "planning_worker", REALTIME_WORKERS.planning),
+        )
+        config = dataclasses.replace(config, workers=workers)
         endpoints = endpoints_from_args(args, Endpoints.robot_default())
         options: dict[str, object] = {}
         if args.hardware == "sim":

@@ -203,7 +203,7 @@ class RobotCore:
             raise InvalidCommand(f"box action must be 'add' or 'remove', not {command.action!r}")
         try:
             if command.action == "add":
-                validate_box(command)
+                validate_box(command, self.config)
                 self.hardware.add_box(
                     command.name, command.center_m, command.size_m, command.yaw_rad
                 )
@@ -389,6 +389,9 @@ def validate_teleop(command: TeleopCommand, config: RobotConfig) -> Twist:
         raise InvalidCommand(f"teleop ttl_s must be in (0, {ttl_max}], not {command.ttl_s}")
     if command.seq < 0:
         raise InvalidCommand(f"teleop seq must be ≥ 0, not {command.seq}")
+    if not config.limits.source_ok(command.source):
+        n = config.limits.source_max_chars
+        raise InvalidCommand(f"teleop source must be 1–{n} letters, digits, '.', '_' or '-'")
     return Twist(command.forward_m_s, command.sideways_m_s, command.yaw_rate_rad_s)
 
 
@@ -405,12 +408,22 @@ def approach_posture(current: BodyPosture, target: BodyPosture, step_rad: float)
     )
 
 
-def validate_box(command: SimBoxCommand) -> None:
-    """Raise :class:`InvalidCommand` for a box with a bad name, centre or size."""
-    if not command.name or len(command.name) > 64:
-        raise InvalidCommand("box name must be 1–64 characters")
+def validate_box(command: SimBoxCommand, config: RobotConfig) -> None:
+    """Raise :class:`InvalidCommand` for a box with a bad name, centre or size (the limits the
+    server checks requests against: ``config.limits``)."""
+    limits = config.limits
+    if not limits.name_ok(command.name):
+        raise InvalidCommand(
+            f"box name must be 1–{limits.name_max_chars} letters, digits, '.', '_' or '-'"
+        )
     values = (*command.center_m, *command.size_m, command.yaw_rad)
     if not all(math.isfinite(v) for v in values):
         raise InvalidCommand("box centre, size and yaw must be finite numbers")
-    if not all(0.01 <= s <= 5.0 for s in command.size_m):
-        raise InvalidCommand(f"box size must be within 0.01–5 m per side, not {command.size_m}")
+    (side_lo, side_hi), (h_lo, h_hi) = limits.box_side_m, limits.box_height_m
+    sx, sy, sz = command.size_m
+    if not (side_lo <= sx <= side_hi and side_lo <= sy <= side_hi):
+        raise InvalidCommand(
+            f"box footprint sides must be within {side_lo:g}–{side_hi:g} m, not {command.size_m}"
+        )
+    if not h_lo <= sz <= h_hi:
+        raise InvalidCommand(f"box height must be within {h_lo:g}–{h_hi:g} m, not {sz}")

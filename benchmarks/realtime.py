@@ -1,0 +1,231 @@
+"""The 40 Hz tick under load: robot-core's own compute per tick with the workers on and off.
+
+The room scene in mode 5, goals sent in a loop, the sim's depth camera at 10 Hz, paced in
+real time on the 25 ms grid exactly as :class:`~robot_core.runtime.loop.ControlLoop` paces
+it (missed deadlines skipped, not caught up). Each configuration runs idle and then with a
+bounded busy process loading one core (started and stopped here). Printed per run:
+
+- robot-core compute per tick (the tick's wall time minus the sim's ``step``), p50/p99/max,
+  and the sim's step apart (physics + camera rendering: the hardware's cost, not ours);
+- missed 25 ms deadlines, each blamed on the largest of: robot-core compute, the sim step,
+  the OS waking the loop late (scheduling);
+- frame → map-published latency (depth frame handed to the mapper → snapshot available to
+  the tick), p50/p95, and frames dropped as stale;
+- replans per second (mode 5's D* Lite answers applied) and their compute time.
+
+``hexapod bench --only realtime [--minutes N]`` (60 s per run by default; ``--quick`` 10 s).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+import multiprocessing
+import time
+from collections import Counter
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from benchmarks.control import TimedHardware
+from robot_core.config import RobotConfig, WorkersConfig
+from robot_core.errors import InvalidCommand
+from robot_core.hardware import create_hardware
+from robot_core.messages import GoalCommand, Mode, ModeCommand
+from robot_core.navigation import NavState
+from robot_core.runtime.core import RobotCore
+
+log = logging.getLogger(__name__)
+
+ACCEPTS_MINUTES = True
+
+#: Goals in the room scene (4 m × 4 m, boxes at (1.4, 0.5), (−0.6, 1.3), (0.3, −1.4), (−1.3, −1)).
+GOALS_XY_M = ((1.3, -0.4), (0.9, 1.3), (-1.2, 0.3), (0.2, -0.7), (0.0, 0.0))
+GOAL_TIMEOUT_S = 20.0
+
+#: The configurations compared: name → workers.
+CONFIGURATIONS: dict[str, WorkersConfig] = {
+    "off (in-tick)": WorkersConfig(mapping="inline", planning="inline"),
+    "on: thread map + process plan": WorkersConfig(mapping="thread", planning="process"),
+    "on: process map + process plan": WorkersConfig(mapping="process", planning="process"),
+}
+QUICK_CONFIGURATIONS = ("off (in-tick)", "on: thread map + process plan")
+
+
+def _busy(until_monotonic_s: float) -> None:
+    """Load one core until the deadline (bounded even if nobody stops it)."""
+    x = 0
+    while time.monotonic() < until_monotonic_s:
+        x += 1
+
+
+@dataclass
+class RunStats:
+    compute_s: list[float] = dataclasses.field(default_factory=list)
+    compute_cpu_s: list[float] = dataclasses.field(default_factory=list)
+    sim_s: list[float] = dataclasses.field(default_factory=list)
+    missed: Counter[str] = dataclasses.field(default_factory=Counter)
+    ticks: int = 0
+    skipped: int = 0
+
+
+def _percentile_ms(values_s: list[float] | Any, q: float) -> float:
+    values = np.asarray(list(values_s), dtype=np.float64)
+    if values.size == 0:
+        return float("nan")
+    return round(float(np.percentile(values, q)) * 1e3, 2)
+
+
+def run_once(workers: WorkersConfig, duration_s: float, loaded: bool) -> dict[str, Any]:
+    config = dataclasses.replace(RobotConfig(), workers=workers)
+    hardware = TimedHardware(create_hardware("sim", config, scene="room", camera=True))
+    core = RobotCore(config, hardware)
+    load: multiprocessing.process.BaseProcess | None = None
+    stats = RunStats()
+    goals_sent = goals_reached = 0
+    try:
+        core.reset(seed=0)
+        core.submit(ModeCommand(mode=int(Mode.PLANNING)))
+        if loaded:
+            ctx = multiprocessing.get_context("spawn")
+            load = ctx.Process(target=_busy, args=(time.monotonic() + duration_s + 30.0,))
+            load.daemon = True
+            load.start()
+        # Let the worker processes start (spawn imports numpy) before the clock runs.
+        core.tick()
+        time.sleep(2.0)
+        period = config.gait.period_s
+        goal_index, goal_started = 0, -math.inf
+        started = time.monotonic()
+        deadline = started
+        replans0 = core.navigator.replans
+        while time.monotonic() - started < duration_s:
+            tick_start = time.monotonic()
+            late_s = tick_start - deadline
+            now_s = core.now_s
+            nav = core.navigator
+            if (
+                nav.goal_xy is None
+                or nav.state in (NavState.GOAL_REACHED, NavState.NO_PATH)
+                or now_s - goal_started > GOAL_TIMEOUT_S
+            ):
+                goals_reached += nav.state is NavState.GOAL_REACHED
+                for _ in GOALS_XY_M:
+                    x, y = GOALS_XY_M[goal_index % len(GOALS_XY_M)]
+                    goal_index += 1
+                    try:
+                        core.submit(GoalCommand(x_m=x, y_m=y, source="bench"))
+                    except InvalidCommand:
+                        continue
+                    goals_sent += 1
+                    goal_started = now_s
+                    break
+            t0, c0 = time.perf_counter(), time.thread_time()
+            core.tick()
+            wall, cpu = time.perf_counter() - t0, time.thread_time() - c0
+            sim = hardware.step_wall_s[-1]
+            stats.compute_s.append(wall - sim)
+            stats.compute_cpu_s.append(cpu - hardware.step_cpu_s[-1])
+            stats.sim_s.append(sim)
+            stats.ticks += 1
+            deadline += period
+            delay = deadline - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+                continue
+            causes = {"robot-core": wall - sim, "sim step": sim, "scheduling": max(late_s, 0.0)}
+            stats.missed[max(causes, key=lambda k: causes[k])] += 1
+            if -delay >= period:
+                missed = math.floor(-delay / period)
+                stats.skipped += missed
+                deadline += missed * period
+        elapsed = time.monotonic() - started
+        world = core.world
+        assert world is not None
+        map_latency = list(world.executor.latencies_s)
+        replans = core.navigator.replans - replans0
+        map_stats = world.executor.stats
+    finally:
+        core.close()
+        if load is not None:
+            load.terminate()
+            load.join(timeout=5.0)
+    return {
+        "ticks": stats.ticks,
+        "robot_core_ms_p50": _percentile_ms(stats.compute_s, 50),
+        "robot_core_ms_p99": _percentile_ms(stats.compute_s, 99),
+        "robot_core_ms_max": round(max(stats.compute_s) * 1e3, 2),
+        "robot_core_cpu_ms_p50": _percentile_ms(stats.compute_cpu_s, 50),
+        "robot_core_cpu_ms_p99": _percentile_ms(stats.compute_cpu_s, 99),
+        "robot_core_cpu_ms_max": round(max(stats.compute_cpu_s) * 1e3, 2),
+        "sim_step_ms_p50": _percentile_ms(stats.sim_s, 50),
+        "sim_step_ms_p99": _percentile_ms(stats.sim_s, 99),
+        "missed_deadlines": dict(stats.missed),
+        "deadlines_skipped": stats.skipped,
+        "map_latency_ms_p50": _percentile_ms(map_latency, 50),
+        "map_latency_ms_p95": _percentile_ms(map_latency, 95),
+        "frames_mapped": map_stats.handled,
+        "frames_dropped_stale": map_stats.dropped,
+        "replans_per_s": round(replans / elapsed, 2),
+        "goals_sent": goals_sent,
+        "goals_reached": goals_reached,
+    }
+
+
+def run(quick: bool = False, minutes: float | None = None) -> dict[str, Any]:
+    duration_s = 60.0 * minutes if minutes is not None else (10.0 if quick else 60.0)
+    names = QUICK_CONFIGURATIONS if quick else tuple(CONFIGURATIONS)
+    results: dict[str, Any] = {
+        "duration_s_per_run": duration_s,
+        "cpus": multiprocessing.cpu_count(),
+        "targets": "robot-core p99 ≤ 2 ms, max ≤ 5 ms; no miss for robot-core; "
+        "map p95 ≤ 60 ms; ≥ 5 replans/s",
+    }
+    for name in names:
+        for loaded in (False, True):
+            key = f"{name} / {'loaded' if loaded else 'idle'}"
+            results[key] = run_once(CONFIGURATIONS[name], duration_s, loaded)
+            log.info("%s: %s", key, results[key])
+    results["table"] = "\n" + table(results)
+    return results
+
+
+def table(results: dict[str, Any]) -> str:
+    """The results as a markdown table (for docs)."""
+    rows = [
+        "| workers / load | robot-core wall ms p50 / p99 / max | robot-core CPU ms p50 / p99 / "
+        "max | sim step ms p50 / p99 | missed 25 ms "
+        "(cause) | map latency ms p50 / p95 | frames mapped / dropped | replans/s |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for key, r in results.items():
+        if not isinstance(r, dict) or "ticks" not in r:
+            continue
+        missed = ", ".join(f"{n} {c}" for c, n in r["missed_deadlines"].items()) or "0"
+        rows.append(
+            f"| {key} | {r['robot_core_ms_p50']} / {r['robot_core_ms_p99']} / "
+            f"{r['robot_core_ms_max']} | {r['robot_core_cpu_ms_p50']} / "
+            f"{r['robot_core_cpu_ms_p99']} / {r['robot_core_cpu_ms_max']} | {r['sim_step_ms_p50']} / {r['sim_step_ms_p99']} | "
+            f"{missed} | {r['map_latency_ms_p50']} / {r['map_latency_ms_p95']} | "
+            f"{r['frames_mapped']} / {r['frames_dropped_stale']} | {r['replans_per_s']} |"
+        )
+    return "\n".join(rows)
+
+
+def main() -> None:
+    import argparse
+    import json
+
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--minutes", type=float, default=None)
+    parser.add_argument("--quick", action="store_true")
+    args = parser.parse_args()
+    logging.basicConfig(level=logging.INFO, format="%(message)s")
+    results = run(args.quick, args.minutes)
+    print(json.dumps(results, indent=2))
+
+
+if __name__ == "__main__":
+    main()
