@@ -207,7 +207,8 @@ def table(results: dict[str, Any]) -> str:
         rows.append(
             f"| {key} | {r['robot_core_ms_p50']} / {r['robot_core_ms_p99']} / "
             f"{r['robot_core_ms_max']} | {r['robot_core_cpu_ms_p50']} / "
-            f"{r['robot_core_cpu_ms_p99']} / {r['robot_core_cpu_ms_max']} | {r['sim_step_ms_p50']} / {r['sim_step_ms_p99']} | "
+            f"{r['robot_core_cpu_ms_p99']} / {r['robot_core_cpu_ms_max']} | "
+            f"{r['sim_step_ms_p50']} / {r['sim_step_ms_p99']} | "
             f"{missed} | {r['map_latency_ms_p50']} / {r['map_latency_ms_p95']} | "
             f"{r['frames_mapped']} / {r['frames_dropped_stale']} | {r['replans_per_s']} |"
         )

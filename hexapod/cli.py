@@ -88,7 +88,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_scenario)
 
     p = sub.add_parser("bench", help="print measured performance figures")
-    p.add_argument("--only", nargs="+", metavar="NAME", help="control, planning, mapping, latency, realtime")
+    p.add_argument(
+        "--only", nargs="+", metavar="NAME", help="control, planning, mapping, latency, realtime"
+    )
     p.add_argument("--quick", action="store_true", help="shorter runs")
     p.add_argument(
         "--minutes", type=float, default=None, help="realtime: minutes per run (default 1)"

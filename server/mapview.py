@@ -16,8 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from robot_core.mapping.grid import CellState, PlanCell
+from robot_core.mapping.grid import CellState
 from robot_core.messages import DepthPreview, MapUpdate
+from robot_core.planning.cells import PlanCell
 
 Rgba = npt.NDArray[np.uint8]
 

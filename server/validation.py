@@ -25,6 +25,7 @@ from robot_core.messages import (
     TeleopCommand,
 )
 
+
 class InvalidRequest(ValueError):
     """A request that is well-formed JSON but asks for something out of range (HTTP 422)."""
 
@@ -148,9 +149,7 @@ def _finite(name: str, value: float) -> None:
         raise InvalidRequest(f"{name} must be a finite number, not {value}")
 
 
-def goal_command(
-    request: GoalRequest, seq: int, limits: CommandLimits
-) -> GoalCommand:
+def goal_command(request: GoalRequest, seq: int, limits: CommandLimits) -> GoalCommand:
     bound = limits.goal_max_abs_m
     for name, value in (("x_m", request.x_m), ("y_m", request.y_m)):
         _finite(name, value)
@@ -163,9 +162,7 @@ def cancel_goal_command(seq: int) -> GoalCommand:
     return GoalCommand(cancel=True, stamp_s=time.time(), seq=seq)
 
 
-def box_command(
-    request: BoxRequest, seq: int, limits: CommandLimits
-) -> SimBoxCommand:
+def box_command(request: BoxRequest, seq: int, limits: CommandLimits) -> SimBoxCommand:
     name = request.name if request.name is not None else f"drop-{seq % 1_000_000:06d}"
     if not limits.name_ok(name):
         n = limits.name_max_chars
@@ -192,9 +189,7 @@ def box_command(
     )
 
 
-def remove_box_command(
-    name: str, seq: int, limits: CommandLimits
-) -> SimBoxCommand:
+def remove_box_command(name: str, seq: int, limits: CommandLimits) -> SimBoxCommand:
     if not limits.name_ok(name):
         n = limits.name_max_chars
         raise InvalidRequest(f"box name must be 1–{n} letters, digits, '.', '_' or '-'")

@@ -97,7 +97,8 @@ def add_box(robot_id: str, body: BoxRequest, console: ConsoleDep) -> dict[str, A
 @router.delete("/robots/{robot_id}/sim/boxes/{name}", summary="Remove a box from the sim")
 def remove_box(robot_id: str, name: str, console: ConsoleDep) -> dict[str, Any]:
     _online(console, robot_id)
-    command = _build(remove_box_command, name, console.directory.next_seq(), console.limits.commands)
+    limits = console.limits.commands
+    command = _build(remove_box_command, name, console.directory.next_seq(), limits)
     _ask(console, robot_id, command)
     return {"robot_id": robot_id, "removed": name}
 

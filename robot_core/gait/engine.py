@@ -24,61 +24,14 @@ import numpy as np
 import numpy.typing as npt
 
 from robot_core.config import GaitConfig
-from robot_core.gait.pattern import PATTERNS, GaitPattern, may_lift
+from robot_core.gait.params import GaitParams
+from robot_core.gait.pattern import may_lift
 from robot_core.gait.swing import SwingBook, advance_swing
 from robot_core.model import N_LEGS, Leg
+from robot_core.twist import ZERO_TWIST, Twist
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
-
-_STILL = 1e-6
-
-
-@dataclass(frozen=True)
-class Twist:
-    """Body velocity in the body frame: forward (x), sideways (y, left) and yaw rate (z, CCW)."""
-
-    forward_m_s: float = 0.0
-    sideways_m_s: float = 0.0
-    yaw_rate_rad_s: float = 0.0
-
-    def is_zero(self) -> bool:
-        return (
-            abs(self.forward_m_s) < _STILL
-            and abs(self.sideways_m_s) < _STILL
-            and abs(self.yaw_rate_rad_s) < _STILL
-        )
-
-
-ZERO_TWIST = Twist()
-
-
-@dataclass(frozen=True)
-class GaitParams:
-    """What the engine needs: the gait config, the pattern and the neutral feet (body frame)."""
-
-    config: GaitConfig
-    pattern: GaitPattern
-    neutral_feet: FloatArray
-
-    @classmethod
-    def from_config(cls, config: GaitConfig, neutral_feet: FloatArray) -> GaitParams:
-        return cls(config, PATTERNS[config.pattern], np.array(neutral_feet, dtype=float))
-
-    @property
-    def stance_duration_s(self) -> float:
-        swing = self.config.swing_duration_s
-        return (
-            swing * self.pattern.stance_to_swing_ratio
-            + self.double_support_ticks * self.config.period_s
-        )
-
-    @property
-    def double_support_ticks(self) -> int:
-        """Ticks a group pattern keeps all feet down between two swings."""
-        if not self.pattern.groups:
-            return 0
-        return round(self.config.double_support_s * self.config.rate_hz)
 
 
 @dataclass(frozen=True)

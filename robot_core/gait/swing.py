@@ -10,15 +10,12 @@ ellipse to the lift-off point (state 3), faster, and reports "no ground".
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 
+from robot_core.gait.params import GaitParams
 from robot_core.gait.trajectory import half_ellipse
-
-if TYPE_CHECKING:
-    from robot_core.gait.engine import GaitParams
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -10,12 +10,11 @@ from robot_core.mapping.grid import (
     PLANNING_GRID,
     CellState,
     GridSpec,
-    PlanCell,
-    is_blocked,
 )
 from robot_core.mapping.occupancy import IntegrationStats, MappingConfig, OccupancyMap, trace_rays
 from robot_core.mapping.pipeline import DepthMapper, FrameReport, PerceptionConfig
 from robot_core.mapping.planning_map import inflate, planning_map
+from robot_core.planning.cells import PlanCell, is_blocked
 
 __all__ = [
     "OCCUPANCY_GRID",

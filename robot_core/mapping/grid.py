@@ -29,24 +29,6 @@ class CellState(IntEnum):
     UNKNOWN = 2
 
 
-class PlanCell(IntEnum):
-    """Codes of the 200 × 200 uint8 planning map (Nav2-style names).
-
-    ``MARGIN`` and ``OBSTACLE`` are blocked; ``UNKNOWN`` is unseen and, as in the thesis (whose
-    map starts empty), passable for the planner unless it chooses otherwise.
-    """
-
-    FREE = 0
-    MARGIN = 253
-    OBSTACLE = 254
-    UNKNOWN = 255
-
-
-def is_blocked(plan: npt.NDArray[np.uint8]) -> npt.NDArray[np.bool_]:
-    """Planning cells the robot (a point after inflation) must not enter."""
-    return np.asarray(plan >= PlanCell.MARGIN) & np.asarray(plan != PlanCell.UNKNOWN)
-
-
 @dataclass(frozen=True)
 class GridSpec:
     """A square grid of ``size_cells`` × ``size_cells`` cells of ``resolution_m``, centred on 0."""

@@ -12,8 +12,8 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
-from robot_core.mapping.grid import PlanCell
 from robot_core.mapping.occupancy import MappingConfig, OccupancyMap
+from robot_core.planning.cells import PlanCell
 
 
 def downsample(

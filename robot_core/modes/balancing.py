@@ -12,10 +12,10 @@ from __future__ import annotations
 import math
 
 from robot_core.config import BalanceConfig
-from robot_core.gait.engine import ZERO_TWIST
 from robot_core.kinematics import BodyPosture
 from robot_core.messages import Mode
 from robot_core.modes.behaviours import ModeInputs, ModeOutput
+from robot_core.twist import ZERO_TWIST
 
 
 class Balancing:

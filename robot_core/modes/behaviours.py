@@ -15,10 +15,10 @@ import numpy as np
 import numpy.typing as npt
 
 from robot_core.config import CorridorConfig
-from robot_core.gait.engine import ZERO_TWIST, Twist
 from robot_core.kinematics import NEUTRAL_POSTURE, BodyPosture
 from robot_core.messages import Mode
 from robot_core.odometry import Pose2
+from robot_core.twist import ZERO_TWIST, Twist
 
 
 class WorldView(Protocol):

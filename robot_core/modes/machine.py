@@ -14,9 +14,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from robot_core.errors import InvalidCommand
-from robot_core.gait.engine import ZERO_TWIST
 from robot_core.messages import Mode
 from robot_core.modes.behaviours import ModeBehaviour, ModeInputs, ModeOutput
+from robot_core.twist import ZERO_TWIST
 
 
 @dataclass(frozen=True)

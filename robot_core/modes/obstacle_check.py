@@ -5,9 +5,9 @@ way is clear. Teleop is ignored in this mode."""
 from __future__ import annotations
 
 from robot_core.config import ObstacleCheckConfig
-from robot_core.gait.engine import ZERO_TWIST, Twist
 from robot_core.messages import Mode
 from robot_core.modes.behaviours import ModeInputs, ModeOutput
+from robot_core.twist import ZERO_TWIST, Twist
 
 
 class ObstacleCheck:

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from robot_core.gait.engine import ZERO_TWIST, Twist
 from robot_core.messages import Mode
 from robot_core.modes.behaviours import ModeInputs, ModeOutput
 from robot_core.navigation import Navigator, NavState
+from robot_core.twist import ZERO_TWIST, Twist
 
 
 class PlanningMode:

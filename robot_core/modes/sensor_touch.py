@@ -12,10 +12,10 @@ import math
 from enum import Enum
 
 from robot_core.config import GaitConfig
-from robot_core.gait.engine import ZERO_TWIST, Twist
 from robot_core.messages import Mode
 from robot_core.model import LEG_NAMES
 from robot_core.modes.behaviours import ModeInputs, ModeOutput
+from robot_core.twist import ZERO_TWIST, Twist
 
 
 class TouchPhase(Enum):

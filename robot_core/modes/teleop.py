@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from robot_core.gait.engine import Twist
+from robot_core.twist import Twist
 
 
 @dataclass(frozen=True)

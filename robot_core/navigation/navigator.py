@@ -24,10 +24,10 @@ from robot_core.config import NavigationConfig
 from robot_core.control import FollowerStatus, PathFollower
 from robot_core.errors import InvalidCommand
 from robot_core.mapping import PLANNING_GRID
-from robot_core.mapping.grid import is_blocked
-from robot_core.odometry import Pose2
 from robot_core.navigation.path_planner import InlinePlanPort, PlanJob, PlanOutcome, PlanPort
+from robot_core.odometry import Pose2
 from robot_core.planning import NoPath
+from robot_core.planning.cells import is_blocked
 
 Cell = tuple[int, int]
 
@@ -52,7 +52,9 @@ class Navigator:
     """``port`` is where plan requests go: planned at once in :meth:`step` by default, or a
     worker (robot-core's runtime) whose answer :meth:`step` picks up in a later tick."""
 
-    def __init__(self, config: NavigationConfig | None = None, port: PlanPort | None = None) -> None:
+    def __init__(
+        self, config: NavigationConfig | None = None, port: PlanPort | None = None
+    ) -> None:
         self.config = config or NavigationConfig()
         self.port: PlanPort = port if port is not None else InlinePlanPort(self.config.planner)
         self.follower = PathFollower(self.config.follower)

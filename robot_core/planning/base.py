@@ -7,7 +7,8 @@ from collections.abc import Iterable
 import numpy as np
 import numpy.typing as npt
 
-from robot_core.planning.grid import Cell, GridGraph, PlannerConfig, value_traversable
+from robot_core.planning.cells import value_traversable
+from robot_core.planning.grid import Cell, GridGraph, PlannerConfig
 from robot_core.planning.types import NoPath, NoPathReason, PlannerStats, check_endpoints
 
 

@@ -29,14 +29,15 @@ import numpy as np
 import numpy.typing as npt
 
 from robot_core.errors import ConfigError
+from robot_core.planning.cells import PlanCell, traversable_mask
 
-FREE = 0
+FREE = PlanCell.FREE
 """Planning-map value of a free cell. Values ``FREE ≤ v < MARGIN`` are traversable."""
-MARGIN = 253
+MARGIN = PlanCell.MARGIN
 """Planning-map value of a safety-margin cell around an obstacle (thesis Fig. 3.9): lethal."""
-LETHAL = 254
+LETHAL = PlanCell.OBSTACLE
 """Planning-map value of an obstacle cell: lethal (never traversed), like every v ≥ MARGIN."""
-UNKNOWN = 255
+UNKNOWN = PlanCell.UNKNOWN
 """Planning-map value of a never-observed cell; traversable iff ``unknown_is_traversable``."""
 
 ORTHOGONAL_COST = 1000
@@ -84,38 +85,6 @@ def octile(r0: int, c0: int, r1: int, c1: int) -> int:
     if dr > dc:
         return ORTHOGONAL_COST * dr + (DIAGONAL_COST - ORTHOGONAL_COST) * dc
     return ORTHOGONAL_COST * dc + (DIAGONAL_COST - ORTHOGONAL_COST) * dr
-
-
-def value_traversable(value: int, unknown_is_traversable: bool) -> bool:
-    """Whether one planning-map value may be entered (see :func:`traversable_mask`)."""
-    if value == UNKNOWN:
-        return unknown_is_traversable
-    return 0 <= value < MARGIN
-
-
-def traversable_mask(
-    grid: npt.NDArray[np.generic], unknown_is_traversable: bool
-) -> npt.NDArray[np.bool_]:
-    """Boolean mask of traversable cells for a planning map.
-
-    ``grid`` is either a ``uint8`` cost map with :data:`FREE` / :data:`MARGIN` / :data:`LETHAL` /
-    :data:`UNKNOWN` (the codes of ``robot_core.mapping.grid.PlanCell``) or a ``bool`` map where
-    ``True`` means lethal.
-    """
-    if grid.ndim != 2:
-        raise ValueError(f"planning map must be 2-D, got shape {grid.shape}")
-    if grid.dtype == np.bool_:
-        return ~grid.astype(np.bool_, copy=False)
-    # uint8 (the planning map) compares as is; other dtypes as int64 (no wrap-around)
-    values = (
-        grid.astype(np.uint8, copy=False)
-        if grid.dtype == np.uint8
-        else grid.astype(np.int64, copy=False)
-    )
-    mask = values < MARGIN
-    if unknown_is_traversable:
-        mask |= values == UNKNOWN
-    return mask
 
 
 class GridGraph:

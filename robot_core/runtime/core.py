@@ -58,7 +58,7 @@ from robot_core.modes import (
 )
 from robot_core.modes.teleop import accept
 from robot_core.navigation import Navigator
-from robot_core.navigation.path_planner import PlanPort, PlannerFactory
+from robot_core.navigation.path_planner import PlannerFactory, PlanPort
 from robot_core.odometry import Pose2, body_motion_from_feet, integrate, yaw_rate_from_imu
 from robot_core.rotations import quaternion_to_rpy
 from robot_core.runtime.state import build_state

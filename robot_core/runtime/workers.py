@@ -17,6 +17,7 @@ never go back in time: each result carries the sequence number of the job it ans
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import multiprocessing
 import threading
@@ -260,10 +261,8 @@ class ProcessExecutor(Executor[J, R]):
     def close(self) -> None:
         super().close()
         self._thread.join(timeout=5.0)
-        try:
+        with contextlib.suppress(OSError, BrokenPipeError):
             self._conn.send(None)
-        except (OSError, BrokenPipeError):
-            pass
         self._process.join(timeout=5.0)
         if self._process.is_alive():
             self._process.terminate()
@@ -271,9 +270,7 @@ class ProcessExecutor(Executor[J, R]):
         self._conn.close()
 
 
-def make_executor(
-    mode: WorkerMode, factory: Callable[[], Core[J, R]], name: str
-) -> Executor[J, R]:
+def make_executor(mode: WorkerMode, factory: Callable[[], Core[J, R]], name: str) -> Executor[J, R]:
     """An executor of ``mode`` running the core ``factory()`` builds."""
     if mode is WorkerMode.INLINE:
         return InlineExecutor(factory())

@@ -24,7 +24,13 @@ from robot_core.odometry import Pose2
 from robot_core.perception import BodyPose
 from robot_core.rotations import quaternion_to_rpy
 from robot_core.runtime.workers import Done, Executor, InlineExecutor, WorkerMode, make_executor
-from robot_core.runtime.world_worker import FrameJob, MapperCore, MapperFactory, MapSnapshot, empty_snapshot
+from robot_core.runtime.world_worker import (
+    FrameJob,
+    MapperCore,
+    MapperFactory,
+    MapSnapshot,
+    empty_snapshot,
+)
 
 log = logging.getLogger(__name__)
 

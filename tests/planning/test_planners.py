@@ -419,8 +419,16 @@ def test_config_validation() -> None:
 
 
 def test_map_codes_match_mapping_and_margin_is_lethal() -> None:
-    from robot_core.mapping.grid import PlanCell
+    from robot_core.mapping import PlanCell, is_blocked
     from robot_core.planning import MARGIN
+    from robot_core.planning.cells import PlanCell as TheOneDefinition
+    from robot_core.planning.cells import traversable_mask
+
+    assert PlanCell is TheOneDefinition
+    codes = np.array([[FREE, 100, MARGIN, LETHAL, UNKNOWN]], dtype=np.uint8)
+    # the navigator's blocked rule is the planner's traversable rule, negated
+    assert (is_blocked(codes) == ~traversable_mask(codes, True)).all()
+    assert is_blocked(codes).tolist() == [[False, False, True, True, False]]
 
     assert (FREE, MARGIN, LETHAL, UNKNOWN) == (
         PlanCell.FREE,
