@@ -16,6 +16,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
+from robot_core.estimation import AttitudeEstimate
 from robot_core.hardware import SensorFrame
 from robot_core.mapping import DepthMapper, PerceptionConfig
 from robot_core.mapping.pipeline import FrameReport
@@ -34,16 +35,12 @@ from robot_core.runtime.world_worker import (
 
 log = logging.getLogger(__name__)
 
-DEPTH_KEY = "depth"
-
 
 def depth_of(frame: SensorFrame) -> npt.NDArray[np.float32] | None:
     """The depth image (H, W) in metres in this frame, or None when no new image came."""
-    raw = frame.extras.get(DEPTH_KEY)
-    if raw is None:
+    if frame.depth is None:
         return None
-    depth = getattr(raw, "depth_m", raw)
-    return np.asarray(depth, dtype=np.float32)
+    return np.asarray(frame.depth.depth_m, dtype=np.float32)
 
 
 class WorldModel:
@@ -112,24 +109,27 @@ class WorldModel:
     def close(self) -> None:
         self.executor.close()
 
-    def pose_for(self, frame: SensorFrame, odom: Pose2) -> BodyPose:
+    def pose_for(self, frame: SensorFrame, odom: Pose2, attitude: AttitudeEstimate) -> BodyPose:
+        """The camera's body pose: odometry's x, y, yaw and the estimated roll and pitch (or,
+        with ``use_ground_truth``, the simulator's true pose — a sim-only comparison)."""
         truth = frame.ground_truth
         if self.use_ground_truth and truth is not None:
             roll, pitch, yaw = quaternion_to_rpy(truth.quaternion_xyzw)
             x, y, z = truth.position_m
             return BodyPose(x, y, yaw, z, roll, pitch)
-        return BodyPose.from_imu(
-            odom.x_m, odom.y_m, odom.yaw_rad, frame.imu.quaternion_xyzw, self.body_height_m
+        return BodyPose.from_attitude(
+            odom.x_m, odom.y_m, odom.yaw_rad, attitude.quaternion_xyzw, self.body_height_m
         )
 
-    def integrate(self, frame: SensorFrame, odom: Pose2) -> None:
+    def integrate(self, frame: SensorFrame, odom: Pose2, attitude: AttitudeEstimate) -> None:
         """Hand the frame's depth image, if it has one, to the mapper (inline: integrate it
         now; worker: replace any frame the worker has not started, return at once)."""
         depth = depth_of(frame)
         if depth is None:
             return
         self.frames_submitted += 1
-        self.executor.submit(FrameJob(self.epoch, depth, self.pose_for(frame, odom), frame.stamp_s))
+        pose = self.pose_for(frame, odom, attitude)
+        self.executor.submit(FrameJob(self.epoch, depth, pose, frame.stamp_s))
         self.refresh()
 
     def refresh(self) -> bool:
