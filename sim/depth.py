@@ -14,15 +14,11 @@ dropout) are passed in and reseeded from the simulator's seeded generator on eve
 from __future__ import annotations
 
 import dataclasses
-from typing import TYPE_CHECKING
 
 from robot_core.hardware import SensorFrame
 from robot_core.perception import CameraConfig
 from sim.camera import DepthCamera, DepthEffects
-from sim.sensors import NO_READINGS, Reading, SensorReadings
-
-if TYPE_CHECKING:
-    from sim.hardware import SimHardware
+from sim.sensors import NO_READINGS, Reading, SensorReadings, SimView
 
 
 class DepthSensor:
@@ -47,14 +43,14 @@ class DepthSensor:
             raise RuntimeError("the depth sensor has not been reset yet")
         return self._camera
 
-    def reset(self, sim: SimHardware) -> None:
+    def reset(self, sim: SimView) -> None:
         """Mount a new camera on the rebuilt robot; first frame at the reset frame."""
         self._shiny = sim.world.shiny_body_ids()
         effects = dataclasses.replace(self.effects, shiny_body_ids=self._shiny)
         self._camera = DepthCamera(sim.client_id, sim.robot_id, self.config, effects)
         self._camera.reset(seed=int(sim.rng.integers(2**63)))
 
-    def read(self, sim: SimHardware, frame: SensorFrame) -> SensorReadings:
+    def read(self, sim: SimView, frame: SensorFrame) -> SensorReadings:
         camera = self.camera
         shiny = sim.world.shiny_body_ids()
         if shiny != self._shiny:  # a shiny box was added or removed at runtime

@@ -22,8 +22,6 @@ sensor (``FsrConfig.legs``) read NaN volts and −1 counts.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 import numpy.typing as npt
 
@@ -31,10 +29,7 @@ from robot_core.config import FsrConfig
 from robot_core.hardware import SensorFrame
 from robot_core.hardware.interface import FloatArray
 from robot_core.model import LEG_NAMES
-from sim.sensors import Reading, SensorReadings
-
-if TYPE_CHECKING:
-    from sim.hardware import SimHardware
+from sim.sensors import Reading, SensorReadings, SimView
 
 IntArray = npt.NDArray[np.int64]
 
@@ -106,11 +101,11 @@ class FsrSensor:
     def provides(self) -> frozenset[Reading]:
         return frozenset({Reading.FSR_VOLTAGE})
 
-    def reset(self, sim: SimHardware) -> None:
+    def reset(self, sim: SimView) -> None:
         """Take a noise stream of its own from the simulator's seeded generator."""
         self._rng = np.random.default_rng(int(sim.rng.integers(2**63)))
 
-    def read(self, sim: SimHardware, frame: SensorFrame) -> SensorReadings:
+    def read(self, sim: SimView, frame: SensorFrame) -> SensorReadings:
         volts, counts = read_fsr(frame.foot_force_n, self.config, self._rng)
         volts = np.where(self._fitted, volts, np.nan)
         counts = np.where(self._fitted, counts, -1)

@@ -18,13 +18,13 @@ from __future__ import annotations
 import enum
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
+
+import numpy as np
 
 from robot_core.hardware import DepthImage, SensorFrame
 from robot_core.hardware.interface import FloatArray
-
-if TYPE_CHECKING:
-    from sim.hardware import SimHardware
+from sim.world import SimWorld
 
 PLATFORM_RPY_KEY = "platform_rpy_rad"
 """Extras key the simulator fills in scenes with a platform: its true (roll, pitch, yaw) (rad)."""
@@ -51,6 +51,27 @@ class SensorReadings:
 NO_READINGS = SensorReadings()
 
 
+class SimView(Protocol):
+    """What a plug-in may use of the simulator (:class:`~sim.hardware.SimHardware` is one);
+    defined here so that plug-ins never import the simulator that imports them."""
+
+    @property
+    def client_id(self) -> int: ...
+
+    @property
+    def robot_id(self) -> int:
+        """The robot's PyBullet body id (changes on every reset)."""
+        ...
+
+    @property
+    def rng(self) -> np.random.Generator:
+        """The simulator's seeded generator (plug-ins draw their own noise stream from it)."""
+        ...
+
+    @property
+    def world(self) -> SimWorld: ...
+
+
 @runtime_checkable
 class SimSensor(Protocol):
     """A simulated sensor read once per control step."""
@@ -60,10 +81,10 @@ class SimSensor(Protocol):
         """The typed frame fields this sensor fills (at most one plug-in per field)."""
         ...
 
-    def reset(self, sim: SimHardware) -> None:
+    def reset(self, sim: SimView) -> None:
         """Called after the world and the robot were (re)built, before the first read."""
         ...
 
-    def read(self, sim: SimHardware, frame: SensorFrame) -> SensorReadings:
+    def read(self, sim: SimView, frame: SensorFrame) -> SensorReadings:
         """Readings for the frame just measured (``frame`` holds the built-in sensors)."""
         ...
