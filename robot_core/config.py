@@ -129,10 +129,18 @@ class StanceConfig:
     """Horizontal distance from the coxa axis to the foot, along the mount yaw."""
     body_height_m: float = 0.09
     """Height of the coxa joints above the feet while standing."""
+    posture_step_rad: float = math.radians(1.0)
+    """Largest change of the body's roll or pitch in one tick: servos never get a jump."""
+    posture_step_m: float = 0.002
+    """Largest change of the body's height offset in one tick."""
 
     def __post_init__(self) -> None:
         _require(self.foot_radius_m > 0, "stance.foot_radius_m must be > 0")
         _require(self.body_height_m > 0, "stance.body_height_m must be > 0")
+        _require(
+            self.posture_step_rad > 0 and self.posture_step_m > 0,
+            "stance.posture_step_rad and posture_step_m must be > 0",
+        )
 
 
 @dataclass(frozen=True)
@@ -200,10 +208,13 @@ class SafetyConfig:
 
     teleop_deadman_s: float = 0.5
     max_teleop_ttl_s: float = 2.0
+    fallen_tilt_rad: float = math.radians(45.0)
+    """The state reports ``fallen`` beyond this body tilt (or when the body touches anything)."""
 
     def __post_init__(self) -> None:
         _require(self.teleop_deadman_s > 0, "safety.teleop_deadman_s must be > 0")
         _require(self.max_teleop_ttl_s >= self.teleop_deadman_s, "safety.max_teleop_ttl_s too low")
+        _require(0 < self.fallen_tilt_rad < math.pi, "safety.fallen_tilt_rad must be in (0, π) rad")
 
 
 _NAME_CHARS = re.compile(r"^[A-Za-z0-9_.-]+$")
@@ -314,6 +325,8 @@ class FsrConfig:
     """Standard deviation (V) of the Gaussian noise on the analog input (≈ 4.5 LSB)."""
     contact_threshold_v: float = 0.1
     """Thesis 3.15: the foot is on the ground when its input reads above this voltage."""
+    force_threshold_n: float = 0.5
+    """For a backend without FSRs: the foot is on the ground above this normal force."""
 
     def __post_init__(self) -> None:
         unknown = [leg for leg in self.legs if leg not in LEG_NAMES]
@@ -331,6 +344,7 @@ class FsrConfig:
             _require(getattr(self, name) > 0, f"fsr.{name} must be > 0")
         _require(1 <= self.adc_bits <= 24, "fsr.adc_bits must be in [1, 24]")
         _require(self.noise_v >= 0, "fsr.noise_v must be >= 0")
+        _require(self.force_threshold_n > 0, "fsr.force_threshold_n must be > 0")
         _require(
             0 < self.contact_threshold_v < min(self.supply_v, self.adc_reference_v),
             "fsr.contact_threshold_v must be between 0 and the supply/reference voltage",

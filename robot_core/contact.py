@@ -1,20 +1,16 @@
 """Ground contact per foot from the foot sensors (thesis 3.15: FSR voltage above 0.1 V).
 
 With FSR voltages in the frame (``SensorFrame.fsr_voltage_v``) a foot touches when its voltage
-exceeds the threshold; a backend without FSRs gives the normal force instead, thresholded at
-:data:`FORCE_THRESHOLD_N`.
+exceeds ``FsrConfig.contact_threshold_v``; a backend without FSRs gives the normal force
+instead, thresholded at ``FsrConfig.force_threshold_n``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from robot_core.config import FsrConfig
 from robot_core.hardware import SensorFrame
-
-#: The thesis's contact threshold on the divider voltage (V).
-FSR_THRESHOLD_V = 0.1
-#: Contact threshold on the normal force (N) for backends without FSRs.
-FORCE_THRESHOLD_N = 0.5
 
 
 def fsr_voltages(frame: SensorFrame) -> np.ndarray | None:
@@ -26,10 +22,11 @@ def fsr_voltages(frame: SensorFrame) -> np.ndarray | None:
     return v if v.shape == (6,) else None
 
 
-def foot_contacts(frame: SensorFrame, threshold_v: float = FSR_THRESHOLD_V) -> tuple[bool, ...]:
+def foot_contacts(frame: SensorFrame, config: FsrConfig) -> tuple[bool, ...]:
     """Contact per foot, in leg order. Non-finite readings count as no contact."""
     volts = fsr_voltages(frame)
     if volts is not None:
+        threshold_v = config.contact_threshold_v
         return tuple(bool(v > threshold_v) for v in np.nan_to_num(volts, nan=0.0))
     force = np.nan_to_num(np.asarray(frame.foot_force_n, dtype=float), nan=0.0)
-    return tuple(bool(f > FORCE_THRESHOLD_N) for f in force)
+    return tuple(bool(f > config.force_threshold_n) for f in force)

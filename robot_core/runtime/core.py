@@ -69,10 +69,6 @@ log = logging.getLogger(__name__)
 
 FloatArray = npt.NDArray[np.float64]
 
-#: Largest change of the body posture (roll, pitch) in one tick: servos never get a jump.
-POSTURE_STEP_RAD = math.radians(1.0)
-POSTURE_STEP_M = 0.002
-
 
 class RobotCore:
     def __init__(
@@ -296,7 +292,7 @@ class RobotCore:
         """Sensed contact per foot in the current frame (computed once per frame)."""
         assert self.frame is not None
         if self._contacts_of is not self.frame:
-            self._contacts_cache = foot_contacts(self.frame, self.config.fsr.contact_threshold_v)
+            self._contacts_cache = foot_contacts(self.frame, self.config.fsr)
             self._contacts_of = self.frame
         return self._contacts_cache
 
@@ -330,7 +326,10 @@ class RobotCore:
         return None
 
     def _solve_ik(self, previous: GaitState) -> FloatArray:
-        self.posture = approach_posture(self.posture, self.output.posture, POSTURE_STEP_RAD)
+        stance = self.config.stance
+        self.posture = approach_posture(
+            self.posture, self.output.posture, stance.posture_step_rad, stance.posture_step_m
+        )
         try:
             targets = checked_positions(
                 self.config.leg, self.kinematics.ik(self.gait.feet, self.posture)
@@ -387,6 +386,7 @@ class RobotCore:
             joint_targets=self.joint_targets,
             modes=self.mode_availability(),
             contacts=self._contacts(),
+            fallen_tilt_rad=self.config.safety.fallen_tilt_rad,
         )
 
 
@@ -420,8 +420,10 @@ def validate_teleop(command: TeleopCommand, config: RobotConfig) -> Twist:
     return Twist(command.forward_m_s, command.sideways_m_s, command.yaw_rate_rad_s)
 
 
-def approach_posture(current: BodyPosture, target: BodyPosture, step_rad: float) -> BodyPosture:
-    """``current`` moved toward ``target`` by at most ``step_rad`` per angle (and 2 mm in z)."""
+def approach_posture(
+    current: BodyPosture, target: BodyPosture, step_rad: float, step_m: float
+) -> BodyPosture:
+    """``current`` moved toward ``target`` by at most ``step_rad`` per angle, ``step_m`` in z."""
 
     def toward(a: float, b: float, step: float) -> float:
         return b if abs(b - a) <= step else a + math.copysign(step, b - a)
@@ -429,7 +431,7 @@ def approach_posture(current: BodyPosture, target: BodyPosture, step_rad: float)
     return BodyPosture(
         toward(current.roll_rad, target.roll_rad, step_rad),
         toward(current.pitch_rad, target.pitch_rad, step_rad),
-        toward(current.dz_m, target.dz_m, POSTURE_STEP_M),
+        toward(current.dz_m, target.dz_m, step_m),
     )
 
 

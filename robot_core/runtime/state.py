@@ -49,6 +49,7 @@ def build_state(
     joint_targets: npt.NDArray[np.float64],
     modes: tuple[ModeAvailability, ...],
     contacts: tuple[bool, ...],
+    fallen_tilt_rad: float,
 ) -> RobotState:
     # The IMU block reports robot-core's estimate; only pose_truth is the simulator's truth.
     roll, pitch, yaw = attitude.rpy_rad
@@ -61,7 +62,8 @@ def build_state(
         t_roll, t_pitch, t_yaw = quaternion_to_rpy(truth.quaternion_xyzw)
         pose_truth = Pose3D(*truth.position_m, t_roll, t_pitch, t_yaw)
         collisions = truth.non_foot_contacts
-    tilt = math.degrees(float(tilt_rad(roll, pitch)))
+    tilt_of_body_rad = float(tilt_rad(roll, pitch))
+    tilt = math.degrees(tilt_of_body_rad)
     return RobotState(
         stamp_s=frame.stamp_s,
         seq=seq,
@@ -87,7 +89,7 @@ def build_state(
         ),
         command=_twist(gait.twist),
         requested=_twist(requested),
-        fallen=tilt > 45.0 or any("body" in name for name in collisions),
+        fallen=tilt_of_body_rad > fallen_tilt_rad or any("body" in name for name in collisions),
         collisions=collisions,
         tick=gait.tick,
         fsr_voltage_v=fsr,
