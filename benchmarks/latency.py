@@ -29,6 +29,7 @@ import websockets
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from benchmarks.load import busy_core
 from robot_core.bus.remote import RobotDirectory
 from robot_core.bus.session import Endpoints, open_session
 from tests.processes import Stack, running_stack, wait_for
@@ -108,25 +109,37 @@ def _stats(values_s: list[float]) -> dict[str, float]:
 
 
 def run(quick: bool = False) -> dict[str, Any]:
-    """Both latencies (median, p95) for ``hexapod bench``; target p95 ≤ 50 ms each."""
+    """Both latencies (median, p95) for ``hexapod bench``, idle and with one core loaded by a
+    busy process (``benchmarks.load``); targets: REST → joint target p95 ≤ 30 ms, publish →
+    WebSocket p95 ≤ 50 ms."""
     logging.getLogger("httpx").setLevel(logging.WARNING)
-    with running_stack(Path(tempfile.mkdtemp(prefix="latency-")), hardware="sim") as stack:
-        rest = rest_to_joint_targets(stack, 15 if quick else 30)
-        ws = asyncio.run(publish_to_websocket(stack, 200 if quick else 400))
-    return {
-        "rest_teleop_to_joint_target": _stats(rest),
-        "publish_to_websocket": _stats(ws),
-        "target_p95_ms": 50.0,
-    }
+    results: dict[str, Any] = {}
+    for loaded in (False, True):
+        suffix = "_loaded" if loaded else "_idle"
+        with (
+            running_stack(Path(tempfile.mkdtemp(prefix="latency-")), hardware="sim") as stack,
+            busy_core(loaded, max_s=600.0),
+        ):
+            rest = rest_to_joint_targets(stack, 15 if quick else 30)
+            ws = asyncio.run(publish_to_websocket(stack, 200 if quick else 400))
+        results["rest_teleop_to_joint_target" + suffix] = _stats(rest)
+        results["publish_to_websocket" + suffix] = _stats(ws)
+    results["target_rest_p95_ms"] = 30.0
+    results["target_websocket_p95_ms"] = 50.0
+    return results
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--samples", type=int, default=30)
     parser.add_argument("--hardware", default="sim")
+    parser.add_argument("--load", action="store_true", help="load one core with a busy process")
     args = parser.parse_args()
     logging.basicConfig(level=logging.INFO, format="%(message)s")
-    with running_stack(Path(tempfile.mkdtemp(prefix="latency-")), hardware=args.hardware) as stack:
+    with (
+        running_stack(Path(tempfile.mkdtemp(prefix="latency-")), hardware=args.hardware) as stack,
+        busy_core(args.load, max_s=600.0),
+    ):
         rest = rest_to_joint_targets(stack, args.samples)
         ws = asyncio.run(publish_to_websocket(stack, 400))
     log.info(_summary("REST teleop -> first joint-target change", rest))

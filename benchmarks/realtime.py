@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks.control import TimedHardware
+from benchmarks.load import busy_core
 from robot_core.config import RobotConfig, WorkersConfig
 from robot_core.errors import InvalidCommand
 from robot_core.hardware import create_hardware
@@ -54,13 +55,6 @@ CONFIGURATIONS: dict[str, WorkersConfig] = {
 QUICK_CONFIGURATIONS = ("off (in-tick)", "on: thread map + process plan")
 
 
-def _busy(until_monotonic_s: float) -> None:
-    """Load one core until the deadline (bounded even if nobody stops it)."""
-    x = 0
-    while time.monotonic() < until_monotonic_s:
-        x += 1
-
-
 @dataclass
 class RunStats:
     compute_s: list[float] = dataclasses.field(default_factory=list)
@@ -78,80 +72,93 @@ def _percentile_ms(values_s: list[float] | Any, q: float) -> float:
     return round(float(np.percentile(values, q)) * 1e3, 2)
 
 
+@dataclass
+class Drive:
+    elapsed_s: float = 0.0
+    goals_sent: int = 0
+    goals_reached: int = 0
+    replans: int = 0
+
+
+def _next_goal(core: RobotCore, goal_index: int) -> int:
+    """Send the next goal of the loop that robot-core accepts; returns the next index."""
+    for _ in GOALS_XY_M:
+        x, y = GOALS_XY_M[goal_index % len(GOALS_XY_M)]
+        goal_index += 1
+        try:
+            core.submit(GoalCommand(x_m=x, y_m=y, source="bench"))
+        except InvalidCommand:
+            continue
+        break
+    return goal_index
+
+
+def _drive(core: RobotCore, hardware: TimedHardware, duration_s: float, stats: RunStats) -> Drive:
+    """Tick in real time on the 25 ms grid (ControlLoop's pacing), sending goals in a loop."""
+    period = core.config.gait.period_s
+    drive = Drive()
+    goal_index, goal_started = 0, -math.inf
+    started = time.monotonic()
+    deadline = started
+    replans0 = core.navigator.replans
+    while time.monotonic() - started < duration_s:
+        late_s = time.monotonic() - deadline
+        nav = core.navigator
+        if (
+            nav.goal_xy is None
+            or nav.state in (NavState.GOAL_REACHED, NavState.NO_PATH)
+            or core.now_s - goal_started > GOAL_TIMEOUT_S
+        ):
+            drive.goals_reached += nav.state is NavState.GOAL_REACHED
+            goal_index = _next_goal(core, goal_index)
+            drive.goals_sent += 1
+            goal_started = core.now_s
+        t0, c0 = time.perf_counter(), time.thread_time()
+        core.tick()
+        wall, cpu = time.perf_counter() - t0, time.thread_time() - c0
+        sim = hardware.step_wall_s[-1]
+        stats.compute_s.append(wall - sim)
+        stats.compute_cpu_s.append(cpu - hardware.step_cpu_s[-1])
+        stats.sim_s.append(sim)
+        stats.ticks += 1
+        deadline += period
+        delay = deadline - time.monotonic()
+        if delay > 0:
+            time.sleep(delay)
+            continue
+        causes = {"robot-core": wall - sim, "sim step": sim, "scheduling": max(late_s, 0.0)}
+        stats.missed[max(causes, key=lambda k: causes[k])] += 1
+        if -delay >= period:
+            missed = math.floor(-delay / period)
+            stats.skipped += missed
+            deadline += missed * period
+    drive.elapsed_s = time.monotonic() - started
+    drive.replans = core.navigator.replans - replans0
+    return drive
+
+
 def run_once(workers: WorkersConfig, duration_s: float, loaded: bool) -> dict[str, Any]:
     config = dataclasses.replace(RobotConfig(), workers=workers)
     hardware = TimedHardware(create_hardware("sim", config, scene="room", camera=True))
     core = RobotCore(config, hardware)
-    load: multiprocessing.process.BaseProcess | None = None
     stats = RunStats()
-    goals_sent = goals_reached = 0
     try:
         core.reset(seed=0)
         core.submit(ModeCommand(mode=int(Mode.PLANNING)))
-        if loaded:
-            ctx = multiprocessing.get_context("spawn")
-            load = ctx.Process(target=_busy, args=(time.monotonic() + duration_s + 30.0,))
-            load.daemon = True
-            load.start()
-        # Let the worker processes start (spawn imports numpy) before the clock runs.
-        core.tick()
-        time.sleep(2.0)
-        period = config.gait.period_s
-        goal_index, goal_started = 0, -math.inf
-        started = time.monotonic()
-        deadline = started
-        replans0 = core.navigator.replans
-        while time.monotonic() - started < duration_s:
-            tick_start = time.monotonic()
-            late_s = tick_start - deadline
-            now_s = core.now_s
-            nav = core.navigator
-            if (
-                nav.goal_xy is None
-                or nav.state in (NavState.GOAL_REACHED, NavState.NO_PATH)
-                or now_s - goal_started > GOAL_TIMEOUT_S
-            ):
-                goals_reached += nav.state is NavState.GOAL_REACHED
-                for _ in GOALS_XY_M:
-                    x, y = GOALS_XY_M[goal_index % len(GOALS_XY_M)]
-                    goal_index += 1
-                    try:
-                        core.submit(GoalCommand(x_m=x, y_m=y, source="bench"))
-                    except InvalidCommand:
-                        continue
-                    goals_sent += 1
-                    goal_started = now_s
-                    break
-            t0, c0 = time.perf_counter(), time.thread_time()
-            core.tick()
-            wall, cpu = time.perf_counter() - t0, time.thread_time() - c0
-            sim = hardware.step_wall_s[-1]
-            stats.compute_s.append(wall - sim)
-            stats.compute_cpu_s.append(cpu - hardware.step_cpu_s[-1])
-            stats.sim_s.append(sim)
-            stats.ticks += 1
-            deadline += period
-            delay = deadline - time.monotonic()
-            if delay > 0:
-                time.sleep(delay)
-                continue
-            causes = {"robot-core": wall - sim, "sim step": sim, "scheduling": max(late_s, 0.0)}
-            stats.missed[max(causes, key=lambda k: causes[k])] += 1
-            if -delay >= period:
-                missed = math.floor(-delay / period)
-                stats.skipped += missed
-                deadline += missed * period
-        elapsed = time.monotonic() - started
         world = core.world
         assert world is not None
-        map_latency = list(world.executor.latencies_s)
-        replans = core.navigator.replans - replans0
-        map_stats = world.executor.stats
+        with busy_core(loaded, max_s=duration_s + 60.0):
+            # Let the worker processes start (spawn imports numpy) before the clock runs.
+            core.tick()
+            time.sleep(2.0)
+            world.executor.latencies_s.clear()
+            handled0, dropped0 = world.executor.stats.handled, world.executor.stats.dropped
+            drive = _drive(core, hardware, duration_s, stats)
+            map_latency = list(world.executor.latencies_s)
+            frames_mapped = world.executor.stats.handled - handled0
+            frames_dropped = world.executor.stats.dropped - dropped0
     finally:
         core.close()
-        if load is not None:
-            load.terminate()
-            load.join(timeout=5.0)
     return {
         "ticks": stats.ticks,
         "robot_core_ms_p50": _percentile_ms(stats.compute_s, 50),
@@ -166,11 +173,11 @@ def run_once(workers: WorkersConfig, duration_s: float, loaded: bool) -> dict[st
         "deadlines_skipped": stats.skipped,
         "map_latency_ms_p50": _percentile_ms(map_latency, 50),
         "map_latency_ms_p95": _percentile_ms(map_latency, 95),
-        "frames_mapped": map_stats.handled,
-        "frames_dropped_stale": map_stats.dropped,
-        "replans_per_s": round(replans / elapsed, 2),
-        "goals_sent": goals_sent,
-        "goals_reached": goals_reached,
+        "frames_mapped": frames_mapped,
+        "frames_dropped_stale": frames_dropped,
+        "replans_per_s": round(drive.replans / drive.elapsed_s, 2),
+        "goals_sent": drive.goals_sent,
+        "goals_reached": drive.goals_reached,
     }
 
 

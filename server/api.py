@@ -40,7 +40,8 @@ router = APIRouter(prefix="/api")
 WS_IDLE_CHECK_S = 0.25
 
 
-def get_console(request: Request) -> Console:
+async def get_console(request: Request) -> Console:
+    # async: a sync dependency would send every request through the thread pool
     console: Console = request.app.state.console
     return console
 
@@ -118,8 +119,11 @@ def mode(robot_id: str, body: ModeRequest, console: ConsoleDep) -> dict[str, obj
     return console.send(robot_id, command)
 
 
+# Teleop and e-stop run on the event loop (``async def``): they only validate and put one
+# express Zenoh sample (never blocks), so the thread-pool hop of a sync endpoint (two thread
+# hand-overs, each waiting for the GIL on a busy server) is pure latency.
 @router.post("/robots/{robot_id}/teleop", status_code=202, summary="Drive (until ttl_s runs out)")
-def teleop(robot_id: str, body: TeleopRequest, console: ConsoleDep) -> dict[str, object]:
+async def teleop(robot_id: str, body: TeleopRequest, console: ConsoleDep) -> dict[str, object]:
     _online(console, robot_id)
     try:
         command = teleop_command(body, console.limits, console.directory.next_seq())
@@ -129,13 +133,13 @@ def teleop(robot_id: str, body: TeleopRequest, console: ConsoleDep) -> dict[str,
 
 
 @router.post("/robots/{robot_id}/estop", status_code=202, summary="Engage the e-stop (latched)")
-def estop(robot_id: str, console: ConsoleDep) -> dict[str, object]:
+async def estop(robot_id: str, console: ConsoleDep) -> dict[str, object]:
     _online(console, robot_id)
     return console.send(robot_id, estop_command(True, console.directory.next_seq()))
 
 
 @router.post("/robots/{robot_id}/estop/release", status_code=202, summary="Release the e-stop")
-def estop_release(robot_id: str, console: ConsoleDep) -> dict[str, object]:
+async def estop_release(robot_id: str, console: ConsoleDep) -> dict[str, object]:
     _online(console, robot_id)
     return console.send(robot_id, estop_command(False, console.directory.next_seq()))
 
