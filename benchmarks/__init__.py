@@ -15,6 +15,7 @@ BENCHMARKS: dict[str, str] = {
     "mapping": "benchmarks.mapping",
     "latency": "benchmarks.latency",
     "realtime": "benchmarks.realtime",
+    "plan-replay": "benchmarks.plan_replay",
 }
 
 

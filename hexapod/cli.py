@@ -89,7 +89,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("bench", help="print measured performance figures")
     p.add_argument(
-        "--only", nargs="+", metavar="NAME", help="control, planning, mapping, latency, realtime"
+        "--only",
+        nargs="+",
+        metavar="NAME",
+        help="control, planning, plan-replay, mapping, latency, realtime",
     )
     p.add_argument("--quick", action="store_true", help="shorter runs")
     p.add_argument(
