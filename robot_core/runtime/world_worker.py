@@ -59,6 +59,13 @@ class MapSnapshot:
     compute_s: float = 0.0
     """Wall time the worker spent on this frame (``time.perf_counter``)."""
 
+    def __setstate__(self, state: dict[str, object]) -> None:
+        # Unpickled in the parent (process worker): the arrays come back writeable; freeze them.
+        for name, value in state.items():
+            if isinstance(value, np.ndarray):
+                value.flags.writeable = False
+            object.__setattr__(self, name, value)
+
 
 def empty_snapshot(mapper: DepthMapper, epoch: int) -> MapSnapshot:
     """The snapshot of a fresh map (before the first frame)."""

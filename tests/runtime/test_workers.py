@@ -9,8 +9,10 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from robot_core.mapping import PLANNING_GRID
+from robot_core.mapping import PLANNING_GRID, CellState, PerceptionConfig
 from robot_core.navigation.path_planner import PathPlannerCore, PlanJob, PlannerFactory
+from robot_core.perception import BodyPose
+from robot_core.perception.synthetic_depth import Box, render_depth
 from robot_core.planning import NoPath, PlannerConfig
 from robot_core.runtime.workers import (
     InlineExecutor,
@@ -19,6 +21,8 @@ from robot_core.runtime.workers import (
     WorkerMode,
     make_executor,
 )
+from robot_core.runtime.world_model import WorldModel
+from robot_core.runtime.world_worker import FrameJob, MapperCore, MapperFactory
 
 
 class Gated:
@@ -117,3 +121,120 @@ def test_planner_worker_matches_inline(mode: WorkerMode) -> None:
         assert not isinstance(expected.result, NoPath) and len(expected.result) >= 2
     finally:
         ex.close()
+
+
+# --- the world model's mapping worker ----------------------------------------------------------
+
+BOX = Box((1.825, 0.325, 0.15), (0.1, 0.1, 0.15))
+
+
+def _frame_jobs(epoch: int, n: int) -> list[FrameJob]:
+    config = PerceptionConfig()
+    cam = config.camera
+    jobs = []
+    for k in range(n):
+        pose = BodyPose(x_m=0.05 * k)
+        depth = render_depth(cam, pose.T_world_body() @ cam.T_body_camera(), (BOX,))
+        jobs.append(FrameJob(epoch, depth, pose, stamp_s=0.1 * k))
+    return jobs
+
+
+@pytest.mark.parametrize("mode", [WorkerMode.THREAD, WorkerMode.PROCESS])
+def test_mapping_worker_snapshot_matches_inline(mode: WorkerMode) -> None:
+    jobs = _frame_jobs(0, 3)
+    inline = MapperCore(PerceptionConfig(), seed=3)
+    for job in jobs:
+        expected = inline.handle(job)
+    ex = make_executor(mode, MapperFactory(PerceptionConfig(), seed=3), "test-map")
+    try:
+        for job in jobs:  # one at a time, so none is dropped
+            ex.submit(job)
+            assert ex.wait_idle(30.0)
+        done = ex.latest()
+        assert done is not None
+        got = done.result
+        assert got.frames == expected.frames == 3
+        assert np.array_equal(got.planning, expected.planning)
+        assert np.array_equal(got.occupancy, expected.occupancy)
+        assert (got.occupancy == CellState.OCCUPIED).any()
+        assert not got.planning.flags.writeable  # immutable snapshot
+    finally:
+        ex.close()
+
+
+def test_world_model_drops_stale_frames_and_reads_without_waiting() -> None:
+    world = WorldModel(workers=WorkerMode.THREAD)
+    gate = threading.Event()
+    core = world.executor.core  # type: ignore[attr-defined]
+    original = core.handle
+
+    def slow(job: FrameJob) -> object:
+        gate.wait(5.0)
+        return original(job)
+
+    core.handle = slow
+    try:
+        jobs = _frame_jobs(0, 4)
+        world.executor.submit(jobs[0])
+        deadline = time.monotonic() + 5
+        while world.executor.busy and time.monotonic() < deadline:
+            time.sleep(0.001)  # the worker took the first frame and is busy with it
+        t0 = time.perf_counter()
+        for job in jobs[1:]:
+            world.executor.submit(job)
+            world.refresh()
+            assert world.planning_map() is not None  # answers from the old snapshot
+        assert time.perf_counter() - t0 < 0.1, "the tick side must never wait for the mapper"
+        assert world.version == 0
+        gate.set()
+        assert world.executor.wait_idle(30.0)
+        assert world.refresh() and world.version == 1
+        # the first job was taken at once, the next two replaced by the fourth
+        assert world.executor.stats.dropped == 2
+        assert world.frames == 2
+    finally:
+        gate.set()
+        world.close()
+
+
+def test_a_reset_discards_snapshots_of_the_old_map() -> None:
+    world = WorldModel(workers=WorkerMode.THREAD)
+    try:
+        world.executor.submit(_frame_jobs(world.epoch, 1)[0])
+        assert world.executor.wait_idle(30.0)
+        world.reset()  # the worker's answer is from before the reset
+        assert not world.refresh()
+        assert not (world.occupancy_states() == CellState.OCCUPIED).any()
+    finally:
+        world.close()
+
+
+def test_robot_core_maps_and_plans_through_the_workers() -> None:
+    """Mode 5 on the sim with both workers on: the map fills and paths come back."""
+    import dataclasses
+
+    from robot_core.config import RobotConfig, WorkersConfig
+    from robot_core.hardware import create_hardware
+    from robot_core.messages import GoalCommand, Mode, ModeCommand
+    from robot_core.runtime.core import RobotCore
+
+    config = dataclasses.replace(
+        RobotConfig(), workers=WorkersConfig(mapping="thread", planning="process")
+    )
+    core = RobotCore(config, create_hardware("sim", config, scene="room", camera=True))
+    try:
+        core.reset(seed=0)
+        core.submit(ModeCommand(mode=int(Mode.PLANNING)))
+        core.submit(GoalCommand(x_m=1.0, y_m=-0.5))
+        world = core.world
+        assert world is not None
+        deadline = time.monotonic() + 60.0
+        while time.monotonic() < deadline and not (
+            core.navigator.replans >= 2 and world.version >= 3
+        ):
+            core.tick()
+            time.sleep(0.005)  # give the workers the CPU a real-time loop would leave them
+        assert world.version >= 3 and world.frames >= 3
+        assert core.navigator.replans >= 2 and len(core.navigator.path_xy) >= 2
+    finally:
+        core.close()
