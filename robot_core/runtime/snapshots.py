@@ -32,9 +32,11 @@ def map_update(core: RobotCore, seq: int = 0) -> MapUpdate | None:
         seq=seq,
         robot_id=core.config.robot_id,
         version=world.version,
-        occupancy=ArrayBlob.from_array(world.occupancy_states(), compress=True),
+        occupancy=world.snapshot.occupancy_blob
+        or ArrayBlob.from_array(world.occupancy_states(), compress=True),
         occupancy_resolution_m=OCCUPANCY_GRID.resolution_m,
-        planning=ArrayBlob.from_array(world.planning_map(), compress=True),
+        planning=world.snapshot.planning_blob
+        or ArrayBlob.from_array(world.planning_map(), compress=True),
         planning_resolution_m=PLANNING_GRID.resolution_m,
         floor_found=bool(report is not None and report.floor_found),
         floor_normal=normal,

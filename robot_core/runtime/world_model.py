@@ -65,7 +65,9 @@ class WorldModel:
         self.use_ground_truth = use_ground_truth
         self.workers = workers
         self.executor: Executor[FrameJob, MapSnapshot] = make_executor(
-            workers, MapperFactory(self.config, seed), "world-model"
+            workers,
+            MapperFactory(self.config, seed, compress=workers is not WorkerMode.INLINE),
+            "world-model",
         )
         self.version = 0
         """Bumped whenever the tick adopts a changed snapshot (and on reset)."""

@@ -21,6 +21,7 @@ import numpy.typing as npt
 
 from robot_core.mapping import OCCUPANCY_GRID, DepthMapper, PerceptionConfig
 from robot_core.mapping.pipeline import FrameReport
+from robot_core.messages import ArrayBlob
 from robot_core.perception import BodyPose
 
 log = logging.getLogger(__name__)
@@ -58,6 +59,11 @@ class MapSnapshot:
     """Sensor stamp of the frame this snapshot integrated."""
     compute_s: float = 0.0
     """Wall time the worker spent on this frame (``time.perf_counter``)."""
+    occupancy_blob: ArrayBlob | None = None
+    planning_blob: ArrayBlob | None = None
+    """The two maps zlib-compressed for the bus, when the worker was asked to (a worker
+    beside the tick compresses them so that publishing a ``MapUpdate`` costs the loop nothing;
+    inline, the publisher compresses on demand instead)."""
 
     def __setstate__(self, state: dict[str, object]) -> None:
         # Unpickled in the parent (process worker): the arrays come back writeable; freeze them.
@@ -87,8 +93,11 @@ def empty_snapshot(mapper: DepthMapper, epoch: int) -> MapSnapshot:
 class MapperCore:
     """Holds the depth mapper; ``handle`` integrates one frame and snapshots the result."""
 
-    def __init__(self, perception: PerceptionConfig | None = None, seed: int = 0) -> None:
+    def __init__(
+        self, perception: PerceptionConfig | None = None, seed: int = 0, compress: bool = False
+    ) -> None:
         self.mapper = DepthMapper(perception or PerceptionConfig(), seed=seed)
+        self.compress = compress
         self.epoch = 0
         self.frames = 0
         self.bad_frames = 0
@@ -124,24 +133,32 @@ class MapperCore:
                 depth_m=last.depth_m,
                 stamp_s=last.stamp_s,
                 compute_s=time.perf_counter() - started,
+                occupancy_blob=last.occupancy_blob,
+                planning_blob=last.planning_blob,
             )
             return self.last
         if report.skipped:
             self.bad_frames += 1
         occupied = np.argwhere(self.mapper.map.occupied())
         depth = np.array(job.depth_m, dtype=np.float32, copy=True)
+        planning = self.mapper.planning_map()
+        occupancy = np.asarray(self.mapper.map.states(), dtype=np.uint8)
         self.last = MapSnapshot(
             epoch=self.epoch,
             frames=self.frames,
             bad_frames=self.bad_frames,
             changed=True,
-            planning=_frozen(self.mapper.planning_map()),  # type: ignore[arg-type]
-            occupancy=_frozen(np.asarray(self.mapper.map.states(), dtype=np.uint8)),  # type: ignore[arg-type]
+            planning=_frozen(planning),  # type: ignore[arg-type]
+            occupancy=_frozen(occupancy),  # type: ignore[arg-type]
             occupied_xy_m=_frozen(OCCUPANCY_GRID.cell_to_world(occupied)),  # type: ignore[arg-type]
             report=report,
             depth_m=_frozen(depth),  # type: ignore[arg-type]
             stamp_s=job.stamp_s,
             compute_s=time.perf_counter() - started,
+            occupancy_blob=ArrayBlob.from_array(occupancy, compress=True)
+            if self.compress
+            else None,
+            planning_blob=ArrayBlob.from_array(planning, compress=True) if self.compress else None,
         )
         return self.last
 
@@ -152,9 +169,10 @@ class MapperFactory:
 
     perception: PerceptionConfig
     seed: int = 0
+    compress: bool = False
 
     def __call__(self) -> MapperCore:
-        return MapperCore(self.perception, self.seed)
+        return MapperCore(self.perception, self.seed, self.compress)
 
 
 __all__ = ["FrameJob", "MapSnapshot", "MapperCore", "MapperFactory", "empty_snapshot"]
