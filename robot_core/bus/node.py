@@ -231,6 +231,19 @@ def log_timing(loop: ControlLoop, node: RobotNode) -> None:
         loop.overruns,
         loop.skipped,
     )
+    world = loop.core.world
+    if world is not None:
+        lat = sorted(world.executor.latencies_s)
+        if lat:
+            log.info(
+                "mapping worker (%s): %d frames, %d dropped as stale, frame → map median "
+                "%.1f ms, max %.1f ms",
+                world.executor.mode.value,
+                world.executor.stats.handled,
+                world.executor.stats.dropped,
+                1e3 * lat[len(lat) // 2],
+                1e3 * lat[-1],
+            )
     if node.world is not None:
         for name, values in vars(node.world.times).items():
             if values:
