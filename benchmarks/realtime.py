@@ -7,11 +7,15 @@ bounded busy process loading one core (started and stopped here). Printed per ru
 
 - robot-core compute per tick (the tick's wall time minus the sim's ``step``), p50/p99/max,
   and the sim's step apart (physics + camera rendering: the hardware's cost, not ours);
-- missed 25 ms deadlines, each blamed on the largest of: robot-core compute, the sim step,
-  the OS waking the loop late (scheduling);
+- robot-core's CPU time per tick (the loop thread's ``thread_time``, the sim step's excluded):
+  its own compute, without the time the OS gave other processes on a shared machine;
+- missed 25 ms deadlines, each blamed on the largest of: robot-core's CPU time, the sim step,
+  scheduling (the loop woken late, or its tick preempted / waiting for the GIL);
 - frame → map-published latency (depth frame handed to the mapper → snapshot available to
   the tick), p50/p95, and frames dropped as stale;
-- replans per second (mode 5's D* Lite answers applied) and their compute time.
+- replans per wall second and per simulated second (mode 5's D* Lite answers applied; the
+  navigator's rate limit, 5 Hz, is on robot-core's clock, which lags the wall clock when the
+  loop cannot keep real time).
 
 ``hexapod bench --only realtime [--minutes N]`` (60 s per run by default; ``--quick`` 10 s).
 """
@@ -126,7 +130,13 @@ def _drive(core: RobotCore, hardware: TimedHardware, duration_s: float, stats: R
         if delay > 0:
             time.sleep(delay)
             continue
-        causes = {"robot-core": wall - sim, "sim step": sim, "scheduling": max(late_s, 0.0)}
+        core_cpu = cpu - hardware.step_cpu_s[-1]
+        causes = {
+            "robot-core": core_cpu,
+            "sim step": sim,
+            # woken late, or robot-core's thread preempted or waiting for the GIL in its tick
+            "scheduling": max(late_s, 0.0) + max(wall - sim - core_cpu, 0.0),
+        }
         stats.missed[max(causes, key=lambda k: causes[k])] += 1
         if -delay >= period:
             missed = math.floor(-delay / period)
@@ -161,6 +171,7 @@ def run_once(workers: WorkersConfig, duration_s: float, loaded: bool) -> dict[st
         core.close()
     return {
         "ticks": stats.ticks,
+        "ticks_due": round(drive.elapsed_s / config.gait.period_s),
         "robot_core_ms_p50": _percentile_ms(stats.compute_s, 50),
         "robot_core_ms_p99": _percentile_ms(stats.compute_s, 99),
         "robot_core_ms_max": round(max(stats.compute_s) * 1e3, 2),
@@ -176,6 +187,7 @@ def run_once(workers: WorkersConfig, duration_s: float, loaded: bool) -> dict[st
         "frames_mapped": frames_mapped,
         "frames_dropped_stale": frames_dropped,
         "replans_per_s": round(drive.replans / drive.elapsed_s, 2),
+        "replans_per_sim_s": round(drive.replans / (stats.ticks * config.gait.period_s), 2),
         "goals_sent": drive.goals_sent,
         "goals_reached": drive.goals_reached,
     }
@@ -202,22 +214,23 @@ def run(quick: bool = False, minutes: float | None = None) -> dict[str, Any]:
 def table(results: dict[str, Any]) -> str:
     """The results as a markdown table (for docs)."""
     rows = [
-        "| workers / load | robot-core wall ms p50 / p99 / max | robot-core CPU ms p50 / p99 / "
+        "| workers / load | ticks run / due | robot-core wall ms p50 / p99 / max | robot-core CPU ms p50 / p99 / "
         "max | sim step ms p50 / p99 | missed 25 ms "
-        "(cause) | map latency ms p50 / p95 | frames mapped / dropped | replans/s |",
-        "|---|---|---|---|---|---|---|---|",
+        "(cause) | map latency ms p50 / p95 | frames mapped / dropped | replans / s (wall, sim) |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for key, r in results.items():
         if not isinstance(r, dict) or "ticks" not in r:
             continue
         missed = ", ".join(f"{n} {c}" for c, n in r["missed_deadlines"].items()) or "0"
         rows.append(
-            f"| {key} | {r['robot_core_ms_p50']} / {r['robot_core_ms_p99']} / "
+            f"| {key} | {r['ticks']} / {r['ticks_due']} | {r['robot_core_ms_p50']} / {r['robot_core_ms_p99']} / "
             f"{r['robot_core_ms_max']} | {r['robot_core_cpu_ms_p50']} / "
             f"{r['robot_core_cpu_ms_p99']} / {r['robot_core_cpu_ms_max']} | "
             f"{r['sim_step_ms_p50']} / {r['sim_step_ms_p99']} | "
             f"{missed} | {r['map_latency_ms_p50']} / {r['map_latency_ms_p95']} | "
-            f"{r['frames_mapped']} / {r['frames_dropped_stale']} | {r['replans_per_s']} |"
+            f"{r['frames_mapped']} / {r['frames_dropped_stale']} | {r['replans_per_s']}, "
+            f"{r['replans_per_sim_s']} |"
         )
     return "\n".join(rows)
 
