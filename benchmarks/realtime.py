@@ -214,8 +214,8 @@ def run(quick: bool = False, minutes: float | None = None) -> dict[str, Any]:
 def table(results: dict[str, Any]) -> str:
     """The results as a markdown table (for docs)."""
     rows = [
-        "| workers / load | ticks run / due | robot-core wall ms p50 / p99 / max | robot-core CPU ms p50 / p99 / "
-        "max | sim step ms p50 / p99 | missed 25 ms "
+        "| workers / load | ticks run / due | robot-core wall ms p50 / p99 / max | "
+        "robot-core CPU ms p50 / p99 / max | sim step ms p50 / p99 | missed 25 ms "
         "(cause) | map latency ms p50 / p95 | frames mapped / dropped | replans / s (wall, sim) |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
@@ -224,7 +224,8 @@ def table(results: dict[str, Any]) -> str:
             continue
         missed = ", ".join(f"{n} {c}" for c, n in r["missed_deadlines"].items()) or "0"
         rows.append(
-            f"| {key} | {r['ticks']} / {r['ticks_due']} | {r['robot_core_ms_p50']} / {r['robot_core_ms_p99']} / "
+            f"| {key} | {r['ticks']} / {r['ticks_due']} | "
+            f"{r['robot_core_ms_p50']} / {r['robot_core_ms_p99']} / "
             f"{r['robot_core_ms_max']} | {r['robot_core_cpu_ms_p50']} / "
             f"{r['robot_core_cpu_ms_p99']} / {r['robot_core_cpu_ms_max']} | "
             f"{r['sim_step_ms_p50']} / {r['sim_step_ms_p99']} | "
