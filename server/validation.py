@@ -14,6 +14,7 @@ from typing import Annotated
 from pydantic import BaseModel, ConfigDict, Field
 
 from robot_core.config import CommandLimits, RobotConfig
+from robot_core.mapping.grid import PLANNING_GRID
 from robot_core.messages import (
     BUTTON_MODES,
     MODE_BUTTONS,
@@ -121,8 +122,9 @@ def estop_command(engaged: bool, seq: int, source: str = "api") -> EStopCommand:
     return EStopCommand(engaged=engaged, source=source, stamp_s=time.time(), seq=seq)
 
 
-#: Half-size (m) of the map around the start (robot-core checks the exact bounds again).
-MAP_HALF_SIZE_M = 10.0
+#: Half-size (m) of the map around the start: boxes must stand on it (robot-core refuses the
+#: same, from the same grid).
+MAP_HALF_SIZE_M = -PLANNING_GRID.min_m
 
 
 class GoalRequest(BaseModel):

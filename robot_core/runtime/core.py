@@ -35,6 +35,7 @@ from robot_core.gait import (
 from robot_core.hardware import Hardware, JointCommand, SceneEditor, SensorFrame
 from robot_core.hardware.commands import checked_positions
 from robot_core.kinematics import NEUTRAL_POSTURE, BodyKinematics, BodyPosture
+from robot_core.mapping import PLANNING_GRID
 from robot_core.messages import (
     MODE_BUTTONS,
     MODE_TITLES,
@@ -446,6 +447,9 @@ def validate_box(command: SimBoxCommand, config: RobotConfig) -> None:
     values = (*command.center_m, *command.size_m, command.yaw_rad)
     if not all(math.isfinite(v) for v in values):
         raise InvalidCommand("box centre, size and yaw must be finite numbers")
+    half = -PLANNING_GRID.min_m
+    if not all(abs(v) <= half for v in command.center_m[:2]):
+        raise InvalidCommand(f"box centre must be within ±{half:g} m of the start (the map)")
     (side_lo, side_hi), (h_lo, h_hi) = limits.box_side_m, limits.box_height_m
     sx, sy, sz = command.size_m
     if not (side_lo <= sx <= side_hi and side_lo <= sy <= side_hi):

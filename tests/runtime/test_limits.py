@@ -27,19 +27,23 @@ CASES = [
 ]
 
 
-def _server_accepts(name: str, side: float, height: float, limits: CommandLimits) -> bool:
+def _server_accepts(
+    name: str, side: float, height: float, limits: CommandLimits, x_m: float = 1.0
+) -> bool:
     try:
         box_command(
-            BoxRequest(name=name, x_m=1.0, y_m=0.0, size_m=side, height_m=height), 1, limits
+            BoxRequest(name=name, x_m=x_m, y_m=0.0, size_m=side, height_m=height), 1, limits
         )
     except InvalidRequest:
         return False
     return True
 
 
-def _core_accepts(name: str, side: float, height: float, config: RobotConfig) -> bool:
+def _core_accepts(
+    name: str, side: float, height: float, config: RobotConfig, x_m: float = 1.0
+) -> bool:
     command = SimBoxCommand(
-        action="add", name=name, size_m=(side, side, height), center_m=(1.0, 0.0, height / 2)
+        action="add", name=name, size_m=(side, side, height), center_m=(x_m, 0.0, height / 2)
     )
     try:
         validate_box(command, config)
@@ -60,3 +64,10 @@ def test_the_limits_come_from_the_config() -> None:
     assert not _core_accepts("big", 2.5, 0.3, CONFIG)
     assert _core_accepts("big", 2.5, 0.3, wide)
     assert _server_accepts("big", 2.5, 0.3, wide.limits)
+
+
+@pytest.mark.parametrize("x_m", [9.9, 10.0, 10.1, -10.5])
+def test_box_centre_must_be_on_the_map_on_both_sides(x_m: float) -> None:
+    assert _server_accepts("b", 0.3, 0.3, CONFIG.limits, x_m) == _core_accepts(
+        "b", 0.3, 0.3, CONFIG, x_m
+    )
