@@ -40,7 +40,13 @@ from robot_core.bus.session import (
     undeclare_all,
 )
 from robot_core.bus.world import WorldPublisher
-from robot_core.config import REALTIME_WORKERS, WORKER_MODES, WorkersConfig, load_config
+from robot_core.config import (
+    REALTIME_WORKERS,
+    WORKER_MODES,
+    WorkersConfig,
+    load_config,
+    with_ideal_sensors,
+)
 from robot_core.errors import HexapodError
 from robot_core.messages import (
     Command,
@@ -282,6 +288,11 @@ def add_core_arguments(parser: argparse.ArgumentParser) -> None:
         "--no-camera", action="store_true", help="sim without the depth camera (no map, no mode 5)"
     )
     parser.add_argument(
+        "--ideal-sensors",
+        action="store_true",
+        help="sim with exact sensors (no IMU/depth/FSR noise, no servo quantisation)",
+    )
+    parser.add_argument(
         "--mapping-worker",
         choices=WORKER_MODES,
         default=REALTIME_WORKERS.mapping,
@@ -309,6 +320,8 @@ def run(args: argparse.Namespace) -> int:
         config = load_config(args.config)
         if args.robot_id:
             config = dataclasses.replace(config, robot_id=args.robot_id)
+        if getattr(args, "ideal_sensors", False):
+            config = with_ideal_sensors(config)
         workers = WorkersConfig(
             mapping=getattr(args, "mapping_worker", REALTIME_WORKERS.mapping),
             planning=getattr(args, "planning_worker", REALTIME_WORKERS.planning),

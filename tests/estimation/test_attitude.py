@@ -34,7 +34,7 @@ def _run(f: AttitudeFilter, gyro, accel, seconds: float, still: bool = False):
     pitch=st.floats(-0.5, 0.5),
 )
 def test_the_first_sample_sets_roll_and_pitch_from_gravity(roll: float, pitch: float) -> None:
-    f = AttitudeFilter()
+    f = AttitudeFilter(AttitudeConfig(level_calibration_s=0.0))
     r, p, y = f.update((0.0, 0.0, 0.0), _gravity_in_body(roll, pitch), DT_S).rpy_rad
     assert (r, p, y) == pytest.approx((roll, pitch, 0.0), abs=1e-9)
 
@@ -127,6 +127,27 @@ def test_large_accelerations_do_not_tilt_the_estimate() -> None:
     assert abs(open_.estimate.rpy_rad[1]) > math.radians(3.0)
 
 
+@settings(max_examples=20, deadline=None)
+@given(ox=st.floats(-0.5, 0.5), oy=st.floats(-0.5, 0.5))
+def test_level_calibration_removes_the_accelerometer_offset(ox: float, oy: float) -> None:
+    """An offset of up to 50 mg, read standing level after a reset, is taken out; the body
+    then tilts by 5° and the estimate follows the true tilt, not tilt + offset. Control:
+    without calibration the same offset reads as up to 2.9° of tilt."""
+    calibrated = AttitudeFilter()
+    raw = AttitudeFilter(AttitudeConfig(level_calibration_s=0.0))
+    roll = math.radians(5.0)
+    for f in (calibrated, raw):
+        gx, gy, gz = _gravity_in_body(0.0, 0.0)
+        _run(f, (0.0, 0.0, 0.0), (gx + ox, gy + oy, gz), 0.5, still=True)
+        gx, gy, gz = _gravity_in_body(roll, 0.0)
+        _run(f, (0.0, 0.0, 0.0), (gx + ox, gy + oy, gz), 20.0)
+    assert calibrated.estimate.rpy_rad[0] == pytest.approx(roll, abs=math.radians(0.05))
+    assert calibrated.estimate.rpy_rad[1] == pytest.approx(0.0, abs=math.radians(0.05))
+    offset_tilt = math.atan2(math.hypot(ox, oy), GRAVITY_M_S2)
+    raw_error = float(tilt_rad(raw.estimate.rpy_rad[0] - roll, raw.estimate.rpy_rad[1]))
+    assert raw_error == pytest.approx(offset_tilt, abs=math.radians(0.3))
+
+
 def test_non_finite_samples_are_skipped_and_bad_dt_refused() -> None:
     est = attitude_step(LEVEL, (math.nan, 0.0, 0.0), (0.0, 0.0, 9.81), DT_S, AttitudeConfig())
     assert est is LEVEL
@@ -134,3 +155,24 @@ def test_non_finite_samples_are_skipped_and_bad_dt_refused() -> None:
         attitude_step(LEVEL, (0.0, 0.0, 0.0), (0.0, 0.0, 9.81), 0.0, AttitudeConfig())
     with pytest.raises(ConfigError, match="kp_per_s"):
         AttitudeConfig(kp_per_s=-1.0)
+
+
+def test_walking_straight_the_legs_teach_the_yaw_bias() -> None:
+    """Leg odometry says "not turning" (0 rad/s): a 0.3 °/s z bias is learnt within ~3 τ;
+    without the legs' rate it is not, and yaw drifts by the bias × time."""
+    level = (0.0, 0.0, GRAVITY_M_S2)
+    bias = math.radians(0.3)
+    aided, unaided = AttitudeFilter(), AttitudeFilter()
+    for f in (aided, unaided):
+        f.update((0.0, 0.0, 0.0), level, DT_S)
+    for _ in range(round(20.0 / DT_S)):
+        aided.update((0.0, 0.0, bias), level, DT_S, leg_yaw_rate_rad_s=0.0)
+        unaided.update((0.0, 0.0, bias), level, DT_S)
+    assert aided.estimate.gyro_bias_rad_s[2] == pytest.approx(bias, rel=0.05)
+    assert abs(aided.estimate.rpy_rad[2]) < 0.4 * bias * 20.0
+    assert unaided.estimate.rpy_rad[2] == pytest.approx(bias * 20.0, rel=1e-3)
+    # An impact (gyro and legs differing by more than the gate) is not taken for bias.
+    jolted = AttitudeFilter()
+    jolted.update((0.0, 0.0, 0.0), level, DT_S)
+    jolted.update((0.0, 0.0, 1.0), level, DT_S, leg_yaw_rate_rad_s=0.0)
+    assert jolted.estimate.gyro_bias_rad_s[2] == 0.0

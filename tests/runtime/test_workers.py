@@ -213,13 +213,17 @@ def test_robot_core_maps_and_plans_through_the_workers() -> None:
     """Mode 5 on the sim with both workers on: the map fills and paths come back."""
     import dataclasses
 
-    from robot_core.config import RobotConfig, WorkersConfig
+    from robot_core.config import RobotConfig, WorkersConfig, with_ideal_sensors
     from robot_core.hardware import create_hardware
     from robot_core.messages import GoalCommand, Mode, ModeCommand
     from robot_core.runtime.core import RobotCore
 
+    # Ideal sensors: this tests the workers; with the sim's default sensor noise a standing
+    # robot's map marks (1.0, -0.5) as margin within 2 s (a mapping matter, seen without
+    # workers too), and the goal would be refused as lethal.
     config = dataclasses.replace(
-        RobotConfig(), workers=WorkersConfig(mapping="thread", planning="process")
+        with_ideal_sensors(RobotConfig()),
+        workers=WorkersConfig(mapping="thread", planning="process"),
     )
     core = RobotCore(config, create_hardware("sim", config, scene="room", camera=True))
     try:
