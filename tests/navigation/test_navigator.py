@@ -131,3 +131,55 @@ def test_replans_at_most_at_the_configured_rate() -> None:
     for i in range(40):  # 1 s with a new map version every tick
         nav.step(i * DT, Pose2(), plan, i + 1)
     assert nav.replans <= 1.0 * nav.config.replan_rate_hz + 1
+
+
+class LatePort:
+    """A plan port that answers only when the test says so (a worker that is still busy)."""
+
+    def __init__(self) -> None:
+        from robot_core.navigation.path_planner import PathPlannerCore
+
+        self.core = PathPlannerCore()
+        self.jobs: list = []
+        self.answer = None
+        self.seq = 0
+
+    def submit(self, job) -> int:
+        self.seq += 1
+        self.jobs.append((self.seq, job))
+        return self.seq
+
+    def latest(self):
+        return self.answer
+
+    def answer_job(self, index: int) -> None:
+        from robot_core.navigation.path_planner import _Answer
+
+        seq, job = self.jobs[index]
+        self.answer = _Answer(seq, self.core.handle(job))
+
+
+def test_a_late_answer_is_applied_once_and_one_for_an_old_goal_is_ignored() -> None:
+    port = LatePort()
+    nav = Navigator(port=port)
+    plan = empty_map()
+    nav.set_goal(2.0, 0.0, plan)
+    out = nav.step(0.0, START, plan, 1)
+    assert out.state is NavState.PLANNING and out.forward_m_s == 0.0  # no answer yet
+    assert len(port.jobs) == 1
+    port.answer_job(0)
+    nav.step(DT, START, plan, 1)
+    assert nav.state is NavState.FOLLOWING and nav.path_xy[-1] == (2.0, 0.0)
+    assert nav.replans == 1
+    nav.step(2 * DT, START, plan, 1)
+    assert nav.replans == 1  # the same answer is not applied twice
+    # A new goal; the worker then answers a request made for the old one: ignored.
+    nav.set_goal(0.0, 2.0, plan)
+    nav.step(1.0, START, plan, 1)
+    port.jobs.append((99, port.jobs[0][1]))  # an answer for the first goal arrives late
+    port.answer_job(-1)
+    nav.step(1.0 + DT, START, plan, 1)
+    assert nav.path_xy == () and nav.state is NavState.PLANNING and nav.replans == 1
+    port.answer_job(1)  # the answer for the new goal
+    nav.step(1.0 + 2 * DT, START, plan, 1)
+    assert nav.path_xy[-1] == (0.0, 2.0) and nav.replans == 2
