@@ -1,9 +1,12 @@
 """The robot's world model: depth frames → occupancy and planning maps, and what modes ask of it.
 
-Wraps the pure :class:`~robot_core.mapping.DepthMapper`: robot-core hands it every depth
-frame the hardware delivers (at the camera rate) with the robot's pose — odometry by
-default, the simulator's ground truth when asked — and modes read the result through the
-small query methods here (the corridor check of mode 2, the planning map of mode 5).
+Robot-core hands it every depth frame the hardware delivers (at the camera rate) with the
+robot's pose — odometry by default, the simulator's ground truth when asked; the pure
+:class:`~robot_core.mapping.DepthMapper` integrates it inside a worker core
+(:mod:`robot_core.runtime.world_worker`) run inline, in a thread or in a process
+(:mod:`robot_core.runtime.workers`). Modes read the newest immutable snapshot through the
+small query methods here (the corridor check of modes 2 and 4, the planning map of mode 5);
+:meth:`WorldModel.refresh` adopts a newer one at the start of each tick without waiting.
 A frame that cannot be used (NaN, wrong shape, a non-finite pose) is counted and skipped;
 it never stops the loop.
 """
