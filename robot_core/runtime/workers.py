@@ -20,6 +20,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import multiprocessing
+import signal
 import threading
 import time
 from collections import deque
@@ -194,7 +195,7 @@ class ThreadExecutor(Executor[J, R]):
 
     def close(self) -> None:
         super().close()
-        self._thread.join(timeout=5.0)
+        self._thread.join(timeout=1.0)  # a daemon thread: a job still running is abandoned
 
 
 @dataclass(frozen=True)
@@ -203,7 +204,9 @@ class _Failed:
 
 
 def _child_main(factory: Callable[[], Core[object, object]], conn: Connection) -> None:
-    """The child process: build the core, then answer jobs until told to stop (None)."""
+    """The child process: build the core, then answer jobs until told to stop (None) or the
+    pipe closes. Ctrl-C reaches the whole process group: the parent decides when we stop."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     core = factory()
     while True:
         try:
@@ -249,8 +252,9 @@ class ProcessExecutor(Executor[J, R]):
             try:
                 self._conn.send(job)
                 result = self._conn.recv()
-            except (EOFError, OSError, BrokenPipeError):
-                log.error("%s: worker process ended", self._process.name)
+            except (EOFError, OSError):
+                if not self._closed:
+                    log.error("%s: worker process ended", self._process.name)
                 return
             if isinstance(result, _Failed):
                 self.stats.failed += 1
@@ -259,14 +263,21 @@ class ProcessExecutor(Executor[J, R]):
             self._publish(seq, result, submitted_s)
 
     def close(self) -> None:
+        """Stop at once: a job in flight is abandoned (its answer would come too late), the
+        child asked to stop if idle and terminated otherwise, within about a second."""
         super().close()
-        self._thread.join(timeout=5.0)
-        with contextlib.suppress(OSError, BrokenPipeError):
-            self._conn.send(None)
-        self._process.join(timeout=5.0)
+        self._thread.join(timeout=0.2)
+        if not self._thread.is_alive():  # idle: ask the child to stop
+            with contextlib.suppress(OSError):
+                self._conn.send(None)
+            self._process.join(timeout=0.5)
         if self._process.is_alive():
             self._process.terminate()
-            self._process.join(timeout=2.0)
+            self._process.join(timeout=1.0)
+        if self._process.is_alive():
+            self._process.kill()
+            self._process.join(timeout=1.0)
+        self._thread.join(timeout=1.0)
         self._conn.close()
 
 

@@ -92,6 +92,31 @@ def test_process_worker_gives_the_same_answer() -> None:
         ex.close()
 
 
+@dataclass(frozen=True)
+class Sleepy:
+    def handle(self, job: float) -> float:
+        time.sleep(job)
+        return job
+
+
+@dataclass(frozen=True)
+class SleepyFactory:
+    def __call__(self) -> Sleepy:
+        return Sleepy()
+
+
+def test_closing_a_process_worker_with_a_job_in_flight_is_quick() -> None:
+    ex = ProcessExecutor(SleepyFactory(), "test-sleepy")
+    ex.submit(0.0)
+    assert ex.wait_idle(30.0)  # the child is up
+    ex.submit(60.0)  # a job that would take a minute
+    time.sleep(0.2)
+    t0 = time.monotonic()
+    ex.close()
+    assert time.monotonic() - t0 < 3.0
+    assert not ex._process.is_alive()
+
+
 def _plan_job(plan: np.ndarray, epoch: int = 1) -> PlanJob:
     start, goal = (100, 100), (130, 112)
     xy = PLANNING_GRID.cell_to_world(np.array([start, goal]))
