@@ -36,6 +36,7 @@ from robot_core.hardware import Hardware, JointCommand, SceneEditor, SensorFrame
 from robot_core.hardware.commands import checked_positions
 from robot_core.hardware.health import TorqueControl
 from robot_core.kinematics import NEUTRAL_POSTURE, BodyKinematics, BodyPosture
+from robot_core.mapping import PLANNING_GRID
 from robot_core.messages import (
     MODE_BUTTONS,
     MODE_TITLES,
@@ -60,18 +61,16 @@ from robot_core.modes import (
 )
 from robot_core.modes.teleop import accept
 from robot_core.navigation import Navigator
+from robot_core.navigation.path_planner import PlannerFactory, PlanPort
 from robot_core.odometry import Pose2, body_motion_from_feet, integrate
 from robot_core.runtime.guard import HealthGuard
 from robot_core.runtime.state import build_state
+from robot_core.runtime.workers import WorkerMode, make_executor
 from robot_core.runtime.world_model import WorldModel
 
 log = logging.getLogger(__name__)
 
 FloatArray = npt.NDArray[np.float64]
-
-#: Largest change of the body posture (roll, pitch) in one tick: servos never get a jump.
-POSTURE_STEP_RAD = math.radians(1.0)
-POSTURE_STEP_M = 0.002
 
 
 class RobotCore:
@@ -99,8 +98,9 @@ class RobotCore:
                 config.perception,
                 body_height_m=config.stance.body_height_m,
                 use_ground_truth=config.map_pose_source == "ground_truth",
+                workers=WorkerMode(config.workers.mapping),
             )
-        self.navigator = Navigator(config.navigation)
+        self.navigator = Navigator(config.navigation, _plan_port(config))
         self.modes = ModeMachine(
             behaviours
             or default_behaviours(
@@ -155,6 +155,11 @@ class RobotCore:
         return self._state
 
     def close(self) -> None:
+        if self.world is not None:
+            self.world.close()
+        close_port = getattr(self.navigator.port, "close", None)
+        if close_port is not None:
+            close_port()
         self.hardware.close()
 
     @property
@@ -222,7 +227,7 @@ class RobotCore:
             raise InvalidCommand(f"box action must be 'add' or 'remove', not {command.action!r}")
         try:
             if command.action == "add":
-                validate_box(command)
+                validate_box(command, self.config)
                 self.hardware.add_box(
                     command.name, command.center_m, command.size_m, command.yaw_rad
                 )
@@ -259,6 +264,8 @@ class RobotCore:
         if self.frame is None:
             raise RuntimeError("RobotCore.reset() has not been called")
         now = self.now_s
+        if self.world is not None:
+            self.world.refresh()  # the workers' newest map snapshot (a reference read)
         teleop = self._fresh_teleop(now)
         self.output = self._guarded(self.modes.step(self._mode_inputs(teleop)))
         for kind, text in self.output.events:
@@ -369,7 +376,7 @@ class RobotCore:
         """Sensed contact per foot in the current frame (computed once per frame)."""
         assert self.frame is not None
         if self._contacts_of is not self.frame:
-            self._contacts_cache = foot_contacts(self.frame, self.config.fsr.contact_threshold_v)
+            self._contacts_cache = foot_contacts(self.frame, self.config.fsr)
             self._contacts_of = self.frame
         return self._contacts_cache
 
@@ -403,7 +410,10 @@ class RobotCore:
         return None
 
     def _solve_ik(self, previous: GaitState) -> FloatArray:
-        self.posture = approach_posture(self.posture, self.output.posture, POSTURE_STEP_RAD)
+        stance = self.config.stance
+        self.posture = approach_posture(
+            self.posture, self.output.posture, stance.posture_step_rad, stance.posture_step_m
+        )
         try:
             targets = checked_positions(
                 self.config.leg, self.kinematics.ik(self.gait.feet, self.posture)
@@ -460,8 +470,17 @@ class RobotCore:
             joint_targets=self.joint_targets,
             modes=self.mode_availability(),
             contacts=self._contacts(),
+            fallen_tilt_rad=self.config.safety.fallen_tilt_rad,
             guard=self.guard.verdict,
         )
+
+
+def _plan_port(config: RobotConfig) -> PlanPort | None:
+    """Mode 5's planning worker, or None for the navigator's own inline planning."""
+    mode = WorkerMode(config.workers.planning)
+    if mode is WorkerMode.INLINE:
+        return None
+    return make_executor(mode, PlannerFactory(config.navigation.planner), "planner")
 
 
 def validate_teleop(command: TeleopCommand, config: RobotConfig) -> Twist:
@@ -480,11 +499,16 @@ def validate_teleop(command: TeleopCommand, config: RobotConfig) -> Twist:
         raise InvalidCommand(f"teleop ttl_s must be in (0, {ttl_max}], not {command.ttl_s}")
     if command.seq < 0:
         raise InvalidCommand(f"teleop seq must be ≥ 0, not {command.seq}")
+    if not config.limits.source_ok(command.source):
+        n = config.limits.source_max_chars
+        raise InvalidCommand(f"teleop source must be 1–{n} letters, digits, '.', '_' or '-'")
     return Twist(command.forward_m_s, command.sideways_m_s, command.yaw_rate_rad_s)
 
 
-def approach_posture(current: BodyPosture, target: BodyPosture, step_rad: float) -> BodyPosture:
-    """``current`` moved toward ``target`` by at most ``step_rad`` per angle (and 2 mm in z)."""
+def approach_posture(
+    current: BodyPosture, target: BodyPosture, step_rad: float, step_m: float
+) -> BodyPosture:
+    """``current`` moved toward ``target`` by at most ``step_rad`` per angle, ``step_m`` in z."""
 
     def toward(a: float, b: float, step: float) -> float:
         return b if abs(b - a) <= step else a + math.copysign(step, b - a)
@@ -492,16 +516,29 @@ def approach_posture(current: BodyPosture, target: BodyPosture, step_rad: float)
     return BodyPosture(
         toward(current.roll_rad, target.roll_rad, step_rad),
         toward(current.pitch_rad, target.pitch_rad, step_rad),
-        toward(current.dz_m, target.dz_m, POSTURE_STEP_M),
+        toward(current.dz_m, target.dz_m, step_m),
     )
 
 
-def validate_box(command: SimBoxCommand) -> None:
-    """Raise :class:`InvalidCommand` for a box with a bad name, centre or size."""
-    if not command.name or len(command.name) > 64:
-        raise InvalidCommand("box name must be 1–64 characters")
+def validate_box(command: SimBoxCommand, config: RobotConfig) -> None:
+    """Raise :class:`InvalidCommand` for a box with a bad name, centre or size (the limits the
+    server checks requests against: ``config.limits``)."""
+    limits = config.limits
+    if not limits.name_ok(command.name):
+        raise InvalidCommand(
+            f"box name must be 1–{limits.name_max_chars} letters, digits, '.', '_' or '-'"
+        )
     values = (*command.center_m, *command.size_m, command.yaw_rad)
     if not all(math.isfinite(v) for v in values):
         raise InvalidCommand("box centre, size and yaw must be finite numbers")
-    if not all(0.01 <= s <= 5.0 for s in command.size_m):
-        raise InvalidCommand(f"box size must be within 0.01–5 m per side, not {command.size_m}")
+    half = -PLANNING_GRID.min_m
+    if not all(abs(v) <= half for v in command.center_m[:2]):
+        raise InvalidCommand(f"box centre must be within ±{half:g} m of the start (the map)")
+    (side_lo, side_hi), (h_lo, h_hi) = limits.box_side_m, limits.box_height_m
+    sx, sy, sz = command.size_m
+    if not (side_lo <= sx <= side_hi and side_lo <= sy <= side_hi):
+        raise InvalidCommand(
+            f"box footprint sides must be within {side_lo:g}–{side_hi:g} m, not {command.size_m}"
+        )
+    if not h_lo <= sz <= h_hi:
+        raise InvalidCommand(f"box height must be within {h_lo:g}–{h_hi:g} m, not {sz}")
