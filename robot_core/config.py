@@ -198,10 +198,23 @@ class SafetyConfig:
 
     teleop_deadman_s: float = 0.5
     max_teleop_ttl_s: float = 2.0
+    teleop_send_period_s: float = 0.1
+    """How often a console re-sends a held teleop command (the page reads it from /api/info)."""
+    teleop_ttl_s: float = 0.5
+    """The time-to-live a console gives each teleop command: several send periods, so one or
+    two late sends on a slow link do not trip the dead-man."""
 
     def __post_init__(self) -> None:
         _require(self.teleop_deadman_s > 0, "safety.teleop_deadman_s must be > 0")
         _require(self.max_teleop_ttl_s >= self.teleop_deadman_s, "safety.max_teleop_ttl_s too low")
+        _require(
+            self.teleop_send_period_s > 0 and 3 * self.teleop_send_period_s <= self.teleop_ttl_s,
+            "safety.teleop_ttl_s must cover at least 3 send periods (teleop_send_period_s > 0)",
+        )
+        _require(
+            self.teleop_ttl_s <= self.max_teleop_ttl_s,
+            "safety.teleop_ttl_s must be ≤ safety.max_teleop_ttl_s",
+        )
 
 
 @dataclass(frozen=True)
@@ -351,9 +364,18 @@ class ObstacleCheckConfig:
 
     speed_m_s: float = 0.08
     corridor: CorridorConfig = field(default_factory=CorridorConfig)
+    clear_margin_m: float = 0.2
+    """Hysteresis: mode 4 hands back to mode 2 only when the corridor stretched this much
+    beyond ``corridor.distance_m`` is clear ..."""
+    clear_hold_s: float = 1.0
+    """... and has stayed clear this long."""
 
     def __post_init__(self) -> None:
         _require(self.speed_m_s > 0, "obstacle_check.speed_m_s must be > 0")
+        _require(
+            self.clear_margin_m >= 0 and self.clear_hold_s >= 0,
+            "obstacle_check.clear_margin_m and clear_hold_s must be ≥ 0",
+        )
 
 
 @dataclass(frozen=True)

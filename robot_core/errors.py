@@ -27,5 +27,10 @@ class InvalidCommand(HexapodError, ValueError):
     """A command from a user or the bus is malformed or out of range."""
 
 
+class EStopLatched(InvalidCommand):
+    """A command that would change what the robot does, refused while the e-stop is latched
+    (ISO 13850: nothing but a release acts on a latched e-stop; the console answers 409)."""
+
+
 class HardwareError(HexapodError, RuntimeError):
     """A hardware backend failed or cannot be loaded."""

@@ -11,7 +11,7 @@ Units are SI and carried by the names; poses are in the world frame of
 from __future__ import annotations
 
 import zlib
-from enum import IntEnum
+from enum import Enum, IntEnum
 from typing import Final
 
 import msgspec
@@ -133,11 +133,22 @@ class SimBoxCommand(Message, frozen=True, kw_only=True):
     yaw_rad: float = 0.0
 
 
+class Refusal(Enum):
+    """Why robot-core refused a command (the console maps it to an HTTP status)."""
+
+    INVALID = "invalid"
+    """Malformed, out of range or impossible here (HTTP 422)."""
+    ESTOP_LATCHED = "estop_latched"
+    """The e-stop is latched: only a release acts (HTTP 409)."""
+
+
 class CommandReply(Message, frozen=True, kw_only=True):
     """robot-core's answer to a command sent as a query: accepted, or refused and why."""
 
     ok: bool
     reason: str = ""
+    refusal: Refusal | None = None
+    """Set when ``ok`` is false."""
 
 
 Command = TeleopCommand | ModeCommand | EStopCommand | GoalCommand | SimBoxCommand

@@ -111,7 +111,10 @@ class RobotNode:
         self._subscribers: list[zenoh.Subscriber | zenoh.Queryable] = [
             session.declare_subscriber(key, self._command_callback(kind)) for key, kind in commands
         ]
+        # Mode presses also come as queries (the console relays robot-core's verdict, e.g. a
+        # refusal while the e-stop is latched); a plain put on the key still works.
         queries: Sequence[tuple[str, type[Command]]] = (
+            (keys.cmd_mode(robot_id), ModeCommand),
             (keys.cmd_goal(robot_id), GoalCommand),
             (keys.cmd_sim_box(robot_id), SimBoxCommand),
         )

@@ -10,11 +10,18 @@ from robot_core.modes.behaviours import (
     TeleopWalk,
 )
 from robot_core.modes.defaults import default_behaviours
-from robot_core.modes.machine import ModeMachine, ModeTransition
+from robot_core.modes.machine import (
+    ESTOP_LATCHED_REASON,
+    SAFE_MODE,
+    ModeMachine,
+    ModeTransition,
+)
 from robot_core.modes.sensor_touch import SensorTouch, TouchPhase, backoff_twist
 from robot_core.modes.teleop import TeleopInput
 
 __all__ = [
+    "ESTOP_LATCHED_REASON",
+    "SAFE_MODE",
     "BalanceConfig",
     "Balancing",
     "ModeBehaviour",

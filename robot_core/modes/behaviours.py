@@ -18,6 +18,7 @@ from robot_core.config import CorridorConfig
 from robot_core.gait.engine import ZERO_TWIST, Twist
 from robot_core.kinematics import NEUTRAL_POSTURE, BodyPosture
 from robot_core.messages import Mode
+from robot_core.modes.clearance import ClearFor, release_corridor
 from robot_core.odometry import Pose2
 
 
@@ -108,33 +109,45 @@ class TeleopWalk:
 
 class ObstacleStop:
     """Mode 4 (R3): stop and stand. Mode 2 hands over here when it sees an obstacle and takes
-    back when the way is clear; pressed by hand, it just stops."""
+    back once the way is clear with hysteresis (:mod:`robot_core.modes.clearance`): the
+    corridor plus ``clear_margin_m`` clear for ``clear_hold_s``. Pressed by hand, it just stops."""
 
     available = True
     reason = ""
 
     def reset(self, handed_over_from: Mode | None = None) -> None:
         self.from_mode_2 = handed_over_from is Mode.OBSTACLE_CHECK
+        self.clear_for.reset()
 
-    def __init__(self, corridor: CorridorConfig | None = None) -> None:
+    def __init__(
+        self,
+        corridor: CorridorConfig | None = None,
+        clear_margin_m: float = 0.0,
+        clear_hold_s: float = 0.0,
+    ) -> None:
         self.corridor = corridor or CorridorConfig()
+        self.release = release_corridor(self.corridor, clear_margin_m)
+        self.clear_for = ClearFor(clear_hold_s)
         self.from_mode_2 = False
 
     def step(self, inputs: ModeInputs) -> ModeOutput:
+        if not self.from_mode_2:
+            return ModeOutput(ZERO_TWIST, "stopped (obstacle stop)")
         clear = inputs.world is not None and not inputs.world.obstacle_ahead(
-            inputs.pose, self.corridor
+            inputs.pose, self.release
         )
-        if self.from_mode_2 and clear:
+        if self.clear_for.update(inputs.now_s, clear):
             self.from_mode_2 = False
-            return ModeOutput(
-                ZERO_TWIST,
-                "way clear: back to mode 2",
-                switch_to=Mode.OBSTACLE_CHECK,
-                events=(("obstacle", "way ahead clear: back to mode 2"),),
+            text = (
+                f"way clear beyond {self.release.distance_m:.2f} m for "
+                f"{self.clear_for.hold_s:.1f} s: back to mode 2"
             )
-        if self.from_mode_2:
-            return ModeOutput(ZERO_TWIST, "stopped: obstacle ahead", immediate=True)
-        return ModeOutput(ZERO_TWIST, "stopped (obstacle stop)")
+            return ModeOutput(
+                ZERO_TWIST, text, switch_to=Mode.OBSTACLE_CHECK, events=(("clear", text),)
+            )
+        if clear:
+            return ModeOutput(ZERO_TWIST, "stopped: way clearing, waiting", immediate=True)
+        return ModeOutput(ZERO_TWIST, "stopped: obstacle ahead", immediate=True)
 
 
 @dataclass

@@ -28,7 +28,11 @@ def default_behaviours(
         Mode.SENSOR_TOUCH: SensorTouch(config.gait)
         if has_foot_sensors
         else NotAvailable("this hardware has no foot force sensors"),
-        Mode.OBSTACLE_STOP: ObstacleStop(config.obstacle_check.corridor),
+        Mode.OBSTACLE_STOP: ObstacleStop(
+            config.obstacle_check.corridor,
+            config.obstacle_check.clear_margin_m,
+            config.obstacle_check.clear_hold_s,
+        ),
         Mode.PLANNING: PlanningMode(navigator or Navigator(config.navigation))
         if has_depth_camera
         else NotAvailable(no_camera),

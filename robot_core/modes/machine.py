@@ -3,9 +3,11 @@
 Pressing a button selects its mode whatever the current one (as on the thesis's remote) and
 restarts it; a mode that is not available can still be selected and then holds the robot
 still while its state says why. A mode may hand over to another (mode 2 → mode 4 on an
-obstacle, and back when the way is clear). The e-stop is latched: while engaged it overrides
-every mode with an immediate stop, and only an explicit release clears it. Releasing does
-not restart motion: the mode runs again from fresh inputs.
+obstacle, and back when the way is clear). The e-stop is latched (ISO 13850): while engaged
+it overrides every mode with an immediate stop, a button press is refused
+(:class:`~robot_core.errors.EStopLatched`) so nothing queued changes what the robot does on
+release, and only an explicit release clears it. Releasing never restarts motion: the robot
+stands in :data:`SAFE_MODE` (mode 1 without teleop), whatever mode was active before.
 """
 
 from __future__ import annotations
@@ -13,10 +15,16 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from robot_core.errors import InvalidCommand
+from robot_core.errors import EStopLatched, InvalidCommand
 from robot_core.gait.engine import ZERO_TWIST
 from robot_core.messages import Mode
 from robot_core.modes.behaviours import ModeBehaviour, ModeInputs, ModeOutput
+
+#: The mode a released e-stop leaves the robot in: mode 1 stands still until teleop arrives.
+SAFE_MODE = Mode.WALK
+
+#: robot-core's reason for refusing a command while the e-stop is latched (one text for all).
+ESTOP_LATCHED_REASON = "the e-stop is engaged: release it first"
 
 
 @dataclass(frozen=True)
@@ -37,11 +45,14 @@ class ModeMachine:
         self.estop = False
 
     def press(self, mode: int) -> ModeTransition:
-        """Select ``mode`` (1–6). Raises :class:`InvalidCommand` for anything else."""
+        """Select ``mode`` (1–6). Raises :class:`InvalidCommand` for anything else and
+        :class:`EStopLatched` while the e-stop is engaged."""
         try:
             selected = Mode(mode)
         except ValueError:
             raise InvalidCommand(f"mode must be 1–6, not {mode!r}") from None
+        if self.estop:
+            raise EStopLatched(f"mode {int(selected)} refused: {ESTOP_LATCHED_REASON}")
         previous, self.mode = self.mode, selected
         behaviour = self.behaviours[selected]
         behaviour.reset()
@@ -49,9 +60,17 @@ class ModeMachine:
         return ModeTransition(previous, selected, self.estop, f"mode {int(selected)}{note}")
 
     def set_estop(self, engaged: bool) -> ModeTransition:
+        """Latch or release the e-stop. A release selects :data:`SAFE_MODE` afresh."""
+        previous = self.mode
         self.estop = engaged
-        text = "e-stop engaged" if engaged else "e-stop released"
-        return ModeTransition(self.mode, self.mode, engaged, text)
+        if engaged:
+            return ModeTransition(previous, previous, True, "e-stop engaged")
+        self.mode = SAFE_MODE
+        self.behaviours[SAFE_MODE].reset()
+        text = f"e-stop released: standing in mode {int(SAFE_MODE)}"
+        if previous is not SAFE_MODE:
+            text += f" (was mode {int(previous)}; press its button to resume)"
+        return ModeTransition(previous, SAFE_MODE, False, text)
 
     def step(self, inputs: ModeInputs) -> ModeOutput:
         if self.estop:

@@ -16,7 +16,8 @@ class PlanningMode:
         self.navigator = navigator
 
     def reset(self, handed_over_from: Mode | None = None) -> None:
-        self.navigator.pause()
+        # Pressing R2 is the operator's explicit resume of a goal paused by an e-stop.
+        self.navigator.resume()
 
     def step(self, inputs: ModeInputs) -> ModeOutput:
         if inputs.world is None:

@@ -37,6 +37,8 @@ class NavState(Enum):
     FOLLOWING = "following"
     NO_PATH = "no path"
     GOAL_REACHED = "goal reached"
+    PAUSED = "paused"
+    """A goal is kept but not pursued (after an e-stop) until mode 5 is pressed again."""
 
 
 @dataclass(frozen=True)
@@ -98,17 +100,34 @@ class Navigator:
         self._set_state(NavState.PLANNING, "new goal")
 
     def cancel(self) -> None:
+        had_goal = self.goal_xy is not None
         self.goal_xy = None
         self.path_xy = ()
+        self.path_length_m = 0.0
         self.follower.reset()
         self._command = (0.0, 0.0)
-        self._set_state(NavState.IDLE, "goal cancelled")
+        # No "goal cancelled" for a robot that never had one (a reset, a first load).
+        self._set_state(NavState.IDLE, "goal cancelled" if had_goal else "")
 
     def pause(self) -> None:
         """Leaving mode 5: stop commanding, keep the goal for when it comes back."""
         self.follower.reset()
         self._command = (0.0, 0.0)
         self._last_plan_s = -math.inf
+
+    def hold(self, detail: str) -> None:
+        """Keep the goal but mark it paused (its status says ``detail``) until :meth:`resume`."""
+        self.pause()
+        if self.goal_xy is not None and self.state is not NavState.GOAL_REACHED:
+            self.path_xy = ()
+            self.path_length_m = 0.0
+            self._set_state(NavState.PAUSED, detail)
+
+    def resume(self) -> None:
+        """An operator asked for mode 5 again: a paused goal is planned afresh."""
+        self.pause()
+        if self.state is NavState.PAUSED:
+            self._set_state(NavState.PLANNING, "resumed")
 
     # --- the step -------------------------------------------------------------------------
 
@@ -140,6 +159,9 @@ class Navigator:
             out = self.follower.step(pose.x_m, pose.y_m, pose.yaw_rad, self.path_xy, dt)
             if out.status is FollowerStatus.GOAL_REACHED:
                 if self.state is not NavState.GOAL_REACHED:
+                    # Nothing left to walk: the remaining path is gone, not "0.10 m".
+                    self.path_xy = ()
+                    self.path_length_m = 0.0
                     self._set_state(NavState.GOAL_REACHED, f"within {out.distance_to_goal_m:.2f} m")
             elif self.state is not NavState.FOLLOWING:
                 self._set_state(NavState.FOLLOWING, "")

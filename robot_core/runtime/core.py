@@ -21,7 +21,7 @@ import numpy.typing as npt
 
 from robot_core.config import RobotConfig
 from robot_core.contact import foot_contacts
-from robot_core.errors import InvalidCommand, JointLimitViolation, UnreachableTarget
+from robot_core.errors import EStopLatched, InvalidCommand, JointLimitViolation, UnreachableTarget
 from robot_core.gait import (
     ZERO_TWIST,
     GaitParams,
@@ -49,6 +49,7 @@ from robot_core.messages import (
     TeleopCommand,
 )
 from robot_core.modes import (
+    ESTOP_LATCHED_REASON,
     ModeBehaviour,
     ModeInputs,
     ModeMachine,
@@ -171,18 +172,30 @@ class RobotCore:
         elif isinstance(command, SimBoxCommand):
             self._sim_box(command)
         elif isinstance(command, EStopCommand):
-            if command.engaged != self.modes.estop:
-                self.record_event("estop", self.modes.set_estop(command.engaged).text)
-            if command.engaged:
-                self.teleop = None
+            self._estop(command.engaged)
         else:
             raise InvalidCommand(f"not a command: {type(command).__name__}")
 
+    def _estop(self, engaged: bool) -> None:
+        """Latch or release. A release stands the robot in the safe mode with teleop dropped
+        and a goal paused: motion restarts only on a new, explicit operator command."""
+        self.teleop = None
+        if engaged == self.modes.estop:
+            return
+        transition = self.modes.set_estop(engaged)
+        self.record_event("estop", transition.text)
+        if not engaged and self.navigator.goal_xy is not None:
+            self.navigator.hold("after the e-stop: press R2 (mode 5) to resume")
+            self.record_event("goal", "goal paused by the e-stop: press R2 (mode 5) to resume")
+
     def _goal(self, command: GoalCommand) -> None:
         if command.cancel:
+            # Cancelling only ever makes the robot do less: allowed while latched.
             self.navigator.cancel()
             self.record_event("goal", "goal cancelled")
             return
+        if self.modes.estop:
+            raise EStopLatched(f"goal refused: {ESTOP_LATCHED_REASON}")
         if self.world is None:
             raise InvalidCommand("this robot has no depth camera, so no map to navigate in")
         self.navigator.set_goal(command.x_m, command.y_m, self.world.planning_map())
@@ -208,7 +221,7 @@ class RobotCore:
     def _teleop(self, command: TeleopCommand) -> None:
         twist = validate_teleop(command, self.config)
         if self.modes.estop:
-            raise InvalidCommand("e-stop is engaged: release it before driving")
+            raise EStopLatched(f"teleop refused: {ESTOP_LATCHED_REASON}")
         accepted = accept(
             self.teleop,
             twist,

@@ -24,8 +24,8 @@ from collections.abc import Callable
 from concurrent.futures import Future
 from concurrent.futures import TimeoutError as FutureTimeout
 
-from robot_core.errors import InvalidCommand
-from robot_core.messages import Command, CommandReply, Event, RobotState
+from robot_core.errors import EStopLatched, InvalidCommand
+from robot_core.messages import Command, CommandReply, Event, Refusal, RobotState
 from robot_core.runtime.core import RobotCore
 
 log = logging.getLogger(__name__)
@@ -81,7 +81,12 @@ class ControlLoop:
                 self.core.submit(command)
             except InvalidCommand as exc:
                 self.core.record_event("refused", str(exc))
-                reply = CommandReply(ok=False, reason=str(exc), stamp_s=self.core.now_s)
+                refusal = (
+                    Refusal.ESTOP_LATCHED if isinstance(exc, EStopLatched) else Refusal.INVALID
+                )
+                reply = CommandReply(
+                    ok=False, reason=str(exc), refusal=refusal, stamp_s=self.core.now_s
+                )
             else:
                 reply = CommandReply(ok=True, stamp_s=self.core.now_s)
             if future is not None:

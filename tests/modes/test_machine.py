@@ -5,10 +5,10 @@ from __future__ import annotations
 import pytest
 
 from robot_core.config import RobotConfig
-from robot_core.errors import InvalidCommand
+from robot_core.errors import EStopLatched, InvalidCommand
 from robot_core.gait import Twist
 from robot_core.messages import BUTTON_MODES, MODE_BUTTONS, Mode
-from robot_core.modes import ModeInputs, ModeMachine, default_behaviours
+from robot_core.modes import SAFE_MODE, ModeInputs, ModeMachine, default_behaviours
 from robot_core.modes.teleop import accept
 
 FORWARD = Twist(0.1, 0.0, 0.0)
@@ -76,13 +76,36 @@ def test_estop_wins_over_every_mode_and_is_latched() -> None:
     m = machine()
     m.set_estop(True)
     for mode in Mode:
-        m.press(int(mode))
         out = m.step(ModeInputs(0.0, FORWARD))
         assert out.twist.is_zero() and out.immediate and out.status == "e-stop engaged"
-    assert m.estop  # pressing buttons does not release it
-    m.press(1)
+    assert m.estop
     m.set_estop(False)
     assert m.step(ModeInputs(0.0, FORWARD)).twist == FORWARD
+
+
+@pytest.mark.parametrize("mode", list(Mode))
+def test_button_presses_are_refused_while_latched(mode: Mode) -> None:
+    m = machine()
+    m.press(3)
+    m.set_estop(True)
+    with pytest.raises(EStopLatched, match="e-stop is engaged"):
+        m.press(int(mode))
+    assert m.mode is Mode.SENSOR_TOUCH and m.estop  # nothing changed, still latched
+
+
+@pytest.mark.parametrize("before", list(Mode))
+def test_release_stands_the_robot_in_the_safe_mode(before: Mode) -> None:
+    m = machine()
+    m.press(int(before))
+    m.set_estop(True)
+    transition = m.set_estop(False)
+    assert m.mode is SAFE_MODE is Mode.WALK and transition.previous is before
+    out = m.step(ModeInputs(0.0, None))
+    assert out.twist.is_zero() and out.switch_to is None
+    # Control: without the e-stop, the mode that was active stays active.
+    m2 = machine()
+    m2.press(int(before))
+    assert m2.mode is before
 
 
 def test_teleop_freshness_and_ordering() -> None:

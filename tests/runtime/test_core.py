@@ -9,9 +9,16 @@ import numpy as np
 import pytest
 
 from robot_core.config import RobotConfig
-from robot_core.errors import InvalidCommand
+from robot_core.errors import EStopLatched, InvalidCommand
 from robot_core.hardware import create_hardware
-from robot_core.messages import EStopCommand, Mode, ModeCommand, RobotState, TeleopCommand
+from robot_core.messages import (
+    EStopCommand,
+    Mode,
+    ModeCommand,
+    Refusal,
+    RobotState,
+    TeleopCommand,
+)
 from robot_core.runtime.core import RobotCore
 from robot_core.runtime.loop import ControlLoop
 
@@ -73,18 +80,48 @@ def test_estop_freezes_at_once_refuses_teleop_and_is_latched(core: RobotCore) ->
     frozen = core.tick()
     assert frozen.estop and frozen.command.forward_m_s == 0.0
     assert frozen.mode_status == "e-stop engaged"
-    with pytest.raises(InvalidCommand, match="e-stop"):
+    with pytest.raises(EStopLatched, match="e-stop"):
         core.submit(teleop(10**7))
     for mode in range(1, 7):
-        core.submit(ModeCommand(mode=mode))
+        with pytest.raises(EStopLatched, match="e-stop is engaged"):
+            core.submit(ModeCommand(mode=mode))
         state = core.tick()
-        assert state.estop
+        assert state.estop and state.mode == 1
         assert state.joint_targets_rad == frozen.joint_targets_rad
         assert state.pose_odom == frozen.pose_odom
-    core.submit(ModeCommand(mode=1))
     core.submit(EStopCommand(engaged=False))
     state = walk(core, 1.0)
     assert not state.estop and state.pose_odom.x_m > frozen.pose_odom.x_m
+
+
+def test_release_after_estop_stands_in_mode_1_even_from_an_autonomous_mode(
+    core: RobotCore,
+) -> None:
+    core.submit(ModeCommand(mode=int(Mode.OBSTACLE_STOP)))
+    core.tick()
+    core.submit(EStopCommand(engaged=True))
+    core.tick()
+    core.submit(EStopCommand(engaged=False))
+    for _ in range(40):
+        state = core.tick()
+    assert not state.estop and state.mode == int(Mode.WALK)
+    assert state.command.forward_m_s == 0.0 and state.mode_status.startswith("standing")
+    texts = [e.text for e in core.drain_events() if e.kind == "estop"]
+    assert texts[-1].startswith("e-stop released: standing in mode 1 (was mode 4")
+
+
+def test_the_loop_answers_a_latched_refusal_as_such(core: RobotCore) -> None:
+    loop = ControlLoop(core, realtime=False)
+    refused = loop.submit_future(ModeCommand(mode=2))
+    invalid = loop.submit_future(ModeCommand(mode=9))
+    loop.submit(EStopCommand(engaged=True))
+    latched = loop.submit_future(ModeCommand(mode=2))
+    loop._apply_commands()
+    assert refused.result().ok  # submitted before the latch: applied
+    assert invalid.result().refusal is Refusal.INVALID
+    reply = latched.result()
+    assert not reply.ok and reply.refusal is Refusal.ESTOP_LATCHED
+    assert "e-stop is engaged" in reply.reason
 
 
 @pytest.mark.parametrize(
