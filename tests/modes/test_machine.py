@@ -75,7 +75,7 @@ def test_unknown_mode_refused_and_mode_unchanged(bad: int) -> None:
 def test_estop_wins_over_every_mode_and_is_latched() -> None:
     m = machine()
     m.set_estop(True)
-    for mode in Mode:
+    for _ in range(5):
         out = m.step(ModeInputs(0.0, FORWARD))
         assert out.twist.is_zero() and out.immediate and out.status == "e-stop engaged"
     assert m.estop
