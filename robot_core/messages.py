@@ -133,6 +133,10 @@ class SimBoxCommand(Message, frozen=True, kw_only=True):
     yaw_rad: float = 0.0
 
 
+#: robot-core's reason for refusing a command while the e-stop is latched (one text for all).
+ESTOP_LATCHED_REASON: Final = "the e-stop is engaged: release it first"
+
+
 class Refusal(Enum):
     """Why robot-core refused a command (the console maps it to an HTTP status)."""
 

@@ -3,7 +3,11 @@
 Every route that names a robot answers 404 when that robot is not online; every body is
 validated before anything is published (422 with a message that says what was wrong).
 Commands are answered with 202: they were published, robot-core decides what happens (its
-state and events say so).
+state and events say so). Mode presses go to robot-core as queries, so its verdict comes
+back: 409 while the e-stop is latched (robot-core refuses; its reason verbatim), 422 for an
+invalid mode, 504 without an answer. Teleop is published (10 Hz, no round trip); while the
+latest state says the e-stop is latched it is answered 409 with robot-core's own reason
+text, and robot-core refuses it too (it never trusts the server to have filtered).
 """
 
 from __future__ import annotations
@@ -20,8 +24,18 @@ from fastapi.responses import Response
 
 from robot_core import codec
 from robot_core.bus.remote import RobotDirectory
-from robot_core.messages import SceneInfo
-from server.console import Console, RobotNotFound
+from robot_core.messages import ESTOP_LATCHED_REASON, SceneInfo
+from server.console import Console, NoAnswer, RobotNotFound
+from server.docs import message_schema
+from server.responses import (
+    CommandSent,
+    EventsResponse,
+    InfoResponse,
+    RobotsResponse,
+    ViewResponse,
+    errors,
+    refusal_status,
+)
 from server.stream import ChangeHub
 from server.validation import (
     InvalidRequest,
@@ -59,12 +73,14 @@ def _invalid(exc: InvalidRequest) -> HTTPException:
     return HTTPException(status_code=422, detail=str(exc))
 
 
-@router.get("/info", summary="Limits, modes and the 3D view's port")
+@router.get("/info", summary="Limits, modes and the 3D view's port", response_model=InfoResponse)
 def info(console: ConsoleDep) -> dict[str, Any]:
     return console.info()
 
 
-@router.get("/robots", summary="Robots online (by their liveliness tokens)")
+@router.get(
+    "/robots", summary="Robots online (by their liveliness tokens)", response_model=RobotsResponse
+)
 def robots(console: ConsoleDep) -> dict[str, Any]:
     listed = []
     for robot_id in console.directory.online():
@@ -81,7 +97,11 @@ def robots(console: ConsoleDep) -> dict[str, Any]:
     return {"robots": listed}
 
 
-@router.get("/robots/{robot_id}/state", summary="The robot's latest state")
+@router.get(
+    "/robots/{robot_id}/state",
+    summary="The robot's latest state",
+    responses={**message_schema("RobotState"), **errors(404, 503)},
+)
 def state(robot_id: str, console: ConsoleDep) -> Response:
     _online(console, robot_id)
     sample = console.directory.latest(robot_id)
@@ -92,13 +112,23 @@ def state(robot_id: str, console: ConsoleDep) -> Response:
     )
 
 
-@router.get("/robots/{robot_id}/events", summary="The robot's last events, oldest first")
+@router.get(
+    "/robots/{robot_id}/events",
+    summary="The robot's last events, oldest first",
+    response_model=EventsResponse,
+    responses=errors(404),
+)
 def events(robot_id: str, console: ConsoleDep) -> dict[str, Any]:
     _online(console, robot_id)
     return {"events": [codec.to_builtins(e) for e in console.directory.events(robot_id)]}
 
 
-@router.get("/robots/{robot_id}/view", summary="Where the 3D view draws the robot")
+@router.get(
+    "/robots/{robot_id}/view",
+    summary="Where the 3D view draws the robot",
+    response_model=ViewResponse,
+    responses=errors(404, 503),
+)
 def view(robot_id: str, request: Request, console: ConsoleDep) -> dict[str, Any]:
     _online(console, robot_id)
     view3d = request.app.state.view
@@ -108,33 +138,68 @@ def view(robot_id: str, request: Request, console: ConsoleDep) -> dict[str, Any]
     return {"robot_id": robot_id, "position_m": position, "viser_port": console.viser_port}
 
 
-@router.post("/robots/{robot_id}/mode", status_code=202, summary="Press a mode button")
+@router.post(
+    "/robots/{robot_id}/mode",
+    status_code=202,
+    summary="Press a mode button (robot-core answers; refused while the e-stop is latched)",
+    response_model=CommandSent,
+    responses=errors(404, 409, 422, 504),
+)
 def mode(robot_id: str, body: ModeRequest, console: ConsoleDep) -> dict[str, object]:
     _online(console, robot_id)
     try:
         command = mode_command(body, console.directory.next_seq())
     except InvalidRequest as exc:
         raise _invalid(exc) from None
-    return console.send(robot_id, command)
+    try:
+        reply = console.request(robot_id, command)
+    except RobotNotFound as exc:
+        raise HTTPException(status_code=404, detail=str(exc)) from None
+    except NoAnswer as exc:
+        raise HTTPException(status_code=504, detail=str(exc)) from None
+    if not reply.ok:
+        raise HTTPException(status_code=refusal_status(reply), detail=reply.reason)
+    return console.described(robot_id, command)
 
 
-@router.post("/robots/{robot_id}/teleop", status_code=202, summary="Drive (until ttl_s runs out)")
+@router.post(
+    "/robots/{robot_id}/teleop",
+    status_code=202,
+    summary="Drive (until ttl_s runs out); 409 while the e-stop is latched",
+    response_model=CommandSent,
+    responses=errors(404, 409, 422),
+)
 def teleop(robot_id: str, body: TeleopRequest, console: ConsoleDep) -> dict[str, object]:
     _online(console, robot_id)
     try:
         command = teleop_command(body, console.limits, console.directory.next_seq())
     except InvalidRequest as exc:
         raise _invalid(exc) from None
+    sample = console.directory.latest(robot_id)
+    if sample is not None and sample.state.estop:
+        raise HTTPException(status_code=409, detail=f"teleop refused: {ESTOP_LATCHED_REASON}")
     return console.send(robot_id, command)
 
 
-@router.post("/robots/{robot_id}/estop", status_code=202, summary="Engage the e-stop (latched)")
+@router.post(
+    "/robots/{robot_id}/estop",
+    status_code=202,
+    summary="Engage the e-stop (latched)",
+    response_model=CommandSent,
+    responses=errors(404),
+)
 def estop(robot_id: str, console: ConsoleDep) -> dict[str, object]:
     _online(console, robot_id)
     return console.send(robot_id, estop_command(True, console.directory.next_seq()))
 
 
-@router.post("/robots/{robot_id}/estop/release", status_code=202, summary="Release the e-stop")
+@router.post(
+    "/robots/{robot_id}/estop/release",
+    status_code=202,
+    summary="Release the e-stop: the robot stands in mode 1, a goal stays paused until R2",
+    response_model=CommandSent,
+    responses=errors(404),
+)
 def estop_release(robot_id: str, console: ConsoleDep) -> dict[str, object]:
     _online(console, robot_id)
     return console.send(robot_id, estop_command(False, console.directory.next_seq()))

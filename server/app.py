@@ -29,6 +29,7 @@ from robot_core.config import RobotConfig, load_config
 from robot_core.errors import HexapodError
 from server.api import router
 from server.console import Console
+from server.docs import install_docs
 from server.options import DEFAULT_HTTP_PORT, DEFAULT_VISER_PORT, add_server_arguments
 from server.stream import ChangeHub
 from server.world_api import router as world_router
@@ -110,10 +111,13 @@ def create_app(settings: ServerSettings) -> FastAPI:
         description="REST + WebSocket API of the PhantomX hexapod console. "
         "Commands are validated here and published on the Zenoh bus; robot-core acts on them.",
         lifespan=lifespan,
+        docs_url=None,
+        redoc_url=None,
     )
     app.add_exception_handler(RequestValidationError, _validation_error)
     app.include_router(router)
     app.include_router(world_router)
+    install_docs(app)  # /docs and /redoc from package assets (works offline)
     app.mount("/", StaticFiles(directory=settings.web_dir, html=True), name="web")
     return app
 

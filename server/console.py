@@ -7,6 +7,7 @@ command message and publishes it; robot-core decides what the robot does.
 from __future__ import annotations
 
 import logging
+import uuid
 from dataclasses import dataclass, field
 
 from robot_core import codec, keys
@@ -18,6 +19,9 @@ from server.validation import Limits
 
 log = logging.getLogger(__name__)
 
+
+#: Changes whenever the server process starts: the page reloads its 3D view when it does.
+SERVER_INSTANCE = uuid.uuid4().hex[:12]
 
 #: How long the server waits for robot-core to answer a goal or sim-box command (s).
 REPLY_TIMEOUT_S = 2.0
@@ -60,6 +64,11 @@ class Console:
         self.require_online(robot_id)
         self.directory.send(robot_id, command)
         log.debug("sent %s to %s", type(command).__name__, robot_id)
+        return self.described(robot_id, command)
+
+    @staticmethod
+    def described(robot_id: str, command: Command) -> dict[str, object]:
+        """The API's description of a command sent to ``robot_id``."""
         return {
             "robot_id": robot_id,
             "key": command_key(robot_id, command),
@@ -92,4 +101,10 @@ class Console:
                 for mode, button in MODE_BUTTONS.items()
             ],
             "default_robot_id": self.config.robot_id,
+            "teleop": {
+                "send_period_s": self.config.safety.teleop_send_period_s,
+                "ttl_s": self.config.safety.teleop_ttl_s,
+                "deadman_s": self.config.safety.teleop_deadman_s,
+            },
+            "server_instance": SERVER_INSTANCE,
         }

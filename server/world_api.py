@@ -2,7 +2,8 @@
 
 Goal and box commands go to robot-core as queries; the route answers with robot-core's
 verdict: **200** accepted, **422** refused (with robot-core's reason, e.g. "goal … is outside
-the map"), **404** robot not online, **504** no answer in time. The server only checks shape
+the map"), **409** refused because the e-stop is latched (a new goal; cancelling is allowed),
+**404** robot not online, **504** no answer in time. The server only checks shape
 and ranges; robot-core decides.
 """
 
@@ -17,7 +18,19 @@ from pydantic import BaseModel, ConfigDict
 from robot_core import codec
 from robot_core.messages import ArrayBlob, Command, CommandReply
 from server.console import Console, NoAnswer, RobotNotFound
+from server.docs import message_schema
 from server.mapview import data_url, depth_rgb, png, render_map
+from server.responses import (
+    BoxAdded,
+    BoxRemoved,
+    DepthResponse,
+    GoalAccepted,
+    GoalCancelled,
+    MapResponse,
+    ViewOptionsResponse,
+    errors,
+    refusal_status,
+)
 from server.validation import (
     BoxRequest,
     GoalRequest,
@@ -47,7 +60,8 @@ def _online(console: Console, robot_id: str) -> None:
 
 
 def _ask(console: Console, robot_id: str, command: Command) -> CommandReply:
-    """robot-core's answer to ``command``, as HTTP: 422 with its reason when refused."""
+    """robot-core's answer to ``command``, as HTTP: 422 (409 while latched) with its reason
+    when refused."""
     try:
         reply = console.request(robot_id, command)
     except RobotNotFound as exc:
@@ -55,7 +69,9 @@ def _ask(console: Console, robot_id: str, command: Command) -> CommandReply:
     except NoAnswer as exc:
         raise HTTPException(status_code=504, detail=str(exc)) from None
     if not reply.ok:
-        raise HTTPException(status_code=422, detail=reply.reason or "refused by robot-core")
+        raise HTTPException(
+            status_code=refusal_status(reply), detail=reply.reason or "refused by robot-core"
+        )
     return reply
 
 
@@ -66,7 +82,12 @@ def _build(builder: Any, *args: Any) -> Any:
         raise HTTPException(status_code=422, detail=str(exc)) from None
 
 
-@router.post("/robots/{robot_id}/goal", summary="Set the mode-5 goal (robot-core checks it)")
+@router.post(
+    "/robots/{robot_id}/goal",
+    summary="Set the mode-5 goal (robot-core checks it)",
+    response_model=GoalAccepted,
+    responses=errors(404, 409, 422, 504),
+)
 def set_goal(robot_id: str, body: GoalRequest, console: ConsoleDep) -> dict[str, Any]:
     _online(console, robot_id)
     command = _build(goal_command, body, console.directory.next_seq())
@@ -74,14 +95,24 @@ def set_goal(robot_id: str, body: GoalRequest, console: ConsoleDep) -> dict[str,
     return {"robot_id": robot_id, "accepted": True, "goal_xy_m": [command.x_m, command.y_m]}
 
 
-@router.delete("/robots/{robot_id}/goal", summary="Cancel the mode-5 goal")
+@router.delete(
+    "/robots/{robot_id}/goal",
+    summary="Cancel the mode-5 goal",
+    response_model=GoalCancelled,
+    responses=errors(404, 422, 504),
+)
 def cancel_goal(robot_id: str, console: ConsoleDep) -> dict[str, Any]:
     _online(console, robot_id)
     _ask(console, robot_id, cancel_goal_command(console.directory.next_seq()))
     return {"robot_id": robot_id, "cancelled": True}
 
 
-@router.post("/robots/{robot_id}/sim/boxes", summary="Drop a box into the simulated world")
+@router.post(
+    "/robots/{robot_id}/sim/boxes",
+    summary="Drop a box into the simulated world",
+    response_model=BoxAdded,
+    responses=errors(404, 422, 504),
+)
 def add_box(robot_id: str, body: BoxRequest, console: ConsoleDep) -> dict[str, Any]:
     _online(console, robot_id)
     command = _build(box_command, body, console.directory.next_seq())
@@ -94,7 +125,12 @@ def add_box(robot_id: str, body: BoxRequest, console: ConsoleDep) -> dict[str, A
     }
 
 
-@router.delete("/robots/{robot_id}/sim/boxes/{name}", summary="Remove a box from the sim")
+@router.delete(
+    "/robots/{robot_id}/sim/boxes/{name}",
+    summary="Remove a box from the sim",
+    response_model=BoxRemoved,
+    responses=errors(404, 422, 504),
+)
 def remove_box(robot_id: str, name: str, console: ConsoleDep) -> dict[str, Any]:
     _online(console, robot_id)
     command = _build(remove_box_command, name, console.directory.next_seq())
@@ -111,7 +147,12 @@ def _blob(blob: ArrayBlob) -> dict[str, Any]:
     }
 
 
-@router.get("/robots/{robot_id}/map", summary="The occupancy and planning maps")
+@router.get(
+    "/robots/{robot_id}/map",
+    summary="The occupancy and planning maps",
+    response_model=MapResponse,
+    responses=errors(404, 503),
+)
 def get_map(robot_id: str, console: ConsoleDep) -> dict[str, Any]:
     _online(console, robot_id)
     update = console.directory.map(robot_id)
@@ -134,7 +175,11 @@ def get_map(robot_id: str, console: ConsoleDep) -> dict[str, Any]:
     }
 
 
-@router.get("/robots/{robot_id}/nav", summary="Mode 5: goal, path, trail and status")
+@router.get(
+    "/robots/{robot_id}/nav",
+    summary="Mode 5: goal, path, trail and status",
+    responses={**message_schema("NavStatus"), **errors(404, 503)},
+)
 def get_nav(robot_id: str, console: ConsoleDep) -> dict[str, Any]:
     _online(console, robot_id)
     nav = console.directory.nav(robot_id)
@@ -145,7 +190,12 @@ def get_nav(robot_id: str, console: ConsoleDep) -> dict[str, Any]:
     return result
 
 
-@router.get("/robots/{robot_id}/depth", summary="The depth preview, colour-mapped (PNG)")
+@router.get(
+    "/robots/{robot_id}/depth",
+    summary="The depth preview, colour-mapped (PNG)",
+    response_model=DepthResponse,
+    responses=errors(404, 503),
+)
 def get_depth(robot_id: str, console: ConsoleDep) -> dict[str, Any]:
     _online(console, robot_id)
     depth = console.directory.depth(robot_id)
@@ -169,7 +219,12 @@ class ViewOptions(BaseModel):
     show_floor_fit: bool | None = None
 
 
-@router.post("/view3d", summary="Options of the 3D view (click tool, floor fit)")
+@router.post(
+    "/view3d",
+    summary="Options of the 3D view (click tool, floor fit)",
+    response_model=ViewOptionsResponse,
+    responses=errors(422, 503),
+)
 def view_options(body: ViewOptions, request: Request) -> dict[str, Any]:
     view = request.app.state.view
     if view is None:
@@ -181,7 +236,11 @@ def view_options(body: ViewOptions, request: Request) -> dict[str, Any]:
     return {"click_tool": view.click_tool, "show_floor_fit": view.show_floor_fit}
 
 
-@router.get("/robots/{robot_id}/scene", summary="The simulated world: floor and boxes")
+@router.get(
+    "/robots/{robot_id}/scene",
+    summary="The simulated world: floor and boxes",
+    responses={**message_schema("SceneInfo"), **errors(404, 503)},
+)
 def get_scene(robot_id: str, console: ConsoleDep) -> dict[str, Any]:
     _online(console, robot_id)
     scene = console.directory.scene(robot_id)

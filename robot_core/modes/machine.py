@@ -17,14 +17,11 @@ from dataclasses import dataclass
 
 from robot_core.errors import EStopLatched, InvalidCommand
 from robot_core.gait.engine import ZERO_TWIST
-from robot_core.messages import Mode
+from robot_core.messages import ESTOP_LATCHED_REASON, Mode
 from robot_core.modes.behaviours import ModeBehaviour, ModeInputs, ModeOutput
 
 #: The mode a released e-stop leaves the robot in: mode 1 stands still until teleop arrives.
 SAFE_MODE = Mode.WALK
-
-#: robot-core's reason for refusing a command while the e-stop is latched (one text for all).
-ESTOP_LATCHED_REASON = "the e-stop is engaged: release it first"
 
 
 @dataclass(frozen=True)

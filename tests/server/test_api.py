@@ -6,17 +6,27 @@ check what reached the robot (and that invalid requests reached nothing).
 
 from __future__ import annotations
 
+import re
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass
 
 import pytest
 from fastapi.testclient import TestClient
+from pydantic import ValidationError
 
 from robot_core.bus.node import RobotNode
 from robot_core.bus.session import Endpoints, open_session
-from robot_core.messages import EStopCommand, ModeCommand, TeleopCommand
+from robot_core.messages import (
+    ESTOP_LATCHED_REASON,
+    CommandReply,
+    EStopCommand,
+    ModeCommand,
+    Refusal,
+    TeleopCommand,
+)
 from server.app import ServerSettings, create_app
+from server.ws_frames import FRAME_OF_TYPE
 from tests.bus.fakes import RecordingSink, make_state
 from tests.processes import free_port, wait_for
 
@@ -212,3 +222,81 @@ def test_websocket_flow_control_caps_unacknowledged_states(
                 break
             states += frame["type"] == "state"
         assert 1 <= states <= 20, states
+
+
+def test_mode_refused_while_latched_is_409_with_robot_cores_reason(
+    client: TestClient, robot: Robot
+) -> None:
+    reason = f"mode 5 refused: {ESTOP_LATCHED_REASON}"
+    robot.sink.reply = CommandReply(ok=False, reason=reason, refusal=Refusal.ESTOP_LATCHED)
+    try:
+        response = client.post("/api/robots/hexapod/mode", json={"mode": 5})
+        assert response.status_code == 409 and response.json()["detail"] == reason
+        # Control: an invalid-command refusal by robot-core stays a 422.
+        robot.sink.reply = CommandReply(ok=False, reason="nope", refusal=Refusal.INVALID)
+        assert client.post("/api/robots/hexapod/mode", json={"mode": 5}).status_code == 422
+    finally:
+        robot.sink.reply = CommandReply(ok=True)
+
+
+def test_teleop_while_the_state_says_latched_is_409(client: TestClient, robot: Robot) -> None:
+    body = {"forward_m_s": 0.1, "ttl_s": 0.4}
+
+    def latched(estop: bool) -> int:
+        robot.node.on_tick(make_state(seq=int(time.time() * 1e6), estop=estop), [])
+        sample = client.app.state.console.directory.latest("hexapod")  # type: ignore[attr-defined]
+        return sample is not None and sample.state.estop is estop
+
+    try:
+        wait_for(lambda: latched(True), 3.0, "a latched state at the server")
+        response = client.post("/api/robots/hexapod/teleop", json=body)
+        assert response.status_code == 409
+        assert ESTOP_LATCHED_REASON in response.json()["detail"]
+        _quiet(robot)
+    finally:
+        wait_for(lambda: latched(False), 3.0, "a released state at the server")
+    assert client.post("/api/robots/hexapod/teleop", json=body).status_code == 202
+
+
+def test_openapi_declares_errors_and_typed_bodies(client: TestClient) -> None:
+    spec = client.get("/openapi.json").json()
+    ops = {(m, p): op for p, item in spec["paths"].items() for m, op in item.items()}
+    assert {"404", "409", "422", "504"} <= set(
+        ops[("post", "/api/robots/{robot_id}/mode")]["responses"]
+    )
+    assert "409" in ops[("post", "/api/robots/{robot_id}/teleop")]["responses"]
+    assert "409" in ops[("post", "/api/robots/{robot_id}/goal")]["responses"]
+    assert "503" in ops[("get", "/api/robots/{robot_id}/state")]["responses"]
+    for (method, path), op in ops.items():
+        ok = op["responses"].get("200") or op["responses"].get("202")
+        schema = ok["content"]["application/json"]["schema"]
+        assert schema != {}, f"{method} {path} has an empty response schema"
+        if "{robot_id}" in path:
+            assert op["responses"]["404"]["content"]["application/json"]["schema"] == {
+                "$ref": "#/components/schemas/ErrorBody"
+            }, path
+    schemas = spec["components"]["schemas"]
+    assert {"RobotState", "NavStatus", "WsState", "WsMap", "WsPing"} <= set(schemas)
+    assert "/ws" in spec["info"]["description"] and "WsAck" in spec["info"]["description"]
+
+
+def test_docs_and_redoc_use_only_packaged_assets(client: TestClient) -> None:
+    for page in ("/docs", "/redoc"):
+        html = client.get(page).text
+        assert "http://" not in html and "https://" not in html, page
+        for asset in re.findall(r'(?:src|href)="(/docs-assets/[^"]+)"', html):
+            response = client.get(asset)
+            assert response.status_code == 200 and len(response.content) > 1000, asset
+
+
+def test_websocket_frames_match_their_documented_schemas(client: TestClient, robot: Robot) -> None:
+    with client.websocket_connect("/api/robots/hexapod/ws") as ws:
+        robot.node.on_tick(make_state(seq=10**13), [])
+        ws.send_json({"type": "ping", "t": 1.0})
+        seen: set[str] = set()
+        while not {"online", "state", "pong"} <= seen:
+            frame = ws.receive_json()
+            FRAME_OF_TYPE[frame["type"]].model_validate(frame)
+            seen.add(frame["type"])
+    with pytest.raises(ValidationError):  # control: a frame that breaks its schema
+        FRAME_OF_TYPE["online"].model_validate({"type": "online", "robot_id": "x"})

@@ -23,6 +23,7 @@ from robot_core.messages import (
     GoalCommand,
     MapUpdate,
     NavStatus,
+    Refusal,
     SimBoxCommand,
 )
 from server.app import ServerSettings, create_app
@@ -82,6 +83,13 @@ def test_refused_goal_is_422_with_robot_cores_reason(client: TestClient, robot) 
     robot[1].reply = CommandReply(ok=False, reason=reason)
     response = client.post("/api/robots/hexapod/goal", json={"x_m": 50, "y_m": 0})
     assert response.status_code == 422 and response.json()["detail"] == reason
+
+
+def test_goal_refused_while_latched_is_409(client: TestClient, robot) -> None:
+    reason = "goal refused: the e-stop is engaged: release it first"
+    robot[1].reply = CommandReply(ok=False, reason=reason, refusal=Refusal.ESTOP_LATCHED)
+    response = client.post("/api/robots/hexapod/goal", json={"x_m": 1, "y_m": 0})
+    assert response.status_code == 409 and response.json()["detail"] == reason
 
 
 def test_no_answer_is_504(client: TestClient, robot) -> None:
