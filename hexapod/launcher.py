@@ -3,8 +3,9 @@
 The launcher starts the parts as processes rather than importing them, so no layer rule bends
 for it: ``python -m robot_core.bus.node`` listens on a loopback Zenoh endpoint and
 ``python -m server`` connects to it. It prints the URL once the server answers, and on Ctrl-C
-or SIGTERM stops both within :data:`STOP_TIMEOUT_S` (SIGTERM, then SIGKILL). If either part
-dies, the other is stopped too.
+or SIGTERM stops both within :data:`STOP_TIMEOUT_S` (SIGTERM, then SIGKILL). A part that
+dies is restarted with a back-off and logged (:mod:`hexapod.supervisor`); meanwhile the page
+says which one is down ("server offline" or "<robot>: offline").
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import urllib.request
 from collections.abc import Callable
 from types import FrameType
 
+from hexapod.supervisor import Supervised
 from robot_core.bus.node import add_core_arguments
 from robot_core.bus.session import DEFAULT_PORT
 from server.options import add_server_arguments
@@ -38,6 +40,7 @@ log = logging.getLogger(__name__)
 
 STOP_TIMEOUT_S = 1.5
 READY_TIMEOUT_S = 30.0
+SUPERVISE_PERIOD_S = 0.1
 
 
 def run_core(args: argparse.Namespace) -> int:
@@ -122,24 +125,22 @@ def run_demo(args: argparse.Namespace) -> int:
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     core_cmd, server_cmd = child_commands(args)
-    processes: list[subprocess.Popen[bytes]] = []
+    parts = [Supervised("robot-core", core_cmd), Supervised("server", server_cmd)]
     try:
-        processes.append(subprocess.Popen(core_cmd))
-        processes.append(subprocess.Popen(server_cmd))
+        for part in parts:
+            part.start()
         host = "127.0.0.1" if args.host in ("0.0.0.0", "") else args.host
         url = f"http://{host}:{args.port}/"
 
         def give_up() -> bool:
-            return stop.is_set() or any(p.poll() is not None for p in processes)
+            return stop.is_set() or not all(part.running() for part in parts)
 
         if wait_http(f"{url}api/info", READY_TIMEOUT_S, give_up):
             log.info("remote ready: %s  (API docs: %sdocs) — Ctrl-C stops everything", url, url)
         while not stop.is_set():
-            for name, process in zip(("robot-core", "server"), processes, strict=True):
-                if process.poll() is not None:
-                    log.error("%s exited with %s: stopping", name, process.returncode)
-                    return 1
-            stop.wait(0.2)
+            for part in parts:
+                part.poll()
+            stop.wait(SUPERVISE_PERIOD_S)
         return 0
     finally:
-        stop_all(processes)
+        stop_all([part.process for part in parts if part.process is not None])
