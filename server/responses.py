@@ -163,3 +163,4 @@ class DepthResponse(BaseModel):
 class ViewOptionsResponse(BaseModel):
     click_tool: str
     show_floor_fit: bool
+    follow: bool

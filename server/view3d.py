@@ -30,6 +30,7 @@ from robot_core.config import RobotConfig
 from robot_core.kinematics.body import BodyKinematics
 from robot_core.messages import Command, RobotState, SceneInfo
 from server.console import Console, NoAnswer, RobotNotFound
+from server.follow_camera import FOLLOW_STEP_M, follow, framed
 from server.validation import BoxRequest, GoalRequest, InvalidRequest, box_command, goal_command
 from server.view3d_world import WorldDrawing, floor_hit, run_in_thread
 
@@ -107,7 +108,10 @@ class _RobotDrawing:
             dimensions=(0.03, 0.05, body.thickness_m * 1.05),
             position=(body.length_m / 2 - 0.015, 0.0, 0.0),
         )
-        self.label = server.scene.add_label(f"{root}/label", robot_id, position=(0.0, 0.0, 0.12))
+        # Beside the body (not over it), so the label never hides the robot.
+        self.label = server.scene.add_label(
+            f"{root}/label", robot_id, position=(0.0, body.width_m / 2 + 0.2, 0.05)
+        )
         kinematics = BodyKinematics(config)
         self.kinematics = kinematics
         zero = np.zeros((18, 2, 3), dtype=np.float32)
@@ -142,6 +146,9 @@ class View3D:
         self.click_tool = "goal"
         """What a click on the floor does: ``"goal"`` or ``"box"`` (set by the page)."""
         self.show_floor_fit = False
+        self.follow = True
+        """The follow camera (:mod:`server.follow_camera`) for every client; the page toggles it."""
+        self._followed: dict[int, tuple[float, float, float]] = {}
         self.server = viser.ViserServer(host=host, port=port, label="Hexapod", verbose=False)
         self.port = self.server.get_port()
         self.server.gui.configure_theme(
@@ -234,6 +241,44 @@ class View3D:
         except Exception:  # the client went away meanwhile
             log.debug("notification failed", exc_info=True)
 
+    def frame_robot(self) -> bool:
+        """Point every client's camera at the first online robot; False if none is drawn."""
+        online = self._directory.online()
+        sample = self._directory.latest(online[0]) if online else None
+        target = self.robot_position(online[0]) if online else None
+        if sample is None or target is None:
+            return False
+        eye, look = framed(target, sample.state.pose_odom.yaw_rad)
+        for client in self.server.get_clients().values():
+            self._place_camera(client, eye, look)
+            self._followed[client.client_id] = target
+        return True
+
+    @staticmethod
+    def _place_camera(
+        client: viser.ClientHandle,
+        eye: tuple[float, float, float],
+        look: tuple[float, float, float],
+    ) -> None:
+        with client.atomic():
+            client.camera.look_at = look
+            client.camera.position = eye
+
+    def _follow_cameras(self, target: tuple[float, float, float]) -> None:
+        """Keep the robot in view of every client (their viewing direction is kept)."""
+        for client_id, client in self.server.get_clients().items():
+            last = self._followed.get(client_id)
+            if last is not None and math.dist(last, target) < FOLLOW_STEP_M:
+                continue
+            try:
+                eye = tuple(float(v) for v in client.camera.position)
+                look = tuple(float(v) for v in client.camera.look_at)
+            except Exception:  # a client still connecting has no camera yet
+                continue
+            new_eye, new_look = follow(eye, look, target)  # type: ignore[arg-type]
+            self._place_camera(client, new_eye, new_look)
+            self._followed[client_id] = target
+
     def robot_position(self, robot_id: str) -> tuple[float, float, float] | None:
         """Where the view currently draws ``robot_id`` (None if it is not drawn)."""
         with self._lock:
@@ -280,6 +325,10 @@ class View3D:
                 if sample is not None:
                     pose = (sample.state.pose_odom.x_m, sample.state.pose_odom.y_m)
                 self._world.update(self._directory, online[0], pose, self.show_floor_fit)
+                followed = self._robots.get(online[0])
+                if self.follow and followed is not None and followed.frame.visible:
+                    x, y, z = (float(v) for v in followed.frame.position)
+                    self._follow_cameras((x, y, z - 0.05))
 
     def close(self) -> None:
         self._directory.remove_listener(self._on_change)

@@ -138,16 +138,17 @@ class WorldDrawing:
             scene.remove_by_name("/world/goal")
             if goal is not None:
                 scene.add_frame("/world/goal", show_axes=False, position=(goal[0], goal[1], 0.0))
+                # Smaller than the robot (0.25 m body, 0.1 m high): a marker, not a landmark.
                 scene.add_cylinder(
-                    "/world/goal/pole", radius=0.008, height=0.3, color=GOAL_RGB,
-                    position=(0.0, 0.0, 0.15),
+                    "/world/goal/pole", radius=0.005, height=0.12, color=GOAL_RGB,
+                    position=(0.0, 0.0, 0.06),
                 )  # fmt: skip
                 scene.add_cylinder(
-                    "/world/goal/disc", radius=0.08, height=0.006, color=GOAL_RGB,
-                    opacity=0.55, position=(0.0, 0.0, 0.004),
+                    "/world/goal/disc", radius=0.05, height=0.004, color=GOAL_RGB,
+                    opacity=0.5, position=(0.0, 0.0, 0.003),
                 )  # fmt: skip
                 scene.add_icosphere(
-                    "/world/goal/head", radius=0.025, color=GOAL_RGB, position=(0.0, 0.0, 0.3)
+                    "/world/goal/head", radius=0.015, color=GOAL_RGB, position=(0.0, 0.0, 0.12)
                 )
 
     def _draw_floor_fit(self, update: MapUpdate | None, pose_xy: Point | None) -> None:

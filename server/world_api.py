@@ -217,6 +217,10 @@ class ViewOptions(BaseModel):
     model_config = ConfigDict(extra="forbid")
     click_tool: Literal["goal", "box"] | None = None
     show_floor_fit: bool | None = None
+    follow: bool | None = None
+    """The follow camera (default on)."""
+    frame_robot: bool | None = None
+    """True: point the camera at the robot now."""
 
 
 @router.post(
@@ -233,7 +237,15 @@ def view_options(body: ViewOptions, request: Request) -> dict[str, Any]:
         view.click_tool = body.click_tool
     if body.show_floor_fit is not None:
         view.show_floor_fit = body.show_floor_fit
-    return {"click_tool": view.click_tool, "show_floor_fit": view.show_floor_fit}
+    if body.follow is not None:
+        view.follow = body.follow
+    if body.frame_robot and not view.frame_robot():
+        raise HTTPException(status_code=503, detail="no robot is drawn in the 3D view yet")
+    return {
+        "click_tool": view.click_tool,
+        "show_floor_fit": view.show_floor_fit,
+        "follow": view.follow,
+    }
 
 
 @router.get(

@@ -1,7 +1,13 @@
 // The hexapod remote: mode buttons, e-stop, teleop and the 3D view, driven by the robot's
 // reported state (never by the click). Talks to the server's REST API and state WebSocket.
+//
+// It survives restarts: every failed command gives a toast with the reason; while the server
+// or the robot is offline the panels are greyed and cleared, teleop stops (and backs off
+// after a failed send); when the server comes back (a new server instance) the embedded 3D
+// view is reloaded. While the e-stop is latched the mode buttons are disabled and nothing
+// shows "driving": robot-core refuses such commands anyway (409).
 
-import { TeleopController, TTL_S, bindGamepad, bindJoystick, bindKeyboard } from "./teleop.js";
+import { TeleopController, bindGamepad, bindJoystick, bindKeyboard } from "./teleop.js";
 import { WorldPanels } from "./world.js";
 
 const $ = (id) => document.getElementById(id);
@@ -12,7 +18,10 @@ const FSR_FULL_SCALE_V = 2.5;
 const LOUD_EVENTS = new Set(["no_ground", "obstacle", "deadman", "estop", "fallen"]);
 
 // Exposed for tests and the latency benchmark.
-const hexapod = (window.hexapod = { state: null, online: false, rttMs: null, ages: [], sent: 0 });
+const hexapod = (window.hexapod = {
+  state: null, online: false, rttMs: null, ages: [], sent: 0, conn: "connecting",
+  toasts: [], viewLoads: 0, failures: 0,
+});
 
 let info = null;
 let robotId = null;
@@ -22,22 +31,7 @@ let estop = false;
 
 // --- REST --------------------------------------------------------------------------------------
 
-async function post(path, body) {
-  const response = await fetch(`/api/robots/${encodeURIComponent(robotId)}/${path}`, {
-    method: "POST",
-    headers: { "Content-Type": "application/json" },
-    body: JSON.stringify(body ?? {}),
-    keepalive: true,
-  });
-  if (!response.ok) {
-    let detail = `${response.status}`;
-    try { detail = (await response.json()).detail ?? detail; } catch { /* not JSON */ }
-    toast(`${path}: ${detail}`);
-  }
-  return response.ok;
-}
-
-/** One REST call; never throws: {ok, status, detail, body}. */
+/** One REST call; never throws: {ok, status, detail, body}. Status 0: no answer at all. */
 async function request(method, url, body, quiet = false) {
   try {
     const response = await fetch(url, {
@@ -47,12 +41,21 @@ async function request(method, url, body, quiet = false) {
     });
     let data = null;
     try { data = await response.json(); } catch { /* not JSON */ }
-    const detail = (data && data.detail) || `${response.status}`;
+    const detail = (data && data.detail) || `HTTP ${response.status}`;
+    if (!response.ok) hexapod.failures += 1;
     return { ok: response.ok, status: response.status, detail, body: data };
   } catch (err) {
-    if (!quiet) toast(`server unreachable: ${err}`);
+    hexapod.failures += 1;
+    if (!quiet) toast(`server unreachable (${err.message || err})`);
     return { ok: false, status: 0, detail: "server unreachable", body: null };
   }
+}
+
+/** A command to the robot: a toast names what failed and why (network, 4xx, 5xx). */
+async function post(path, body, what = path) {
+  const r = await request("POST", `/api/robots/${encodeURIComponent(robotId)}/${path}`, body ?? {}, true);
+  if (!r.ok) toast(r.status === 0 ? `${what} not sent: the server is unreachable` : `${what} refused (${r.status}): ${r.detail}`);
+  return r;
 }
 
 const robotRequest = (method, path, body) =>
@@ -66,6 +69,8 @@ function toast(text, kind = "error") {
   el.dataset.kind = kind;
   el.hidden = false;
   lastToast = { text, at: performance.now() };
+  hexapod.toasts.push({ text, kind });
+  if (hexapod.toasts.length > 100) hexapod.toasts.shift();
   clearTimeout(toastTimer);
   toastTimer = setTimeout(() => (el.hidden = true), 4000);
 }
@@ -91,44 +96,68 @@ function buildModes() {
 }
 
 async function pressMode(m, button) {
+  if (estop) { toast(`mode ${m.mode} not sent: release the e-stop first`); return; }
   button.classList.add("pending");
   setTimeout(() => button.classList.remove("pending"), 1500);
-  await post("mode", { button: m.button });
+  const r = await post("mode", { button: m.button }, `mode ${m.mode} (${m.button})`);
+  if (!r.ok) button.classList.remove("pending");
 }
 
 // --- e-stop ------------------------------------------------------------------------------------
 
 async function engageEstop() {
-  teleop.enabled = false;
   teleop.releaseAll();
+  teleop.setEnabled(false);
   // Re-send until the robot reports it (the bus is reliable; this covers a lost HTTP request).
+  // One toast for a failure, not one per attempt.
+  let failed = null;
   for (let i = 0; i < 5 && !(hexapod.state && hexapod.state.estop); i++) {
-    await post("estop");
-    await new Promise((r) => setTimeout(r, 300));
+    const r = await request("POST", `/api/robots/${encodeURIComponent(robotId)}/estop`, {}, true);
+    if (r.ok) { failed = null; } else { failed = r; }
+    await new Promise((res) => setTimeout(res, 300));
   }
+  if (failed) toast(failed.status === 0 ? "E-STOP NOT SENT: the server is unreachable" : `E-STOP refused (${failed.status}): ${failed.detail}`);
 }
 
 async function releaseEstop() {
-  await post("estop/release");
+  await post("estop/release", {}, "e-stop release");
 }
 
 // --- teleop ------------------------------------------------------------------------------------
 
-const teleop = new TeleopController((axes) => {
-  if (!robotId || !info || estop) return;
+// Teleop failures: one toast per streak of failures (the controller backs off meanwhile).
+let teleopFailing = false;
+let lastTeleopOkAt = null;
+let sendGapsMs = [];
+const teleop = new TeleopController(async (axes) => {
+  if (!robotId || !info || estop) return false;
   const l = info.limits;
   hexapod.sent += 1;
-  post("teleop", {
+  const r = await request("POST", `/api/robots/${encodeURIComponent(robotId)}/teleop`, {
     forward_m_s: axes.forward * l.max_forward_m_s,
     sideways_m_s: axes.sideways * l.max_sideways_m_s,
     yaw_rate_rad_s: axes.yaw * l.max_yaw_rate_rad_s,
-    ttl_s: TTL_S,
+    ttl_s: teleop.ttlS,
     source: "web",
-  });
+  }, true);
+  if (r.ok) {
+    const now = performance.now();
+    if (lastTeleopOkAt !== null) { sendGapsMs.push(now - lastTeleopOkAt); if (sendGapsMs.length > 30) sendGapsMs.shift(); }
+    lastTeleopOkAt = now;
+    teleopFailing = false;
+  } else {
+    lastTeleopOkAt = null;
+    if (!teleopFailing) toast(r.status === 0 ? "teleop not sent: the server is unreachable (backing off)" : `teleop refused (${r.status}): ${r.detail}`);
+    teleopFailing = true;
+  }
+  return r.ok;
 });
 teleop.onChange = (_axes, source) => {
-  $("teleop-src").textContent = source === "idle" ? "idle" : `driving: ${source}`;
-  $("teleop-src").classList.toggle("on", source !== "idle");
+  const driving = source !== "idle" && !estop && teleop.enabled;
+  if (source === "idle") { lastTeleopOkAt = null; sendGapsMs = []; }
+  $("teleop-src").textContent = driving ? `driving: ${source}` : (estop ? "e-stop engaged: not driving" : (teleop.enabled ? "idle" : "offline: not driving"));
+  $("teleop-src").classList.toggle("on", driving);
+  $("teleop-src").classList.toggle("bad", !driving && (estop || !teleop.enabled));
 };
 
 // --- state -------------------------------------------------------------------------------------
@@ -141,22 +170,28 @@ const deg = (r) => ((r * 180) / Math.PI).toFixed(1) + "°";
 let pendingState = null;
 function scheduleRender(state) {
   hexapod.state = state;
-  estop = state.estop;
-  teleop.enabled = !estop;
+  setEstop(state.estop);
   if (pendingState === null) requestAnimationFrame(() => { const s = pendingState; pendingState = null; render(s); });
   pendingState = state;
 }
 
+function setEstop(on) {
+  estop = on;
+  teleop.setEnabled(!on && hexapod.conn === "online");
+  if (on) teleop.onChange(null, "idle");
+}
+
 function render(state) {
-  estop = state.estop;
-  teleop.enabled = !estop;
+  if (state === null || hexapod.conn !== "online") return;  // offline meanwhile: stay cleared
+  setEstop(state.estop);
   const modeInfo = info.modes.find((m) => m.mode === state.mode);
   for (const b of document.querySelectorAll(".mode")) {
     const mode = Number(b.dataset.mode);
     b.classList.toggle("active", mode === state.mode);
     const avail = state.modes.find((m) => m.mode === mode);
     b.classList.toggle("unavailable", !!avail && !avail.available);
-    b.title = avail && !avail.available ? `not available: ${avail.reason}` : "";
+    b.disabled = state.estop;
+    b.title = state.estop ? "release the e-stop first" : (avail && !avail.available ? `not available: ${avail.reason}` : "");
     if (mode === state.mode) b.classList.remove("pending");
   }
   $("ov-mode").textContent = modeInfo ? `${modeInfo.button} · ${state.mode} · ${modeInfo.title}` : `${state.mode}`;
@@ -177,7 +212,7 @@ function render(state) {
   $("t-truth").textContent = t ? `x ${fmt(t.x_m)} m  y ${fmt(t.y_m)} m  z ${fmt(t.z_m, 3)} m` : "–";
   $("t-imu").textContent = `roll ${deg(state.imu.roll_rad)}  pitch ${deg(state.imu.pitch_rad)}`;
   const dm = $("t-deadman");
-  dm.textContent = state.deadman_tripped ? "tripped: teleop went stale" : "ok";
+  dm.textContent = state.deadman_tripped ? "tripped: teleop went stale" : `ok · send ${teleop.sendPeriodMs} ms, ttl ${teleop.ttlS} s`;
   dm.className = state.deadman_tripped ? "bad" : "good";
   $("t-tilt").textContent = `${state.tilt_deg.toFixed(1)}°`;
   $("t-tilt-bar").style.width = `${Math.min(100, (state.tilt_deg / 15) * 100)}%`;
@@ -222,7 +257,13 @@ function alertBanner(event) {
   alertTimer = setTimeout(() => (el.hidden = true), 4000);
 }
 
-function addEvent(event) {
+const seenEvents = new Set();
+const eventKey = (e) => `${e.seq}:${e.stamp_s}:${e.kind}`;
+
+function addEvent(event, live = true) {
+  const key = eventKey(event);
+  if (seenEvents.has(key)) return;
+  seenEvents.add(key);
   const li = document.createElement("li");
   li.dataset.kind = event.kind;
   if (LOUD_EVENTS.has(event.kind)) li.classList.add("loud");
@@ -233,9 +274,22 @@ function addEvent(event) {
   list.prepend(li);
   while (list.children.length > 30) list.lastChild.remove();
   // A refusal the page just showed (422 of its own request) is not toasted twice.
+  if (!live) return;  // history from GET /events: listed, not toasted
   const shown = performance.now() - lastToast.at < 3000 && lastToast.text.includes(event.text);
   if (event.kind === "refused" && !shown) toast(event.text);
   if (event.kind === "no_ground" || event.kind === "obstacle") alertBanner(event);
+  if (event.kind === "deadman" && teleop.active()) {
+    // A stale stop while a key is held: the link is slower than the time-to-live.
+    const worst = sendGapsMs.length ? Math.max(...sendGapsMs) : null;
+    const page = worst === null ? "" : ` · page send gaps up to ${Math.round(worst)} ms (every ${teleop.sendPeriodMs} ms planned)`;
+    toast(`slow link: ${event.text}${page}`, "warn");
+  }
+}
+
+async function loadEvents(id) {
+  const r = await request("GET", `/api/robots/${encodeURIComponent(id)}/events`, undefined, true);
+  if (!r.ok || id !== robotId) return;
+  for (const e of r.body.events) addEvent(e, false);
 }
 
 // --- connection --------------------------------------------------------------------------------
@@ -244,22 +298,49 @@ function setConn() {
   const el = $("conn");
   const fresh = performance.now() / 1000 - lastStateAt < STALE_S;
   const wsOpen = socket && socket.readyState === WebSocket.OPEN;
-  let text, cls;
-  if (!wsOpen) { text = "server offline"; cls = "offline"; }
-  else if (!hexapod.online) { text = `${robotId}: offline`; cls = "offline"; }
-  else if (!fresh) { text = `${robotId}: no state`; cls = "stale"; }
-  else { text = `online · ${hexapod.rttMs === null ? "–" : Math.max(1, Math.round(hexapod.rttMs))} ms`; cls = "online"; }
+  let text, cls, conn;
+  if (!wsOpen) { text = "server offline"; cls = "offline"; conn = "server-offline"; }
+  else if (!hexapod.online) { text = `${robotId}: offline`; cls = "offline"; conn = "robot-offline"; }
+  else if (!fresh) { text = `${robotId}: no state`; cls = "stale"; conn = "stale"; }
+  else { text = `online · ${hexapod.rttMs === null ? "–" : Math.max(1, Math.round(hexapod.rttMs))} ms`; cls = "online"; conn = "online"; }
   el.className = `conn ${cls}`;
   el.dataset.status = cls;
   $("conn-text").textContent = text;
+  if (conn !== hexapod.conn) {
+    const was = hexapod.conn;
+    hexapod.conn = conn;
+    document.body.dataset.conn = conn;
+    teleop.setEnabled(conn === "online" && !estop);  // first: stops sending, no zero to nobody
+    if (conn !== "online") clearStale(conn);
+    if (was === "online" && conn !== "online") toast(conn === "server-offline" ? "server offline: commands cannot be sent" : `${text}: commands cannot be sent`);
+  }
+}
+
+/** Offline: nothing on the page may look current. */
+function clearStale(conn) {
+  teleop.releaseAll();
+  hexapod.state = null;
+  for (const id of ["ov-mode", "ov-status", "v-fwd", "v-side", "v-yaw", "t-pose", "t-truth", "t-imu", "t-tilt", "t-deadman"]) $(id).textContent = "–";
+  $("ov-status").textContent = conn === "server-offline" ? "server offline" : conn === "robot-offline" ? `${robotId} offline` : "no state";
+  for (const b of document.querySelectorAll(".mode")) { b.classList.remove("active", "pending"); b.disabled = true; }
+  $("estop-banner").hidden = true;
+  $("estop-release").hidden = true;
+  $("estop").classList.remove("engaged");
+  $("estop").querySelector(".estop-title").textContent = "E-STOP";
+  for (const d of document.querySelectorAll(".foot")) { d.classList.remove("contact"); d.querySelector(".v").textContent = "–"; d.querySelector(".fill").style.height = "0%"; }
+  estop = false;
+  teleop.onChange(null, "idle");
+  world.clearStale();
 }
 
 let statesReceived = 0;
+let reconnectMs = 500;
 function connect() {
   statesReceived = 0;
   const proto = location.protocol === "https:" ? "wss" : "ws";
   const ws = new WebSocket(`${proto}://${location.host}/api/robots/${encodeURIComponent(robotId)}/ws`);
   socket = ws;
+  ws.onopen = () => { reconnectMs = 500; onServerBack(); loadEvents(robotId); };
   ws.onmessage = (msg) => {
     const data = JSON.parse(msg.data);
     if (data.type === "state") {
@@ -290,8 +371,31 @@ function connect() {
     setConn();
   };
   ws.onclose = () => {
-    if (socket === ws) { hexapod.online = false; setConn(); setTimeout(connect, 700); }
+    if (socket === ws) {
+      hexapod.online = false;
+      setConn();
+      setTimeout(connect, reconnectMs);
+      reconnectMs = Math.min(4000, reconnectMs * 1.5);  // back off while the server is down
+    }
   };
+}
+
+/** The WebSocket (re)opened: a restarted server is a new instance with a new 3D view. */
+async function onServerBack() {
+  const r = await request("GET", "/api/info", undefined, true);
+  if (!r.ok) return;
+  const fresh = r.body;
+  const restarted = info && fresh.server_instance !== info.server_instance;
+  info = fresh;
+  teleop.configure(Math.round(info.teleop.send_period_s * 1000), info.teleop.ttl_s);
+  if (restarted || !$("view3d").src) loadView();
+}
+
+function loadView() {
+  if (!info || !info.viser_port) return;
+  hexapod.viewLoads += 1;
+  // A new URL each time: the iframe reconnects to the new viser server instead of a dead socket.
+  $("view3d").src = `${location.protocol}//${location.hostname}:${info.viser_port}/?v=${info.server_instance}`;
 }
 
 setInterval(() => {
@@ -302,6 +406,7 @@ setInterval(() => {
 // --- robots ------------------------------------------------------------------------------------
 
 async function refreshRobots() {
+  if (hexapod.conn === "server-offline") return;  // no fetch flood while the server is down
   try {
     const { robots } = await (await fetch("/api/robots")).json();
     const select = $("robot");
@@ -323,6 +428,7 @@ function selectRobot(id) {
   history.replaceState(null, "", url);
   if (socket) { const old = socket; socket = null; old.close(); }
   $("events").replaceChildren();
+  seenEvents.clear();
   world.reset();
   connect();
 }
@@ -339,10 +445,25 @@ function fitView() {
   frame.style.transform = scale < 1 ? `scale(${scale})` : "";
 }
 
+async function fetchInfo() {
+  // The server may be down when the page loads: retry, backing off, without a page error.
+  for (let wait = 500; ; wait = Math.min(4000, wait * 1.5)) {
+    const r = await request("GET", "/api/info", undefined, true);
+    if (r.ok) return r.body;
+    $("conn-text").textContent = "server offline";
+    await new Promise((res) => setTimeout(res, wait));
+  }
+}
+
 async function main() {
   new ResizeObserver(fitView).observe($("view3d").parentElement);
   fitView();
-  info = await (await fetch("/api/info")).json();
+  const touch = matchMedia("(pointer: coarse)").matches;
+  document.body.classList.toggle("touch", touch);
+  bindTabs();
+  bindViewTools();
+  info = await fetchInfo();
+  teleop.configure(Math.round(info.teleop.send_period_s * 1000), info.teleop.ttl_s);
   buildModes();
   const wanted = new URLSearchParams(location.search).get("robot");
   selectRobot(wanted || info.default_robot_id);
@@ -350,9 +471,7 @@ async function main() {
   await refreshRobots();
   setInterval(refreshRobots, 2000);
 
-  if (info.viser_port) {
-    $("view3d").src = `${location.protocol}//${location.hostname}:${info.viser_port}/`;
-  }
+  loadView();
   $("estop").addEventListener("click", engageEstop);
   $("estop-release").addEventListener("click", releaseEstop);
   window.addEventListener("keydown", (e) => {
@@ -367,3 +486,27 @@ async function main() {
 }
 
 main();
+
+// --- phone tabs and the 3D view's camera tools ------------------------------------------------
+
+function bindTabs() {
+  document.body.dataset.tab = "drive";
+  for (const b of document.querySelectorAll("[data-tab-button]")) {
+    b.addEventListener("click", () => {
+      document.body.dataset.tab = b.dataset.tabButton;
+      for (const o of document.querySelectorAll("[data-tab-button]")) o.setAttribute("aria-selected", String(o === b));
+      world.resize();
+    });
+  }
+}
+
+function bindViewTools() {
+  $("follow").addEventListener("change", async (e) => {
+    const r = await request("POST", "/api/view3d", { follow: e.target.checked }, true);
+    if (!r.ok) toast(`follow camera: ${r.detail}`);
+  });
+  $("frame-robot").addEventListener("click", async () => {
+    const r = await request("POST", "/api/view3d", { frame_robot: true }, true);
+    if (!r.ok) toast(`frame robot: ${r.detail}`);
+  });
+}

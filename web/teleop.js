@@ -1,26 +1,58 @@
 // Teleop inputs with press-and-hold semantics.
 //
 // Every input (keyboard, on-screen joystick, gamepad) sets an axis triple in [-1, 1]. The
-// controller merges them; while the result is non-zero it sends a command every SEND_PERIOD_MS
-// with a short time-to-live (the robot's dead-man stops it if the commands stop coming), and
-// when the result returns to zero it sends exactly one zero. Keyboard auto-repeat is ignored.
+// controller merges them; while the result is non-zero it sends a command every sendPeriodMs
+// with a time-to-live of ttlS (both from the robot config via /api/info: the robot's dead-man
+// stops it if the commands stop coming), and when the result returns to zero it sends exactly
+// one zero. Keyboard auto-repeat is ignored. While disabled (e-stop latched, server or robot
+// offline) it sends nothing; after a failed send it backs off (doubling, up to MAX_BACKOFF_MS).
 
-export const SEND_PERIOD_MS = 100;
-export const TTL_S = 0.4;
 const DEADZONE = 0.15;
+const FIRST_BACKOFF_MS = 250;
+const MAX_BACKOFF_MS = 4000;
 
 const clamp = (v) => Math.max(-1, Math.min(1, v));
 const isZero = (a) => a.forward === 0 && a.sideways === 0 && a.yaw === 0;
 const ZERO = Object.freeze({ forward: 0, sideways: 0, yaw: 0 });
 
 export class TeleopController {
-  /** send(axes, source) publishes one command; axes are fractions of the robot's limits. */
-  constructor(send) {
+  /** send(axes, source) publishes one command (axes are fractions of the robot's limits)
+   *  and resolves to true when the server took it, false when it failed. */
+  constructor(send, sendPeriodMs = 100, ttlS = 0.5) {
     this.send = send;
+    this.sendPeriodMs = sendPeriodMs;
+    this.ttlS = ttlS;
     this.inputs = new Map();
     this.timer = null;
     this.enabled = true;
+    this.backoffMs = 0;
+    this.pausedUntil = 0;
+    this.inFlight = false;
     this.onChange = () => {};
+  }
+
+  configure(sendPeriodMs, ttlS) { this.sendPeriodMs = sendPeriodMs; this.ttlS = ttlS; }
+
+  /** Allow or forbid sending; forbidding stops the timer without a zero (nothing is listening). */
+  setEnabled(on) {
+    if (on === this.enabled) return;
+    this.enabled = on;
+    if (!on && this.timer !== null) { clearInterval(this.timer); this.timer = null; }
+    this.update(true);
+  }
+
+  active() { return this.enabled && !isZero(this.merged()); }
+
+  /** One send, unless backing off or one is still in flight (a slow link never queues sends). */
+  async emit(axes, source) {
+    const now = performance.now();
+    if (now < this.pausedUntil || this.inFlight) return;
+    this.inFlight = true;
+    let ok = false;
+    try { ok = await this.send(axes, source); } finally { this.inFlight = false; }
+    if (ok) { this.backoffMs = 0; this.pausedUntil = 0; return; }
+    this.backoffMs = this.backoffMs ? Math.min(MAX_BACKOFF_MS, this.backoffMs * 2) : FIRST_BACKOFF_MS;
+    this.pausedUntil = performance.now() + this.backoffMs;
   }
 
   merged() {
@@ -42,13 +74,13 @@ export class TeleopController {
 
   update(immediate) {
     const axes = this.enabled ? this.merged() : ZERO;
-    this.onChange(axes, this.source());
+    this.onChange(axes, this.enabled ? this.source() : "idle");
     if (!isZero(axes)) {
       if (this.timer === null) {
-        this.send(axes, this.source());
-        this.timer = setInterval(() => this.tick(), SEND_PERIOD_MS);
+        this.emit(axes, this.source());
+        this.timer = setInterval(() => this.tick(), this.sendPeriodMs);
       } else if (immediate) {
-        this.send(axes, this.source());
+        this.emit(axes, this.source());
       }
     } else if (this.timer !== null) {
       clearInterval(this.timer);
@@ -60,7 +92,7 @@ export class TeleopController {
   tick() {
     const axes = this.enabled ? this.merged() : ZERO;
     if (isZero(axes)) { this.update(false); return; }
-    this.send(axes, this.source());
+    this.emit(axes, this.source());
   }
 
   /** Drop every input (window lost focus, e-stop engaged). */

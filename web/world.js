@@ -35,6 +35,7 @@ export class WorldPanels {
     }
     $("floor-fit").addEventListener("change", (e) => this.setFloor(e.target.checked));
     $("cancel-goal").addEventListener("click", () => this.cancelGoal());
+    $("resume-goal").addEventListener("click", () => this.resumeGoal());
     new ResizeObserver(() => this.resize()).observe(this.canvas.parentElement);
     this.resize();
     // Redrawn at most MAP_FPS (the pose arrives at 40 Hz; software-rendered phones and kiosks).
@@ -48,7 +49,19 @@ export class WorldPanels {
 
   reset() {
     this.mapImage = null; this.bounds = null; this.nav = null; this.initialBoxes = null; this.boxes = [];
+    this.replanSamples = [];
     this.renderBoxes(); this.renderNav(); this.dirty = true;
+  }
+
+  /** The server or robot went offline: keep the last map picture (greyed by CSS) but drop
+   *  everything that claims to be current (pose, path, status, depth ranges). */
+  clearStale() {
+    this.pose = null; this.nav = null; this.replanSamples = [];
+    this.renderNav();
+    $("nav-state").textContent = "offline";
+    $("nav-detail").textContent = "";
+    $("depth-range").textContent = "–";
+    this.dirty = true;
   }
 
   // --- frames from the WebSocket -------------------------------------------------------------
@@ -63,7 +76,21 @@ export class WorldPanels {
     img.src = frame.image;
   }
 
-  onNav(nav) { this.nav = nav; this.renderNav(); this.dirty = true; }
+  onNav(nav) {
+    this.nav = nav;
+    const now = performance.now() / 1000;
+    this.replanSamples = (this.replanSamples || []).filter(([t]) => now - t <= 5);
+    this.replanSamples.push([now, nav.replans]);
+    this.renderNav(); this.dirty = true;
+  }
+
+  /** Replans per second over the last 5 s (the raw counter means nothing to an operator). */
+  replanRate() {
+    const s = this.replanSamples || [];
+    if (s.length < 2) return null;
+    const [t0, r0] = s[0], [t1, r1] = s[s.length - 1];
+    return t1 - t0 >= 1 ? Math.max(0, (r1 - r0) / (t1 - t0)) : null;
+  }
 
   onState(state) { this.pose = state.pose_odom; this.dirty = true; }
 
@@ -99,10 +126,15 @@ export class WorldPanels {
     el.dataset.status = status;
     $("nav-state").textContent = status;
     $("nav-detail").textContent = n && n.detail ? n.detail : (n && n.goal_xy_m ? "" : "click the map to set a goal");
-    $("nav-goal").textContent = n && n.goal_xy_m ? `(${n.goal_xy_m[0].toFixed(2)}, ${n.goal_xy_m[1].toFixed(2)}) m` : "–";
-    $("nav-length").textContent = n && n.path_length_m ? `${n.path_length_m.toFixed(2)} m` : "–";
-    $("nav-replans").textContent = n ? `${n.replans}` : "0";
+    $("nav-goal").textContent = n && n.goal_xy_m ? `${n.goal_xy_m[0].toFixed(2)}, ${n.goal_xy_m[1].toFixed(2)} m` : "–";
+    // Remaining path only while there is one to walk (not after arrival or cancel).
+    const walking = n && n.goal_xy_m && n.path_length_m > 0 && (status === "following" || status === "planning");
+    $("nav-length").textContent = walking ? `${n.path_length_m.toFixed(2)} m` : "–";
+    const rate = this.replanRate();
+    $("nav-replans").textContent = n ? `${n.route_changes} · ${rate === null ? "–" : rate.toFixed(1)}/s` : "–";
+    $("nav-replans").title = n ? `${n.route_changes} route changes; ${n.replans} replans in all` : "";
     $("cancel-goal").disabled = !(n && n.goal_xy_m);
+    $("resume-goal").hidden = status !== "paused";
   }
 
   renderFloor() {
@@ -158,6 +190,12 @@ export class WorldPanels {
     }
   }
 
+  async resumeGoal() {
+    // The explicit resume after an e-stop: pressing R2 (mode 5) again.
+    const r = await this.api.robotRequest("POST", "mode", { button: "R2" });
+    if (!r.ok) this.api.toast(`Resume refused: ${r.detail}`);
+  }
+
   async cancelGoal() {
     const r = await this.api.robotRequest("DELETE", "goal");
     if (!r.ok) this.api.toast(`Cancel failed: ${r.detail}`);
@@ -171,22 +209,26 @@ export class WorldPanels {
   // --- drawing -------------------------------------------------------------------------------
 
   resize() {
+    // The canvas fills its card (not a square inside it); view() fits the map into it.
     const box = this.canvas.parentElement;
-    const size = Math.max(120, Math.floor(Math.min(box.clientWidth, box.clientHeight || box.clientWidth)));
+    const w = Math.max(120, Math.floor(box.clientWidth));
+    const h = Math.max(120, Math.floor(box.clientHeight || box.clientWidth));
     const dpr = window.devicePixelRatio || 1;
-    this.canvas.style.width = `${size}px`;
-    this.canvas.style.height = `${size}px`;
-    this.canvas.width = Math.round(size * dpr);
-    this.canvas.height = Math.round(size * dpr);
+    this.canvas.style.width = `${w}px`;
+    this.canvas.style.height = `${h}px`;
+    this.canvas.width = Math.round(w * dpr);
+    this.canvas.height = Math.round(h * dpr);
     this.scalePx = dpr;
     this.dirty = true;
   }
 
   view() {
     const b = this.bounds || [-2, -2, 2, 2];
+    const c = this.canvas;
     const side = Math.max(b[2] - b[0], b[3] - b[1]);
+    const k = Math.min(c.width, c.height) / side;
     const cx = (b[0] + b[2]) / 2, cy = (b[1] + b[3]) / 2;
-    return { x0: cx - side / 2, y1: cy + side / 2, k: this.canvas.width / side };
+    return { x0: cx - c.width / (2 * k), y1: cy + c.height / (2 * k), k };
   }
 
   toPx(x, y) { const v = this.view(); return [(x - v.x0) * v.k, (v.y1 - y) * v.k]; }
@@ -218,11 +260,11 @@ export class WorldPanels {
   }
 
   drawGrid(ctx) {
-    const v = this.view(), side = this.canvas.width / v.k;
+    const v = this.view(), w = this.canvas.width / v.k, h = this.canvas.height / v.k;
     ctx.strokeStyle = COLORS.grid; ctx.lineWidth = 1;
     ctx.beginPath();
-    for (let g = Math.ceil(v.x0); g < v.x0 + side; g++) { const [px] = this.toPx(g, 0); ctx.moveTo(px, 0); ctx.lineTo(px, this.canvas.height); }
-    for (let g = Math.ceil(v.y1 - side); g < v.y1; g++) { const [, py] = this.toPx(0, g); ctx.moveTo(0, py); ctx.lineTo(this.canvas.width, py); }
+    for (let g = Math.ceil(v.x0); g < v.x0 + w; g++) { const [px] = this.toPx(g, 0); ctx.moveTo(px, 0); ctx.lineTo(px, this.canvas.height); }
+    for (let g = Math.ceil(v.y1 - h); g < v.y1; g++) { const [, py] = this.toPx(0, g); ctx.moveTo(0, py); ctx.lineTo(this.canvas.width, py); }
     ctx.stroke();
   }
 

@@ -304,7 +304,14 @@ class RobotCore:
             return self.teleop.twist
         if not self.teleop.twist.is_zero() and not self.deadman_tripped:
             self.deadman_tripped = True
-            self.record_event("deadman", f"teleop went stale at t={now:.3f} s: stopping")
+            # The measured gap makes a slow link visible (the console shows it as a warning).
+            gap_s = now - self.teleop.received_s
+            ttl_s = self.teleop.expires_s - self.teleop.received_s
+            self.record_event(
+                "deadman",
+                f"teleop went stale: no command for {gap_s:.2f} s (time-to-live {ttl_s:.2f} s), "
+                f"stopping at t={now:.3f} s",
+            )
         self.teleop = None
         return None
 

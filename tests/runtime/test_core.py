@@ -68,7 +68,11 @@ def test_deadman_stops_within_half_a_second_and_one_tick(core: RobotCore) -> Non
     assert stopped_at is not None
     assert stopped_at - last_command_at <= CONFIG.safety.teleop_deadman_s + DT + 1e-9
     assert state.deadman_tripped
-    assert any(e.kind == "deadman" for e in core.drain_events())
+    (stale,) = [e for e in core.drain_events() if e.kind == "deadman"]
+    # The event carries the measured gap (the console shows it while a key is held).
+    gap = float(stale.text.split("no command for ")[1].split(" s")[0])
+    assert gap == pytest.approx(stopped_at - last_command_at, abs=DT + 0.006)
+    assert "time-to-live 0.50 s" in stale.text
     # A fresh command clears the trip and drives again.
     state = walk(core, 0.5)
     assert not state.deadman_tripped and state.command.forward_m_s > 0
