@@ -13,9 +13,9 @@ import math
 Vec3 = tuple[float, float, float]
 
 #: The default viewing distance and the band the follow camera keeps the distance in.
-FRAME_DISTANCE_M = 1.0
+FRAME_DISTANCE_M = 0.9
 MIN_DISTANCE_M = 0.45
-MAX_DISTANCE_M = 1.6
+MAX_DISTANCE_M = 1.2
 #: The eye stays at least this high above the look-at point, as a fraction of the distance.
 MIN_ELEVATION = 0.3
 #: How far (m) the robot must move before a following camera is moved again.

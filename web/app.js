@@ -177,12 +177,12 @@ function scheduleRender(state) {
 
 function setEstop(on) {
   estop = on;
-  teleop.setEnabled(!on && hexapod.conn === "online");
+  teleop.setEnabled(!on && (hexapod.conn === "online" || hexapod.conn === "stale"));
   if (on) teleop.onChange(null, "idle");
 }
 
 function render(state) {
-  if (state === null || hexapod.conn !== "online") return;  // offline meanwhile: stay cleared
+  if (state === null || hexapod.conn === "server-offline" || hexapod.conn === "robot-offline") return;  // offline meanwhile: stay cleared
   setEstop(state.estop);
   const modeInfo = info.modes.find((m) => m.mode === state.mode);
   for (const b of document.querySelectorAll(".mode")) {
@@ -310,9 +310,11 @@ function setConn() {
     const was = hexapod.conn;
     hexapod.conn = conn;
     document.body.dataset.conn = conn;
-    teleop.setEnabled(conn === "online" && !estop);  // first: stops sending, no zero to nobody
-    if (conn !== "online") clearStale(conn);
-    if (was === "online" && conn !== "online") toast(conn === "server-offline" ? "server offline: commands cannot be sent" : `${text}: commands cannot be sent`);
+    // "stale" (online, but no state for a second: a loaded machine) only greys the panels.
+    const offline = conn === "server-offline" || conn === "robot-offline";
+    teleop.setEnabled(!offline && !estop);  // first: stops sending, no zero to nobody
+    if (offline) clearStale(conn);
+    if (offline && (was === "online" || was === "stale")) toast(conn === "server-offline" ? "server offline: commands cannot be sent" : `${text}: commands cannot be sent`);
   }
 }
 

@@ -6,7 +6,14 @@ import math
 
 import pytest
 
-from server.follow_camera import MAX_DISTANCE_M, MIN_DISTANCE_M, MIN_ELEVATION, follow, framed
+from server.follow_camera import (
+    FRAME_DISTANCE_M,
+    MAX_DISTANCE_M,
+    MIN_DISTANCE_M,
+    MIN_ELEVATION,
+    follow,
+    framed,
+)
 
 
 def _dist(a: tuple[float, float, float], b: tuple[float, float, float]) -> float:
@@ -14,12 +21,14 @@ def _dist(a: tuple[float, float, float], b: tuple[float, float, float]) -> float
 
 
 def test_follow_keeps_the_direction_and_moves_with_the_robot() -> None:
-    eye, look = (-1.0, 0.0, 0.8), (0.0, 0.0, 0.0)
+    eye, look = (-0.6, 0.0, 0.5), (0.0, 0.0, 0.0)
     new_eye, new_look = follow(eye, look, (2.0, 1.0, 0.0))
     assert new_look == (2.0, 1.0, 0.0)
     assert _dist(new_eye, new_look) == pytest.approx(_dist(eye, look))
     direction = [(new_eye[i] - new_look[i]) / _dist(new_eye, new_look) for i in range(3)]
-    assert direction == pytest.approx([-1.0 / math.hypot(1, 0.8), 0.0, 0.8 / math.hypot(1, 0.8)])
+    assert direction == pytest.approx(
+        [-0.6 / math.hypot(0.6, 0.5), 0.0, 0.5 / math.hypot(0.6, 0.5)]
+    )
 
 
 @pytest.mark.parametrize(
@@ -40,6 +49,6 @@ def test_follow_never_looks_from_below_the_floor() -> None:
 def test_framed_is_behind_the_heading() -> None:
     for yaw in (0.0, math.pi / 2, -2.0):
         eye, look = framed((1.0, 2.0, 0.1), yaw)
-        assert _dist(eye, look) == pytest.approx(1.0)
+        assert _dist(eye, look) == pytest.approx(FRAME_DISTANCE_M)
         ahead = math.cos(yaw) * (eye[0] - 1.0) + math.sin(yaw) * (eye[1] - 2.0)
         assert ahead < 0 and eye[2] > look[2]
