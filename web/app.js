@@ -13,6 +13,7 @@ import { WorldPanels } from "./world.js";
 const $ = (id) => document.getElementById(id);
 const LEGS = ["RF", "RM", "RR", "LF", "LM", "LR"];
 const STALE_S = 1.0;
+const RENDER_FALLBACK_MS = 150;
 const FSR_THRESHOLD_V = 0.1;
 const FSR_FULL_SCALE_V = 2.5;
 const LOUD_EVENTS = new Set(["no_ground", "obstacle", "deadman", "estop", "fallen"]);
@@ -171,7 +172,13 @@ let pendingState = null;
 function scheduleRender(state) {
   hexapod.state = state;
   setEstop(state.estop);
-  if (pendingState === null) requestAnimationFrame(() => { const s = pendingState; pendingState = null; render(s); });
+  if (pendingState === null) {
+    // Normally on the next animation frame; a software-rendered 3D iframe can starve those,
+    // so a timer draws it too (whichever comes first; the other finds nothing pending).
+    const run = () => { if (pendingState === null) return; const s = pendingState; pendingState = null; render(s); };
+    requestAnimationFrame(run);
+    setTimeout(run, RENDER_FALLBACK_MS);
+  }
   pendingState = state;
 }
 

@@ -1,0 +1,336 @@
+"""The console as an operator meets it (issue 11), in real Chromium against ``hexapod demo``.
+
+One demo (the launcher supervising robot-core and the server) and one browser for the module:
+the e-stop's release leaves the robot standing with its goal paused; killing robot-core shows
+"hexapod: offline" and the page is online again within 5 s; killing the server gives toasts,
+no page errors and no teleop flood, and the embedded 3D view reconnects without a reload;
+/docs works with the network blocked; the phone layout shows view, stick and e-stop at once.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import shutil
+import signal
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import httpx
+import pytest
+
+from tests.browser.test_remote import ARGS, CHROMIUM, POLL_MS, _free_goal
+from tests.processes import REPO, Proc, Stack, free_port, spawn, wait_for
+
+if TYPE_CHECKING:
+    from playwright.sync_api import Browser, Page
+
+pytestmark = [
+    pytest.mark.browser,
+    pytest.mark.processes,
+    pytest.mark.skipif(shutil.which(CHROMIUM) is None, reason="Debian chromium is not installed"),
+]
+
+DOCS = REPO / "docs"
+ONLINE_AGAIN_S = 5.0
+
+
+class Demo:
+    """``hexapod demo`` on free ports, with the pids its supervisor logs."""
+
+    def __init__(self, log_dir: Path) -> None:
+        self.http_port, self.viser_port, self.zenoh_port = free_port(), free_port(), free_port()
+        self.proc: Proc = spawn(
+            "demo",
+            ["-m", "hexapod.cli", "demo", "--port", str(self.http_port), "--viser-port",
+             str(self.viser_port), "--zenoh-port", str(self.zenoh_port)],
+            log_dir,
+        )  # fmt: skip
+        self.url = f"http://127.0.0.1:{self.http_port}"
+        self.http = httpx.Client(timeout=2.0)
+        # The e2e helpers' REST shortcuts, pointed at the demo.
+        self.stack = Stack(log_dir, http_port=self.http_port)
+
+    def pid(self, name: str) -> int:
+        return int(re.findall(rf"{name} started \(pid (\d+)\)", self.proc.log())[-1])
+
+    def kill(self, name: str) -> None:
+        os.kill(self.pid(name), signal.SIGKILL)
+
+    def state(self) -> dict[str, Any] | None:
+        try:
+            response = self.http.get(f"{self.url}/api/robots/hexapod/state")
+        except httpx.HTTPError:
+            return None
+        return response.json() if response.status_code == 200 else None
+
+    def nav(self) -> dict[str, Any]:
+        return dict(self.http.get(f"{self.url}/api/robots/hexapod/nav").json())
+
+
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Demo]:
+    started = Demo(tmp_path_factory.mktemp("demo"))
+    try:
+        wait_for(lambda: "remote ready" in started.proc.log() or not started.proc.alive(), 60.0,
+                 "the demo to be ready")  # fmt: skip
+        assert started.proc.alive(), started.proc.log()
+        wait_for(started.state, 30.0, "the robot's state")
+        yield started
+    except BaseException:
+        print(started.proc.log())
+        raise
+    finally:
+        started.proc.stop()
+        started.http.close()
+        started.stack.http.close()
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Browser]:
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as playwright:
+        launched = playwright.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        try:
+            yield launched
+        finally:
+            launched.close()
+
+
+@pytest.fixture(scope="module")
+def page(browser: Browser, demo: Demo) -> Iterator[Page]:
+    context = browser.new_context(viewport={"width": 1280, "height": 800})
+    opened = context.new_page()
+    opened.page_errors = []  # type: ignore[attr-defined]
+    opened.on("pageerror", lambda e: opened.page_errors.append(str(e)))  # type: ignore[attr-defined]
+    opened.goto(demo.url + "/")
+    _wait_js(opened, "window.hexapod && window.hexapod.state !== null", 30_000)
+    _wait_js(opened, "document.getElementById('conn').dataset.status === 'online'", 20_000)
+    yield opened
+    context.close()
+
+
+DIAGNOSE_JS = """() => ({conn: window.hexapod.conn, toasts: window.hexapod.toasts.slice(-5),
+  state: window.hexapod.state && {mode: window.hexapod.state.mode, estop: window.hexapod.state.estop,
+  status: window.hexapod.state.mode_status}, sent: window.hexapod.sent})"""
+
+
+def _wait_js(page: Page, expression: str, timeout_ms: int = 20_000) -> None:
+    """Poll ``expression`` from here (page.evaluate): in-page polling timers can stall for
+    many seconds while the software-rendered 3D iframe keeps the renderer busy."""
+    deadline = time.monotonic() + timeout_ms / 1000
+    while not page.evaluate(f"() => !!({expression})"):
+        if time.monotonic() > deadline:
+            raise AssertionError(f"timed out on {expression}: {page.evaluate(DIAGNOSE_JS)}")
+        page.wait_for_timeout(POLL_MS)
+
+
+def _conn_text(page: Page) -> str:
+    return str(page.evaluate("document.getElementById('conn-text').textContent"))
+
+
+def _toasts(page: Page) -> list[str]:
+    return [str(t["text"]) for t in page.evaluate("window.hexapod.toasts")]
+
+
+def test_release_after_a_latched_estop_leaves_the_robot_standing_with_its_goal_paused(
+    page: Page, demo: Demo
+) -> None:
+    page.locator(".mode[data-button=R2]").dispatch_event("click")
+    _wait_js(page, "window.hexapod.state && window.hexapod.state.mode === 5")
+    _wait_js(page, "window.hexapod.map.frames > 1", 30_000)
+    pose = page.evaluate("window.hexapod.state.pose_odom")
+    goal = _free_goal(demo.stack, (pose["x_m"], pose["y_m"]))
+    assert demo.stack.post("goal", {"x_m": goal[0], "y_m": goal[1]}).status_code == 200
+    wait_for(lambda: demo.nav()["status"] in ("planning", "following"), 10.0, "the goal pursued")
+
+    page.locator("#estop").dispatch_event("click")
+    _wait_js(page, "window.hexapod.state && window.hexapod.state.estop === true")
+    _wait_js(page, "[...document.querySelectorAll('.mode')].every((b) => b.disabled)")
+    # robot-core refuses a mode press while latched; the server answers 409 with its reason.
+    answer = page.evaluate(
+        """async () => { const r = await fetch('/api/robots/hexapod/mode', {method: 'POST',
+           headers: {'Content-Type': 'application/json'}, body: '{"button": "L5"}'});
+           return [r.status, (await r.json()).detail]; }"""
+    )
+    assert answer[0] == 409 and "e-stop is engaged" in answer[1]
+    # Holding a key while latched: nothing is sent and nothing says "driving".
+    sent = page.evaluate("window.hexapod.sent")
+    page.locator("body").dispatch_event("click")
+    page.keyboard.down("KeyW")
+    page.wait_for_timeout(500)
+    src = page.evaluate("document.getElementById('teleop-src').textContent")
+    page.keyboard.up("KeyW")
+    assert "driving" not in src.replace("not driving", ""), src
+    assert page.evaluate("window.hexapod.sent") == sent
+    assert page.evaluate("window.hexapod.state.mode") == 5  # the L5 press changed nothing
+
+    page.locator("#estop-release").dispatch_event("click")
+    _wait_js(page, "window.hexapod.state && window.hexapod.state.estop === false")
+    _wait_js(page, "window.hexapod.state.mode === 1")
+    wait_for(lambda: demo.nav()["status"] == "paused", 5.0, "the goal paused")
+    assert demo.nav()["goal_xy_m"] == pytest.approx(list(goal))
+    released = page.evaluate("window.hexapod.state.pose_odom")
+    page.wait_for_timeout(2_000)
+    still = page.evaluate("window.hexapod.state")
+    moved = math.dist((still["pose_odom"]["x_m"], still["pose_odom"]["y_m"]),
+                      (released["x_m"], released["y_m"]))  # fmt: skip
+    assert moved < 0.02, f"the robot moved {moved:.3f} m after the release"
+    assert still["mode"] == 1 and still["command"]["forward_m_s"] == 0.0
+    _wait_js(page, "!document.getElementById('resume-goal').hidden")
+    page.screenshot(path=str(REPO / "artifacts" / "survival_paused.png"), timeout=60_000)
+
+    # The operator resumes explicitly: R2 again (the Resume button presses it).
+    page.locator("#resume-goal").dispatch_event("click")
+    _wait_js(page, "window.hexapod.state.mode === 5")
+    wait_for(lambda: demo.nav()["status"] in ("planning", "following", "goal reached"), 10.0,
+             "the goal resumed")  # fmt: skip
+    demo.stack.delete("goal")
+    page.locator(".mode[data-button=L6]").dispatch_event("click")
+    _wait_js(page, "window.hexapod.state.mode === 1")
+    assert page.page_errors == []  # type: ignore[attr-defined]
+
+
+def test_killed_robot_core_is_restarted_and_the_page_is_online_within_5_s(
+    page: Page, demo: Demo
+) -> None:
+    old_pid = demo.pid("robot-core")
+    demo.kill("robot-core")
+    killed = time.monotonic()
+    _wait_js(page, "document.getElementById('conn-text').textContent === 'hexapod: offline'",
+             5_000)  # fmt: skip
+    _wait_js(page, "document.body.dataset.conn === 'robot-offline'")
+    assert page.evaluate("document.getElementById('ov-status').textContent") == "hexapod offline"
+    _wait_js(page, "document.getElementById('conn').dataset.status === 'online'",
+             int(ONLINE_AGAIN_S * 1000) + 5_000)  # fmt: skip
+    online_after_s = time.monotonic() - killed
+    print(f"robot-core killed: page online again after {online_after_s:.2f} s")
+    assert demo.pid("robot-core") != old_pid
+    assert "robot-core exited with -9" in demo.proc.log()
+    assert online_after_s <= ONLINE_AGAIN_S
+    assert page.page_errors == []  # type: ignore[attr-defined]
+
+
+def test_server_kill_gives_toasts_no_error_flood_and_the_3d_view_reconnects(
+    page: Page, demo: Demo
+) -> None:
+    page.evaluate("window.__not_reloaded = true")
+    loads = page.evaluate("window.hexapod.viewLoads")
+    teleop_requests: list[float] = []
+    page.on("request", lambda r: teleop_requests.append(time.monotonic())
+            if r.url.endswith("/teleop") else None)  # fmt: skip
+    page.locator("body").dispatch_event("click")
+    page.keyboard.down("KeyW")  # an operator driving when the server dies
+    try:
+        _wait_js(page, "document.getElementById('teleop-src').textContent.startsWith('driving')")
+        demo.kill("server")
+        down = time.monotonic()
+        _wait_js(page, "document.getElementById('conn-text').textContent === 'server offline'")
+        _wait_js(page, "window.hexapod.toasts.some((t) => t.text.includes('server offline'))")
+        page.wait_for_timeout(1_500)  # the key still held: the page must not keep posting
+        window_end = time.monotonic()
+        # A press while the server is down is a toast, not a silent nothing.
+        page.locator("#estop").dispatch_event("click")
+        _wait_js(page, "window.hexapod.toasts.some((t) => t.text.includes('E-STOP NOT SENT'))")
+        assert page.evaluate("document.getElementById('ov-status').textContent") == (
+            "server offline"
+        )
+        assert page.evaluate("document.getElementById('v-fwd').textContent") == "–"
+        _wait_js(page, "document.getElementById('conn').dataset.status === 'online'", 40_000)
+        up = time.monotonic()
+    finally:
+        page.keyboard.up("KeyW")
+    outage_s = up - down
+    during = [t for t in teleop_requests if down <= t <= window_end]
+    print(
+        f"server down {outage_s:.1f} s: {len(during)} teleop requests in the first "
+        f"{window_end - down:.1f} s with W held (10 Hz would be {10 * (window_end - down):.0f})"
+    )
+    assert len(during) <= 3, f"{len(during)} teleop requests while the server was down"
+    # The 3D view reconnected by itself, to the new server instance, without a reload.
+    _wait_js(page, f"window.hexapod.viewLoads > {loads}", 10_000)
+    assert page.evaluate("window.__not_reloaded === true")
+    frame = page.frame_locator("#view3d")
+    frame.locator("canvas").first.wait_for(timeout=60_000)
+    wait_for(lambda: httpx.get(f"{demo.url}/api/robots/hexapod/view", timeout=2).status_code
+             == 200, 20.0, "the new 3D view to draw the robot")  # fmt: skip
+    assert page.page_errors == []  # type: ignore[attr-defined]
+    # The e-stop pressed while down latched nothing; release whatever state is there.
+    demo.stack.post("estop/release")
+
+
+def test_docs_list_the_operations_with_the_network_blocked(browser: Browser, demo: Demo) -> None:
+    context = browser.new_context()
+    external: list[str] = []
+
+    def route(r: Any) -> None:
+        if r.request.url.startswith(demo.url):
+            r.continue_()
+        else:
+            external.append(r.request.url)
+            r.abort()
+
+    context.route("**/*", route)
+    docs = context.new_page()
+    try:
+        docs.goto(demo.url + "/docs")
+        docs.wait_for_function("document.querySelectorAll('.opblock').length >= 18",
+                               timeout=60_000, polling=POLL_MS)  # fmt: skip
+        text = docs.locator("body").inner_text()
+        assert "/api/robots/{robot_id}/mode" in text and "WebSocket" in text
+        docs.goto(demo.url + "/redoc")
+        docs.wait_for_function("document.body.innerText.includes('Press a mode button')",
+                               timeout=60_000, polling=POLL_MS)  # fmt: skip
+        assert external == [], external
+    finally:
+        context.close()
+
+
+def _box(page: Page, selector: str) -> dict[str, float]:
+    box = page.locator(selector).bounding_box()
+    assert box is not None, selector
+    return box
+
+
+@pytest.mark.parametrize(("width", "height", "name"), [(390, 844, "console-phone.png"),
+                                                       (844, 390, "console-phone-landscape.png")])  # fmt: skip
+def test_phone_shows_the_3d_view_stick_modes_and_estop_at_once(
+    browser: Browser, demo: Demo, width: int, height: int, name: str
+) -> None:
+    context = browser.new_context(
+        viewport={"width": width, "height": height}, is_mobile=True, has_touch=True
+    )
+    phone = context.new_page()
+    errors: list[str] = []
+    phone.on("pageerror", lambda e: errors.append(str(e)))
+    try:
+        phone.goto(demo.url + "/")
+        _wait_js(phone, "window.hexapod && window.hexapod.state !== null", 30_000)
+        phone.frame_locator("#view3d").locator("canvas").first.wait_for(timeout=60_000)
+        for selector in (".view", "#joystick", "#estop", ".modes"):
+            box = _box(phone, selector)
+            assert box["x"] >= 0 and box["y"] >= 0, selector
+            assert box["x"] + box["width"] <= width + 0.5, selector
+            assert box["y"] + box["height"] <= height + 0.5, f"{selector} below the fold: {box}"
+        assert _box(phone, ".view")["height"] >= 0.3 * height
+        for selector in ("#estop", ".mode[data-button=L6]", "[data-tab-button=map]"):
+            box = _box(phone, selector)
+            assert min(box["width"], box["height"]) >= 40, f"{selector} too small: {box}"
+        # No keyboard hints on a touch screen (control: they exist in the page).
+        assert phone.locator(".keys").count() >= 2
+        assert not any(phone.locator(".keys").nth(i).is_visible() for i in range(2))
+        assert phone.evaluate("document.documentElement.scrollHeight") <= height + 1
+        phone.evaluate(
+            "document.querySelectorAll('.mantine-Notification-closeButton').forEach(b => b.click())"
+        )
+        phone.screenshot(path=str(DOCS / name), timeout=60_000)
+        # The map is one tap away.
+        phone.locator("[data-tab-button=map]").dispatch_event("click")
+        _wait_js(phone, "document.getElementById('map').getBoundingClientRect().height > 150")
+        assert errors == []
+    finally:
+        context.close()
