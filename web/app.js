@@ -21,7 +21,7 @@ const LOUD_EVENTS = new Set(["no_ground", "obstacle", "deadman", "estop", "falle
 // Exposed for tests and the latency benchmark.
 const hexapod = (window.hexapod = {
   state: null, online: false, rttMs: null, ages: [], sent: 0, conn: "connecting",
-  toasts: [], viewLoads: 0, failures: 0,
+  toasts: [], viewLoads: 0, failures: 0, connLog: [],
 });
 
 let info = null;
@@ -316,6 +316,8 @@ function setConn() {
   if (conn !== hexapod.conn) {
     const was = hexapod.conn;
     hexapod.conn = conn;
+    hexapod.connLog.push([Math.round(performance.now()), conn]);
+    if (hexapod.connLog.length > 200) hexapod.connLog.shift();
     document.body.dataset.conn = conn;
     // "stale" (online, but no state for a second: a loaded machine) only greys the panels.
     const offline = conn === "server-offline" || conn === "robot-offline";

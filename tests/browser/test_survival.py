@@ -29,6 +29,7 @@ if TYPE_CHECKING:
     from playwright.sync_api import Browser, Page
 
 pytestmark = [
+    pytest.mark.timeout(600),  # a loaded 2-core machine renders the 3D view in software
     pytest.mark.browser,
     pytest.mark.processes,
     pytest.mark.skipif(shutil.which(CHROMIUM) is None, reason="Debian chromium is not installed"),
@@ -114,9 +115,9 @@ def page(browser: Browser, demo: Demo) -> Iterator[Page]:
     context.close()
 
 
-DIAGNOSE_JS = """() => ({conn: window.hexapod.conn, toasts: window.hexapod.toasts.slice(-5),
-  state: window.hexapod.state && {mode: window.hexapod.state.mode, estop: window.hexapod.state.estop,
-  status: window.hexapod.state.mode_status}, sent: window.hexapod.sent})"""
+DIAGNOSE_JS = """() => { const h = window.hexapod, s = h.state;
+  return {conn: h.conn, toasts: h.toasts.slice(-5), sent: h.sent,
+          state: s && {mode: s.mode, estop: s.estop, status: s.mode_status}}; }"""
 
 
 def _wait_js(page: Page, expression: str, timeout_ms: int = 20_000) -> None:
@@ -182,7 +183,6 @@ def test_release_after_a_latched_estop_leaves_the_robot_standing_with_its_goal_p
     assert moved < 0.02, f"the robot moved {moved:.3f} m after the release"
     assert still["mode"] == 1 and still["command"]["forward_m_s"] == 0.0
     _wait_js(page, "!document.getElementById('resume-goal').hidden")
-    page.screenshot(path=str(REPO / "artifacts" / "survival_paused.png"), timeout=60_000)
 
     # The operator resumes explicitly: R2 again (the Resume button presses it).
     page.locator("#resume-goal").dispatch_event("click")
@@ -199,16 +199,21 @@ def test_killed_robot_core_is_restarted_and_the_page_is_online_within_5_s(
     page: Page, demo: Demo
 ) -> None:
     old_pid = demo.pid("robot-core")
+    mark = page.evaluate("window.hexapod.connLog.length")
     demo.kill("robot-core")
     killed = time.monotonic()
-    _wait_js(page, "document.getElementById('conn-text').textContent === 'hexapod: offline'",
-             5_000)  # fmt: skip
-    _wait_js(page, "document.body.dataset.conn === 'robot-offline'")
-    assert page.evaluate("document.getElementById('ov-status').textContent") == "hexapod offline"
+    # The page's own record of its status (polling from here can miss a short outage).
+    went_offline = f"window.hexapod.connLog.slice({mark}).some(([, c]) => c === 'robot-offline')"
+    _wait_js(page, went_offline, 5_000)
     _wait_js(page, "document.getElementById('conn').dataset.status === 'online'",
-             int(ONLINE_AGAIN_S * 1000) + 5_000)  # fmt: skip
+             int(ONLINE_AGAIN_S * 1000) + 10_000)  # fmt: skip
     online_after_s = time.monotonic() - killed
-    print(f"robot-core killed: page online again after {online_after_s:.2f} s")
+    log = page.evaluate(f"window.hexapod.connLog.slice({mark})")
+    offline_at = next(t for t, c in log if c == "robot-offline")
+    online_at = next(t for t, c in log if c == "online" and t > offline_at)
+    print(f"robot-core killed: page 'hexapod: offline' for {(online_at - offline_at) / 1e3:.2f} s, "
+          f"online {online_after_s:.2f} s after the kill; page status log {log}")  # fmt: skip
+    assert any("hexapod: offline" in t for t in _toasts(page))
     assert demo.pid("robot-core") != old_pid
     assert "robot-core exited with -9" in demo.proc.log()
     assert online_after_s <= ONLINE_AGAIN_S
@@ -296,8 +301,10 @@ def _box(page: Page, selector: str) -> dict[str, float]:
     return box
 
 
-@pytest.mark.parametrize(("width", "height", "name"), [(390, 844, "console-phone.png"),
-                                                       (844, 390, "console-phone-landscape.png")])  # fmt: skip
+PHONES = [(390, 844, "console-phone.png"), (844, 390, "console-phone-landscape.png")]
+
+
+@pytest.mark.parametrize(("width", "height", "name"), PHONES)
 def test_phone_shows_the_3d_view_stick_modes_and_estop_at_once(
     browser: Browser, demo: Demo, width: int, height: int, name: str
 ) -> None:
