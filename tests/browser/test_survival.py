@@ -282,23 +282,22 @@ def test_docs_list_the_operations_with_the_network_blocked(browser: Browser, dem
     context.route("**/*", route)
     docs = context.new_page()
     try:
+        # Locators, not wait_for_function: the docs' CSP forbids eval in the page's world.
         docs.goto(demo.url + "/docs")
-        docs.wait_for_function("document.querySelectorAll('.opblock').length >= 18",
-                               timeout=60_000, polling=POLL_MS)  # fmt: skip
+        docs.locator(".opblock").nth(17).wait_for(timeout=60_000)
         text = docs.locator("body").inner_text()
         assert "/api/robots/{robot_id}/mode" in text and "WebSocket" in text
         docs.goto(demo.url + "/redoc")
-        docs.wait_for_function("document.body.innerText.includes('Press a mode button')",
-                               timeout=60_000, polling=POLL_MS)  # fmt: skip
+        docs.get_by_text("Press a mode button").first.wait_for(timeout=60_000)
         assert external == [], external
     finally:
         context.close()
 
 
-def _box(page: Page, selector: str) -> dict[str, float]:
-    box = page.locator(selector).bounding_box()
-    assert box is not None, selector
-    return box
+RECTS_JS = """(selectors) => Object.fromEntries(selectors.map((s) => {
+  const r = document.querySelector(s).getBoundingClientRect();
+  return [s, {x: r.x, y: r.y, width: r.width, height: r.height}]; }))"""
+VISIBLE_KEYS_JS = "[...document.querySelectorAll('.keys')].filter((e) => e.offsetParent).length"
 
 
 PHONES = [(390, 844, "console-phone.png"), (844, 390, "console-phone-landscape.png")]
@@ -318,18 +317,22 @@ def test_phone_shows_the_3d_view_stick_modes_and_estop_at_once(
         phone.goto(demo.url + "/")
         _wait_js(phone, "window.hexapod && window.hexapod.state !== null", 30_000)
         phone.frame_locator("#view3d").locator("canvas").first.wait_for(timeout=60_000)
-        for selector in (".view", "#joystick", "#estop", ".modes"):
-            box = _box(phone, selector)
+        # One evaluate for every rectangle (locator calls time out while the renderer is busy).
+        shown = (".view", "#joystick", "#estop", ".modes")
+        touch = ("#estop", ".mode[data-button=L6]", "[data-tab-button=map]")
+        rects = phone.evaluate(RECTS_JS, [*shown, *touch])
+        for selector in shown:
+            box = rects[selector]
             assert box["x"] >= 0 and box["y"] >= 0, selector
             assert box["x"] + box["width"] <= width + 0.5, selector
             assert box["y"] + box["height"] <= height + 0.5, f"{selector} below the fold: {box}"
-        assert _box(phone, ".view")["height"] >= 0.3 * height
-        for selector in ("#estop", ".mode[data-button=L6]", "[data-tab-button=map]"):
-            box = _box(phone, selector)
+        assert rects[".view"]["height"] >= 0.3 * height
+        for selector in touch:
+            box = rects[selector]
             assert min(box["width"], box["height"]) >= 40, f"{selector} too small: {box}"
         # No keyboard hints on a touch screen (control: they exist in the page).
-        assert phone.locator(".keys").count() >= 2
-        assert not any(phone.locator(".keys").nth(i).is_visible() for i in range(2))
+        assert phone.evaluate("document.querySelectorAll('.keys').length") >= 2
+        assert phone.evaluate(VISIBLE_KEYS_JS) == 0
         assert phone.evaluate("document.documentElement.scrollHeight") <= height + 1
         phone.evaluate(
             "document.querySelectorAll('.mantine-Notification-closeButton').forEach(b => b.click())"
