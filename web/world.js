@@ -166,13 +166,19 @@ export class WorldPanels {
     for (const b of document.querySelectorAll("[data-tool]")) b.classList.toggle("on", b.dataset.tool === tool);
     this.canvas.dataset.tool = tool;
     $("tool-hint").textContent = tool === "box" ? "drop a box" : "set the goal";
-    this.api.request("POST", "/api/view3d", { click_tool: tool }, true);
+    this.viewOption({ click_tool: tool });
+  }
+
+  async viewOption(body) {
+    const r = await this.api.request("POST", "/api/view3d", body, true);
+    // 503 = this server runs without the 3D view: nothing to tell the operator.
+    if (!r.ok && r.status !== 503) this.api.toast(`3D view option not set: ${r.detail}`);
   }
 
   setFloor(on) {
     this.showFloor = on;
     this.renderFloor();
-    this.api.request("POST", "/api/view3d", { show_floor_fit: on }, true);
+    this.viewOption({ show_floor_fit: on });
   }
 
   async onClick(e) {
