@@ -183,6 +183,7 @@ function scheduleRender(state) {
 }
 
 function setEstop(on) {
+  if (on !== estop) for (const b of document.querySelectorAll(".mode")) b.disabled = on;
   estop = on;
   teleop.setEnabled(!on && (hexapod.conn === "online" || hexapod.conn === "stale"));
   if (on) teleop.onChange(null, "idle");
@@ -333,13 +334,14 @@ function clearStale(conn) {
   hexapod.state = null;
   for (const id of ["ov-mode", "ov-status", "v-fwd", "v-side", "v-yaw", "t-pose", "t-truth", "t-imu", "t-tilt", "t-deadman"]) $(id).textContent = "–";
   $("ov-status").textContent = conn === "server-offline" ? "server offline" : conn === "robot-offline" ? `${robotId} offline` : "no state";
-  for (const b of document.querySelectorAll(".mode")) { b.classList.remove("active", "pending"); b.disabled = true; }
+  // Not disabled: a press while offline says so in a toast (greyed by CSS meanwhile).
+  for (const b of document.querySelectorAll(".mode")) b.classList.remove("active", "pending");
   $("estop-banner").hidden = true;
   $("estop-release").hidden = true;
   $("estop").classList.remove("engaged");
   $("estop").querySelector(".estop-title").textContent = "E-STOP";
   for (const d of document.querySelectorAll(".foot")) { d.classList.remove("contact"); d.querySelector(".v").textContent = "–"; d.querySelector(".fill").style.height = "0%"; }
-  estop = false;
+  setEstop(false);  // unknown while offline; the next state says
   teleop.onChange(null, "idle");
   world.clearStale();
 }
@@ -399,7 +401,7 @@ async function onServerBack() {
   const restarted = info && fresh.server_instance !== info.server_instance;
   info = fresh;
   teleop.configure(Math.round(info.teleop.send_period_s * 1000), info.teleop.ttl_s);
-  if (restarted || !$("view3d").src) loadView();
+  if (restarted) loadView();  // the first load is main()'s
 }
 
 function loadView() {

@@ -340,7 +340,9 @@ def test_phone_shows_the_3d_view_stick_modes_and_estop_at_once(
         phone.screenshot(path=str(DOCS / name), timeout=60_000)
         # The map is one tap away.
         phone.locator("[data-tab-button=map]").dispatch_event("click")
-        _wait_js(phone, "document.getElementById('map').getBoundingClientRect().height > 150")
+        _wait_js(
+            phone, f"document.getElementById('map').getBoundingClientRect().height > {height // 4}"
+        )
         assert errors == []
     finally:
         context.close()
