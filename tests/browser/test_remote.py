@@ -240,8 +240,16 @@ def test_click_on_the_map_sets_the_goal_and_the_panels_render(stack: Stack) -> N
             # A click that maps outside the map: robot-core refuses, its reason is a toast,
             # and the goal is kept.
             page.evaluate(CLICK_AT_JS, [40.0, 0.0])
-            _wait_selector(page, "#toast:not([hidden])")
-            assert "outside the map" in (toast.text_content() or "")
+            # The page's log of the toasts it showed (a toast is up for 4 s; in-page polling
+            # can stall longer than that while the 3D iframe renders in software).
+            wait_for(
+                lambda: any(
+                    "outside the map" in t["text"] for t in page.evaluate("window.hexapod.toasts")
+                ),
+                15.0,
+                "the refusal's toast",
+                poll_s=0.1,
+            )
             assert nav_goal() == clicked
             page.locator("[data-tool=box]").dispatch_event("click")
             _wait_selector(page, "#map[data-tool=box]")
