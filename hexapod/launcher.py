@@ -3,8 +3,9 @@
 The launcher starts the parts as processes rather than importing them, so no layer rule bends
 for it: ``python -m robot_core.bus.node`` listens on a loopback Zenoh endpoint and
 ``python -m server`` connects to it. It prints the URL once the server answers, and on Ctrl-C
-or SIGTERM stops both within :data:`STOP_TIMEOUT_S` (SIGTERM, then SIGKILL). If either part
-dies, the other is stopped too.
+or SIGTERM stops both within :data:`STOP_TIMEOUT_S` (SIGTERM, then SIGKILL). A part that
+dies is restarted with a back-off and logged (:mod:`hexapod.supervisor`); meanwhile the page
+says which one is down ("server offline" or "<robot>: offline").
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from collections.abc import Callable
 from types import FrameType
 
 from hexapod.ports import PortError, PortRequest, choose_ports
+from hexapod.supervisor import Supervised
 from robot_core.bus.node import add_core_arguments
 from robot_core.bus.session import DEFAULT_PORT
 from server.options import DEFAULT_HTTP_PORT, DEFAULT_VISER_PORT, add_server_arguments
@@ -39,6 +41,7 @@ log = logging.getLogger(__name__)
 
 STOP_TIMEOUT_S = 1.5
 READY_TIMEOUT_S = 30.0
+SUPERVISE_PERIOD_S = 0.1
 
 
 def run_core(args: argparse.Namespace) -> int:
@@ -177,35 +180,31 @@ def run_demo(args: argparse.Namespace) -> int:
     signal.signal(signal.SIGTERM, on_signal)
     core_cmd, server_cmd = child_commands(args)
     record_cmd = recorder_command(args)
-    names = ["robot-core", "server"] + (["recorder"] if record_cmd else [])
-    processes: list[subprocess.Popen[bytes]] = []
-    try:
-        if record_cmd is not None:
-            from hexapod.recording.alongside import check_recording_arguments
+    if record_cmd is not None:
+        from hexapod.recording.alongside import check_recording_arguments
 
-            problem = check_recording_arguments(args)
-            if problem is not None:
-                log.error("%s", problem)
-                return 2
-            processes.append(subprocess.Popen(record_cmd))
-        processes.append(subprocess.Popen(core_cmd))
-        processes.append(subprocess.Popen(server_cmd))
-        if record_cmd is not None:  # signalled last, so it records the others' last words
-            processes.append(processes.pop(0))
+        problem = check_recording_arguments(args)
+        if problem is not None:
+            log.error("%s", problem)
+            return 2
+    recorder = [Supervised("recorder", record_cmd)] if record_cmd is not None else []
+    parts = [Supervised("robot-core", core_cmd), Supervised("server", server_cmd)]
+    try:
+        for part in recorder + parts:  # the recorder first, so it hears the others start
+            part.start()
+        parts += recorder  # and signalled last, so it records the others' last words
         host = "127.0.0.1" if args.host in ("0.0.0.0", "") else args.host
         url = f"http://{host}:{args.port}/"
 
         def give_up() -> bool:
-            return stop.is_set() or any(p.poll() is not None for p in processes)
+            return stop.is_set() or not all(part.running() for part in parts)
 
         if wait_http(f"{url}api/info", READY_TIMEOUT_S, give_up):
             log.info("remote ready: %s  (API docs: %sdocs) — Ctrl-C stops everything", url, url)
         while not stop.is_set():
-            for name, process in zip(names, processes, strict=True):
-                if process.poll() is not None:
-                    log.error("%s exited with %s: stopping", name, process.returncode)
-                    return 1
-            stop.wait(0.2)
+            for part in parts:
+                part.poll()
+            stop.wait(SUPERVISE_PERIOD_S)
         return 0
     finally:
-        stop_all(processes)
+        stop_all([part.process for part in parts if part.process is not None])

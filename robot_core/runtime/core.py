@@ -21,7 +21,7 @@ import numpy.typing as npt
 
 from robot_core.config import RobotConfig
 from robot_core.contact import foot_contacts
-from robot_core.errors import InvalidCommand, JointLimitViolation, UnreachableTarget
+from robot_core.errors import EStopLatched, InvalidCommand, JointLimitViolation, UnreachableTarget
 from robot_core.estimation import AttitudeEstimate, AttitudeFilter
 from robot_core.gait import (
     ZERO_TWIST,
@@ -52,6 +52,7 @@ from robot_core.messages import (
     TeleopCommand,
 )
 from robot_core.modes import (
+    ESTOP_LATCHED_REASON,
     ModeBehaviour,
     ModeInputs,
     ModeMachine,
@@ -200,21 +201,33 @@ class RobotCore:
         elif isinstance(command, SimBoxCommand):
             self._sim_box(command)
         elif isinstance(command, EStopCommand):
-            if not command.engaged and self.guard.verdict.faults:
-                raise InvalidCommand(f"cannot release the e-stop: {self.guard.verdict.reason}")
-            if command.engaged != self.modes.estop:
-                self.record_event("estop", self.modes.set_estop(command.engaged).text)
-                self._torque_policy()
-            if command.engaged:
-                self.teleop = None
+            self._estop(command.engaged)
         else:
             raise InvalidCommand(f"not a command: {type(command).__name__}")
 
+    def _estop(self, engaged: bool) -> None:
+        """Latch or release. A release stands the robot in the safe mode with teleop dropped
+        and a goal paused: motion restarts only on a new, explicit operator command."""
+        if not engaged and self.guard.verdict.faults:
+            raise InvalidCommand(f"cannot release the e-stop: {self.guard.verdict.reason}")
+        self.teleop = None
+        if engaged == self.modes.estop:
+            return
+        transition = self.modes.set_estop(engaged)
+        self.record_event("estop", transition.text)
+        self._torque_policy()
+        if not engaged and self.navigator.goal_xy is not None:
+            self.navigator.hold("after the e-stop: press R2 (mode 5) to resume")
+            self.record_event("goal", "goal paused by the e-stop: press R2 (mode 5) to resume")
+
     def _goal(self, command: GoalCommand) -> None:
         if command.cancel:
+            # Cancelling only ever makes the robot do less: allowed while latched.
             self.navigator.cancel()
             self.record_event("goal", "goal cancelled")
             return
+        if self.modes.estop:
+            raise EStopLatched(f"goal refused: {ESTOP_LATCHED_REASON}")
         if self.world is None:
             raise InvalidCommand("this robot has no depth camera, so no map to navigate in")
         self.navigator.set_goal(command.x_m, command.y_m, self.world.planning_map())
@@ -240,7 +253,7 @@ class RobotCore:
     def _teleop(self, command: TeleopCommand) -> None:
         twist = validate_teleop(command, self.config)
         if self.modes.estop:
-            raise InvalidCommand("e-stop is engaged: release it before driving")
+            raise EStopLatched(f"teleop refused: {ESTOP_LATCHED_REASON}")
         if self.guard.verdict.battery_low:
             raise InvalidCommand(self.guard.verdict.reason)
         accepted = accept(
@@ -405,7 +418,14 @@ class RobotCore:
             return self.teleop.twist
         if not self.teleop.twist.is_zero() and not self.deadman_tripped:
             self.deadman_tripped = True
-            self.record_event("deadman", f"teleop went stale at t={now:.3f} s: stopping")
+            # The measured gap makes a slow link visible (the console shows it as a warning).
+            gap_s = now - self.teleop.received_s
+            ttl_s = self.teleop.expires_s - self.teleop.received_s
+            self.record_event(
+                "deadman",
+                f"teleop went stale: no command for {gap_s:.2f} s (time-to-live {ttl_s:.2f} s), "
+                f"stopping at t={now:.3f} s",
+            )
         self.teleop = None
         return None
 
