@@ -103,6 +103,10 @@ def test_mode_by_number_or_button_is_published(
     ]
 
 
+def seq_of(command: TeleopCommand | EStopCommand) -> int:
+    return command.seq
+
+
 def test_teleop_and_estop_are_published_with_rising_sequence_numbers(
     client: TestClient, robot: Robot
 ) -> None:
@@ -115,7 +119,11 @@ def test_teleop_and_estop_are_published_with_rising_sequence_numbers(
     assert client.post("/api/robots/hexapod/estop").status_code == 202
     assert client.post("/api/robots/hexapod/estop/release").status_code == 202
     wait_for(lambda: len(robot.sink.commands) == 3, 3.0, "three commands")
-    teleop, engage, release = robot.sink.commands
+    # Zenoh orders samples per key, not across keys: pick the commands out by type, then
+    # check the order the server gave them (sequence numbers).
+    commands = robot.sink.commands
+    (teleop,) = [c for c in commands if isinstance(c, TeleopCommand)]
+    engage, release = sorted((c for c in commands if isinstance(c, EStopCommand)), key=seq_of)
     assert isinstance(teleop, TeleopCommand) and teleop.forward_m_s == 0.1 and teleop.ttl_s == 0.4
     assert isinstance(engage, EStopCommand) and engage.engaged
     assert isinstance(release, EStopCommand) and not release.engaged
