@@ -21,6 +21,7 @@ from robot_core.hardware import create_hardware
 from robot_core.messages import RobotState, TeleopCommand
 from robot_core.rotations import tilt_rad
 from robot_core.runtime.core import RobotCore
+from scenarios.registry import ScenarioOptions
 from sim.scenes import Scene
 
 
@@ -54,6 +55,12 @@ class Recorder:
     def max_tilt_deg(self, skip: int = 0) -> float:
         tilt = self.tilt_deg(skip)
         return float(tilt.max()) if tilt.size else math.nan
+
+
+def base_config(options: ScenarioOptions) -> RobotConfig:
+    """The robot configuration every scenario starts from (controls derive theirs from it)."""
+    del options  # one place for the scenario options to shape the robot (e.g. its sensors)
+    return RobotConfig()
 
 
 @contextmanager

@@ -23,23 +23,37 @@ from dataclasses import dataclass
 import numpy as np
 
 from robot_core.config import RobotConfig
-from robot_core.messages import Mode, ModeCommand, SimBoxCommand
+from robot_core.messages import Mode, ModeCommand, RobotState, SimBoxCommand
 from robot_core.rotations import tilt_rad
 from robot_core.runtime.core import RobotCore
-from scenarios.harness import Driver, Recorder, simulated_robot
+from scenarios.harness import Driver, Recorder, base_config, simulated_robot
 from scenarios.registry import (
+    ControlRun,
     Criterion,
     ScenarioOptions,
     ScenarioResult,
+    Sense,
     at_least,
     at_most,
     scenario,
 )
 from sim.scenes import Scene
-from sim.terrain import rock_platform_scene, stone_scene, tilt_platform_scene
+from sim.terrain import (
+    FRONT_FEET_X_M,
+    obstacle_box_scene,
+    rock_platform_scene,
+    step_down_scene,
+    stone_scene,
+    tilt_platform_scene,
+)
 
 TABLE_HEIGHT_M = 0.7
 WALK_SPEED = 0.08
+STEP_EDGE_AHEAD_M = 0.10
+"""The ``step-down`` scene's edge, ahead of the standing front feet."""
+OBSTACLE_DISTANCE_M = 1.5
+OBSTACLE_SIDE_M = 0.3
+"""The ``step-down`` scene's edge, ahead of the standing front feet."""
 
 
 def _min_link_z(core: RobotCore) -> float:
@@ -75,18 +89,31 @@ def _rf_touchdown_xy(config: RobotConfig, step: int) -> tuple[float, float]:
     raise RuntimeError("RF never landed")
 
 
-@scenario("fsr-stone", "mode 3: a stone under a foot stops that leg at the stone's height")
-def fsr_stone(options: ScenarioOptions) -> ScenarioResult:
-    config = RobotConfig()
+STONE_SIZE_M = (0.05, 0.05, 0.02)
+"""The scenario's stone: 5 × 5 × 2 cm, centred 4 mm behind RF's 2nd touchdown at WALK_SPEED."""
+LEVEL_DEG = 1.0
+"""Body tilt limit on the stone and the step. A 2 cm stone under one foot tilts a body that does
+not adapt by ≈ 3° (measured in mode 1: 2.3–3.0°), a 1 cm step by ≈ 1.3°; mode 3 exists to
+keep it level, so the limit is a third of the stone's uncompensated tilt."""
+LOAD_THRESHOLD_N = 0.2
+"""A foot carries load when its true contact force reaches the FSR's actuation force."""
+STEP_LOADED_SHARE = 0.95
+"""Share of stance leg-ticks past the step's edge in which the foot carries load (on the flat
+floor the gait's own load transfer gives 0.96)."""
+
+
+def _stone_run(
+    config: RobotConfig, seed: int, mode: Mode
+) -> tuple[dict[str, object], tuple[Criterion, ...]]:
     x, y = _rf_touchdown_xy(config, 2)
-    stone_h = 0.02
-    scene = stone_scene("fsr-stone", (x - 0.004, y), (0.05, 0.05, stone_h))
+    scene = stone_scene("fsr-stone", (x - 0.004, y), STONE_SIZE_M)
+    stone_h = STONE_SIZE_M[2]
     rec = Recorder()
     on_stone_foot_z: list[float] = []
     commanded_lift: list[float] = []
-    with simulated_robot(scene, options.seed, config) as core:
+    with simulated_robot(scene, seed, config) as core:
         driver = Driver(core, rec)
-        core.submit(ModeCommand(mode=int(Mode.SENSOR_TOUCH)))
+        core.submit(ModeCommand(mode=int(mode)))
         nominal_z = -config.stance.body_height_m
         for _ in range(round(6.0 / config.gait.period_s)):
             driver.drive(forward=WALK_SPEED)
@@ -96,48 +123,77 @@ def fsr_stone(options: ScenarioOptions) -> ScenarioResult:
             if on_top and core.gait.swing_tick[0] < 0:
                 on_stone_foot_z.append(float(rf[2]) - config.sim.foot_radius_m)
                 commanded_lift.append(float(core.gait.feet[0, 2] - nominal_z))
-        driver.for_seconds(0.5)
+            if len(on_stone_foot_z) >= 4:
+                break  # RF stands on the stone: stop there and stand
+        # Stand with RF on the stone; score the true loads and tilt of the last 0.5 s.
+        forces = []
+        for _ in range(round(1.5 / config.gait.period_s)):
+            driver.idle()
+            assert core.frame is not None
+            forces.append(core.frame.foot_force_n.copy())
+        rf_end = core.hardware.foot_positions_m()[0]  # type: ignore[attr-defined]
+    last = round(0.5 / config.gait.period_s)
+    load = np.mean(np.array(forces)[-last:], axis=0)
+    standing_tilt = float(rec.tilt_deg()[-last:].max())
     tilt = rec.max_tilt_deg()
-    stood = len(on_stone_foot_z) > 0
-    stone_top = float(np.median(on_stone_foot_z)) if stood else math.nan
-    lift = float(np.median(commanded_lift)) if stood else math.nan
-    metrics = {
-        "stone_height_m": stone_h,
-        "stone_xy_m": (round(x, 3), round(y, 3)),
-        "ticks_rf_on_stone": len(on_stone_foot_z),
-        "rf_sole_height_on_stone_m": round(stone_top, 4),
+    sole_end = float(rf_end[2]) - config.sim.foot_radius_m
+    stood = len(on_stone_foot_z) > 0 and abs(sole_end - stone_h) < 0.008
+    lift = float(np.median(commanded_lift)) if commanded_lift else math.nan
+    metrics: dict[str, object] = {
+        "stone_size_m": STONE_SIZE_M,
+        "stone_xy_m": (round(x - 0.004, 3), round(y, 3)),
+        "ticks_rf_on_stone_walking": len(on_stone_foot_z),
+        "rf_sole_height_standing_m": round(float(rf_end[2]) - config.sim.foot_radius_m, 4),
         "rf_commanded_lift_m": round(lift, 4),
-        "max_tilt_deg": round(tilt, 2),
+        "foot_loads_standing_n": [round(float(f), 2) for f in load],
+        "min_foot_load_standing_n": round(float(load.min()), 3),
+        "standing_tilt_deg": round(standing_tilt, 3),
+        "max_tilt_deg": round(tilt, 3),
         "collisions": sorted(rec.collisions),
     }
     criteria = (
         Criterion(
-            "the right front foot stood on the stone", stood, f"{len(on_stone_foot_z)} ticks"
+            "the right front foot stands on the stone (true sole height within 8 mm of its top)",
+            stood,
+            f"sole {metrics['rf_sole_height_standing_m']} m, stone top {stone_h} m",
         ),
-        at_most(
-            "the leg stopped at the stone's height (±8 mm)", abs(stone_top - stone_h), 0.008, "m"
+        at_least(
+            f"all six feet carry load standing on it (true force ≥ {LOAD_THRESHOLD_N} N)",
+            float(load.min()),
+            LOAD_THRESHOLD_N,
+            "N",
         ),
-        at_least("the leg was stopped early (commanded ≥ 1 cm above nominal)", lift, 0.01, "m"),
-        at_most("robot level within 5°", tilt, 5.0, "°"),
+        at_most(f"body level within {LEVEL_DEG:g}° throughout", tilt, LEVEL_DEG, "°"),
         Criterion(
             "no fall", not rec.fallen and not rec.collisions, f"contacts {sorted(rec.collisions)}"
         ),
     )
-    return ScenarioResult("fsr-stone", metrics, criteria)
+    return metrics, criteria
+
+
+@scenario("fsr-stone", "mode 3: a stone under a foot stops that leg at the stone's height")
+def fsr_stone(options: ScenarioOptions) -> ScenarioResult:
+    config = base_config(options)
+    metrics, criteria = _stone_run(config, options.seed, Mode.SENSOR_TOUCH)
+    control = ControlRun(
+        "mode 1 (no force sensing) onto the stone",
+        *_stone_run(config, options.seed, Mode.WALK),
+    )
+    return ScenarioResult("fsr-stone", metrics, criteria, (control,))
 
 
 # --- fsr-step-down --------------------------------------------------------------------------
 
 
-@scenario("fsr-step-down", "mode 3: the ground 1 cm lower ahead: legs extend, find it, walk on")
-def fsr_step_down(options: ScenarioOptions) -> ScenarioResult:
-    config = RobotConfig()
+def _step_run(config: RobotConfig, seed: int, mode: Mode, scene: Scene | str) -> dict[str, object]:
     rec = Recorder()
     extended = 0
     no_ground = 0
-    with simulated_robot("step-down", options.seed, config) as core:
+    beyond = loaded = 0
+    edge_x = FRONT_FEET_X_M + STEP_EDGE_AHEAD_M
+    with simulated_robot(scene, seed, config) as core:
         driver = Driver(core, rec)
-        core.submit(ModeCommand(mode=int(Mode.SENSOR_TOUCH)))
+        core.submit(ModeCommand(mode=int(mode)))
         start_x = core.state.pose_truth.x_m  # type: ignore[union-attr]
         for _ in range(round(10.0 / config.gait.period_s)):
             driver.drive(forward=WALK_SPEED)
@@ -145,26 +201,77 @@ def fsr_step_down(options: ScenarioOptions) -> ScenarioResult:
                 np.count_nonzero((core.gait.swing_tick >= 0) & (core.gait.moving_state == 1))
             )
             no_ground += len(core.gait.no_ground)
+            assert core.frame is not None
+            feet = core.hardware.foot_positions_m()  # type: ignore[attr-defined]
+            past = (core.gait.swing_tick < 0) & (feet[:, 0] > edge_x + 0.02)
+            beyond += int(past.sum())
+            loaded += int((past & (core.frame.foot_force_n >= LOAD_THRESHOLD_N)).sum())
         end = core.state
         feet_z = core.hardware.foot_positions_m()[:, 2] - config.sim.foot_radius_m  # type: ignore[attr-defined]
     moved = end.pose_truth.x_m - start_x  # type: ignore[union-attr]
-    front_down = float(min(feet_z[0], feet_z[3]))
-    metrics = {
+    return {
         "walked_m": round(moved, 3),
         "ticks_in_moving_state_1": extended,
         "no_ground_events": no_ground,
-        "front_feet_sole_height_m": round(front_down, 4),
-        "max_tilt_deg": round(rec.max_tilt_deg(), 2),
+        "stance_leg_ticks_past_edge": beyond,
+        "loaded_share_past_edge": round(loaded / beyond, 4) if beyond else math.nan,
+        "front_feet_sole_height_m": round(float(min(feet_z[0], feet_z[3])), 4),
+        "max_tilt_deg": round(rec.max_tilt_deg(), 3),
         "mode_status": end.mode_status,
     }
-    criteria = (
-        Criterion("legs extended (moving state 1)", extended > 0, f"{extended} leg-ticks"),
-        at_most("front feet found the lower ground (sole ≤ 3 mm above it)", front_down, 0.003, "m"),
-        Criterion("no false edge", no_ground == 0, f"{no_ground} no-ground events"),
-        at_least("walking went on past the step (≥ 0.5 m)", moved, 0.5, "m"),
-        at_most("robot level within 5°", rec.max_tilt_deg(), 5.0, "°"),
+
+
+def _step_criteria(m: dict[str, object]) -> tuple[Criterion, ...]:
+    share = float(m["loaded_share_past_edge"])  # type: ignore[arg-type]
+    return (
+        at_least(
+            f"stance feet past the edge touch the lower floor (true force ≥ {LOAD_THRESHOLD_N} N "
+            f"in ≥ {100 * STEP_LOADED_SHARE:g} % of leg-ticks)",
+            100 * share if math.isfinite(share) else 0.0,
+            100 * STEP_LOADED_SHARE,
+            "%",
+        ),
+        at_most(
+            "front feet on the lower ground at the end (sole ≤ 3 mm above it)",
+            float(m["front_feet_sole_height_m"]),  # type: ignore[arg-type]
+            0.003,
+            "m",
+        ),
+        Criterion(
+            "no false edge",
+            m["no_ground_events"] == 0,
+            f"{m['no_ground_events']} no-ground events",
+        ),
+        at_least("walking went on past the step (≥ 0.5 m)", float(m["walked_m"]), 0.5, "m"),  # type: ignore[arg-type]
+        at_most(
+            f"body level within {LEVEL_DEG:g}°",
+            float(m["max_tilt_deg"]),  # type: ignore[arg-type]
+            LEVEL_DEG,
+            "°",
+        ),
     )
-    return ScenarioResult("fsr-step-down", metrics, criteria)
+
+
+@scenario("fsr-step-down", "mode 3: the ground 1 cm lower ahead: legs extend, find it, walk on")
+def fsr_step_down(options: ScenarioOptions) -> ScenarioResult:
+    config = base_config(options)
+    step = step_down_scene(edge_ahead_m=STEP_EDGE_AHEAD_M)
+    metrics = _step_run(config, options.seed, Mode.SENSOR_TOUCH, step)
+    flat = _step_run(config, options.seed, Mode.SENSOR_TOUCH, "empty")
+    metrics["flat_floor_ticks_in_moving_state_1"] = flat["ticks_in_moving_state_1"]
+    criteria = (
+        *_step_criteria(metrics),
+        Criterion(
+            "on the flat floor (no step) mode 3 extends no leg",
+            flat["ticks_in_moving_state_1"] == 0,
+            f"{flat['ticks_in_moving_state_1']} leg-ticks in moving state 1 on the flat floor",
+        ),
+    )
+    control_m = _step_run(config, options.seed, Mode.WALK, step)
+    control = ControlRun(
+        "mode 1 (no force sensing) on the step", control_m, _step_criteria(control_m)
+    )
+    return ScenarioResult("fsr-step-down", metrics, criteria, (control,))
 
 
 # --- fsr-table-edge -------------------------------------------------------------------------
@@ -197,8 +304,7 @@ class EdgeRun:
     final_status: str
 
 
-def _edge_run(approach: Approach, seed: int, sensing: bool) -> EdgeRun:
-    config = RobotConfig()
+def _edge_run(config: RobotConfig, approach: Approach, seed: int, sensing: bool) -> EdgeRun:
     rec = Recorder()
     speed = (approach.forward * WALK_SPEED, approach.sideways * WALK_SPEED)
     min_z = math.inf
@@ -234,68 +340,82 @@ def _edge_run(approach: Approach, seed: int, sensing: bool) -> EdgeRun:
     )
 
 
+def _edge_criterion(r: EdgeRun, dip_limit_m: float) -> Criterion:
+    ok = r.stopped_at_edge and r.backed_off_m >= 0.01 and not r.fell
+    dip = r.lowest_part_below_table_top_m
+    return Criterion(
+        f"{r.approach}: stops, backs off, stays on the table",
+        ok and dip <= dip_limit_m,
+        f"stopped={r.stopped_at_edge}, backed {r.backed_off_m} m, lowest part "
+        f"{dip:.3f} m below the top (limit {dip_limit_m:.3f} m)",
+    )
+
+
 @scenario("fsr-table-edge", "mode 3 on a 0.7 m table, five approach directions; mode 1 falls")
 def fsr_table_edge(options: ScenarioOptions) -> ScenarioResult:
-    probe = RobotConfig().gait.probe_depth_m
-    runs = [_edge_run(a, options.seed, sensing=True) for a in APPROACHES]
-    control = _edge_run(APPROACHES[0], options.seed, sensing=False)
+    config = base_config(options)
+    probe = config.gait.probe_depth_m
+    runs = [_edge_run(config, a, options.seed, sensing=True) for a in APPROACHES]
+    control = _edge_run(config, APPROACHES[0], options.seed, sensing=False)
     # A probing foot dips over the edge by at most the probe depth; nothing else goes lower.
     dip_limit = probe + 0.015
-    criteria = []
-    for r in runs:
-        ok = r.stopped_at_edge and r.backed_off_m >= 0.01 and not r.fell
-        dip = r.lowest_part_below_table_top_m
-        criteria.append(
-            Criterion(
-                f"{r.approach}: stops, backs off, stays on the table",
-                ok and dip <= dip_limit,
-                f"stopped={r.stopped_at_edge}, backed {r.backed_off_m} m, lowest part "
-                f"{dip:.3f} m below the top (limit {dip_limit:.3f} m)",
-            )
-        )
-    criteria.append(
-        Criterion(
-            "control: mode 1 without sensors falls off",
-            control.fell,
-            f"lowest part {control.lowest_part_below_table_top_m} m below the top",
-        )
-    )
+    criteria = tuple(_edge_criterion(r, dip_limit) for r in runs)
     metrics = {
         "runs": [dataclasses.asdict(r) for r in runs],
-        "control": dataclasses.asdict(control),
         "table_height_m": TABLE_HEIGHT_M,
     }
-    return ScenarioResult("fsr-table-edge", metrics, tuple(criteria))
+    controls = (
+        ControlRun(
+            "mode 1 (no force sensing) walking forward to the edge",
+            dataclasses.asdict(control),
+            (_edge_criterion(control, dip_limit),),
+        ),
+    )
+    return ScenarioResult("fsr-table-edge", metrics, criteria, controls)
 
 
 # --- obstacle-stop ---------------------------------------------------------------------------
 
 
-@scenario("obstacle-stop", "mode 2 stops before a box (mode 4), walks on when it is removed")
-def obstacle_stop(options: ScenarioOptions) -> ScenarioResult:
-    config = RobotConfig()
+OBSTACLE_STOP_TOLERANCE_M = 0.15
+"""The robot comes to rest this close to the configured stop distance (corridor length)."""
+
+
+def _obstacle_run(
+    config: RobotConfig, seed: int, watching: bool
+) -> tuple[dict[str, object], tuple[Criterion, ...]]:
+    """Mode 2 (``watching``) or, as the control, mode 1 teleop at mode 2's speed, towards the
+    box; then the box is removed."""
+    scene = obstacle_box_scene(distance_m=OBSTACLE_DISTANCE_M, side_m=OBSTACLE_SIDE_M)
+    near_face_x = OBSTACLE_DISTANCE_M - OBSTACLE_SIDE_M / 2
+    stop_distance = config.obstacle_check.corridor.distance_m
+    speed = config.obstacle_check.speed_m_s
     rec = Recorder()
-    modes_seen: list[int] = []
-    with simulated_robot("obstacle-box", options.seed, config, camera=True) as core:
+    with simulated_robot(scene, seed, config, camera=watching) as core:
         driver = Driver(core, rec)
-        core.submit(ModeCommand(mode=int(Mode.OBSTACLE_CHECK)))
+
+        def tick() -> RobotState:
+            return driver.idle() if watching else driver.drive(forward=speed)
+
+        if watching:
+            core.submit(ModeCommand(mode=int(Mode.OBSTACLE_CHECK)))
         stopped_at = None
         for _ in range(round(25.0 / config.gait.period_s)):
-            state = driver.idle()
-            modes_seen.append(state.mode)
+            state = tick()
             if state.mode == int(Mode.OBSTACLE_STOP) and state.command.forward_m_s == 0.0:
                 stopped_at = state.pose_truth
                 break
+            if rec.collisions:
+                break  # walked into the box
         driver.for_seconds(1.0)
         held = core.state
         feet = core.hardware.foot_positions_m()  # type: ignore[attr-defined]
-        gap = float(1.5 - 0.15 - (feet[:, 0].max() + config.sim.foot_radius_m))
+        gap = float(near_face_x - (feet[:, 0].max() + config.sim.foot_radius_m))
         core.submit(SimBoxCommand(action="remove", name="obstacle"))
         t_removed = core.now_s
         resumed_at = None
         for _ in range(round(8.0 / config.gait.period_s)):
-            state = driver.idle()
-            modes_seen.append(state.mode)
+            state = tick()
             if (
                 resumed_at is None
                 and state.mode == int(Mode.OBSTACLE_CHECK)
@@ -303,10 +423,14 @@ def obstacle_stop(options: ScenarioOptions) -> ScenarioResult:
             ):
                 resumed_at = core.now_s
         end = core.state
-    walked_after = (end.pose_truth.x_m - held.pose_truth.x_m) if stopped_at else 0.0  # type: ignore[union-attr]
-    metrics = {
+    assert held.pose_truth is not None and end.pose_truth is not None
+    rest_distance = near_face_x - held.pose_truth.x_m
+    walked_after = (end.pose_truth.x_m - held.pose_truth.x_m) if stopped_at else 0.0
+    metrics: dict[str, object] = {
         "stopped": stopped_at is not None,
-        "stop_x_m": round(stopped_at.x_m, 3) if stopped_at else None,
+        "rest_x_m": round(held.pose_truth.x_m, 3),
+        "configured_stop_distance_m": stop_distance,
+        "body_centre_to_box_at_rest_m": round(rest_distance, 3),
         "gap_front_foot_to_box_m": round(gap, 3),
         "held_mode": held.mode,
         "resumed_after_removal_s": round(resumed_at - t_removed, 2) if resumed_at else None,
@@ -316,10 +440,16 @@ def obstacle_stop(options: ScenarioOptions) -> ScenarioResult:
     criteria = (
         Criterion(
             "mode 2 switched to mode 4 and stopped",
-            stopped_at is not None and held.mode == 4,
+            stopped_at is not None and held.mode == int(Mode.OBSTACLE_STOP),
             f"held mode {held.mode}, stopped={stopped_at is not None}",
         ),
-        at_least("stopped short of the box (gap ≥ 0.1 m)", gap, 0.1, "m"),
+        at_most(
+            f"came to rest within {OBSTACLE_STOP_TOLERANCE_M} m of the configured stop distance "
+            f"({stop_distance} m, body centre to the box's near face)",
+            abs(rest_distance - stop_distance),
+            OBSTACLE_STOP_TOLERANCE_M,
+            "m",
+        ),
         Criterion("no contact", not rec.collisions, f"contacts {sorted(rec.collisions) or 'none'}"),
         Criterion(
             "resumed in mode 2 after the box was removed",
@@ -328,14 +458,26 @@ def obstacle_stop(options: ScenarioOptions) -> ScenarioResult:
         ),
         at_least("walked on (≥ 0.2 m)", walked_after, 0.2, "m"),
     )
-    return ScenarioResult("obstacle-stop", metrics, criteria)
+    return metrics, criteria
+
+
+@scenario("obstacle-stop", "mode 2 stops before a box (mode 4), walks on when it is removed")
+def obstacle_stop(options: ScenarioOptions) -> ScenarioResult:
+    config = base_config(options)
+    metrics, criteria = _obstacle_run(config, options.seed, watching=True)
+    control = ControlRun(
+        "mode 1 at mode 2's speed into the box (no obstacle check)",
+        *_obstacle_run(config, options.seed, watching=False),
+    )
+    return ScenarioResult("obstacle-stop", metrics, criteria, (control,))
 
 
 # --- balance --------------------------------------------------------------------------------
 
 
-def _balance_run(scene: Scene, seconds: float, seed: int, balancing: bool) -> dict[str, float]:
-    config = RobotConfig()
+def _balance_run(
+    config: RobotConfig, scene: Scene, seconds: float, seed: int, balancing: bool
+) -> dict[str, float]:
     rec = Recorder()
     plate: list[float] = []
     with simulated_robot(scene, seed, config) as core:
@@ -357,32 +499,44 @@ def _balance_run(scene: Scene, seconds: float, seed: int, balancing: bool) -> di
     }
 
 
+BALANCE_LIMIT_DEG = 2.0
+
+
+def _balance_criterion(name: str, r: dict[str, float], platform_min_deg: float) -> Criterion:
+    return Criterion(
+        f"{name}: body within ±{BALANCE_LIMIT_DEG:g}° of level",
+        r["max_body_tilt_deg"] <= BALANCE_LIMIT_DEG
+        and r["max_platform_tilt_deg"] >= platform_min_deg
+        and not r["collisions"],
+        f"body ≤ {r['max_body_tilt_deg']}° while the platform reached "
+        f"{r['max_platform_tilt_deg']}° (≥ {platform_min_deg}° needed)",
+        r["max_body_tilt_deg"],
+        BALANCE_LIMIT_DEG,
+        Sense.AT_MOST,
+    )
+
+
 @scenario("balance", "mode 6 on a platform tilting to 10° and one rocking ±8°: body within 2°")
 def balance(options: ScenarioOptions) -> ScenarioResult:
+    config = base_config(options)
     scenes = {
-        "tilt pitch 10°": (tilt_platform_scene("balance-pitch", 0.0, 10.0, 1.0, 3.0), 8.0),
-        "tilt roll 10°": (tilt_platform_scene("balance-roll", 10.0, 0.0, 1.0, 3.0), 8.0),
-        "rock ±8° at 0.2 Hz": (rock_platform_scene("balance-rock", 0.0, 8.0, 0.2), 12.0),
+        "tilt pitch 10°": (tilt_platform_scene("balance-pitch", 0.0, 10.0, 1.0, 3.0), 8.0, 9.5),
+        "tilt roll 10°": (tilt_platform_scene("balance-roll", 10.0, 0.0, 1.0, 3.0), 8.0, 9.5),
+        "rock ±8° at 0.2 Hz": (rock_platform_scene("balance-rock", 0.0, 8.0, 0.2), 12.0, 7.5),
     }
-    results = {name: _balance_run(s, t, options.seed, True) for name, (s, t) in scenes.items()}
-    control = _balance_run(scenes["tilt pitch 10°"][0], 8.0, options.seed, False)
-    criteria = [
-        Criterion(
-            f"{name}: body within ±2° of level",
-            r["max_body_tilt_deg"] <= 2.0
-            and r["max_platform_tilt_deg"] >= 7.5
-            and not r["collisions"],
-            f"body ≤ {r['max_body_tilt_deg']}° while the platform reached "
-            f"{r['max_platform_tilt_deg']}°",
-        )
-        for name, r in results.items()
-    ]
-    criteria.append(
-        at_least(
-            "control without balancing tilts with the platform",
-            control["max_body_tilt_deg"],
-            7.5,
-            "°",
-        )
+    results = {
+        name: _balance_run(config, s, t, options.seed, True) for name, (s, t, _) in scenes.items()
+    }
+    criteria = tuple(
+        _balance_criterion(name, results[name], reach) for name, (_, _, reach) in scenes.items()
     )
-    return ScenarioResult("balance", {"runs": results, "control_mode_1": control}, tuple(criteria))
+    pitch, seconds, reach = scenes["tilt pitch 10°"]
+    control = _balance_run(config, pitch, seconds, options.seed, False)
+    controls = (
+        ControlRun(
+            "mode 1 (no balancing) on the pitch platform",
+            control,
+            (_balance_criterion("tilt pitch 10°", control, reach),),
+        ),
+    )
+    return ScenarioResult("balance", {"runs": results}, criteria, controls)

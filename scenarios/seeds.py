@@ -1,0 +1,260 @@
+"""Scenarios over many seeds: run them in parallel processes, summarise, print the table.
+
+``hexapod scenario NAME --seeds 0-19`` and ``hexapod scenario all --seeds 0-4 --markdown`` use
+this. Each (scenario, seed) run is one job in a process pool of up to the core count (every
+run builds its own PyBullet client, so runs share nothing). The summary of a scenario over its
+seeds is: the pass rate; for every criterion how many seeds met it and the median and worst
+(largest for ``≤``, smallest for ``≥``) measured value; for every control how many seeds it
+failed on (it must fail on all of them).
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import os
+import re
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from scenarios.registry import ScenarioOptions, Sense, run_scenario
+
+_RANGE = re.compile(r"^(\d+)(?:-(\d+))?$")
+
+
+def parse_seeds(text: str) -> tuple[int, ...]:
+    """``"0-19"``, ``"3"`` or ``"0,2,5-7"`` → the seeds, in order, without repeats."""
+    seeds: list[int] = []
+    for part in text.split(","):
+        m = _RANGE.match(part.strip())
+        if m is None:
+            raise ValueError(f"bad seed list {text!r}: {part!r} is not N or N-M (e.g. 0-19)")
+        lo = int(m.group(1))
+        hi = int(m.group(2)) if m.group(2) is not None else lo
+        if hi < lo:
+            raise ValueError(f"bad seed range {part!r} in {text!r}: the end is before the start")
+        seeds.extend(s for s in range(lo, hi + 1) if s not in seeds)
+    return tuple(seeds)
+
+
+def _run_one(job: tuple[str, int, bool]) -> dict[str, Any]:
+    name, seed, ideal = job
+    options = ScenarioOptions(seed=seed)
+    if ideal:
+        import dataclasses
+
+        options = dataclasses.replace(options, ideal_sensors=True)  # type: ignore[call-arg]
+    out = run_scenario(name, options).to_json()
+    out["seed"] = seed
+    return out
+
+
+def run_seeds(
+    names: Sequence[str],
+    seeds: Sequence[int],
+    workers: int | None = None,
+    ideal_sensors: bool = False,
+    on_result: Callable[[dict[str, Any]], None] | None = None,
+) -> dict[str, list[dict[str, Any]]]:
+    """Run every scenario of ``names`` on every seed; name → the runs' JSON, in seed order.
+    ``workers`` defaults to the core count; 1 runs in this process."""
+    jobs = [(n, s, ideal_sensors) for n in names for s in seeds]
+    n_workers = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
+    results: list[dict[str, Any]] = []
+    if n_workers == 1:
+        for job in jobs:
+            results.append(_run_one(job))
+            if on_result is not None:
+                on_result(results[-1])
+    else:
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(n_workers, mp_context=ctx) as pool:
+            for out in pool.map(_run_one, jobs):
+                results.append(out)
+                if on_result is not None:
+                    on_result(out)
+    grouped: dict[str, list[dict[str, Any]]] = {n: [] for n in names}
+    for out in results:
+        grouped[out["scenario"]].append(out)
+    return grouped
+
+
+@dataclass(frozen=True)
+class CriterionSummary:
+    name: str
+    passed: int
+    runs: int
+    median: float | None
+    worst: float | None
+    limit: float | None
+    sense: str | None
+
+
+@dataclass(frozen=True)
+class ControlSummary:
+    name: str
+    failed: int
+    runs: int
+
+
+@dataclass(frozen=True)
+class SeedSummary:
+    scenario: str
+    seeds: tuple[int, ...]
+    passed: int
+    criteria: tuple[CriterionSummary, ...]
+    controls: tuple[ControlSummary, ...]
+    metrics: dict[str, tuple[float, float, float]]
+    """Every numeric metric (flattened, dotted keys): (min, median, max) over the seeds."""
+
+    @property
+    def pass_rate(self) -> float:
+        return self.passed / len(self.seeds) if self.seeds else math.nan
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "scenario": self.scenario,
+            "seeds": list(self.seeds),
+            "passed": self.passed,
+            "pass_rate": round(self.pass_rate, 4),
+            "criteria": [c.__dict__ for c in self.criteria],
+            "controls": [c.__dict__ for c in self.controls],
+            "metrics_min_median_max": {k: list(v) for k, v in self.metrics.items()},
+        }
+
+
+def flatten_numbers(value: Any, prefix: str = "") -> dict[str, float]:
+    """The numeric leaves of a metrics tree (dicts and lists of dicts), dotted keys; booleans
+    count as 0/1, strings and lists of plain numbers (coordinates) are left out."""
+    out: dict[str, float] = {}
+    if isinstance(value, bool):
+        out[prefix] = float(value)
+    elif isinstance(value, int | float):
+        if math.isfinite(float(value)):
+            out[prefix] = float(value)
+    elif isinstance(value, dict):
+        for k, v in value.items():
+            out.update(flatten_numbers(v, f"{prefix}.{k}" if prefix else str(k)))
+    elif isinstance(value, list | tuple) and value and isinstance(value[0], dict):
+        for i, v in enumerate(value):
+            label = v.get("approach", v.get("name", i)) if isinstance(v, dict) else i
+            out.update(flatten_numbers(v, f"{prefix}[{label}]"))
+    return out
+
+
+def _worst(values: list[float], sense: str | None) -> float | None:
+    if not values or sense is None:
+        return None
+    return max(values) if sense == Sense.AT_MOST.value else min(values)
+
+
+def summarise(scenario: str, runs: Sequence[dict[str, Any]]) -> SeedSummary:
+    """Pass rate, criteria, controls and metric spreads of one scenario's seed runs."""
+    criteria: list[CriterionSummary] = []
+    names = [c["name"] for c in runs[0]["criteria"]] if runs else []
+    for i, name in enumerate(names):
+        cs = [r["criteria"][i] for r in runs if i < len(r["criteria"])]
+        values = [float(c["value"]) for c in cs if c.get("value") is not None]
+        finite = [v for v in values if math.isfinite(v)]
+        sense = cs[0].get("sense")
+        worst = _worst(values, sense)
+        criteria.append(
+            CriterionSummary(
+                name=name,
+                passed=sum(bool(c["passed"]) for c in cs),
+                runs=len(cs),
+                median=float(np.median(finite)) if finite else None,
+                worst=worst,
+                limit=cs[0].get("limit"),
+                sense=sense,
+            )
+        )
+    controls: list[ControlSummary] = []
+    for i, c in enumerate(runs[0]["controls"] if runs else []):
+        ran = [r["controls"][i] for r in runs if i < len(r["controls"])]
+        controls.append(ControlSummary(c["name"], sum(not x["passed"] for x in ran), len(ran)))
+    spread: dict[str, list[float]] = {}
+    for r in runs:
+        for k, v in flatten_numbers(r["metrics"]).items():
+            spread.setdefault(k, []).append(v)
+    metrics = {
+        k: (min(v), float(np.median(v)), max(v)) for k, v in spread.items() if len(v) == len(runs)
+    }
+    return SeedSummary(
+        scenario=scenario,
+        seeds=tuple(int(r["seed"]) for r in runs),
+        passed=sum(bool(r["passed"]) for r in runs),
+        criteria=tuple(criteria),
+        controls=tuple(controls),
+        metrics=metrics,
+    )
+
+
+def _fmt(x: float | None) -> str:
+    if x is None:
+        return "–"
+    if not math.isfinite(x):
+        return str(x)
+    return f"{x:.4g}"
+
+
+def format_text(summary: SeedSummary) -> str:
+    """The summary as plain text, for the terminal."""
+    n = len(summary.seeds)
+    lines = [
+        f"scenario {summary.scenario}: passed on {summary.passed}/{n} seeds "
+        f"({100 * summary.pass_rate:.0f} %), seeds {_seed_text(summary.seeds)}"
+    ]
+    for c in summary.criteria:
+        bound = f"{'≤' if c.sense == Sense.AT_MOST.value else '≥'} {_fmt(c.limit)}"
+        measured = f"median {_fmt(c.median)}, worst {_fmt(c.worst)} ({bound})" if c.sense else ""
+        lines.append(f"  [{c.passed}/{c.runs}] {c.name} {measured}".rstrip())
+    for k in summary.controls:
+        lines.append(f"  control {k.name}: failed the criteria on {k.failed}/{k.runs} seeds")
+    lines.append("  metrics (min / median / max):")
+    for key, (lo, med, hi) in summary.metrics.items():
+        lines.append(f"    {key}: {_fmt(lo)} / {_fmt(med)} / {_fmt(hi)}")
+    return "\n".join(lines)
+
+
+def _seed_text(seeds: Sequence[int]) -> str:
+    if seeds and list(seeds) == list(range(seeds[0], seeds[-1] + 1)):
+        return f"{seeds[0]}-{seeds[-1]}"
+    return ",".join(str(s) for s in seeds)
+
+
+def _md(text: str) -> str:
+    return text.replace("|", "\\|")
+
+
+def format_markdown(summaries: Sequence[SeedSummary]) -> str:
+    """One table per scenario: its criteria with pass count, median, worst and limit, then its
+    controls with the number of seeds each failed on."""
+    lines: list[str] = []
+    for s in summaries:
+        n = len(s.seeds)
+        lines.append(
+            f"### {s.scenario}: {s.passed}/{n} seeds passed ({100 * s.pass_rate:.0f} %), "
+            f"seeds {_seed_text(s.seeds)}"
+        )
+        lines.append("")
+        lines.append("| criterion | seeds met | median | worst | limit |")
+        lines.append("|---|---|---|---|---|")
+        for c in s.criteria:
+            bound = f"{'≤' if c.sense == Sense.AT_MOST.value else '≥'} {_fmt(c.limit)}"
+            lines.append(
+                f"| {_md(c.name)} | {c.passed}/{c.runs} | {_fmt(c.median)} | {_fmt(c.worst)} "
+                f"| {bound if c.sense else 'yes/no'} |"
+            )
+        for k in s.controls:
+            verdict = "fails on every seed" if k.failed == k.runs else "PASSED on some seeds"
+            lines.append(
+                f"| control **{_md(k.name)}** must fail | failed {k.failed}/{k.runs} "
+                f"| | | {verdict} |"
+            )
+        lines.append("")
+    return "\n".join(lines)
