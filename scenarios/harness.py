@@ -8,7 +8,7 @@ commands the bus would carry, and the recorder keeps what the score needs.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
@@ -86,10 +86,17 @@ def simulated_robot(
 class Driver:
     """Sends teleop the way the console does: a fresh command every tick, numbered."""
 
-    def __init__(self, core: RobotCore, recorder: Recorder) -> None:
+    def __init__(
+        self,
+        core: RobotCore,
+        recorder: Recorder,
+        on_tick: Callable[[RobotCore], None] | None = None,
+    ) -> None:
         self.core = core
         self.recorder = recorder
         self.seq = 0
+        self.on_tick = on_tick
+        """Called after every tick (e.g. to note the true camera pose of a depth frame)."""
 
     def drive(
         self, forward: float = 0.0, sideways: float = 0.0, yaw_rate: float = 0.0
@@ -111,6 +118,8 @@ class Driver:
     def idle(self) -> RobotState:
         state = self.core.tick()
         self.recorder.add(state)
+        if self.on_tick is not None:
+            self.on_tick(self.core)
         return state
 
     def for_seconds(self, seconds: float, **twist: float) -> RobotState:

@@ -4,18 +4,24 @@ The robot (mode 1, odometry poses) looks at the room, walks, turns a full circle
 sees it removed, and turns away. Scored on the simulator's ground truth:
 
 - agreement: tolerant IoU of occupied map cells with the true obstacle footprints. The camera
-  sees an obstacle's faces, never its inside, so the reference is the *visible* footprint —
-  true obstacle cells next to a cell the map holds as free — and a map cell within one cell
-  (0.05 m) of a true one counts as right (the issue's "one-cell tolerance");
+  sees an obstacle's faces, never its inside, so the reference is what the camera *could have
+  seen*: the true scene ray-cast from the true camera pose of every depth frame of the run
+  (:mod:`scenarios.visibility`; independent of the robot's map), the true obstacle cells
+  within one cell of such a return. A map cell within one cell (0.05 m) of a true one counts
+  as right (the "one-cell tolerance");
 - false obstacles: occupied cells farther than one cell from any true obstacle, as a share of
   the free area the map has seen;
 - removal: after a box is taken away, how long until none of its cells is occupied any more
   (the camera is looking at it when it goes);
 - memory: boxes that left the field of view keep their cells.
+
+Control: the same run with the camera mounted 10° off in yaw from where robot-core believes it
+is (a wrong camera pose): its map is rotated, so the agreement must fail.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -26,10 +32,12 @@ from robot_core.mapping import OCCUPANCY_GRID
 from robot_core.mapping.grid import CellState
 from robot_core.mapping.planning_map import inflate
 from robot_core.messages import SimBoxCommand
+from robot_core.perception.frames import RigidTransform
 from robot_core.runtime.core import RobotCore
 from scenarios.ground_truth_map import rasterise
-from scenarios.harness import Driver, Recorder, simulated_robot
+from scenarios.harness import Driver, Recorder, base_config, simulated_robot
 from scenarios.registry import (
+    ControlRun,
     Criterion,
     ScenarioOptions,
     ScenarioResult,
@@ -37,7 +45,9 @@ from scenarios.registry import (
     at_most,
     scenario,
 )
+from scenarios.visibility import CameraShot, seen_obstacle_cells
 from sim.scenes import Box, get_scene
+from sim.sensors import DEPTH_KEY
 
 SCENE = "room"
 REMOVED = "box_a"
@@ -64,9 +74,14 @@ def _in_view(core: RobotCore, box: Box) -> bool:
 
 
 def _agreement(
-    occupied: npt.NDArray[np.bool_], free: npt.NDArray[np.bool_], truth: npt.NDArray[np.bool_]
+    occupied: npt.NDArray[np.bool_],
+    free: npt.NDArray[np.bool_],
+    truth: npt.NDArray[np.bool_],
+    seen: npt.NDArray[np.bool_],
 ) -> dict[str, float]:
-    visible = truth & inflate(free, 1)
+    """IoU over the true obstacle cells the camera could have seen (``seen``: cells of true
+    returns), one-cell tolerance both ways; false obstacles against the map's seen free area."""
+    visible = truth & inflate(seen, 1)
     near_map = inflate(occupied, 1)
     near_truth = inflate(truth, 1)
     tp = int(np.count_nonzero(visible & near_map))
@@ -82,14 +97,45 @@ def _agreement(
     }
 
 
-@scenario("mapping", "room mapping: IoU with true obstacles, false cells, removal, memory")
-def mapping(options: ScenarioOptions) -> ScenarioResult:
+IOU_LIMIT = 0.8
+FALSE_SHARE_LIMIT_PCT = 1.0
+CLEAR_LIMIT_S = 2.0
+KEPT_LIMIT = 0.9
+WRONG_CAMERA_YAW_DEG = 10.0
+REFERENCE_DECIMATION = 4
+"""Every 4th pixel ray of the reference: 0.75° apart, 4.6 cm at the 3.5 m range (< a cell)."""
+
+
+def _mapping_run(
+    options: ScenarioOptions, camera_yaw_error_deg: float = 0.0
+) -> tuple[dict[str, object], tuple[Criterion, ...]]:
     scene = get_scene(SCENE)
     boxes = {b.name: b for b in scene.boxes}
+    config = base_config(options)
+    believed = config.perception.camera
+    r, pt, y = believed.mount_rpy_rad
+    real_camera = dataclasses.replace(
+        believed, mount_rpy_rad=(r, pt, y + math.radians(camera_yaw_error_deg))
+    )
     rec = Recorder()
-    with simulated_robot(SCENE, options.seed, camera=True) as core:
+    shots: list[CameraShot] = []
+
+    def shoot(core: RobotCore) -> None:
+        frame = core.frame
+        if frame is None or DEPTH_KEY not in frame.extras or frame.ground_truth is None:
+            return
+        t = core.state.pose_truth
+        assert t is not None
+        T_world_body = RigidTransform.from_xyz_rpy(
+            (t.x_m, t.y_m, t.z_m), (t.roll_rad, t.pitch_rad, t.yaw_rad)
+        )
+        shots.append(CameraShot(frame.stamp_s, T_world_body @ real_camera.T_body_camera()))
+
+    with simulated_robot(
+        SCENE, options.seed, config, camera=True, camera_config=real_camera
+    ) as core:
         assert core.world is not None
-        driver = Driver(core, rec)
+        driver = Driver(core, rec, on_tick=shoot)
         rec.add(core.state)
         driver.for_seconds(1.0)
         driver.for_seconds(5.0, forward=0.08)
@@ -126,15 +172,24 @@ def mapping(options: ScenarioOptions) -> ScenarioResult:
             before = seen_after_turn & inflate(_cells_of(box), 1)
             if before.any():
                 kept[name] = float(np.count_nonzero(occupied & before) / np.count_nonzero(before))
-        truth = rasterise(
-            [b for b in scene.boxes if b.name != REMOVED], OCCUPANCY_GRID, BAND_M, False
-        )
-        scores = _agreement(occupied, free, truth)
-        if options.plot_path is not None:
+        if options.plot_path is not None and camera_yaw_error_deg == 0.0:
             _plot(options.plot_path, core, states)
         frames, bad = core.world.frames, core.world.bad_frames
+    standing = tuple(b for b in scene.boxes if b.name != REMOVED)
+    seen, rays = seen_obstacle_cells(
+        (
+            (scene.boxes, [s for s in shots if s.stamp_s < t_removed]),
+            (standing, [s for s in shots if s.stamp_s >= t_removed]),
+        ),
+        real_camera,
+        OCCUPANCY_GRID,
+        BAND_M,
+        REFERENCE_DECIMATION,
+    )
+    truth = rasterise(standing, OCCUPANCY_GRID, BAND_M, False)
+    scores = _agreement(occupied, free, truth, seen)
     kept_min = min(kept.values()) if kept else 0.0
-    metrics = {
+    metrics: dict[str, object] = {
         **{k: round(v, 4) for k, v in scores.items()},
         "removed_box": REMOVED,
         "removed_box_cells_seen": occupied_before,
@@ -142,30 +197,48 @@ def mapping(options: ScenarioOptions) -> ScenarioResult:
         "boxes_out_of_view_kept_share": {k: round(v, 3) for k, v in kept.items()},
         "depth_frames": frames,
         "bad_frames": bad,
-        "pose_source": "odometry",
-        "note": "IoU over the visible footprint with a one-cell (0.05 m) tolerance",
+        "reference_shots": len(shots),
+        "reference_rays": rays,
+        "pose_source": config.map_pose_source,
+        "camera_yaw_error_deg": camera_yaw_error_deg,
+        "note": "IoU over the true cells the camera could have seen, one-cell (0.05 m) tolerance",
     }
     criteria = (
         at_least(
-            "map agrees with true obstacles: tolerant IoU ≥ 0.8", scores["iou_tolerant"], 0.8, ""
+            f"map agrees with true obstacles: tolerant IoU ≥ {IOU_LIMIT}",
+            scores["iou_tolerant"],
+            IOU_LIMIT,
+            "",
         ),
         at_most(
-            "false obstacle cells ≤ 1 % of seen free area",
+            f"false obstacle cells ≤ {FALSE_SHARE_LIMIT_PCT:g} % of seen free area",
             100 * scores["false_obstacle_share"],
-            1.0,
+            FALSE_SHARE_LIMIT_PCT,
             "%",
         ),
         Criterion(
             "the removed box had been mapped", occupied_before > 0, f"{occupied_before} cells"
         ),
-        at_most("removed box clears within 2 s", cleared_after, 2.0, "s"),
+        at_most(
+            f"removed box clears within {CLEAR_LIMIT_S:g} s", cleared_after, CLEAR_LIMIT_S, "s"
+        ),
         Criterion(
             "boxes out of view stay in the map",
-            bool(kept) and kept_min >= 0.9,
+            bool(kept) and kept_min >= KEPT_LIMIT,
             f"share of their cells kept: {kept or 'no box out of view'}",
         ),
     )
-    return ScenarioResult("mapping", metrics, criteria)
+    return metrics, criteria
+
+
+@scenario("mapping", "room mapping: IoU with true obstacles, false cells, removal, memory")
+def mapping(options: ScenarioOptions) -> ScenarioResult:
+    metrics, criteria = _mapping_run(options)
+    control = ControlRun(
+        f"camera pose wrong by {WRONG_CAMERA_YAW_DEG:g}° of yaw (robot-core assumes the mount)",
+        *_mapping_run(options, WRONG_CAMERA_YAW_DEG),
+    )
+    return ScenarioResult("mapping", metrics, criteria, (control,))
 
 
 def _plot(path: Path, core: RobotCore, states: npt.NDArray[np.uint8]) -> None:

@@ -8,7 +8,15 @@
 
 Everything goes through the same commands the console sends (mode, goal, sim box), with the
 depth camera, mapping, D* Lite and the follower running in robot-core as in the demo.
-Scored on the simulator's ground truth.
+Scored on the simulator's ground truth. The length yardstick is a true lower bound
+(:mod:`scenarios.reference_path`): the shortest path from the start to where the robot really
+ended, around the scene's true boxes grown only by the body's clearance (half the body plate's
+width), never the planner's margin; ``walked / reference ≥ 1`` by construction.
+
+Controls: ``planning-open`` without the planner (no goal: the robot must not get there by
+itself); ``planning-static`` and ``planning-dynamic`` with a straight-line walker (mode 1 teleop
+steering at the goal on odometry, no map) that must hit the box; ``planning-unreachable`` with
+the gate open from the start, where "no path" must not be reported and the robot must go.
 """
 
 from __future__ import annotations
@@ -19,12 +27,14 @@ from pathlib import Path
 
 import numpy as np
 
+from robot_core.config import RobotConfig
 from robot_core.messages import GoalCommand, ModeCommand, SimBoxCommand
 from robot_core.navigation import NavState
 from robot_core.runtime.core import RobotCore
-from scenarios.ground_truth_map import shortest_length_m
-from scenarios.harness import Driver, Recorder, simulated_robot
+from scenarios.harness import Driver, Recorder, base_config, simulated_robot
+from scenarios.reference_path import lower_bound_length_m
 from scenarios.registry import (
+    ControlRun,
     Criterion,
     ScenarioOptions,
     ScenarioResult,
@@ -36,8 +46,14 @@ from sim.scenes import Box, get_scene
 from sim.terrain import planning_box
 
 GOAL_TOLERANCE_M = 0.2
+"""The goal counts as reached when the true body centre ends this close to it."""
 LENGTH_RATIO_LIMIT = 1.3
 TIMEOUT_S = 90.0
+STILL_WINDOW_S = 5.0
+STILL_LIMIT_M = 0.02
+"""planning-unreachable: true displacement over the window after "no path"."""
+STRAIGHT_GAIN = 1.5
+"""Straight-line walker: yaw rate (rad/s) per rad of heading error to the goal."""
 
 
 @dataclass
@@ -81,27 +97,38 @@ def _start(core: RobotCore, driver: Driver, goal: tuple[float, float]) -> None:
     core.submit(GoalCommand(x_m=goal[0], y_m=goal[1]))
 
 
+def body_clearance_m() -> float:
+    """The least distance the body centre keeps from anything it does not touch: half the body
+    plate's width (legs and feet only add to it)."""
+    return RobotConfig().body.width_m / 2
+
+
 def _score(
-    name: str,
     run: Run,
     boxes: tuple[Box, ...],
     goal: tuple[float, float],
     reached: bool,
     extra: dict[str, object],
     extra_criteria: tuple[Criterion, ...] = (),
-) -> ScenarioResult:
+) -> tuple[dict[str, object], tuple[Criterion, ...]]:
     truth = np.array(run.rec.truth_xyz)[:, :2]
     walked = float(np.sum(np.linalg.norm(np.diff(truth, axis=0), axis=1)))
     start = (float(truth[0, 0]), float(truth[0, 1]))
-    shortest = shortest_length_m(boxes, start, goal)
+    end = (float(truth[-1, 0]), float(truth[-1, 1]))
+    clearance = body_clearance_m()
+    to_end = lower_bound_length_m(boxes, clearance, start, end)
+    to_goal = lower_bound_length_m(boxes, clearance, start, goal)
     final_error = float(np.linalg.norm(truth[-1] - np.array(goal)))
-    ratio = walked / shortest if math.isfinite(shortest) and shortest > 0 else math.inf
-    metrics = {
+    ratio = walked / to_end if math.isfinite(to_end) and to_end > 0.05 else math.inf
+    metrics: dict[str, object] = {
         "goal_xy_m": goal,
+        "goal_tolerance_m": GOAL_TOLERANCE_M,
         "reached": reached,
         "final_distance_to_goal_m": round(final_error, 3),
         "walked_length_m": round(walked, 3),
-        "shortest_collision_free_length_m": round(shortest, 3),
+        "body_clearance_m": clearance,
+        "lower_bound_to_end_m": round(to_end, 3),
+        "lower_bound_to_goal_m": round(to_goal, 3),
         "length_ratio": round(ratio, 3),
         "collisions": sorted(run.rec.collisions),
         "replans": extra.pop("replans", None),
@@ -110,16 +137,55 @@ def _score(
         **extra,
     }
     criteria = (
-        at_most("goal reached within 0.2 m", final_error, GOAL_TOLERANCE_M, "m"),
+        at_most(
+            f"goal reached: true end within {GOAL_TOLERANCE_M} m",
+            final_error,
+            GOAL_TOLERANCE_M,
+            "m",
+        ),
         Criterion(
             "zero collisions",
             not run.rec.collisions and not run.rec.fallen,
             f"non-foot contacts: {sorted(run.rec.collisions) or 'none'}",
         ),
-        at_most("walked ≤ 1.3 × shortest collision-free length", ratio, LENGTH_RATIO_LIMIT, "×"),
+        at_most(
+            f"walked ≤ {LENGTH_RATIO_LIMIT} × the lower bound (shortest path to the true end, "
+            f"boxes grown by the body's {clearance:.3f} m clearance)",
+            ratio,
+            LENGTH_RATIO_LIMIT,
+            "×",
+        ),
         *extra_criteria,
     )
-    return ScenarioResult(name, metrics, criteria)
+    return metrics, criteria
+
+
+def _straight_walk(
+    core: RobotCore,
+    driver: Driver,
+    run: Run,
+    goal: tuple[float, float],
+    timeout_s: float,
+    on_tick: object = None,
+) -> bool:
+    """The control walker: mode 1 teleop steering straight at the goal on odometry (no map,
+    no planner) until within the goal tolerance, a collision, or the timeout."""
+    gait = core.config.gait
+    for _ in range(round(timeout_s / gait.period_s)):
+        if callable(on_tick):
+            on_tick(core)
+        pose = core.state.pose_odom
+        dx, dy = goal[0] - pose.x_m, goal[1] - pose.y_m
+        if math.hypot(dx, dy) <= GOAL_TOLERANCE_M / 2:
+            return True
+        err = math.remainder(math.atan2(dy, dx) - pose.yaw_rad, 2 * math.pi)
+        yaw = max(-gait.max_yaw_rate_rad_s, min(gait.max_yaw_rate_rad_s, STRAIGHT_GAIN * err))
+        forward = gait.max_forward_m_s * max(0.0, math.cos(err))
+        driver.drive(forward=forward, yaw_rate=yaw)
+        run.sample(core)
+        if run.rec.collisions:
+            return False
+    return False
 
 
 def _plot(
@@ -134,19 +200,23 @@ def _plot(
     )
 
 
-def _planning_scenario(
-    name: str,
+def _planning_run(
     scene: str,
     goal: tuple[float, float],
     options: ScenarioOptions,
-    drop_box: bool = False,
-) -> ScenarioResult:
+    drop_box: bool,
+    planner: bool,
+) -> tuple[dict[str, object], tuple[Criterion, ...]]:
+    """One run: mode 5 with the planner (``planner``), or the straight-line control walker;
+    the dropped box, if any, falls 5 s after the goal is given."""
     run = Run()
     dropped: list[Box] = []
-    with simulated_robot(scene, options.seed, camera=True) as core:
+    config = base_config(options)
+    with simulated_robot(scene, options.seed, config, camera=planner) as core:
         driver = Driver(core, run.rec)
         run.rec.add(core.state)
-        _start(core, driver, goal)
+        if planner:
+            _start(core, driver, goal)
         t_goal = core.now_s
 
         def maybe_drop(c: RobotCore) -> None:
@@ -164,13 +234,17 @@ def _planning_scenario(
                 )
                 dropped.append(box)
 
-        reached = _walk_to_goal(core, driver, run, goal, TIMEOUT_S, maybe_drop)
+        if planner:
+            reached = _walk_to_goal(core, driver, run, goal, TIMEOUT_S, maybe_drop)
+        else:
+            reached = _straight_walk(core, driver, run, goal, TIMEOUT_S, maybe_drop)
         driver.for_seconds(0.5)
         nav = core.navigator
         extra: dict[str, object] = {"replans": nav.replans, "route_changes": nav.route_changes}
         if drop_box:
             extra["box_dropped_at_xy_m"] = dropped[0].center_m[:2] if dropped else None
-        _plot(options.plot_path, core, run, goal, name)
+        if planner:
+            _plot(options.plot_path, core, run, goal, scene)
     boxes = (*get_scene(scene).boxes, *dropped)
     more: tuple[Criterion, ...] = ()
     if drop_box:
@@ -179,7 +253,41 @@ def _planning_scenario(
                 "at least one replan that changes the route", float(nav.route_changes), 1.0, ""
             ),
         )
-    return _score(name, run, boxes, goal, reached, extra, more)
+    return _score(run, boxes, goal, reached, extra, more)
+
+
+def _standing_control(
+    scene: str, goal: tuple[float, float], options: ScenarioOptions, seconds: float
+) -> tuple[dict[str, object], tuple[Criterion, ...]]:
+    """The planner switched off: no goal reaches the robot; it stands for ``seconds``."""
+    run = Run()
+    with simulated_robot(scene, options.seed, base_config(options)) as core:
+        driver = Driver(core, run.rec)
+        run.rec.add(core.state)
+        driver.for_seconds(seconds)
+    return _score(run, get_scene(scene).boxes, goal, False, {})
+
+
+def _planning_scenario(
+    name: str,
+    scene: str,
+    goal: tuple[float, float],
+    options: ScenarioOptions,
+    drop_box: bool = False,
+) -> ScenarioResult:
+    metrics, criteria = _planning_run(scene, goal, options, drop_box, planner=True)
+    if drop_box or get_scene(scene).boxes:
+        control = ControlRun(
+            "straight-line walker (mode 1 steering at the goal on odometry, no map or planner)",
+            *_planning_run(scene, goal, options, drop_box, planner=False),
+        )
+    else:
+        seconds = float(metrics["sim_seconds"])  # type: ignore[arg-type]
+        control = ControlRun(
+            "planner off (no goal given): stands for as long as the run took",
+            *_standing_control(scene, goal, options, seconds),
+        )
+    return ScenarioResult(name, metrics, criteria, (control,))
 
 
 @scenario("planning-open", "mode 5 to a goal with nothing in between (thesis 4.3, test 1)")
@@ -199,15 +307,16 @@ def planning_dynamic(options: ScenarioOptions) -> ScenarioResult:
     )
 
 
-@scenario(
-    "planning-unreachable", "goal walled off: 'no path' within one cycle, stop; gate removed: go"
-)
-def planning_unreachable(options: ScenarioOptions) -> ScenarioResult:
+def _unreachable_run(
+    options: ScenarioOptions, gate_open: bool
+) -> tuple[dict[str, object], tuple[Criterion, ...]]:
     goal = (2.2, 0.0)
     run = Run()
-    with simulated_robot("planning-pen", options.seed, camera=True) as core:
+    with simulated_robot("planning-pen", options.seed, base_config(options), camera=True) as core:
         driver = Driver(core, run.rec)
         run.rec.add(core.state)
+        if gate_open:
+            core.submit(SimBoxCommand(action="remove", name="gate"))
         # Look around once (mode 1, in place) so the map holds the whole pen.
         turn_rate = 0.5
         driver.for_seconds(2 * math.pi / turn_rate, yaw_rate=turn_rate)
@@ -215,31 +324,58 @@ def planning_unreachable(options: ScenarioOptions) -> ScenarioResult:
         core.submit(ModeCommand(mode=5))
         core.submit(GoalCommand(x_m=goal[0], y_m=goal[1]))
         t_goal = core.now_s
+        cycle_s = 1.0 / core.navigator.config.replan_rate_hz
         no_path_at = None
-        for _ in range(round(2.0 / core.config.gait.period_s)):
+        at_no_path = core.state.pose_truth
+        # Wait up to two cycles for "no path", then watch the robot for the window after it.
+        window_end = math.inf
+        for _ in range(round((2 * cycle_s + STILL_WINDOW_S) / core.config.gait.period_s) + 1):
             driver.idle()
             run.sample(core)
             if core.navigator.state is NavState.NO_PATH and no_path_at is None:
                 no_path_at = core.now_s
-        truth_before = core.state.pose_truth
-        stopped = core.state.command.forward_m_s == 0.0
-        cycle_s = 1.0 / core.navigator.config.replan_rate_hz
+                at_no_path = core.state.pose_truth
+                window_end = no_path_at + STILL_WINDOW_S
+            if core.now_s >= window_end:
+                break
+        after = core.state.pose_truth
+        assert at_no_path is not None and after is not None
+        still_m = math.hypot(after.x_m - at_no_path.x_m, after.y_m - at_no_path.y_m)
+        watched_s = core.now_s - (no_path_at if no_path_at is not None else t_goal)
         # Open the gate, as the console's "remove box" tool does.
-        core.submit(SimBoxCommand(action="remove", name="gate"))
+        if not gate_open:
+            core.submit(SimBoxCommand(action="remove", name="gate"))
         reached = _walk_to_goal(core, driver, run, goal, TIMEOUT_S)
         driver.for_seconds(0.5)
         _plot(options.plot_path, core, run, goal, "planning-unreachable")
         nav = core.navigator
         extra: dict[str, object] = {"replans": nav.replans, "route_changes": nav.route_changes}
     latency = (no_path_at - t_goal) if no_path_at is not None else math.inf
-    assert truth_before is not None
     extra["no_path_after_s"] = round(latency, 3)
     extra["planning_cycle_s"] = cycle_s
+    extra["displacement_after_no_path_m"] = round(still_m, 4)
+    extra["watched_after_no_path_s"] = round(watched_s, 3)
     boxes = tuple(b for b in get_scene("planning-pen").boxes if b.name != "gate")
     more = (
         at_most("'no path' within one planning cycle", latency, cycle_s + 0.025 + 1e-9, "s"),
-        Criterion(
-            "robot stopped while there was no path", stopped, f"forward command 0: {stopped}"
+        at_most(
+            f"stood still after 'no path': true displacement over {STILL_WINDOW_S:g} s "
+            f"≤ {100 * STILL_LIMIT_M:g} cm",
+            still_m if no_path_at is not None else math.inf,
+            STILL_LIMIT_M,
+            "m",
         ),
     )
-    return _score("planning-unreachable", run, boxes, goal, reached, extra, more)
+    return _score(run, boxes, goal, reached, extra, more)
+
+
+@scenario(
+    "planning-unreachable", "goal walled off: 'no path' within one cycle, stop; gate removed: go"
+)
+def planning_unreachable(options: ScenarioOptions) -> ScenarioResult:
+    metrics, criteria = _unreachable_run(options, gate_open=False)
+    control = ControlRun(
+        "gate open from the start: 'no path' must not be reported, the robot must go",
+        *_unreachable_run(options, gate_open=True),
+    )
+    return ScenarioResult("planning-unreachable", metrics, criteria, (control,))

@@ -1,0 +1,107 @@
+"""What the camera could have seen: the true scene ray-cast from the true camera poses of a run.
+
+The mapping scenario's reference for its IoU. Each depth frame of the run is replayed as a
+fan of rays (the camera's own pixel rays, every ``decimation``-th row and column) from the
+camera's *true* pose (the simulator's body pose times the mount) into a fresh PyBullet world of
+the true boxes — the scene as it stood when the frame was taken (a box removed during the run
+is absent from the frames after its removal). A ray's first hit counts when it is a return the
+camera gives (depth between its minimum and maximum range) and lies in the mapping's height
+band; the cells of those hits, on the occupancy grid, are what the camera could have seen of
+the obstacles. The robot's map, poses and floor fit play no part.
+
+PyBullet's ``rayTestBatch`` silently drops rays beyond ``MAX_RAYS_PER_BATCH`` (16,384) in one
+call, so the rays go in chunks of that size.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+import pybullet as p
+
+from robot_core.mapping import GridSpec
+from robot_core.perception import CameraConfig, depth_to_points
+from robot_core.perception.frames import RigidTransform
+from sim.scenes import Box, Scene
+from sim.world import SimWorld
+
+FloatArray = npt.NDArray[np.float64]
+
+MAX_RAYS_PER_BATCH = 16_384
+"""PyBullet's ``MAX_RAY_INTERSECTION_BATCH_SIZE``: a larger batch loses the rays beyond it."""
+
+
+@dataclass(frozen=True)
+class CameraShot:
+    """One depth frame of a run: its sim time and the camera's true pose."""
+
+    stamp_s: float
+    T_world_camera: RigidTransform
+
+
+def pixel_rays(camera: CameraConfig, decimation: int) -> FloatArray:
+    """Ray directions (N, 3) in the optical frame, scaled to unit depth (z = 1), of every
+    ``decimation``-th pixel: the projection robot-core's point cloud uses."""
+    ones = np.ones((camera.height_px, camera.width_px), dtype=np.float32)
+    return depth_to_points(ones, camera.intrinsics, decimation)
+
+
+def cast_rays(
+    client_id: int, origins: FloatArray, ends: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """First hits of the rays ``origins[i] → ends[i]`` (world frame): (hit fraction (N,), hit
+    position (N, 3)); fraction 1 and NaN where nothing was hit. Chunked to the batch limit."""
+    n = origins.shape[0]
+    fraction = np.ones(n)
+    position = np.full((n, 3), np.nan)
+    for lo in range(0, n, MAX_RAYS_PER_BATCH):
+        hi = min(n, lo + MAX_RAYS_PER_BATCH)
+        results = p.rayTestBatch(
+            origins[lo:hi].tolist(), ends[lo:hi].tolist(), physicsClientId=client_id
+        )
+        if len(results) != hi - lo:
+            raise RuntimeError(f"rayTestBatch returned {len(results)} results for {hi - lo} rays")
+        for k, (uid, _link, frac, pos, _normal) in enumerate(results):
+            if uid >= 0:
+                fraction[lo + k] = frac
+                position[lo + k] = pos
+    return fraction, position
+
+
+def seen_obstacle_cells(
+    epochs: Sequence[tuple[tuple[Box, ...], Sequence[CameraShot]]],
+    camera: CameraConfig,
+    grid: GridSpec,
+    band_m: tuple[float, float],
+    decimation: int,
+) -> tuple[npt.NDArray[np.bool_], int]:
+    """Cells (``[ix, iy]``) of ``grid`` holding a true obstacle return that one of the shots
+    could have given, and the number of rays cast. ``epochs``: the boxes standing and the shots
+    taken while they stood."""
+    rays = pixel_rays(camera, decimation)
+    n = grid.size_cells
+    seen = np.zeros(n * n, dtype=bool)
+    cast = 0
+    for boxes, shots in epochs:
+        if not shots:
+            continue
+        cid = p.connect(p.DIRECT)
+        try:
+            SimWorld(cid, Scene("visibility", boxes=boxes), floor_friction=1.0).build()
+            for shot in shots:
+                T = shot.T_world_camera
+                ends = T.apply(rays * camera.max_range_m)
+                origins = np.broadcast_to(T.t, ends.shape).copy()
+                fraction, hit = cast_rays(cid, origins, ends)
+                cast += ends.shape[0]
+                depth = fraction * camera.max_range_m
+                ok = (fraction < 1.0) & (depth >= camera.min_range_m)
+                ok &= (hit[:, 2] >= band_m[0]) & (hit[:, 2] <= band_m[1])
+                cells, inside = grid.world_to_cell(hit[ok, :2])
+                seen[grid.flat_index(cells[inside])] = True
+        finally:
+            p.disconnect(cid)
+    return seen.reshape(n, n), cast
