@@ -47,7 +47,6 @@ from scenarios.registry import (
 )
 from scenarios.visibility import CameraShot, seen_obstacle_cells
 from sim.scenes import Box, get_scene
-from sim.sensors import DEPTH_KEY
 
 SCENE = "room"
 REMOVED = "box_a"
@@ -122,7 +121,7 @@ def _mapping_run(
 
     def shoot(core: RobotCore) -> None:
         frame = core.frame
-        if frame is None or DEPTH_KEY not in frame.extras or frame.ground_truth is None:
+        if frame is None or frame.depth is None or frame.ground_truth is None:
             return
         t = core.state.pose_truth
         assert t is not None

@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from robot_core.config import RobotConfig
+from robot_core.mapping import PLANNING_GRID
 from robot_core.messages import GoalCommand, ModeCommand, SimBoxCommand
 from robot_core.navigation import NavState
 from robot_core.runtime.core import RobotCore
@@ -47,7 +48,9 @@ from sim.terrain import planning_box
 
 GOAL_TOLERANCE_M = 0.2
 """The goal counts as reached when the true body centre ends this close to it."""
-LENGTH_RATIO_LIMIT = 1.3
+FOLLOW_ALLOWANCE = 1.05
+"""The walk may be this much longer than the ideal walk (the shortest path at the planner's
+margin): the follower's corner cutting, the gait's sway, the stops to turn."""
 TIMEOUT_S = 90.0
 STILL_WINDOW_S = 5.0
 STILL_LIMIT_M = 0.02
@@ -103,6 +106,12 @@ def body_clearance_m() -> float:
     return RobotConfig().body.width_m / 2
 
 
+def planner_margin_m() -> float:
+    """The clearance the planner keeps from a box's edge: its margin cells plus the cell the
+    edge falls in (an obstacle anywhere in a planning cell blocks the whole cell)."""
+    return (RobotConfig().perception.mapping.margin_cells + 1) * PLANNING_GRID.resolution_m
+
+
 def _score(
     run: Run,
     boxes: tuple[Box, ...],
@@ -110,16 +119,26 @@ def _score(
     reached: bool,
     extra: dict[str, object],
     extra_criteria: tuple[Criterion, ...] = (),
+    learned_at: int = 0,
 ) -> tuple[dict[str, object], tuple[Criterion, ...]]:
+    """Score a run. ``learned_at``: the sample from which the planner could know every box
+    (a box dropped later): the ideal walk is the walk until then plus the shortest path at the
+    planner's margin from there."""
     truth = np.array(run.rec.truth_xyz)[:, :2]
-    walked = float(np.sum(np.linalg.norm(np.diff(truth, axis=0), axis=1)))
+    steps = np.linalg.norm(np.diff(truth, axis=0), axis=1)
+    walked = float(np.sum(steps))
     start = (float(truth[0, 0]), float(truth[0, 1]))
     end = (float(truth[-1, 0]), float(truth[-1, 1]))
     clearance = body_clearance_m()
     to_end = lower_bound_length_m(boxes, clearance, start, end)
     to_goal = lower_bound_length_m(boxes, clearance, start, goal)
+    known = (float(truth[learned_at, 0]), float(truth[learned_at, 1]))
+    ideal = float(np.sum(steps[:learned_at])) + lower_bound_length_m(
+        boxes, planner_margin_m(), known, end
+    )
     final_error = float(np.linalg.norm(truth[-1] - np.array(goal)))
     ratio = walked / to_end if math.isfinite(to_end) and to_end > 0.05 else math.inf
+    limit = FOLLOW_ALLOWANCE * ideal / to_end if math.isfinite(ideal) and to_end > 0.05 else 1.0
     metrics: dict[str, object] = {
         "goal_xy_m": goal,
         "goal_tolerance_m": GOAL_TOLERANCE_M,
@@ -129,7 +148,9 @@ def _score(
         "body_clearance_m": clearance,
         "lower_bound_to_end_m": round(to_end, 3),
         "lower_bound_to_goal_m": round(to_goal, 3),
+        "ideal_at_planner_margin_m": round(ideal, 3),
         "length_ratio": round(ratio, 3),
+        "length_ratio_limit": round(limit, 3),
         "collisions": sorted(run.rec.collisions),
         "replans": extra.pop("replans", None),
         "route_changes": extra.pop("route_changes", None),
@@ -149,10 +170,11 @@ def _score(
             f"non-foot contacts: {sorted(run.rec.collisions) or 'none'}",
         ),
         at_most(
-            f"walked ≤ {LENGTH_RATIO_LIMIT} × the lower bound (shortest path to the true end, "
-            f"boxes grown by the body's {clearance:.3f} m clearance)",
+            f"walked / lower bound (true boxes grown by the body's {clearance:.4g} m) ≤ "
+            f"{FOLLOW_ALLOWANCE} × ideal / lower bound (ideal: shortest path at the planner's "
+            f"{planner_margin_m():.2g} m margin)",
             ratio,
-            LENGTH_RATIO_LIMIT,
+            limit,
             "×",
         ),
         *extra_criteria,
@@ -211,6 +233,7 @@ def _planning_run(
     the dropped box, if any, falls 5 s after the goal is given."""
     run = Run()
     dropped: list[Box] = []
+    drop_sample: list[int] = []
     config = base_config(options)
     with simulated_robot(scene, options.seed, config, camera=planner) as core:
         driver = Driver(core, run.rec)
@@ -221,6 +244,7 @@ def _planning_run(
 
         def maybe_drop(c: RobotCore) -> None:
             if drop_box and not dropped and c.now_s - t_goal >= 5.0:
+                drop_sample.append(len(run.rec.truth_xyz) - 1)
                 # 1.3 m ahead of the robot, on its way: beyond the camera's blind near field.
                 p = c.state.pose_truth
                 assert p is not None
@@ -253,7 +277,7 @@ def _planning_run(
                 "at least one replan that changes the route", float(nav.route_changes), 1.0, ""
             ),
         )
-    return _score(run, boxes, goal, reached, extra, more)
+    return _score(run, boxes, goal, reached, extra, more, drop_sample[0] if drop_sample else 0)
 
 
 def _standing_control(

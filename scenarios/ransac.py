@@ -43,9 +43,17 @@ from robot_core.perception import (
     depth_to_points,
     fit_floor_ransac,
     fit_floor_ransop,
+    fit_plane_lsq,
     sample_success_probability,
 )
-from scenarios.registry import Criterion, ScenarioOptions, ScenarioResult, at_least, scenario
+from scenarios.registry import (
+    ControlRun,
+    Criterion,
+    ScenarioOptions,
+    ScenarioResult,
+    at_least,
+    scenario,
+)
 from sim.camera import DepthCamera
 from sim.scenes import WALL, Box, Scene, block
 from sim.world import SimWorld
@@ -168,17 +176,61 @@ def render_scene(scene: Scene, camera: CameraConfig, body_height_m: float) -> Fl
 
 
 def level_cloud(
-    depth_m: FloatArray, camera: CameraConfig, body_height_m: float, decimation: int
+    depth_m: FloatArray,
+    camera: CameraConfig,
+    body_height_m: float,
+    decimation: int,
+    attitude_rp_rad: tuple[float, float] = (0.0, 0.0),
 ) -> FloatArray:
-    """The decimated cloud (N, 3) in the level frame, as the mapping pipeline builds it."""
+    """The decimated cloud (N, 3) in the level frame robot-core believes in, as the mapping
+    pipeline builds it: through the configured mount, the configured stance height and the
+    estimated attitude (roll, pitch) ``attitude_rp_rad``."""
     pts = depth_to_points(depth_m, camera.intrinsics, decimation, camera.max_range_m)
-    T_level_camera = BodyPose(z_m=body_height_m).T_level_body() @ camera.T_body_camera()
+    pose = BodyPose(z_m=body_height_m, roll_rad=attitude_rp_rad[0], pitch_rad=attitude_rp_rad[1])
+    T_level_camera = pose.T_level_body() @ camera.T_body_camera()
     return T_level_camera.apply(pts)
+
+
+def true_floor_in_estimated_level(
+    body_height_m: float, attitude_rp_rad: tuple[float, float]
+) -> Plane:
+    """The true floor (the body stands level at ``body_height_m``) seen in the level frame of
+    an attitude estimate (roll, pitch): tilted by the estimate's error."""
+    T = BodyPose(
+        z_m=body_height_m, roll_rad=attitude_rp_rad[0], pitch_rad=attitude_rp_rad[1]
+    ).T_level_body()
+    # true level → body (level, height h): p_body = p − h·z; body → estimated level: T.
+    t = T.t - T.R @ np.array([0.0, 0.0, body_height_m])
+    return TRUE_FLOOR.transformed(T.R, t)
+
+
+ATTITUDE_SETTLE_S = 2.0
+"""How long the robot stands before its attitude estimate is read for the RANSOP prior."""
+
+
+def estimated_attitude_error(seed: int) -> tuple[float, float]:
+    """(roll, pitch) error (rad) of robot-core's own attitude estimate, on the simulated robot
+    standing on the flat floor for ``ATTITUDE_SETTLE_S``: estimate minus truth."""
+    from scenarios.harness import simulated_robot
+
+    config = RobotConfig()
+    with simulated_robot("empty", seed, config) as core:
+        for _ in range(round(ATTITUDE_SETTLE_S / config.gait.period_s)):
+            core.tick()
+        roll, pitch, _ = core.attitude.rpy_rad
+        truth = core.state.pose_truth
+    assert truth is not None
+    return roll - truth.roll_rad, pitch - truth.pitch_rad
 
 
 # -- one cell -----------------------------------------------------------------------------------
 
 FitFn = Callable[[FloatArray, np.random.Generator], PlaneFit | NoFloor]
+
+
+ROBOT_PRIOR = Plane.horizontal(0.0)
+"""RANSOP's prior as robot-core's mapping pipeline gives it: the floor z = 0 of the level frame
+it believes in (configured mount and stance height, estimated attitude) — not the true plane."""
 
 
 def fit_function(key: str) -> FitFn:
@@ -187,7 +239,16 @@ def fit_function(key: str) -> FitFn:
         ransac_cfg = RansacConfig()
         return lambda pts, rng: fit_floor_ransac(pts, ransac_cfg, rng)
     ransop_cfg = RansopConfig(sample_sets=RANSOP_SETS[key])
-    return lambda pts, rng: fit_floor_ransop(pts, TRUE_FLOOR, ransop_cfg, rng)
+    return lambda pts, rng: fit_floor_ransop(pts, ROBOT_PRIOR, ransop_cfg, rng)
+
+
+def least_squares_fit(points: FloatArray, rng: np.random.Generator) -> PlaneFit | NoFloor:
+    """The control's fit: one least-squares plane through every point (no robust estimation)."""
+    del rng
+    if points.shape[0] < 3:
+        return NoFloor("fewer than 3 points")
+    plane = fit_plane_lsq(points, np.array([0.0, 0.0, 1.0]))
+    return PlaneFit(plane, points.shape[0], points.shape[0], "ransac")
 
 
 def plane_error(plane: Plane, truth: Plane = TRUE_FLOOR) -> tuple[float, float]:
@@ -232,7 +293,13 @@ class CellResult:
         }
 
 
-def run_cell(points: FloatArray, fit: FitFn, runs: int, seed: tuple[int, ...]) -> CellResult:
+def run_cell(
+    points: FloatArray,
+    fit: FitFn,
+    runs: int,
+    seed: tuple[int, ...],
+    truth: Plane = TRUE_FLOOR,
+) -> CellResult:
     """``runs`` timed fits, run ``k`` with ``np.random.default_rng((*seed, k))``."""
     fit(points, np.random.default_rng((*seed, runs)))  # warm-up, untimed
     ok = near = wrong = none = 0
@@ -249,7 +316,7 @@ def run_cell(points: FloatArray, fit: FitFn, runs: int, seed: tuple[int, ...]) -
             continue
         if first is None:
             first = result.plane
-        angle, offset = plane_error(result.plane)
+        angle, offset = plane_error(result.plane, truth)
         angles.append(angle)
         if is_success(angle, offset):
             ok += 1
@@ -269,17 +336,23 @@ class SceneCloud:
 
     scene_id: int
     points: FloatArray
+    truth: Plane = TRUE_FLOOR
+    """The true floor in the cloud's frame."""
 
     @property
     def floor_share(self) -> float:
         """Fraction of the cloud on the true floor: Eq. 2.4's ``p``."""
         if self.points.shape[0] == 0:
             return 0.0
-        return float(np.mean(np.abs(self.points[:, 2]) < FLOOR_BAND_M))
+        return float(np.mean(np.abs(self.truth.signed_distance(self.points)) < FLOOR_BAND_M))
 
 
 def table_rows(
-    clouds: list[SceneCloud], runs: int, seed: int, condition_index: int
+    clouds: list[SceneCloud],
+    runs: int,
+    seed: int,
+    condition_index: int,
+    fit_for: Callable[[str], FitFn] = fit_function,
 ) -> tuple[list[dict[str, Any]], dict[tuple[int, str], CellResult]]:
     """JSON rows (one per scene) of the table, and the raw cells."""
     rows: list[dict[str, Any]] = []
@@ -289,9 +362,10 @@ def table_rows(
         for a_index, (key, _) in enumerate(ALGORITHMS):
             cell = run_cell(
                 cloud.points,
-                fit_function(key),
+                fit_for(key),
                 runs,
                 (seed, condition_index, cloud.scene_id, a_index),
+                cloud.truth,
             )
             raw[(cloud.scene_id, key)] = cell
             out = cell.to_json()
@@ -366,7 +440,7 @@ def plot_clouds(
         for c, cloud in enumerate(clouds[name]):
             ax = axes[r][c]
             pts = cloud.points
-            floor = np.abs(pts[:, 2]) < FLOOR_BAND_M
+            floor = np.abs(cloud.truth.signed_distance(pts)) < FLOOR_BAND_M
             ax.scatter(pts[~floor, 0], pts[~floor, 2], s=2, c="0.45", label="obstacles")
             ax.scatter(pts[floor, 0], pts[floor, 2], s=2, c="tab:blue", label="true floor")
             xs = np.array([0.0, 3.6])
@@ -396,10 +470,75 @@ NOTE = (
     "(the thesis: 240×240 → 48×48), each fit on at most 2304 random points (48×48). Each scene "
     "is rendered once (PyBullet TinyRenderer, exact depth, body level at stance height); each "
     "cell is `runs` fits with different RNG seeds; times are wall-clock per fit on this machine "
-    "(median). Fits run raw (no plausibility gate); RANSOP's prior is the true floor, as the "
-    "mount and a level IMU give it. 'thesis_conditions' is V-REP's perfect cloud (returns from "
-    "0.05 m); 'robot_camera' is our Xtion's 0.8-3.5 m range, which hides the near floor."
+    "(median). Fits run raw (no plausibility gate). The cloud goes into the level frame "
+    "robot-core believes in: the configured camera mount and stance height and robot-core's "
+    "own attitude estimate (read off the simulated robot standing on the flat floor for 2 s), "
+    "so RANSOP's prior (z = 0 of that frame, as the mapping pipeline gives it) is tilted by "
+    "the estimate's error; success is judged against the true floor in that frame. "
+    "'thesis_conditions' is V-REP's perfect cloud (returns from 0.05 m); 'robot_camera' is our "
+    "Xtion's 0.8-3.5 m range, which hides the near floor."
 )
+
+THESIS_CONDITIONS = (
+    "Assumed thesis conditions (4.1): V-REP's perfect cloud, i.e. exact depth with returns "
+    "from 0.05 m to 3.5 m; 240×240 decimated 5× (ours: 320×240 → 64×48, fits on ≤ 2304 "
+    "points); the robot standing level at stance height; Table 4.1's RANSOP (45 sample sets "
+    "of 3 points, 50 validation points) and Table 4.2's RANSAC (40 points, 10 iterations, "
+    "0.05 m threshold, 20 nearby; four planes as 4.1 Test 3 settled on); 100 runs a cell. The "
+    "thesis does not say how it judged success, how it built its three scenes (we built ours "
+    "from its words: a wall; a few objects with a fair amount of floor; clutter close to the "
+    "robot with little floor), nor what prior RANSOP used."
+)
+
+
+def wilson_lower_pct(successes: float, runs: int, z: float = 1.96) -> float:
+    """The lower end (%) of the 95 % Wilson interval of a success rate measured in ``runs``
+    trials: the lowest true rate the thesis's ``successes``/``runs`` is compatible with."""
+    p_hat = successes / runs
+    denom = 1 + z * z / runs
+    centre = p_hat + z * z / (2 * runs)
+    spread = z * math.sqrt(p_hat * (1 - p_hat) / runs + z * z / (4 * runs * runs))
+    return 100.0 * (centre - spread) / denom
+
+
+THESIS_RUNS = 100
+RANSAC_SCENE_3_PCT = 90.0
+"""The thesis gives no rate for RANSAC on scene 3, only that four planes 'corrected' it."""
+
+
+def cell_limit(scene_id: int, key: str) -> tuple[float, str]:
+    """The success rate (%) a cell must reach, and where the figure comes from."""
+    thesis = THESIS[(scene_id, key)].success_pct
+    if thesis is not None:
+        bound = wilson_lower_pct(thesis * THESIS_RUNS / 100.0, THESIS_RUNS)
+        return bound, f"thesis {thesis:g} % of 100 runs (95 % lower bound {bound:.1f} %)"
+    if key == "ransop1000":
+        base = THESIS[(scene_id, "ransop45")].success_pct
+        assert base is not None
+        bound = wilson_lower_pct(base * THESIS_RUNS / 100.0, THESIS_RUNS)
+        return bound, (
+            f"not run by the thesis; at least RANSOP-45's {base:g} % (lower bound {bound:.1f} %): "
+            "more sample sets cannot do worse"
+        )
+    return RANSAC_SCENE_3_PCT, "thesis: no rate, four planes 'corrected' it (read as ≥ 90 %)"
+
+
+def cell_criteria(raw: dict[tuple[int, str], CellResult]) -> tuple[Criterion, ...]:
+    """One criterion per (scene, algorithm) cell under the thesis conditions."""
+    out = []
+    for sid in SCENES:
+        for key, label in ALGORITHMS:
+            cell = raw[(sid, key)]
+            limit, source = cell_limit(sid, key)
+            out.append(
+                at_least(
+                    f"{label} on scene {sid}: success ≥ {limit:.1f} % ({source})",
+                    100.0 * cell.successes / cell.runs,
+                    limit,
+                    "%",
+                )
+            )
+    return tuple(out)
 
 
 @scenario("ransac", "thesis 4.1: RANSAC vs RANSOP-45/-1000 on three scenes, success % and ms")
@@ -410,6 +549,8 @@ def ransac(options: ScenarioOptions) -> ScenarioResult:
         raise ValueError("runs must be >= 1")
     t_start = time.perf_counter()
     body_height_m = RobotConfig().stance.body_height_m
+    attitude = estimated_attitude_error(options.seed)
+    truth = true_floor_in_estimated_level(body_height_m, attitude)
     robot_camera = CameraConfig()
     cameras = {
         "thesis_conditions": dataclasses.replace(robot_camera, min_range_m=THESIS_MIN_RANGE_M),
@@ -421,8 +562,13 @@ def ransac(options: ScenarioOptions) -> ScenarioResult:
             SceneCloud(
                 sid,
                 level_cloud(
-                    render_scene(scene, camera, body_height_m), camera, body_height_m, DECIMATION
+                    render_scene(scene, camera, body_height_m),
+                    camera,
+                    body_height_m,
+                    DECIMATION,
+                    attitude,
                 ),
+                truth,
             )
             for sid, scene in SCENES.items()
         ]
@@ -442,8 +588,10 @@ def ransac(options: ScenarioOptions) -> ScenarioResult:
 
     metrics: dict[str, Any] = {
         "note": NOTE,
+        "thesis_conditions_assumed": THESIS_CONDITIONS,
         "runs_per_cell": runs,
         "success_definition": {"max_angle_deg": MAX_ANGLE_DEG, "max_offset_m": MAX_OFFSET_M},
+        "attitude_estimate_error_deg": [round(math.degrees(a), 4) for a in attitude],
         "failure_kinds": (
             f"near_misses: within {NEAR_ANGLE_DEG:.0f}° and {NEAR_OFFSET_M:.2f} m (the mapping "
             "gate would keep them); wrong_planes: beyond that (a wall, a box top, a tilted mix); "
@@ -461,42 +609,19 @@ def ransac(options: ScenarioOptions) -> ScenarioResult:
         "table_text": format_table(tables, runs),
         "elapsed_s": round(elapsed, 2),
     }
-    main = raw["thesis_conditions"]
-    every_cell = all(
-        len(rows) == len(SCENES) and all(len(r["cells"]) == len(ALGORITHMS) for r in rows)
-        for rows in tables.values()
+    criteria = cell_criteria(raw["thesis_conditions"])
+    # Control: no robust estimation, one least-squares plane through the whole cloud.
+    _, lsq_raw = table_rows(
+        clouds["thesis_conditions"], 1, options.seed, 0, lambda key: least_squares_fit
     )
-    all_timed = all(
-        cell.runs == runs and all(t > 0.0 for t in cell.times_ms)
-        for cells in raw.values()
-        for cell in cells.values()
-    )
-    criteria: list[Criterion] = [
-        Criterion(
-            "every cell reported and timed",
-            every_cell and all_timed,
-            f"{len(SCENES)} scenes × {len(ALGORITHMS)} algorithms × {len(tables)} conditions, "
-            f"{runs} timed runs each",
-        ),
-    ]
-    for sid in (1, 2):
-        for key, label in (("ransac", "RANSAC"), ("ransop1000", "RANSOP-1000")):
-            cell = main[(sid, key)]
-            criteria.append(
-                at_least(
-                    f"{label} succeeds ≥ 90 % on scene {sid} (thesis conditions)",
-                    100.0 * cell.successes / cell.runs,
-                    90.0,
-                    "%",
-                )
-            )
-    criteria.append(
-        at_least(
-            "RANSOP-1000 succeeds ≥ 90 % on scene 3 (thesis conditions; thesis 99 %)",
-            100.0 * main[(3, "ransop1000")].successes / main[(3, "ransop1000")].runs,
-            90.0,
-            "%",
-        )
+    control = ControlRun(
+        "least-squares plane through every point (no robust fit) in every cell",
+        {
+            "success_pct": {
+                f"scene {sid}": 100.0 * lsq_raw[(sid, "ransac")].successes for sid in SCENES
+            }
+        },
+        cell_criteria(lsq_raw),
     )
     log.info("ransac scenario: %d runs a cell in %.1f s", runs, elapsed)
-    return ScenarioResult("ransac", metrics, tuple(criteria))
+    return ScenarioResult("ransac", metrics, criteria, (control,))
