@@ -208,13 +208,13 @@ ATTITUDE_SETTLE_S = 2.0
 """How long the robot stands before its attitude estimate is read for the RANSOP prior."""
 
 
-def estimated_attitude_error(seed: int) -> tuple[float, float]:
+def estimated_attitude_error(seed: int, ideal_sensors: bool = False) -> tuple[float, float]:
     """(roll, pitch) error (rad) of robot-core's own attitude estimate, on the simulated robot
     standing on the flat floor for ``ATTITUDE_SETTLE_S``: estimate minus truth."""
     from scenarios.harness import simulated_robot
 
     config = RobotConfig()
-    with simulated_robot("empty", seed, config) as core:
+    with simulated_robot("empty", seed, config, ideal_sensors=ideal_sensors) as core:
         for _ in range(round(ATTITUDE_SETTLE_S / config.gait.period_s)):
             core.tick()
         roll, pitch, _ = core.attitude.rpy_rad
@@ -549,7 +549,7 @@ def ransac(options: ScenarioOptions) -> ScenarioResult:
         raise ValueError("runs must be >= 1")
     t_start = time.perf_counter()
     body_height_m = RobotConfig().stance.body_height_m
-    attitude = estimated_attitude_error(options.seed)
+    attitude = estimated_attitude_error(options.seed, options.ideal_sensors)
     truth = true_floor_in_estimated_level(body_height_m, attitude)
     robot_camera = CameraConfig()
     cameras = {

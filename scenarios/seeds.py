@@ -43,12 +43,7 @@ def parse_seeds(text: str) -> tuple[int, ...]:
 
 def _run_one(job: tuple[str, int, bool]) -> dict[str, Any]:
     name, seed, ideal = job
-    options = ScenarioOptions(seed=seed)
-    if ideal:
-        import dataclasses
-
-        options = dataclasses.replace(options, ideal_sensors=True)  # type: ignore[call-arg]
-    out = run_scenario(name, options).to_json()
+    out = run_scenario(name, ScenarioOptions(seed=seed, ideal_sensors=ideal)).to_json()
     out["seed"] = seed
     return out
 
