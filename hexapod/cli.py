@@ -13,6 +13,10 @@ from scenarios.registry import ScenarioOptions, run_scenario, scenario_names
 
 def _cmd_scenario(args: argparse.Namespace) -> int:
     names = scenario_names()
+    if args.seeds is not None or args.name == "all":
+        from hexapod.scenario_seeds import run_seed_table
+
+        return run_seed_table(args, names)
     if args.name not in names:
         print(f"unknown scenario {args.name!r}; known: {', '.join(names)}", file=sys.stderr)
         return 2
@@ -84,9 +88,18 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("scenario", help="run a headless, scored scenario")
-    p.add_argument("name", help="scenario name (hexapod scenario --list)")
+    p.add_argument("name", help="scenario name (hexapod scenarios lists them), or all")
     p.add_argument("--json", action="store_true", help="print metrics as JSON")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--seeds",
+        metavar="LIST",
+        help="run these seeds (e.g. 0-19 or 0,3,5-7) in parallel and summarise them",
+    )
+    p.add_argument("--workers", type=int, help="parallel processes for --seeds (default: cores)")
+    p.add_argument(
+        "--markdown", action="store_true", help="with --seeds: print the docs/scenarios.md table"
+    )
     p.add_argument("--plot", metavar="FILE.png", help="write a figure of the run")
     p.add_argument(
         "--ideal-sensors",

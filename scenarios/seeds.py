@@ -14,6 +14,7 @@ import math
 import multiprocessing
 import os
 import re
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -43,8 +44,11 @@ def parse_seeds(text: str) -> tuple[int, ...]:
 
 def _run_one(job: tuple[str, int, bool]) -> dict[str, Any]:
     name, seed, ideal = job
+    t0 = time.perf_counter()
     out = run_scenario(name, ScenarioOptions(seed=seed, ideal_sensors=ideal)).to_json()
     out["seed"] = seed
+    out["ideal_sensors"] = ideal
+    out["wall_s"] = round(time.perf_counter() - t0, 2)
     return out
 
 

@@ -1,0 +1,57 @@
+"""``hexapod scenario NAME|all --seeds LIST``: many seeds in parallel, summarised."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+from scenarios.seeds import (
+    format_markdown,
+    format_text,
+    parse_seeds,
+    run_seeds,
+    summarise,
+)
+
+
+def run_seed_table(args: argparse.Namespace, names: dict[str, str]) -> int:
+    """Run the seeds of one scenario (or all), print the summary (text, JSON or Markdown);
+    exit 0 only when every scenario passed on every seed."""
+    chosen = list(names) if args.name == "all" else [args.name]
+    if args.name != "all" and args.name not in names:
+        print(f"unknown scenario {args.name!r}; known: {', '.join(names)}", file=sys.stderr)
+        return 2
+    try:
+        seeds = parse_seeds(args.seeds if args.seeds is not None else str(args.seed))
+    except ValueError as exc:
+        print(str(exc), file=sys.stderr)
+        return 2
+    if args.workers is not None and args.workers < 1:
+        print(f"--workers must be ≥ 1, not {args.workers}", file=sys.stderr)
+        return 2
+
+    def progress(out: dict[str, Any]) -> None:
+        verdict = "passed" if out["passed"] else "FAILED"
+        print(
+            f"{out['scenario']} seed {out['seed']}: {verdict} ({out['wall_s']} s)",
+            file=sys.stderr,
+            flush=True,
+        )
+
+    grouped = run_seeds(
+        chosen,
+        seeds,
+        workers=args.workers,
+        ideal_sensors=getattr(args, "ideal_sensors", False),
+        on_result=progress,
+    )
+    summaries = [summarise(name, runs) for name, runs in grouped.items()]
+    if args.json:
+        print(json.dumps({"summaries": [s.to_json() for s in summaries], "runs": grouped}))
+    elif args.markdown:
+        print(format_markdown(summaries))
+    else:
+        print("\n\n".join(format_text(s) for s in summaries))
+    return 0 if all(s.passed == len(s.seeds) for s in summaries) else 1
