@@ -101,8 +101,9 @@ FALSE_SHARE_LIMIT_PCT = 1.0
 CLEAR_LIMIT_S = 2.0
 KEPT_LIMIT = 0.9
 WRONG_CAMERA_YAW_DEG = 10.0
-REFERENCE_DECIMATION = 4
-"""Every 4th pixel ray of the reference: 0.75° apart, 4.6 cm at the 3.5 m range (< a cell)."""
+REFERENCE_DECIMATION = 8
+"""Every 8th pixel ray of the reference: 1.5° apart, ≤ 5 cm up to 1.9 m and 9 cm at the 3.5 m
+range, gaps the reference's one-cell dilation closes (the full 320×240 costs 64× the rays)."""
 
 
 def _mapping_run(

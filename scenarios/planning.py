@@ -366,10 +366,13 @@ def _unreachable_run(
         assert at_no_path is not None and after is not None
         still_m = math.hypot(after.x_m - at_no_path.x_m, after.y_m - at_no_path.y_m)
         watched_s = core.now_s - (no_path_at if no_path_at is not None else t_goal)
-        # Open the gate, as the console's "remove box" tool does.
+        # Open the gate, as the console's "remove box" tool does. The control (gate open from
+        # the start) ends here: it has already failed the "no path" criteria, and walking on
+        # would cost a minute of camera frames.
+        reached = False
         if not gate_open:
             core.submit(SimBoxCommand(action="remove", name="gate"))
-        reached = _walk_to_goal(core, driver, run, goal, TIMEOUT_S)
+            reached = _walk_to_goal(core, driver, run, goal, TIMEOUT_S)
         driver.for_seconds(0.5)
         _plot(options.plot_path, core, run, goal, "planning-unreachable")
         nav = core.navigator
@@ -399,7 +402,8 @@ def _unreachable_run(
 def planning_unreachable(options: ScenarioOptions) -> ScenarioResult:
     metrics, criteria = _unreachable_run(options, gate_open=False)
     control = ControlRun(
-        "gate open from the start: 'no path' must not be reported, the robot must go",
+        "gate open from the start: 'no path' must not be reported, the robot must go "
+        "(the run ends after the watch window)",
         *_unreachable_run(options, gate_open=True),
     )
     return ScenarioResult("planning-unreachable", metrics, criteria, (control,))

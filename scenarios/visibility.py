@@ -60,7 +60,10 @@ def cast_rays(
     for lo in range(0, n, MAX_RAYS_PER_BATCH):
         hi = min(n, lo + MAX_RAYS_PER_BATCH)
         results = p.rayTestBatch(
-            origins[lo:hi].tolist(), ends[lo:hi].tolist(), physicsClientId=client_id
+            origins[lo:hi].tolist(),
+            ends[lo:hi].tolist(),
+            numThreads=0,
+            physicsClientId=client_id,
         )
         if len(results) != hi - lo:
             raise RuntimeError(f"rayTestBatch returned {len(results)} results for {hi - lo} rays")

@@ -48,7 +48,12 @@ def stone_scene(
     the 2nd step (centred 5 mm behind the touchdown, so the foot clears its back edge)."""
     x, y = center_xy_m
     stone = Box("stone", (x, y, size_m[2] / 2.0), size_m, color=GREY_STONE)
-    return Scene(name, boxes=(stone,), description="A 4×4×2 cm stone under RF's 2nd step.")
+    sx, sy, sz = (round(100 * v, 1) for v in size_m)
+    return Scene(
+        name,
+        boxes=(stone,),
+        description=f"A {sx:g}×{sy:g}×{sz:g} cm stone centred at ({x:.3f}, {y:.3f}) m.",
+    )
 
 
 def step_down_scene(

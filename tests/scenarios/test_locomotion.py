@@ -1,4 +1,4 @@
-"""The walk and turn scenarios pass on the real PyBullet physics, and the CLI reports them."""
+"""The CLI reports a scenario (its passing on seeds is tests/scenarios/test_scenario_seeds.py)."""
 
 from __future__ import annotations
 
@@ -6,16 +6,7 @@ import json
 import subprocess
 import sys
 
-import pytest
-
-from scenarios.registry import ScenarioOptions, run_scenario, scenario_names
-
-
-@pytest.mark.parametrize("name", ["walk", "turn"])
-def test_scenario_passes(name: str) -> None:
-    result = run_scenario(name, ScenarioOptions(seed=0))
-    failed = [f"{c.name}: {c.detail}" for c in result.criteria if not c.passed]
-    assert result.passed, failed
+from scenarios.registry import scenario_names
 
 
 def test_cli_prints_json_with_passed_and_exit_code() -> None:
@@ -30,6 +21,7 @@ def test_cli_prints_json_with_passed_and_exit_code() -> None:
     assert report["scenario"] == "turn"
     assert report["passed"] is True and out.returncode == 0
     assert {"turned_deg", "position_drift_m"} <= set(report["metrics"])
+    assert [c["passed"] for c in report["controls"]] == [False]
 
 
 def test_unknown_scenario_exits_2() -> None:

@@ -116,9 +116,29 @@ def test_success_definition(tilt_deg: float, offset_m: float, ok: bool) -> None:
         assert rs.is_success(angle, offset) is ok
 
 
-def test_full_scenario_passes_within_a_minute() -> None:
-    result = run_scenario("ransac", ScenarioOptions(seed=0))
-    failed = [f"{c.name}: {c.detail}" for c in result.criteria if not c.passed]
-    assert result.passed, failed
-    assert result.metrics["runs_per_cell"] == 100
-    assert result.metrics["elapsed_s"] < 60.0
+def test_every_cell_is_judged_and_the_control_fails_them(
+    short_run: tuple[ScenarioResult, Path],
+) -> None:
+    result = short_run[0]
+    assert len(result.criteria) == len(rs.SCENES) * len(rs.ALGORITHMS)
+    assert all(c.sense is not None and c.limit is not None for c in result.criteria)
+    (control,) = result.controls
+    assert not control.passed and len(control.criteria) == len(result.criteria)
+
+
+@pytest.mark.parametrize(
+    ("scene", "key", "limit"),
+    [(1, "ransac", 96.3), (2, "ransop45", 90.2), (3, "ransop45", 62.5), (3, "ransop1000", 94.6)],
+)
+def test_cell_limits_are_the_thesis_rates_lower_bounds(scene: int, key: str, limit: float) -> None:
+    assert rs.cell_limit(scene, key)[0] == pytest.approx(limit, abs=0.05)
+
+
+def test_ransop_prior_is_not_the_true_plane_under_an_attitude_error() -> None:
+    """The cloud goes through the estimated attitude: with a 1° pitch error the true floor, in
+    the frame the fit works in, is 1° off the prior (the control: no error, no offset)."""
+    tilted = rs.true_floor_in_estimated_level(0.09, (0.0, math.radians(1.0)))
+    assert math.degrees(tilted.angle_to(rs.ROBOT_PRIOR)) == pytest.approx(1.0, abs=1e-6)
+    level = rs.true_floor_in_estimated_level(0.09, (0.0, 0.0))
+    assert level.angle_to(rs.ROBOT_PRIOR) == pytest.approx(0.0, abs=1e-9)
+    assert level.offset_m == pytest.approx(0.0, abs=1e-12)
