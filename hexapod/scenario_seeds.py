@@ -34,11 +34,10 @@ def run_seed_table(args: argparse.Namespace, names: dict[str, str]) -> int:
 
     def progress(out: dict[str, Any]) -> None:
         verdict = "passed" if out["passed"] else "FAILED"
-        print(
-            f"{out['scenario']} seed {out['seed']}: {verdict} ({out['wall_s']} s)",
-            file=sys.stderr,
-            flush=True,
-        )
+        lines = [f"{out['scenario']} seed {out['seed']}: {verdict} ({out['wall_s']} s)"]
+        lines += [f"  {c['name']}: {c['detail']}" for c in out["criteria"] if not c["passed"]]
+        lines += [f"  control {k['name']!r} passed" for k in out["controls"] if k["passed"]]
+        print("\n".join(lines), file=sys.stderr, flush=True)
 
     grouped = run_seeds(
         chosen,
