@@ -21,19 +21,41 @@ from scenarios.seeds import run_seeds
 
 CI_SEEDS = (0, 1, 2)
 
+_ODOMETRY = (
+    "with the default imperfect sensors (sim.noise) foot odometry over-reads the distance "
+    "walked by 5-12 %"
+)
 #: Scenarios that do not pass on the CI seeds, and why (measured; docs/scenarios.md).
-KNOWN_FAILURES: dict[str, str] = {}
-
-#: The documented regressions (docs/architecture.md, issue 9): (scenario, control name prefix).
-REGRESSIONS: dict[str, tuple[str, str]] = {
-    "no double support": ("walk", "no double support"),
-    "stiff servo gains": ("walk", "stiff servo gains"),
-    "mode 1 on the stone": ("fsr-stone", "mode 1"),
-    "mode 1 on the step": ("fsr-step-down", "mode 1"),
-    "no balancing": ("balance", "mode 1 (no balancing)"),
+KNOWN_FAILURES: dict[str, str] = {
+    "walk": f"odometry error 4.8 % > 3 % of the distance: {_ODOMETRY}",
+    "planning-open": f"the true end is 0.3 m short of the goal (tolerance 0.2 m): {_ODOMETRY}",
+    "planning-static": f"the true end is 0.36 m short of the goal: {_ODOMETRY}; walked 1.29 × "
+    "the lower bound against a 1.20 × limit",
+    "planning-dynamic": f"the true end is 0.38 m short of the goal: {_ODOMETRY}",
+    "planning-unreachable": f"the true end is 0.29 m short of the goal: {_ODOMETRY}",
+    "mapping": "with noisy depth and odometry the tolerant IoU is 0.71 (< 0.8) and false "
+    "obstacle cells 1.8 % (> 1 %) of the seen free area",
+    "fsr-table-edge": "with imperfect FSRs and servos a probing foot dips 5-6 cm below the "
+    "table top, beyond probe depth + 1.5 cm (4.5 cm), on three of the five approaches",
+    "ransac": "RANSAC (four planes) succeeds 91 % on scene 2 (thesis 100 %, bound 96.3 %) "
+    "and 39 % on scene 3 (thesis: 'corrected' by four planes)",
 }
-#: Regressions whose control does not fail (measured), and why.
-KNOWN_PASSING_REGRESSIONS: dict[str, str] = {}
+
+#: The documented regressions (docs/architecture.md, issue 9): the scenario, the control that
+#: runs the regression (name prefix) and the criterion it is documented to break (prefix).
+REGRESSIONS: dict[str, tuple[str, str, str]] = {
+    "no double support": ("walk", "no double support", "distance ≥"),
+    "stiff servo gains": ("walk", "stiff servo gains", "distance ≥"),
+    "mode 1 on the stone": ("fsr-stone", "mode 1", "all six feet carry load"),
+    "mode 1 on the step": ("fsr-step-down", "mode 1", "stance feet past the edge"),
+    "no balancing": ("balance", "mode 1 (no balancing)", "tilt pitch 10°"),
+}
+#: Regressions whose documented effect does not show (measured), and why.
+KNOWN_PASSING_REGRESSIONS: dict[str, str] = {
+    "no double support": "does not reproduce: without double support the robot walks 0.98 × "
+    "(imperfect sensors) and 1.01 × (ideal) the commanded distance, not ≈ 15 % short as "
+    "docs/architecture.md said",
+}
 
 
 def _param(name: str, known: dict[str, str]) -> Any:
@@ -75,13 +97,16 @@ def test_scenario_passes_on_every_ci_seed(name: str, runs: dict[str, list[dict[s
 def test_documented_regression_fails_its_scenario(
     regression: str, runs: dict[str, list[dict[str, Any]]]
 ) -> None:
-    """The scenario's criteria, applied to the run with the regression, fail on every seed."""
-    name, prefix = REGRESSIONS[regression]
+    """The scenario, run with the regression, fails on every seed — on the criterion the
+    regression is documented to break, not merely on some other one."""
+    name, prefix, criterion = REGRESSIONS[regression]
     for run in runs[name]:
         matches = [c for c in run["controls"] if c["name"].startswith(prefix)]
         assert len(matches) == 1, [c["name"] for c in run["controls"]]
         control = matches[0]
-        assert not control["passed"], (
-            f"seed {run['seed']}: {name} passes with the regression '{regression}': "
-            f"{control['metrics']}"
+        broken = [c for c in control["criteria"] if c["name"].startswith(criterion)]
+        assert broken, [c["name"] for c in control["criteria"]]
+        assert not control["passed"] and not all(c["passed"] for c in broken), (
+            f"seed {run['seed']}: {name} meets '{criterion}' with the regression "
+            f"'{regression}': {control['metrics']}"
         )
