@@ -109,6 +109,8 @@ class SeedSummary:
     controls: tuple[ControlSummary, ...]
     metrics: dict[str, tuple[float, float, float]]
     """Every numeric metric (flattened, dotted keys): (min, median, max) over the seeds."""
+    wall_s: float | None = None
+    """Median wall-clock time of one seed's run, controls included (s)."""
 
     @property
     def pass_rate(self) -> float:
@@ -123,6 +125,7 @@ class SeedSummary:
             "criteria": [c.__dict__ for c in self.criteria],
             "controls": [c.__dict__ for c in self.controls],
             "metrics_min_median_max": {k: list(v) for k, v in self.metrics.items()},
+            "median_wall_s": self.wall_s,
         }
 
 
@@ -183,6 +186,7 @@ def summarise(scenario: str, runs: Sequence[dict[str, Any]]) -> SeedSummary:
     metrics = {
         k: (min(v), float(np.median(v)), max(v)) for k, v in spread.items() if len(v) == len(runs)
     }
+    walls = [float(r["wall_s"]) for r in runs if "wall_s" in r]
     return SeedSummary(
         scenario=scenario,
         seeds=tuple(int(r["seed"]) for r in runs),
@@ -190,6 +194,7 @@ def summarise(scenario: str, runs: Sequence[dict[str, Any]]) -> SeedSummary:
         criteria=tuple(criteria),
         controls=tuple(controls),
         metrics=metrics,
+        wall_s=float(np.median(walls)) if walls else None,
     )
 
 
@@ -236,9 +241,10 @@ def format_markdown(summaries: Sequence[SeedSummary]) -> str:
     lines: list[str] = []
     for s in summaries:
         n = len(s.seeds)
+        wall = f"; {s.wall_s:.0f} s a seed" if s.wall_s is not None else ""
         lines.append(
             f"### {s.scenario}: {s.passed}/{n} seeds passed ({100 * s.pass_rate:.0f} %), "
-            f"seeds {_seed_text(s.seeds)}"
+            f"seeds {_seed_text(s.seeds)}{wall}"
         )
         lines.append("")
         lines.append("| criterion | seeds met | median | worst | limit |")
