@@ -1,17 +1,21 @@
 """Force-sensor and terrain tests (thesis 4.4), mode 2/4 and mode 6, on the PyBullet robot.
 
-- ``fsr-stone``: mode 3 walking forward; the right front foot meets a 2 cm stone: the leg stops
-  at the stone's height and the body stays level within 5°.
-- ``fsr-step-down``: the ground is 1 cm lower ahead: legs extend (moving state 1), find the
-  ground and walking goes on.
+Scored on the simulator's ground truth (true pose, true contact forces); each scenario's
+control runs the same task without the behaviour and must fail the same criteria.
+
+- ``fsr-stone``: mode 3 walks forward until the right front foot stands on a 5 × 5 × 2 cm
+  stone, then stands: all six feet carry load and the body stays level within 1°. Control:
+  mode 1 (the stone lifts one corner and unloads other feet).
+- ``fsr-step-down``: the ground is 1 cm lower ahead: the stance feet past the edge touch the
+  lower floor, walking goes on level; on the flat floor mode 3 extends no leg. Control: mode 1.
 - ``fsr-table-edge``: on a 0.7 m table, mode 3 walks to the edge forward, sideways, backward and
-  at two diagonals: every time it stops and backs off and nothing leaves the table top; the
-  mode-1 control run without the sensors falls off.
-- ``obstacle-stop``: mode 2 walks at a box, switches to mode 4 and stops short of it; the box is
-  removed and it walks on.
+  at two diagonals: every time it stops and backs off and nothing leaves the table top.
+  Control: mode 1 walking forward (falls off).
+- ``obstacle-stop``: mode 2 walks at a box, switches to mode 4 and comes to rest within 0.15 m
+  of the configured stop distance; the box is removed and it walks on. Control: mode 1 at the
+  same speed (walks into the box).
 - ``balance``: mode 6 on a platform that tilts to 10° (pitch, then roll) and on one rocking ±8°
-  at 0.2 Hz: the body stays within 2° of level; the control run without balancing tilts with
-  the platform.
+  at 0.2 Hz: the body stays within 2° of level. Control: mode 1 on the pitch platform.
 """
 
 from __future__ import annotations
