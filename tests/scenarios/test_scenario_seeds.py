@@ -23,22 +23,26 @@ CI_SEEDS = (0, 1, 2)
 
 _ODOMETRY = (
     "with the default imperfect sensors (sim.noise) foot odometry over-reads the distance "
-    "walked by 5-12 %"
+    "walked, so mode 5 stops where odometry, not the truth, is at the goal"
 )
-#: Scenarios that do not pass on the CI seeds, and why (measured; docs/scenarios.md).
+#: Scenarios that do not pass on the CI seeds, and why (measured on seeds 0-2;
+#: docs/scenarios.md has the numbers).
 KNOWN_FAILURES: dict[str, str] = {
-    "walk": f"odometry error 4.8 % > 3 % of the distance: {_ODOMETRY}",
-    "planning-open": f"the true end is 0.3 m short of the goal (tolerance 0.2 m): {_ODOMETRY}",
-    "planning-static": f"the true end is 0.36 m short of the goal: {_ODOMETRY}; walked 1.29 × "
-    "the lower bound against a 1.20 × limit",
-    "planning-dynamic": f"the true end is 0.38 m short of the goal: {_ODOMETRY}",
-    "planning-unreachable": f"the true end is 0.29 m short of the goal: {_ODOMETRY}",
-    "mapping": "with noisy depth and odometry the tolerant IoU is 0.71 (< 0.8) and false "
-    "obstacle cells 1.8 % (> 1 %) of the seen free area",
+    "walk": "odometry error 3.7-4.8 % of the distance (limit 3 %) with the default imperfect "
+    "sensors",
+    "planning-open": f"true end 0.30-0.33 m from the goal (tolerance 0.2 m): {_ODOMETRY}",
+    "planning-static": f"true end 0.31-0.36 m from the goal: {_ODOMETRY}; walked 1.26-1.30 × "
+    "the lower bound against limits of 1.20-1.24 ×",
+    "planning-dynamic": f"true end 0.30-0.38 m from the goal: {_ODOMETRY}; seed 2 touched "
+    "the dropped box (RM tibia)",
+    "planning-unreachable": f"true end 0.22-0.30 m from the goal: {_ODOMETRY}; walked "
+    "1.08 × the lower bound (limit 1.05 ×)",
+    "mapping": "seed 0: tolerant IoU 0.71 (< 0.8) and false obstacle cells 1.8 % (> 1 %) with "
+    "noisy depth and odometry; seeds 1-2 pass (IoU 0.96, 0.92)",
     "fsr-table-edge": "with imperfect FSRs and servos a probing foot dips 5-6 cm below the "
-    "table top, beyond probe depth + 1.5 cm (4.5 cm), on three of the five approaches",
-    "ransac": "RANSAC (four planes) succeeds 91 % on scene 2 (thesis 100 %, bound 96.3 %) "
-    "and 39 % on scene 3 (thesis: 'corrected' by four planes)",
+    "table top, beyond probe depth + 1.5 cm (4.5 cm), forward and on both diagonals",
+    "ransac": "RANSAC (four planes) succeeds 36-39 % on scene 3 (thesis: 'corrected' by four "
+    "planes, judged at 90 %) and 91-95 % on scene 2 on seeds 0-1 (thesis 100 %, bound 96.3 %)",
 }
 
 #: The documented regressions (docs/architecture.md, issue 9): the scenario, the control that
