@@ -9,8 +9,10 @@ camera gives (depth between its minimum and maximum range) and lies in the mappi
 band; the cells of those hits, on the occupancy grid, are what the camera could have seen of
 the obstacles. The robot's map, poses and floor fit play no part.
 
-PyBullet's ``rayTestBatch`` silently drops rays beyond ``MAX_RAYS_PER_BATCH`` (16,384) in one
-call, so the rays go in chunks of that size.
+PyBullet's ``rayTestBatch`` caps a call at its ``MAX_RAY_INTERSECTION_BATCH_SIZE``: measured
+with pybullet 3.2, a batch of 16,384 rays silently returns 16,383 results and a larger one
+raises, so the rays go in chunks of ``MAX_RAYS_PER_BATCH`` (16,383), and a short answer is an
+error, never a silent gap.
 """
 
 from __future__ import annotations
@@ -30,8 +32,8 @@ from sim.world import SimWorld
 
 FloatArray = npt.NDArray[np.float64]
 
-MAX_RAYS_PER_BATCH = 16_384
-"""PyBullet's ``MAX_RAY_INTERSECTION_BATCH_SIZE``: a larger batch loses the rays beyond it."""
+MAX_RAYS_PER_BATCH = 16_383
+"""The largest ``rayTestBatch`` that answers every ray (16,384 loses the last one)."""
 
 
 @dataclass(frozen=True)

@@ -19,11 +19,23 @@ from sim.scenes import Scene, block
 from sim.world import SimWorld
 
 
+def test_one_full_batch_more_loses_a_ray() -> None:
+    """The control for the chunking: PyBullet answers a batch one ray larger than ours short."""
+    cid = p.connect(p.DIRECT)
+    try:
+        n = MAX_RAYS_PER_BATCH + 1
+        assert len(p.rayTestBatch([[0, 0, 1]] * n, [[0, 0, -1]] * n, physicsClientId=cid)) < n
+        full = p.rayTestBatch([[0, 0, 1]] * (n - 1), [[0, 0, -1]] * (n - 1), physicsClientId=cid)
+        assert len(full) == n - 1
+    finally:
+        p.disconnect(cid)
+
+
 def test_rays_beyond_one_batch_all_come_back() -> None:
     cid = p.connect(p.DIRECT)
     try:
         SimWorld(cid, Scene("floor"), floor_friction=1.0).build()
-        n = MAX_RAYS_PER_BATCH + 500
+        n = 2 * MAX_RAYS_PER_BATCH + 500
         origins = np.column_stack([np.linspace(-1, 1, n), np.zeros(n), np.ones(n)])
         ends = origins - np.array([0.0, 0.0, 2.0])
         fraction, hit = cast_rays(cid, origins, ends)
