@@ -1,9 +1,10 @@
-"""The true planning map of a scene, and the shortest collision-free path on it.
+"""The true obstacle cells of a scene on a grid, and a planner's path through them.
 
-The scoring reference of the planning scenarios: the scene's boxes rasterised onto the
-planning grid (0.1 m), grown by the same margin the robot plans with, searched with A*
-and shortened by the same any-angle pass. That is the path a planner with perfect knowledge of
-the world would walk.
+``rasterise`` gives the mapping scenario its true footprints. ``shortest_length_m`` is the
+path a planner with perfect knowledge of the world would walk: the boxes on the planning grid
+(0.1 m), grown by the robot's planning margin, A* and the any-angle pass. It is *not* a lower
+bound on what the robot can walk (it keeps the planner's margin); the planning scenarios score
+against :mod:`scenarios.reference_path`, and the tests check that bound never exceeds this.
 """
 
 from __future__ import annotations
