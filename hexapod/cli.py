@@ -100,6 +100,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--markdown", action="store_true", help="with --seeds: print the docs/scenarios.md table"
     )
+    p.add_argument("--jsonl", metavar="FILE", help="with --seeds: append each run's JSON")
     p.add_argument("--plot", metavar="FILE.png", help="write a figure of the run")
     p.add_argument(
         "--ideal-sensors",

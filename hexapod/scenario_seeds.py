@@ -32,20 +32,29 @@ def run_seed_table(args: argparse.Namespace, names: dict[str, str]) -> int:
         print(f"--workers must be ≥ 1, not {args.workers}", file=sys.stderr)
         return 2
 
+    log_file = open(args.jsonl, "a", encoding="utf-8") if args.jsonl else None  # noqa: SIM115
+
     def progress(out: dict[str, Any]) -> None:
+        if log_file is not None:
+            log_file.write(json.dumps(out) + "\n")
+            log_file.flush()
         verdict = "passed" if out["passed"] else "FAILED"
         lines = [f"{out['scenario']} seed {out['seed']}: {verdict} ({out['wall_s']} s)"]
         lines += [f"  {c['name']}: {c['detail']}" for c in out["criteria"] if not c["passed"]]
         lines += [f"  control {k['name']!r} passed" for k in out["controls"] if k["passed"]]
         print("\n".join(lines), file=sys.stderr, flush=True)
 
-    grouped = run_seeds(
-        chosen,
-        seeds,
-        workers=args.workers,
-        ideal_sensors=getattr(args, "ideal_sensors", False),
-        on_result=progress,
-    )
+    try:
+        grouped = run_seeds(
+            chosen,
+            seeds,
+            workers=args.workers,
+            ideal_sensors=getattr(args, "ideal_sensors", False),
+            on_result=progress,
+        )
+    finally:
+        if log_file is not None:
+            log_file.close()
     summaries = [summarise(name, runs) for name, runs in grouped.items()]
     if args.json:
         print(json.dumps({"summaries": [s.to_json() for s in summaries], "runs": grouped}))
