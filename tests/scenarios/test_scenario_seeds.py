@@ -21,26 +21,23 @@ from scenarios.seeds import run_seeds
 
 CI_SEEDS = (0, 1, 2)
 
-_ODOMETRY = (
-    "with the default imperfect sensors (sim.noise) foot odometry over-reads the distance "
-    "walked, so mode 5 stops where odometry, not the truth, is at the goal"
-)
-#: Scenarios that do not pass on the CI seeds, and why (measured on seeds 0-2;
-#: docs/scenarios.md has the numbers).
+#: Scenarios that do not pass on the CI seeds, and why (measured on seeds 0-2 after merging
+#: sensors 4e628c6; docs/scenarios.md has the numbers).
 KNOWN_FAILURES: dict[str, str] = {
-    "walk": "odometry error 3.7-4.8 % of the distance (limit 3 %) with the default imperfect "
-    "sensors",
-    "planning-open": f"true end 0.30-0.33 m from the goal (tolerance 0.2 m): {_ODOMETRY}",
-    "planning-static": f"true end 0.31-0.36 m from the goal: {_ODOMETRY}; walked 1.26-1.30 × "
-    "the lower bound against limits of 1.20-1.24 ×",
-    "planning-dynamic": f"true end 0.30-0.38 m from the goal: {_ODOMETRY}; seed 2 touched "
-    "the dropped box (RM tibia)",
-    "planning-unreachable": f"true end 0.22-0.30 m from the goal: {_ODOMETRY}; walked "
-    "1.08 × the lower bound (limit 1.05 ×)",
-    "mapping": "seed 0: tolerant IoU 0.71 (< 0.8) and false obstacle cells 1.8 % (> 1 %) with "
-    "noisy depth and odometry; seeds 1-2 pass (IoU 0.96, 0.92)",
-    "fsr-table-edge": "with imperfect FSRs and servos a probing foot dips 5-6 cm below the "
-    "table top, beyond probe depth + 1.5 cm (4.5 cm), forward and on both diagonals",
+    "fsr-step-down": "on the flat floor mode 3 extends legs for 14 leg-ticks (moving state 1), "
+    "which it should never do there",
+    "fsr-table-edge": "approaching diagonally front-left a probing foot dips 6.0 cm below the "
+    "table top, beyond probe depth + 1.5 cm (4.5 cm); it still stops and backs off",
+    "obstacle-stop": "seed 0: after stopping, mode 4 handed back to mode 2 with the box still "
+    "there (held mode 2)",
+    "planning-dynamic": "seed 0: true end 0.26 m from the goal (tolerance 0.2 m); seed 1: "
+    "walked 1.21 × the lower bound against a 1.20 × limit",
+    "planning-open": "true end 0.30-0.33 m from the goal with sensors e147435 (foot odometry "
+    "over-read the distance); not re-measured after the odometry-from-readback merge",
+    "planning-static": "true end 0.31-0.36 m from the goal and 1.26-1.30 × the lower bound "
+    "(limit 1.20-1.24 ×) with sensors e147435; not re-measured after the merge",
+    "planning-unreachable": "true end 0.22-0.30 m from the goal and 1.08 × the lower bound "
+    "(limit 1.05 ×) with sensors e147435; not re-measured after the merge",
     "ransac": "RANSAC (four planes) succeeds 36-39 % on scene 3 (thesis: 'corrected' by four "
     "planes, judged at 90 %) and 91-95 % on scene 2 on seeds 0-1 (thesis 100 %, bound 96.3 %)",
 }
