@@ -32,8 +32,6 @@ KNOWN_FAILURES: dict[str, str] = {
     "there (held mode 2)",
     "planning-dynamic": "seed 0: true end 0.26 m from the goal (tolerance 0.2 m); seed 1: "
     "walked 1.21 × the lower bound against a 1.20 × limit",
-    "planning-open": "true end 0.30-0.33 m from the goal with sensors e147435 (foot odometry "
-    "over-read the distance); not re-measured after the odometry-from-readback merge",
     "planning-static": "true end 0.31-0.36 m from the goal and 1.26-1.30 × the lower bound "
     "(limit 1.20-1.24 ×) with sensors e147435; not re-measured after the merge",
     "planning-unreachable": "true end 0.22-0.30 m from the goal and 1.08 × the lower bound "
