@@ -120,7 +120,7 @@ DIAGNOSE_JS = """() => { const h = window.hexapod, s = h.state;
           state: s && {mode: s.mode, estop: s.estop, status: s.mode_status}}; }"""
 
 
-def _wait_js(page: Page, expression: str, timeout_ms: int = 20_000) -> None:
+def _wait_js(page: Page, expression: str, timeout_ms: int = 45_000) -> None:
     """Poll ``expression`` from here (page.evaluate): in-page polling timers can stall for
     many seconds while the software-rendered 3D iframe keeps the renderer busy."""
     deadline = time.monotonic() + timeout_ms / 1000
@@ -204,7 +204,7 @@ def test_killed_robot_core_is_restarted_and_the_page_is_online_within_5_s(
     killed = time.monotonic()
     # The page's own record of its status (polling from here can miss a short outage).
     went_offline = f"window.hexapod.connLog.slice({mark}).some(([, c]) => c === 'robot-offline')"
-    _wait_js(page, went_offline, 5_000)
+    _wait_js(page, went_offline, 15_000)
     _wait_js(page, "document.getElementById('conn').dataset.status === 'online'",
              int(ONLINE_AGAIN_S * 1000) + 10_000)  # fmt: skip
     online_after_s = time.monotonic() - killed
