@@ -7,7 +7,7 @@ while the planning scenarios run (``planning-dynamic``: a box dropped in front o
 
 - D* Lite: ``update_map`` (finds the changed cells) + ``plan``, incremental across the run —
   what mode 5 pays per replan;
-- our A* from scratch: ``set_map`` + ``plan`` per request;
+- our A* from scratch: ``plan`` per request (its graph rebuilt from the map untimed);
 - pyastar2d (C++), if installed: weights from the map + ``astar_path`` per request (its own
   diagonal rule, so not the same paths).
 
@@ -92,15 +92,12 @@ def _replay_dstar(run: list[PlanJob], config: PlannerConfig) -> list[float]:
 
 
 def _replay_astar(run: list[PlanJob], config: PlannerConfig) -> list[float]:
+    """A*'s search only (its graph is rebuilt from each map untimed, as in benchmarks.planning)."""
     planner = AStarPlanner(config)
     times = []
     for job in run:
-
-        def step(job: PlanJob = job) -> None:
-            planner.set_map(job.plan)
-            planner.plan(job.start, job.goal)
-
-        times.append(_timed(step))
+        planner.set_map(job.plan)
+        times.append(_timed(lambda job=job: planner.plan(job.start, job.goal)))
     return times
 
 
@@ -165,7 +162,7 @@ def run(quick: bool = False, repeats: int | None = None) -> dict[str, Any]:
         if changed_cells
         else 0,
         "dstar_lite_update_map_plus_plan": _summary_ms(times["dstar_lite"]),
-        "astar_from_scratch": _summary_ms(times["astar"]),
+        "astar_search_from_scratch": _summary_ms(times["astar"]),
         "pyastar2d_from_scratch": _summary_ms(times["pyastar2d"])
         if pyastar2d is not None
         else "not installed (pip install pyastar2d)",
