@@ -97,7 +97,11 @@ def _replay_astar(run: list[PlanJob], config: PlannerConfig) -> list[float]:
     times = []
     for job in run:
         planner.set_map(job.plan)
-        times.append(_timed(lambda job=job: planner.plan(job.start, job.goal)))
+
+        def step(job: PlanJob = job) -> None:
+            planner.plan(job.start, job.goal)
+
+        times.append(_timed(step))
     return times
 
 
