@@ -30,8 +30,8 @@ KNOWN_FAILURES: dict[str, str] = {
     "table top, beyond probe depth + 1.5 cm (4.5 cm); it still stops and backs off",
     "obstacle-stop": "seed 0: after stopping, mode 4 handed back to mode 2 with the box still "
     "there (held mode 2)",
-    "planning-dynamic": "seed 0: true end 0.26 m from the goal (tolerance 0.2 m); seed 1: "
-    "walked 1.21 × the lower bound against a 1.20 × limit",
+    "planning-dynamic": "seed 0: true end 0.26 m from the goal (tolerance 0.2 m); seeds 1-2: "
+    "walked 1.20-1.21 × the lower bound against limits of 1.20 ×",
     "planning-static": "true end 0.31-0.36 m from the goal and 1.26-1.30 × the lower bound "
     "(limit 1.20-1.24 ×) with sensors e147435; not re-measured after the merge",
     "planning-unreachable": "true end 0.22-0.30 m from the goal and 1.08 × the lower bound "
