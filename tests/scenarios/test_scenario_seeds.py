@@ -51,9 +51,9 @@ REGRESSIONS: dict[str, tuple[str, str, str]] = {
 }
 #: Regressions whose documented effect does not show (measured), and why.
 KNOWN_PASSING_REGRESSIONS: dict[str, str] = {
-    "no double support": "does not reproduce: without double support the robot walks 0.98 × "
-    "(imperfect sensors) and 1.01 × (ideal) the commanded distance, not ≈ 15 % short as "
-    "docs/architecture.md said",
+    "no double support": "the distance loss does not reproduce: without double support the "
+    "robot walks 0.99 × (imperfect sensors) and 1.01 × (ideal) the commanded distance, not "
+    "≈ 15 % short as docs/architecture.md said (the walk still fails, on 10 % odometry error)",
 }
 
 
