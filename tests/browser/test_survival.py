@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Any
 import httpx
 import pytest
 
+from hexapod.stack import StackPorts
 from tests.browser.test_remote import ARGS, CHROMIUM, POLL_MS, _free_goal
 from tests.processes import REPO, Proc, Stack, free_port, spawn, wait_for
 
@@ -53,7 +54,9 @@ class Demo:
         self.url = f"http://127.0.0.1:{self.http_port}"
         self.http = httpx.Client(timeout=2.0)
         # The e2e helpers' REST shortcuts, pointed at the demo.
-        self.stack = Stack(log_dir, http_port=self.http_port)
+        self.stack = Stack(
+            log_dir, ports=StackPorts(self.http_port, self.viser_port, self.zenoh_port)
+        )
 
     def pid(self, name: str) -> int:
         return int(re.findall(rf"{name} started \(pid (\d+)\)", self.proc.log())[-1])

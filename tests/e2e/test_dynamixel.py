@@ -23,7 +23,7 @@ def test_core_drives_the_emulated_robot_through_the_console(log_dir: Path, tmp_p
     with phantomx_bus(stock_calibration(config.leg)) as bus:
         robot_toml = tmp_path / "robot.toml"
         robot_toml.write_text(f'[dynamixel]\nport = "{bus.port_path}"\npacket_timeout_ms = 50.0\n')
-        stack = Stack(log_dir, hardware="dynamixel")
+        stack = Stack.make(log_dir, hardware="dynamixel")
         stack.core = spawn(
             "core",
             ["-m", "hexapod.cli", "core", "--hardware", "dynamixel", "--config", str(robot_toml),
