@@ -60,7 +60,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _add_bus_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    """``core``, ``server`` and ``demo``; each imports its part only when it runs."""
+    """``core``, ``server``, ``router`` and ``demo``; each imports its part only when it runs."""
     from hexapod import launcher
 
     p = sub.add_parser("core", help="run robot-core for one robot on the Zenoh bus")
@@ -72,6 +72,12 @@ def _add_bus_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) 
     )
     launcher.add_server_arguments(p)
     p.set_defaults(func=launcher.run_server)
+
+    p = sub.add_parser(
+        "router", help="a Zenoh router relaying between robots and consoles (docs/deploy.md)"
+    )
+    launcher.add_router_arguments(p)
+    p.set_defaults(func=launcher.run_router)
 
     p = sub.add_parser("demo", help="robot-core with the sim plus the server; prints the URL")
     launcher.add_demo_arguments(p)

@@ -23,15 +23,18 @@ from types import FrameType
 
 from hexapod.ports import PortError, PortRequest, choose_ports
 from robot_core.bus.node import add_core_arguments
+from robot_core.bus.router import add_router_arguments
 from robot_core.bus.session import DEFAULT_PORT
 from server.options import DEFAULT_HTTP_PORT, DEFAULT_VISER_PORT, add_server_arguments
 
 __all__ = [
     "add_core_arguments",
     "add_demo_arguments",
+    "add_router_arguments",
     "add_server_arguments",
     "run_core",
     "run_demo",
+    "run_router",
     "run_server",
 ]
 
@@ -46,6 +49,13 @@ def run_core(args: argparse.Namespace) -> int:
     from robot_core.bus import node
 
     return node.run(args)
+
+
+def run_router(args: argparse.Namespace) -> int:
+    """``hexapod router``: a Zenoh router in this process."""
+    from robot_core.bus import router
+
+    return router.run(args)
 
 
 def run_server(args: argparse.Namespace) -> int:

@@ -24,7 +24,7 @@ from fastapi.responses import JSONResponse
 from fastapi.staticfiles import StaticFiles
 
 from robot_core.bus.remote import RobotDirectory
-from robot_core.bus.session import Endpoints, endpoints_from_args, open_session
+from robot_core.bus.session import Endpoints, endpoints_from_args, open_session, zenoh_config
 from robot_core.config import RobotConfig, load_config
 from robot_core.errors import HexapodError
 from server.api import router
@@ -128,8 +128,10 @@ def create_app(settings: ServerSettings) -> FastAPI:
 
 
 def settings_from_args(args: argparse.Namespace) -> ServerSettings:
+    endpoints = endpoints_from_args(args, Endpoints.console_default())
+    zenoh_config(endpoints)  # a bad --zenoh-config file is a clear error now, not at startup
     return ServerSettings(
-        endpoints=endpoints_from_args(args, Endpoints.console_default()),
+        endpoints=endpoints,
         config=load_config(args.config),
         host=args.host,
         port=args.port,

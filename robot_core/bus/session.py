@@ -5,6 +5,12 @@ Every process therefore names its endpoints: robot-core *listens* (by default on
 ``tcp/127.0.0.1:7447``) and consoles *connect* to it. On two machines robot-core listens on the
 robot's address (``--listen tcp/0.0.0.0:7447``) and the console connects to it; with a zenohd
 router for a fleet every process connects to the router.
+
+For a fleet (docs/deploy.md) a process can also be a Zenoh *client* of a router
+(``--mode client --connect tcp/<router>:7447``) and take a Zenoh config file
+(``--zenoh-config FILE.json5``, e.g. one of ``deploy/zenoh/``): the file is the base, the
+command line's mode and endpoints replace the file's. ``hexapod router``
+(:mod:`robot_core.bus.router`) is a session in router mode.
 """
 
 from __future__ import annotations
@@ -14,6 +20,8 @@ import json
 import logging
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from enum import StrEnum
+from pathlib import Path
 from typing import Protocol
 
 import zenoh
@@ -24,14 +32,36 @@ DEFAULT_PORT = 7447
 DEFAULT_ENDPOINT = f"tcp/127.0.0.1:{DEFAULT_PORT}"
 
 
+class SessionMode(StrEnum):
+    """Zenoh's session modes: peers talk directly, clients only through a router, routers
+    relay for everyone connected to them."""
+
+    PEER = "peer"
+    CLIENT = "client"
+    ROUTER = "router"
+
+
 @dataclass(frozen=True)
 class Endpoints:
-    """Where a session listens and which peers (or router) it connects to."""
+    """Where a session listens, which peers (or router) it connects to, in which mode, and
+    the Zenoh config file it starts from (None: the project's peer defaults)."""
 
     connect: tuple[str, ...] = ()
     listen: tuple[str, ...] = ()
+    mode: SessionMode | None = None
+    """None: the config file's mode, else peer."""
+    config_file: Path | None = None
 
     def __post_init__(self) -> None:
+        if self.config_file is not None and not self.config_file.is_file():
+            raise ValueError(f"--zenoh-config {str(self.config_file)!r}: no such file")
+        if self.mode is SessionMode.CLIENT and not self.connect and self.config_file is None:
+            raise ValueError(
+                "--mode client needs a router to connect to: --connect tcp/<router>:7447 "
+                "(or a --zenoh-config file with connect/endpoints)"
+            )
+        if self.mode is SessionMode.ROUTER and not self.listen and self.config_file is None:
+            raise ValueError("a router needs an endpoint to listen on: --listen tcp/<host>:<port>")
         for endpoint in (*self.connect, *self.listen):
             proto, sep, address = endpoint.partition("/")
             if not sep or not proto or ":" not in address:
@@ -67,25 +97,76 @@ def add_endpoint_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="ENDPOINT",
         help="Zenoh endpoint to listen on, e.g. tcp/0.0.0.0:7447 (repeatable)",
     )
+    add_zenoh_config_arguments(parser, modes=(SessionMode.PEER, SessionMode.CLIENT))
+
+
+def add_zenoh_config_arguments(
+    parser: argparse.ArgumentParser, modes: Sequence[SessionMode]
+) -> None:
+    """``--zenoh-config FILE.json5`` and (when ``modes`` has several) ``--mode``."""
+    parser.add_argument(
+        "--zenoh-config",
+        default=None,
+        metavar="FILE.json5",
+        help="Zenoh config file to start from; --mode, --connect and --listen replace its values",
+    )
+    if len(modes) > 1:
+        parser.add_argument(
+            "--mode",
+            choices=[m.value for m in modes],
+            default=None,
+            help="Zenoh session mode (default: the config file's, else peer); "
+            "client: only through a router (--connect tcp/<router>:7447)",
+        )
 
 
 def endpoints_from_args(args: argparse.Namespace, default: Endpoints) -> Endpoints:
-    """The endpoints named on the command line, or ``default`` when none are."""
+    """The endpoints named on the command line, or ``default`` when none are (and no
+    ``--zenoh-config`` file names them instead)."""
     connect: Sequence[str] | None = args.connect
     listen: Sequence[str] | None = args.listen
+    file_name: str | None = getattr(args, "zenoh_config", None)
+    mode_name: str | None = getattr(args, "mode", None)
+    config_file = Path(file_name) if file_name else None
+    mode = SessionMode(mode_name) if mode_name else default.mode
     if connect is None and listen is None:
-        return default
-    return Endpoints(connect=tuple(connect or ()), listen=tuple(listen or ()))
+        if config_file is None and mode in (None, SessionMode.PEER):
+            return default
+        if config_file is None and mode is SessionMode.CLIENT:
+            return Endpoints(mode=mode)  # raises: a client needs --connect
+        if config_file is None:
+            return Endpoints(connect=default.connect, listen=default.listen, mode=mode)
+        return Endpoints(mode=mode, config_file=config_file)
+    return Endpoints(
+        connect=tuple(connect or ()),
+        listen=tuple(listen or ()),
+        mode=mode,
+        config_file=config_file,
+    )
 
 
 def zenoh_config(endpoints: Endpoints) -> zenoh.Config:
-    """A peer-mode Zenoh config with multicast scouting off and the given endpoints.
+    """The session's Zenoh config.
 
-    Connections that drop are retried every 0.25–1 s, so a restarted peer is found again
-    within about a second.
+    Without a config file: peer mode (or ``endpoints.mode``), multicast scouting off, the
+    given endpoints, and connections that drop retried every 0.25–1 s (a restarted peer or
+    router is found again within about a second). With a file: the file, with the mode and
+    the endpoints of ``endpoints`` put over it where they are given.
     """
+    if endpoints.config_file is not None:
+        try:
+            config = zenoh.Config.from_file(str(endpoints.config_file))
+        except (zenoh.ZError, ValueError) as exc:
+            raise ValueError(f"--zenoh-config {str(endpoints.config_file)!r}: {exc}") from exc
+        if endpoints.mode is not None:
+            config.insert_json5("mode", json.dumps(endpoints.mode.value))
+        if endpoints.connect:
+            config.insert_json5("connect/endpoints", json.dumps(list(endpoints.connect)))
+        if endpoints.listen:
+            config.insert_json5("listen/endpoints", json.dumps(list(endpoints.listen)))
+        return config
     config = zenoh.Config()
-    config.insert_json5("mode", json.dumps("peer"))
+    config.insert_json5("mode", json.dumps((endpoints.mode or SessionMode.PEER).value))
     config.insert_json5("scouting/multicast/enabled", "false")
     config.insert_json5("connect/endpoints", json.dumps(list(endpoints.connect)))
     config.insert_json5("listen/endpoints", json.dumps(list(endpoints.listen)))
@@ -99,12 +180,15 @@ def zenoh_config(endpoints: Endpoints) -> zenoh.Config:
 def open_session(endpoints: Endpoints) -> zenoh.Session:
     """Open a Zenoh session; the caller closes it in ``finally``."""
     zenoh.try_init_log_from_env()
+    config = zenoh_config(endpoints)
     log.info(
-        "zenoh peer: listen %s, connect %s",
+        "zenoh %s%s: listen %s, connect %s",
+        json.loads(config.get_json("mode")),
+        f" ({endpoints.config_file})" if endpoints.config_file else "",
         ", ".join(endpoints.listen) or "-",
         ", ".join(endpoints.connect) or "-",
     )
-    return zenoh.open(zenoh_config(endpoints))
+    return zenoh.open(config)
 
 
 class Undeclarable(Protocol):
