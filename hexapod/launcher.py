@@ -80,6 +80,14 @@ def add_demo_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scene", default="room", help="sim scene")
     parser.add_argument("--hardware", default="sim", help="hardware backend (sim or fake)")
     parser.add_argument("--robot-id", default=None, help="robot id (default: from the config)")
+    parser.add_argument(
+        "--robots",
+        type=int,
+        default=1,
+        metavar="N",
+        help="N robot-cores (ids <robot-id or 'robot'>-1..N, each in its own sim world) "
+        "through a Zenoh router on the Zenoh port (docs/deploy.md)",
+    )
     parser.add_argument("--config", default=None, metavar="FILE.toml", help="robot config")
     parser.add_argument(
         "--ideal-sensors",
@@ -119,6 +127,17 @@ def child_commands(args: argparse.Namespace) -> tuple[list[str], list[str]]:
         "--port", str(args.port), "--viser-port", str(args.viser_port), *common,
     ]  # fmt: skip
     return core, server
+
+
+def demo_commands(args: argparse.Namespace) -> list[tuple[str, list[str]]]:
+    """The parts of ``hexapod demo`` by name: robot-core and server, or with ``--robots N``
+    (N > 1) a router, N robot-cores and the server (:mod:`hexapod.fleet`)."""
+    if getattr(args, "robots", 1) != 1:
+        from hexapod.fleet import fleet_commands
+
+        return fleet_commands(args)
+    core, server = child_commands(args)
+    return [("robot-core", core), ("server", server)]
 
 
 def wait_http(url: str, timeout_s: float, give_up: Callable[[], bool]) -> bool:
@@ -164,13 +183,17 @@ def run_demo(args: argparse.Namespace) -> int:
     except PortError as exc:
         log.error("%s", exc)
         return 2
+    try:
+        commands = demo_commands(args)
+    except ValueError as exc:
+        log.error("%s", exc)
+        return 2
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
-    core_cmd, server_cmd = child_commands(args)
     processes: list[subprocess.Popen[bytes]] = []
     try:
-        processes.append(subprocess.Popen(core_cmd))
-        processes.append(subprocess.Popen(server_cmd))
+        for _name, command in commands:
+            processes.append(subprocess.Popen(command))
         host = "127.0.0.1" if args.host in ("0.0.0.0", "") else args.host
         url = f"http://{host}:{args.port}/"
 
@@ -180,7 +203,7 @@ def run_demo(args: argparse.Namespace) -> int:
         if wait_http(f"{url}api/info", READY_TIMEOUT_S, give_up):
             log.info("remote ready: %s  (API docs: %sdocs) — Ctrl-C stops everything", url, url)
         while not stop.is_set():
-            for name, process in zip(("robot-core", "server"), processes, strict=True):
+            for (name, _), process in zip(commands, processes, strict=True):
                 if process.poll() is not None:
                     log.error("%s exited with %s: stopping", name, process.returncode)
                     return 1

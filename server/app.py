@@ -29,6 +29,8 @@ from robot_core.config import RobotConfig, load_config
 from robot_core.errors import HexapodError
 from server.api import router
 from server.console import Console
+from server.fleet import FleetTrails
+from server.fleet import router as fleet_router
 from server.options import DEFAULT_HTTP_PORT, DEFAULT_VISER_PORT, add_server_arguments
 from server.stream import ChangeHub
 from server.world_api import router as world_router
@@ -103,6 +105,7 @@ def create_app(settings: ServerSettings) -> FastAPI:
                 view = View3D(console, settings.config, settings.host, settings.viser_port)
                 console.viser_port = view.port
             app.state.console = console
+            app.state.fleet = FleetTrails(directory)
             app.state.view = view
             yield
         finally:
@@ -123,6 +126,7 @@ def create_app(settings: ServerSettings) -> FastAPI:
     app.add_exception_handler(RequestValidationError, _validation_error)
     app.include_router(router)
     app.include_router(world_router)
+    app.include_router(fleet_router)
     app.mount("/", StaticFiles(directory=settings.web_dir, html=True), name="web")
     return app
 

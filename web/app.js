@@ -3,6 +3,7 @@
 
 import { TeleopController, TTL_S, bindGamepad, bindJoystick, bindKeyboard } from "./teleop.js";
 import { WorldPanels } from "./world.js";
+import { FleetOverview } from "./fleet.js";
 
 const $ = (id) => document.getElementById(id);
 const LEGS = ["RF", "RM", "RR", "LF", "LM", "LR"];
@@ -309,18 +310,30 @@ async function refreshRobots() {
     const { robots } = await (await fetch("/api/robots")).json();
     const select = $("robot");
     const ids = robots.map((r) => r.robot_id);
+    // No robot asked for in the URL and the config's default is not on the bus (a fleet):
+    // select the first robot online.
+    if (!pinned && ids.length && !ids.includes(robotId)) selectRobot(ids[0]);
     if (robotId && !ids.includes(robotId)) ids.unshift(robotId);
     if ([...select.options].map((o) => o.value).join() !== ids.join()) {
       select.replaceChildren(...ids.map((id) => new Option(id, id, false, id === robotId)));
     }
+    select.value = robotId;
   } catch { /* server offline: the WebSocket status says so */ }
 }
 
+let pinned = false; // the robot came from ?robot= or from the user's choice
+const fleet = new FleetOverview({
+  card: $("fleet-card"), canvas: $("fleet-map"), list: $("fleet-list"),
+  onSelect: (id) => { pinned = true; selectRobot(id); },
+});
+
 function selectRobot(id) {
+  fleet.select(id);
   if (id === robotId) return;
   teleop.releaseAll();
   robotId = id;
   hexapod.state = null;
+  teleop.enabled = false; // until the new robot's own state says whether its e-stop is engaged
   const url = new URL(location.href);
   url.searchParams.set("robot", id);
   history.replaceState(null, "", url);
@@ -348,10 +361,13 @@ async function main() {
   info = await (await fetch("/api/info")).json();
   buildModes();
   const wanted = new URLSearchParams(location.search).get("robot");
+  pinned = !!wanted;
   selectRobot(wanted || info.default_robot_id);
-  $("robot").addEventListener("change", (e) => selectRobot(e.target.value));
+  $("robot").addEventListener("change", (e) => { pinned = true; selectRobot(e.target.value); });
   await refreshRobots();
   setInterval(refreshRobots, 2000);
+  fleet.refresh();
+  setInterval(() => fleet.refresh(), 500);
 
   if (info.viser_port) {
     $("view3d").src = `${location.protocol}//${location.hostname}:${info.viser_port}/`;

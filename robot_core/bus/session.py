@@ -174,6 +174,10 @@ def zenoh_config(endpoints: Endpoints) -> zenoh.Config:
         "connect/retry",
         json.dumps({"period_init_ms": 250, "period_max_ms": 1000, "period_increase_factor": 2}),
     )
+    if endpoints.mode is SessionMode.CLIENT:
+        # A client cannot exist without its router: wait for it (a robot started before the
+        # router, or the demo's router still starting) instead of failing at once.
+        config.insert_json5("connect/timeout_ms", "-1")
     return config
 
 
@@ -188,6 +192,8 @@ def open_session(endpoints: Endpoints) -> zenoh.Session:
         ", ".join(endpoints.listen) or "-",
         ", ".join(endpoints.connect) or "-",
     )
+    if json.loads(config.get_json("mode")) == SessionMode.CLIENT.value:
+        log.info("zenoh client: waiting until a router answers")
     return zenoh.open(config)
 
 
