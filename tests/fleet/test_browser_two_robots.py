@@ -106,7 +106,8 @@ def test_select_each_robot_drive_it_and_the_other_does_not_move(demo: Demo) -> N
             page = browser.new_page(viewport={"width": 1280, "height": 800})
             teleop_urls: list[str] = []
             page.on(
-                "request", lambda r: teleop_urls.append(r.url) if r.url.endswith("/teleop") else None
+                "request",
+                lambda r: teleop_urls.append(r.url) if r.url.endswith("/teleop") else None,
             )
             page.goto(demo.url + "/")
             # The overview lists both robots (the card shows with two or more).
