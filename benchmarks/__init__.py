@@ -15,6 +15,7 @@ BENCHMARKS: dict[str, str] = {
     "mapping": "benchmarks.mapping",
     "latency": "benchmarks.latency",
     "servo-bus": "benchmarks.servo_bus",
+    "fleet": "benchmarks.fleet",
 }
 
 

@@ -73,7 +73,7 @@ def test_bad_config_files_are_clear_errors(tmp_path: Path) -> None:
         Endpoints(config_file=tmp_path / "missing.json5")
     bad = tmp_path / "bad.json5"
     bad.write_text('{mode: "client" oops')
-    with pytest.raises(ValueError, match="bad.json5"):
+    with pytest.raises(ValueError, match=r"bad\.json5"):
         zenoh_config(Endpoints(config_file=bad))
 
 
