@@ -9,7 +9,9 @@ robot-cores (``--hardware fake``, 40 Hz state, Zenoh clients of the router) and 
   sample's attachment; one machine, one clock), p50 / p95 / max over every robot's states;
 * states per second per robot received by the WebSocket clients (40 = none dropped);
 * CPU of the server and of the router, in % of one core (``/proc/<pid>/stat`` over the
-  window), and of all robot-cores together.
+  window), of all robot-cores together and of the benchmark's own WebSocket clients;
+* the machine's 1-minute load average at the end (other work on a shared machine shows
+  here: the latencies are only comparable between rows of similar load).
 
 Everything runs on this machine, so at large N the robot-cores' own CPU competes with the
 server and the router (on the 2-core CI machine that is what limits). Usage:
@@ -155,9 +157,10 @@ def measure(count: int, window_s: float, log_dir: Path) -> dict[str, float]:
     try:
         time.sleep(2.0)  # let start-up CPU settle
         before = {p.name: cpu_s(p.pid) for p in fleet.all()}
-        started = time.monotonic()
+        started, client_started = time.monotonic(), time.process_time()
         ages, counts = asyncio.run(_measure_ws(fleet, window_s))
         elapsed = time.monotonic() - started
+        client_s = time.process_time() - client_started
         used = {p.name: cpu_s(p.pid) - before[p.name] for p in fleet.all()}
     finally:
         fleet.stop()
@@ -173,6 +176,8 @@ def measure(count: int, window_s: float, log_dir: Path) -> dict[str, float]:
         "server_cpu_pct": round(100 * used["server"] / elapsed, 1),
         "router_cpu_pct": round(100 * used["router"] / elapsed, 1),
         "cores_cpu_pct": round(100 * cores_s / elapsed, 1),
+        "client_cpu_pct": round(100 * client_s / elapsed, 1),
+        "load_1min": round(os.getloadavg()[0], 1),
     }
 
 
@@ -180,6 +185,7 @@ COLUMNS = (
     ("robots", "N"), ("p50_ms", "p50 ms"), ("p95_ms", "p95 ms"), ("max_ms", "max ms"),
     ("states_per_s_per_robot", "states/s/robot"), ("server_cpu_pct", "server CPU %"),
     ("router_cpu_pct", "router CPU %"), ("cores_cpu_pct", "all robot-cores CPU %"),
+    ("client_cpu_pct", "WS client CPU %"), ("load_1min", "machine load (1 min)"),
 )  # fmt: skip
 
 
