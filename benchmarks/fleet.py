@@ -87,17 +87,11 @@ def start_fleet(count: int, log_dir: Path) -> Fleet:
     client = ["--mode", "client", "--connect", endpoint]
     router = spawn("router", ["-m", "robot_core.bus.router", "--listen", endpoint], log_dir)
     ids = [f"fleet-{i}" for i in range(1, count + 1)]
-    cores = [
-        spawn(
-            robot_id,
-            ["-m", "robot_core.bus.node", "--hardware", "fake", "--robot-id", robot_id, *client],
-            log_dir,
-        )  # fmt: skip
-        for robot_id in ids
-    ]
+    core_args = ["-m", "robot_core.bus.node", "--hardware", "fake", *client]
+    cores = [spawn(robot_id, [*core_args, "--robot-id", robot_id], log_dir) for robot_id in ids]
     http = free_port()
-    server = spawn("server", ["-m", "server", *client, "--port", str(http),
-                              "--viser-port", str(free_port())], log_dir)  # fmt: skip
+    server_args = ["-m", "server", *client, "--port", str(http), "--viser-port", str(free_port())]
+    server = spawn("server", server_args, log_dir)
     fleet = Fleet(router, cores, server, http, ids)
     try:
 

@@ -40,7 +40,13 @@ from robot_core.bus.session import (
     undeclare_all,
 )
 from robot_core.bus.world import WorldPublisher
-from robot_core.config import load_config, with_ideal_sensors
+from robot_core.config import (
+    REALTIME_WORKERS,
+    WORKER_MODES,
+    WorkersConfig,
+    load_config,
+    with_ideal_sensors,
+)
 from robot_core.errors import HexapodError
 from robot_core.messages import (
     Command,
@@ -231,6 +237,19 @@ def log_timing(loop: ControlLoop, node: RobotNode) -> None:
         loop.overruns,
         loop.skipped,
     )
+    world = loop.core.world
+    if world is not None:
+        lat = sorted(world.executor.latencies_s)
+        if lat:
+            log.info(
+                "mapping worker (%s): %d frames, %d dropped as stale, frame → map median "
+                "%.1f ms, max %.1f ms",
+                world.executor.mode.value,
+                world.executor.stats.handled,
+                world.executor.stats.dropped,
+                1e3 * lat[len(lat) // 2],
+                1e3 * lat[-1],
+            )
     if node.world is not None:
         for name, values in vars(node.world.times).items():
             if values:
@@ -275,6 +294,18 @@ def add_core_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="sim with exact sensors (no IMU/depth/FSR noise, no servo quantisation)",
     )
+    parser.add_argument(
+        "--mapping-worker",
+        choices=WORKER_MODES,
+        default=REALTIME_WORKERS.mapping,
+        help=f"where depth → map runs (default {REALTIME_WORKERS.mapping}; inline = in the tick)",
+    )
+    parser.add_argument(
+        "--planning-worker",
+        choices=WORKER_MODES,
+        default=REALTIME_WORKERS.planning,
+        help=f"where mode 5's D* Lite runs (default {REALTIME_WORKERS.planning})",
+    )
     add_endpoint_arguments(parser)
 
 
@@ -293,6 +324,11 @@ def run(args: argparse.Namespace) -> int:
             config = dataclasses.replace(config, robot_id=args.robot_id)
         if getattr(args, "ideal_sensors", False):
             config = with_ideal_sensors(config)
+        workers = WorkersConfig(
+            mapping=getattr(args, "mapping_worker", REALTIME_WORKERS.mapping),
+            planning=getattr(args, "planning_worker", REALTIME_WORKERS.planning),
+        )
+        config = dataclasses.replace(config, workers=workers)
         endpoints = endpoints_from_args(args, Endpoints.robot_default())
         options: dict[str, object] = {}
         if args.hardware == "sim":

@@ -1,7 +1,7 @@
 """Bus messages of robot-core's world model: the map, the navigation status, a depth preview.
 
 Built on demand by the bus node at their own rates (map ≤ 5 Hz on change, nav on change and
-at 2 Hz, depth ≤ 5 Hz); building one never changes robot-core's state.
+at 2 Hz, depth per camera frame ≤ 10 Hz); building one never changes robot-core's state.
 """
 
 from __future__ import annotations
@@ -32,9 +32,11 @@ def map_update(core: RobotCore, seq: int = 0) -> MapUpdate | None:
         seq=seq,
         robot_id=core.config.robot_id,
         version=world.version,
-        occupancy=ArrayBlob.from_array(world.occupancy_states(), compress=True),
+        occupancy=world.snapshot.occupancy_blob
+        or ArrayBlob.from_array(world.occupancy_states(), compress=True),
         occupancy_resolution_m=OCCUPANCY_GRID.resolution_m,
-        planning=ArrayBlob.from_array(world.planning_map(), compress=True),
+        planning=world.snapshot.planning_blob
+        or ArrayBlob.from_array(world.planning_map(), compress=True),
         planning_resolution_m=PLANNING_GRID.resolution_m,
         floor_found=bool(report is not None and report.floor_found),
         floor_normal=normal,
