@@ -329,6 +329,7 @@ const fleet = new FleetOverview({
 
 function selectRobot(id) {
   fleet.select(id);
+  if ([...$("robot").options].some((o) => o.value === id)) $("robot").value = id;
   if (id === robotId) return;
   teleop.releaseAll();
   robotId = id;
