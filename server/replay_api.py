@@ -14,6 +14,8 @@ from pydantic import BaseModel, Field
 from robot_core import codec
 from robot_core.bus.replay_client import ReplayWatcher
 from robot_core.messages import ReplayAction, ReplayCommand
+from server.docs import message_schema
+from server.responses import errors
 
 router = APIRouter(prefix="/api", tags=["replay"])
 
@@ -24,6 +26,10 @@ _ACTIONS = {
     "seek": ReplayAction.SEEK,
     "speed": ReplayAction.SPEED,
 }
+
+
+class ReplayAccepted(BaseModel):
+    ok: bool = Field(description="The replay carried the command out.")
 
 
 class ReplayRequest(BaseModel):
@@ -48,12 +54,21 @@ def _status(replays: ReplayWatcher, robot_id: str) -> dict[str, Any]:
     return out
 
 
-@router.get("/robots/{robot_id}/replay", summary="Where a replayed recording is (404: live robot)")
+@router.get(
+    "/robots/{robot_id}/replay",
+    summary="Where a replayed recording is (404: live robot)",
+    responses={**message_schema("ReplayStatus"), **errors(404)},
+)
 def replay_status(robot_id: str, replays: ReplaysDep) -> dict[str, Any]:
     return _status(replays, robot_id)
 
 
-@router.post("/robots/{robot_id}/replay", summary="Play, pause, seek or set the replay speed")
+@router.post(
+    "/robots/{robot_id}/replay",
+    summary="Play, pause, seek or set the replay speed",
+    response_model=ReplayAccepted,
+    responses=errors(404, 409, 422, 504),
+)
 def replay_command(robot_id: str, body: ReplayRequest, replays: ReplaysDep) -> dict[str, Any]:
     _status(replays, robot_id)
     command = ReplayCommand(
