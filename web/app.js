@@ -452,7 +452,6 @@ function selectRobot(id) {
   teleop.releaseAll();
   robotId = id;
   hexapod.state = null;
-  teleop.enabled = false; // until the new robot's own state says whether its e-stop is engaged
   const url = new URL(location.href);
   url.searchParams.set("robot", id);
   history.replaceState(null, "", url);

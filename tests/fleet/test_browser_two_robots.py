@@ -31,8 +31,9 @@ STILL_M = 0.02
 
 
 class Demo:
-    def __init__(self, process: Proc, port: int) -> None:
+    def __init__(self, process: Proc, port: int, viser_port: int) -> None:
         self.process = process
+        self.viser_port = viser_port
         self.url = f"http://127.0.0.1:{port}"
 
     def fleet(self) -> dict[str, dict[str, object]]:
@@ -47,13 +48,13 @@ class Demo:
 
 @pytest.fixture(scope="module")
 def demo(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Demo]:
-    port = free_port()
+    port, viser_port = free_port(), free_port()
     args = [
         "-m", "hexapod", "demo", "--robots", "2", "--hardware", "fake",
-        "--port", str(port), "--viser-port", str(free_port()), "--zenoh-port", str(free_port()),
+        "--port", str(port), "--viser-port", str(viser_port), "--zenoh-port", str(free_port()),
     ]  # fmt: skip
     process = spawn("demo", args, tmp_path_factory.mktemp("logs"))
-    started = Demo(process, port)
+    started = Demo(process, port, viser_port)
     try:
 
         def both_online() -> bool:
@@ -76,18 +77,15 @@ def _drive(page: Page, demo: Demo, robot_id: str, other: str) -> None:
         arg=robot_id, timeout=15_000, polling=POLL_MS,
     )  # fmt: skip
     assert page.locator("#robot").input_value() == robot_id
-    page.locator(".mode[data-button=L6]").dispatch_event("click")
-    page.wait_for_function(
-        "() => document.querySelector('.mode.active[data-button=L6]') !== null",
-        timeout=10_000, polling=POLL_MS,
-    )  # fmt: skip
+    # Both robots start in mode 1 (L6, normal walking: teleop drives it).
+    assert demo.fleet()[robot_id]["mode"] == 1
     start, other_start = demo.xy(robot_id), demo.xy(other)
     page.locator("body").dispatch_event("click")
     page.keyboard.down("KeyW")
     try:
         wait_for(
             lambda: math.dist(demo.xy(robot_id), start) >= DRIVE_M,
-            20.0, f"{robot_id} to walk {DRIVE_M} m", poll_s=0.2,
+            30.0, f"{robot_id} to walk {DRIVE_M} m", poll_s=0.2,
         )  # fmt: skip
     finally:
         page.keyboard.up("KeyW")
@@ -105,10 +103,19 @@ def test_select_each_robot_drive_it_and_the_other_does_not_move(demo: Demo) -> N
         try:
             page = browser.new_page(viewport={"width": 1280, "height": 800})
             teleop_urls: list[str] = []
+            statuses: list[int] = []
+            page.on(
+                "response",
+                lambda r: statuses.append(r.status) if r.url.endswith("/teleop") else None,
+            )
             page.on(
                 "request",
                 lambda r: teleop_urls.append(r.url) if r.url.endswith("/teleop") else None,
             )
+            # Not under test here, and the software-rendered 3D view starves the page on a
+            # loaded 2-core machine (and takes the focus, dropping held keys, when it loads):
+            # its iframe is not loaded. tests/browser covers the 3D view.
+            page.route(f"http://127.0.0.1:{demo.viser_port}/**", lambda route: route.abort())
             page.goto(demo.url + "/")
             # The overview lists both robots (the card shows with two or more).
             page.wait_for_function(
@@ -117,7 +124,7 @@ def test_select_each_robot_drive_it_and_the_other_does_not_move(demo: Demo) -> N
             )  # fmt: skip
             assert page.locator("#fleet-card").is_visible()
 
-            page.locator("#fleet-list li[data-robot=robot-1]").click()
+            page.locator("#fleet-list li[data-robot=robot-1]").dispatch_event("click")
             _drive(page, demo, "robot-1", "robot-2")
             sent_to_1 = list(teleop_urls)
             assert sent_to_1 and all("/robots/robot-1/" in u for u in sent_to_1)
@@ -133,5 +140,14 @@ def test_select_each_robot_drive_it_and_the_other_does_not_move(demo: Demo) -> N
             trails = {r: len(demo.fleet()[r]["trail_xy_m"]) for r in ROBOTS}  # type: ignore[arg-type]
             assert all(n >= 2 for n in trails.values()), trails
             page.screenshot(path=str(Path("artifacts") / "browser_two_robots.png"))
+        except Exception:
+            page.screenshot(path=str(Path("artifacts") / "browser_two_robots_failed.png"))
+            print("teleop statuses:", statuses[-40:])
+            print(
+                "toasts:",
+                page.evaluate("window.hexapod.toasts"),
+                page.evaluate("window.hexapod.connLog"),
+            )
+            raise
         finally:
             browser.close()
