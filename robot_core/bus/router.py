@@ -15,6 +15,7 @@ the same for ``hexapod server``); see docs/deploy.md. SIGINT/SIGTERM close the s
 from __future__ import annotations
 
 import argparse
+import json
 import logging
 import sys
 import threading
@@ -30,6 +31,7 @@ from robot_core.bus.session import (
     SessionMode,
     add_zenoh_config_arguments,
     open_session,
+    zenoh_config,
 )
 
 log = logging.getLogger(__name__)
@@ -121,9 +123,8 @@ def run(args: argparse.Namespace, stop: threading.Event | None = None) -> int:
     watch: RouterWatch | None = None
     try:
         watch = RouterWatch(session)
-        log.info(
-            "router %s listening on %s", session.info.zid(), ", ".join(endpoints.listen) or "-"
-        )
+        listen = json.loads(zenoh_config(endpoints).get_json("listen/endpoints"))
+        log.info("router %s listening on %s", session.info.zid(), ", ".join(listen) or "-")
         while not stop.wait(LINKS_LOG_PERIOD_S):
             watch.log_links()
     finally:
