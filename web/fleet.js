@@ -28,12 +28,14 @@ export class FleetOverview {
       this.robots = (await response.json()).robots;
     } catch { return; /* server offline: the status pill says so */ }
     this.card.hidden = this.robots.length < 2;
+    if (this.card.hidden) return; // one robot: nothing to draw, no layout work
     this.renderList();
     this.draw();
   }
 
   select(id) {
     this.selected = id;
+    if (this.card.hidden) return;
     this.renderList();
     this.draw();
   }
