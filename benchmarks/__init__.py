@@ -18,6 +18,7 @@ BENCHMARKS: dict[str, str] = {
     "recording": "benchmarks.recording",
     "realtime": "benchmarks.realtime",
     "plan-replay": "benchmarks.plan_replay",
+    "fleet": "benchmarks.fleet",
 }
 
 
