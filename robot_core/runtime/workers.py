@@ -266,12 +266,12 @@ class ProcessExecutor(Executor[J, R]):
         """Stop at once: a job in flight is abandoned (its answer would come too late), the
         child asked to stop if idle and terminated otherwise, within about a second."""
         super().close()
-        self._thread.join(timeout=0.2)
+        self._thread.join(timeout=0.05)
         if not self._thread.is_alive():  # idle: ask the child to stop
             with contextlib.suppress(OSError):
                 self._conn.send(None)
-            self._process.join(timeout=0.5)
-        if self._process.is_alive():
+            self._process.join(timeout=0.2)
+        if self._process.is_alive():  # busy (its answer would come too late) or slow to go
             self._process.terminate()
             self._process.join(timeout=1.0)
         if self._process.is_alive():
