@@ -1,0 +1,68 @@
+"""A typed Python client of the console's REST + WebSocket API (docs/client.md).
+
+::
+
+    from hexapod.client import Console, GoalOutcome
+
+    with Console("http://127.0.0.1:8000") as console:
+        robot = console.robot("hexapod")
+        robot.mode("R2")
+        result = robot.goal(1.2, -0.4, tolerance_m=0.2).wait(timeout_s=60)
+        assert result.outcome is GoalOutcome.REACHED, result.reason
+
+Every refusal is a typed exception carrying the server's sentence
+(:class:`Refused`, :class:`NotOnline`, :class:`LeaseHeld`, :class:`Timeout`, ...).
+"""
+
+from hexapod.client.console import Console
+from hexapod.client.errors import (
+    ClientError,
+    LeaseHeld,
+    NotOnline,
+    NotSimulated,
+    Refused,
+    ServerError,
+    Timeout,
+    Unauthorized,
+    Unreachable,
+)
+from hexapod.client.goals import GoalHandle, GoalOutcome, GoalResult
+from hexapod.client.robot import BUTTONS, Robot, SimControls, TeleopRun
+from hexapod.client.stream import (
+    EventFrame,
+    EventStream,
+    Frame,
+    NavFrame,
+    OnlineFrame,
+    OtherFrame,
+    SceneFrame,
+    StateFrame,
+)
+
+__all__ = [
+    "BUTTONS",
+    "ClientError",
+    "Console",
+    "EventFrame",
+    "EventStream",
+    "Frame",
+    "GoalHandle",
+    "GoalOutcome",
+    "GoalResult",
+    "LeaseHeld",
+    "NavFrame",
+    "NotOnline",
+    "NotSimulated",
+    "OnlineFrame",
+    "OtherFrame",
+    "Refused",
+    "Robot",
+    "SceneFrame",
+    "ServerError",
+    "SimControls",
+    "StateFrame",
+    "TeleopRun",
+    "Timeout",
+    "Unauthorized",
+    "Unreachable",
+]

@@ -1,0 +1,59 @@
+"""A console server: the robots it sees, and a :class:`Robot` handle for each."""
+
+from __future__ import annotations
+
+from types import TracebackType
+from typing import Any
+
+from hexapod.client.errors import NotOnline
+from hexapod.client.robot import Robot
+from hexapod.client.transport import DEFAULT_TIMEOUT_S, Transport
+
+__all__ = ["Console"]
+
+
+class Console:
+    """``Console("http://127.0.0.1:8000", token=None)``; close it (or use ``with``)."""
+
+    def __init__(
+        self, url: str, token: str | None = None, timeout_s: float = DEFAULT_TIMEOUT_S
+    ) -> None:
+        self.transport = Transport(url, token, timeout_s)
+
+    @property
+    def url(self) -> str:
+        return self.transport.url
+
+    def info(self) -> dict[str, Any]:
+        """Limits, modes, the 3D view's port and the default robot id (``/api/info``)."""
+        return dict(self.transport.get("/api/info"))
+
+    def robots(self) -> list[str]:
+        """The ids of the robots online."""
+        return [r["robot_id"] for r in self.transport.get("/api/robots")["robots"]]
+
+    def robot(self, robot_id: str | None = None, require_online: bool = True) -> Robot:
+        """The robot ``robot_id`` (None: the server's default); :class:`NotOnline` naming the
+        robots there are when it is not online (unless ``require_online=False``)."""
+        rid = robot_id if robot_id is not None else str(self.info()["default_robot_id"])
+        if require_online:
+            online = self.robots()
+            if rid not in online:
+                raise NotOnline(
+                    f"robot {rid!r} is not online (online: {', '.join(online) or 'none'})", 404
+                )
+        return Robot(self.transport, rid)
+
+    def close(self) -> None:
+        self.transport.close()
+
+    def __enter__(self) -> Console:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()

@@ -1,0 +1,119 @@
+"""A mode-5 goal sent by the client, and how waiting for it ended."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from enum import Enum
+from typing import TYPE_CHECKING
+
+import msgspec
+
+from hexapod.client.errors import NotOnline
+from robot_core.messages import NavStatus
+
+if TYPE_CHECKING:
+    from hexapod.client.robot import Robot
+
+__all__ = ["GoalHandle", "GoalOutcome", "GoalResult", "nav_status"]
+
+#: NavStatus.status values robot-core publishes (robot_core.navigation.navigator.NavState).
+REACHED = "goal reached"
+NO_PATH = "no path"
+SEEN_WITHIN_S = 5.0
+"""Robot-clock seconds robot-core has to show an accepted goal in its nav status."""
+
+
+class GoalOutcome(Enum):
+    REACHED = "reached"
+    NO_PATH = "no path"
+    CANCELLED = "cancelled"
+    TIMED_OUT = "timed out"
+
+
+@dataclass(frozen=True)
+class GoalResult:
+    outcome: GoalOutcome
+    reason: str
+    """robot-core's detail for NO_PATH; what happened otherwise."""
+    nav: NavStatus | None
+    """The last navigation status seen."""
+    elapsed_robot_s: float
+    """Robot-clock seconds from the goal's acceptance to the outcome."""
+
+    @property
+    def reached(self) -> bool:
+        return self.outcome is GoalOutcome.REACHED
+
+
+def nav_status(payload: object) -> NavStatus:
+    return msgspec.convert(payload, NavStatus)
+
+
+class GoalHandle:
+    """Returned by :meth:`Robot.goal` once robot-core accepted the goal."""
+
+    def __init__(
+        self, robot: Robot, x_m: float, y_m: float, tolerance_m: float, accepted_robot_s: float
+    ):
+        self.robot = robot
+        self.xy_m = (x_m, y_m)
+        self.tolerance_m = tolerance_m
+        self.accepted_robot_s = accepted_robot_s
+        self._seen = False
+        """Whether a NavStatus with this goal has arrived (before that, an older status)."""
+
+    def cancel(self) -> None:
+        self.robot.cancel_goal()
+
+    def wait(self, timeout_s: float, poll_s: float = 0.25, wall_factor: float = 3.0) -> GoalResult:
+        """Until robot-core reports the goal reached (and the estimated pose is within
+        ``tolerance_m`` of it), no path, or the goal gone (cancelled or replaced).
+
+        ``timeout_s`` counts on the robot's clock (its states' stamps), which a loaded machine's
+        simulator runs slower than the wall clock; the wall clock is capped at
+        ``wall_factor × timeout_s``. Never raises on a timeout: the outcome says TIMED_OUT."""
+        wall_deadline = time.monotonic() + wall_factor * timeout_s
+        nav: NavStatus | None = None
+        elapsed = 0.0
+        while True:
+            state = self.robot.state()
+            elapsed = state.stamp_s - self.accepted_robot_s
+            try:
+                nav = nav_status(self.robot.transport.get(self.robot.path("nav")))
+            except NotOnline:
+                raise
+            result = self._verdict(nav, state.pose_odom.x_m, state.pose_odom.y_m, elapsed)
+            if result is not None:
+                return result
+            if elapsed > timeout_s or time.monotonic() > wall_deadline:
+                where = f"{nav.status}: {nav.detail}" if nav.detail else nav.status
+                return GoalResult(
+                    GoalOutcome.TIMED_OUT,
+                    f"goal {self.xy_m} not reached after {elapsed:.1f} s robot time ({where})",
+                    nav,
+                    elapsed,
+                )
+            time.sleep(poll_s)
+
+    def _verdict(self, nav: NavStatus, x_m: float, y_m: float, elapsed: float) -> GoalResult | None:
+        goal = nav.goal_xy_m
+        ours = goal is not None and math.dist(goal, self.xy_m) <= 1e-6
+        if not self._seen:
+            if not ours:  # robot-core's status from before the goal (it publishes at 2 Hz)
+                if elapsed <= SEEN_WITHIN_S:
+                    return None
+                text = f"robot-core never reported the goal ({nav.status})"
+                return GoalResult(GoalOutcome.CANCELLED, text, nav, elapsed)
+            self._seen = True
+        if not ours:
+            text = "goal cancelled" if goal is None else f"goal replaced by {tuple(goal)}"
+            return GoalResult(GoalOutcome.CANCELLED, text, nav, elapsed)
+        if nav.status == NO_PATH:
+            return GoalResult(GoalOutcome.NO_PATH, nav.detail or "no path", nav, elapsed)
+        if nav.status == REACHED:
+            off_m = math.dist((x_m, y_m), self.xy_m)
+            if off_m <= self.tolerance_m:
+                return GoalResult(GoalOutcome.REACHED, f"{off_m:.2f} m from the goal", nav, elapsed)
+        return None
