@@ -6,6 +6,8 @@ can catch exactly the refusal it expects and print what the server said.
 
 from __future__ import annotations
 
+import re
+
 from robot_core.errors import HexapodError
 
 __all__ = [
@@ -70,8 +72,12 @@ class ServerError(ClientError, RuntimeError):
     """Any other unexpected answer (5xx, a body that is not the API's)."""
 
 
+_LEASE = re.compile(r"\b(lease|leased)\b", re.IGNORECASE)
+
+
 def _is_lease(detail: str) -> bool:
-    return "lease" in detail.lower()
+    """Whether a 409's sentence is about the control lease ("release" is not)."""
+    return _LEASE.search(detail) is not None
 
 
 def error_for(status: int, detail: str, method: str = "", path: str = "") -> ClientError:

@@ -26,6 +26,8 @@ BUTTONS = ("L6", "L5", "L4", "R3", "R2", "R1")
 TELEOP_PERIOD_S = 0.1
 """How often :meth:`Robot.teleop` re-sends the command (10 Hz, well inside its ttl_s)."""
 TELEOP_TTL_S = 0.5
+SCENE_WAIT_S = 2.5
+"""How long the first sim call waits for robot-core's scene (published about once a second)."""
 
 
 @dataclass(frozen=True)
@@ -180,18 +182,30 @@ class SimControls:
         self.robot = robot
         self.dropped: list[str] = []
         """Names of the boxes this client dropped and has not removed (what reset() removes)."""
+        self.simulated: bool | None = None
+        """Whether the robot has a simulator (None: not asked yet)."""
 
     def scene(self) -> SceneInfo:
-        """The simulated world (floor, boxes); NotSimulated when the robot has none."""
-        try:
-            payload = self.robot.transport.get(self.robot.path("scene"))
-        except ServerError as exc:
-            if exc.status == 503:
+        """The simulated world (floor, boxes); NotSimulated when the robot has none.
+
+        robot-core publishes its scene about once a second, so a robot just started may not
+        have one yet: the first call waits up to :data:`SCENE_WAIT_S` for it."""
+        deadline = time.monotonic() + (SCENE_WAIT_S if self.simulated is None else 0.0)
+        while True:
+            try:
+                payload = self.robot.transport.get(self.robot.path("scene"))
+            except ServerError as exc:
+                if exc.status != 503:
+                    raise
+                if time.monotonic() < deadline:
+                    time.sleep(0.1)
+                    continue
+                self.simulated = False
                 raise NotSimulated(
                     f"robot {self.robot.robot_id!r} has no simulator ({exc.detail})", 503
                 ) from exc
-            raise
-        return msgspec.convert(payload, SceneInfo)
+            self.simulated = True
+            return msgspec.convert(payload, SceneInfo)
 
     def drop_box(
         self,
