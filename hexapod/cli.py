@@ -21,7 +21,12 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
         plot_path=Path(args.plot) if args.plot else None,
         ideal_sensors=args.ideal_sensors,
     )
-    result = run_scenario(args.name, options)
+    if args.record or args.foxglove is not None:
+        from hexapod.recording.scenario import run_recorded
+
+        result = run_recorded(args.name, options, args)
+    else:
+        result = run_scenario(args.name, options)
     if args.json:
         print(json.dumps(result.to_json(), indent=2))
     else:
@@ -62,9 +67,11 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 def _add_bus_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """``core``, ``server`` and ``demo``; each imports its part only when it runs."""
     from hexapod import launcher
+    from hexapod.recording.options import add_recording_arguments
 
     p = sub.add_parser("core", help="run robot-core for one robot on the Zenoh bus")
     launcher.add_core_arguments(p)
+    add_recording_arguments(p)
     p.set_defaults(func=launcher.run_core)
 
     p = sub.add_parser(
@@ -75,7 +82,18 @@ def _add_bus_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) 
 
     p = sub.add_parser("demo", help="robot-core with the sim plus the server; prints the URL")
     launcher.add_demo_arguments(p)
+    add_recording_arguments(p)
     p.set_defaults(func=launcher.run_demo)
+
+    from hexapod.recording import arguments
+
+    p = sub.add_parser("record", help="record one robot from the bus to MCAP (or serve Foxglove)")
+    arguments.add_record_arguments(p)
+    p.set_defaults(func=arguments.run_record)
+
+    p = sub.add_parser("replay", help="play a recording on the bus as a robot marked replay")
+    arguments.add_replay_arguments(p)
+    p.set_defaults(func=arguments.run_replay)
 
 
 def _version() -> str:
@@ -113,6 +131,9 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="exact sensors (default: IMU, depth, FSR noise and servo quantisation)",
     )
+    from hexapod.recording.options import add_recording_arguments
+
+    add_recording_arguments(p)
     p.set_defaults(func=_cmd_scenario)
 
     p = sub.add_parser("bench", help="print measured performance figures")
