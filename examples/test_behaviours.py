@@ -73,4 +73,3 @@ def test_deadman_stops_within_0_6_s(robot: Robot) -> None:
         states = [f.state for f in frames.states(for_s=1.5)]
     stopped = next(s for s in states if s.deadman_tripped and s.command.forward_m_s == 0.0)
     assert stopped.stamp_s - run.last_sent_robot_s <= 0.6
-

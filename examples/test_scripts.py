@@ -6,12 +6,11 @@ import math
 from pathlib import Path
 
 import pytest
+from record_drive import drive_and_record  # examples/ is on sys.path (rootdir-relative)
 
 from hexapod.client import Robot
 from hexapod.recording.readback import load_recording
 from robot_core.messages import RobotState
-
-from record_drive import drive_and_record  # examples/ is on sys.path (rootdir-relative)
 
 
 @pytest.mark.hexapod(camera=False)

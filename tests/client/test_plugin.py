@@ -14,7 +14,7 @@ import pytest
 
 pytestmark = pytest.mark.processes
 
-USER_TESTS = '''
+USER_TESTS = """
 import json, os
 from pathlib import Path
 
@@ -52,7 +52,7 @@ def test_fresh(hexapod_stack, robot):
 @pytest.mark.hexapod(colour="red")
 def test_bad_marker(robot):
     pass
-'''
+"""
 
 
 def _gone(pid: int) -> bool:
