@@ -17,6 +17,7 @@ Every refusal is a typed exception carrying the server's sentence
 from hexapod.client.console import Console
 from hexapod.client.errors import (
     ClientError,
+    EStopLatched,
     LeaseHeld,
     NotOnline,
     NotSimulated,
@@ -43,6 +44,7 @@ __all__ = [
     "BUTTONS",
     "ClientError",
     "Console",
+    "EStopLatched",
     "EventFrame",
     "EventStream",
     "Frame",

@@ -12,6 +12,7 @@ from robot_core.errors import HexapodError
 
 __all__ = [
     "ClientError",
+    "EStopLatched",
     "LeaseHeld",
     "NotOnline",
     "NotSimulated",
@@ -42,6 +43,10 @@ class ClientError(HexapodError):
 class Refused(ClientError, ValueError):
     """The server or robot-core refused the command (422, or 409 while the e-stop is latched):
     an out-of-range value, a goal outside the map, a taken box name, ..."""
+
+
+class EStopLatched(Refused):
+    """Refused because the e-stop is latched (409 with robot-core's reason): release first."""
 
 
 class NotOnline(ClientError, LookupError):
@@ -89,7 +94,9 @@ def error_for(status: int, detail: str, method: str = "", path: str = "") -> Cli
         kind = Unauthorized
     elif status in (409, 423) and _is_lease(detail):
         kind = LeaseHeld
-    elif status in (409, 422):
+    elif status == 409:
+        kind = EStopLatched
+    elif status == 422:
         kind = Refused
     elif status == 504:
         kind = Timeout

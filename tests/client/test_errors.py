@@ -21,7 +21,7 @@ from hexapod.client import (
     Timeout,
     Unreachable,
 )
-from hexapod.client.errors import error_for
+from hexapod.client.errors import EStopLatched, error_for
 from hexapod.stack import Stack, free_port
 
 pytestmark = [pytest.mark.processes, pytest.mark.hexapod(hardware="fake", camera=False)]
@@ -91,5 +91,6 @@ def test_status_mapping_of_the_answers_the_server_does_not_give_here() -> None:
     assert type(error_for(409, "robot 'hexapod' is leased to 'ui-1' for 4.2 s")).__name__ == (
         "LeaseHeld"
     )
-    assert isinstance(error_for(409, "e-stop is engaged: release it first"), Refused)
+    latched = error_for(409, "mode 5 refused: the e-stop is engaged: release it first")
+    assert isinstance(latched, EStopLatched) and isinstance(latched, Refused)
     assert isinstance(error_for(500, "boom"), ServerError)

@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 import zenoh
 
+from hexapod.client import Console, Robot
 from robot_core.bus.remote import RobotDirectory
 from robot_core.bus.session import Endpoints, open_session
 from tests.processes import Stack, free_port, running_stack, wait_for
@@ -53,6 +54,13 @@ def bus(stack: Stack, sniffer: tuple[zenoh.Session, str]) -> Iterator[Bus]:
     finally:
         directory.close()
         session.close()
+
+
+@pytest.fixture(scope="module")
+def client(stack: Stack) -> Iterator[Robot]:
+    """The module stack's robot through :mod:`hexapod.client`."""
+    with Console(stack.url) as console:
+        yield console.robot(stack.robot_id)
 
 
 @pytest.fixture

@@ -8,6 +8,7 @@ import time
 import httpx
 import pytest
 
+from hexapod.client import Robot
 from robot_core import keys
 from robot_core.bus.remote import StateSample
 from tests.e2e.conftest import Bus
@@ -38,25 +39,21 @@ def _drive(stack: Stack, seconds: float, forward_m_s: float = 0.12, ttl_s: float
     return last
 
 
-def test_rest_only_drive_moves_the_robot(stack: Stack) -> None:
-    assert stack.post("mode", {"mode": 1}).status_code == 202
-    wait_for(lambda: (s := stack.state()) and s["mode"] == 1 and not s["estop"], 5.0, "mode 1")
-    start = stack.state()
-    assert start is not None
-    _drive(stack, 3.0)
-    end = stack.state()
-    assert end is not None
+def test_rest_only_drive_moves_the_robot(client: Robot) -> None:
+    start = client.mode(1)
+    assert start is not None and not start.estop
+    client.teleop(forward_m_s=0.12, for_s=3.0)
+    end = client.state()
+    assert start.pose_truth is not None and end.pose_truth is not None
     moved_odom = math.dist(
-        (start["pose_odom"]["x_m"], start["pose_odom"]["y_m"]),
-        (end["pose_odom"]["x_m"], end["pose_odom"]["y_m"]),
+        (start.pose_odom.x_m, start.pose_odom.y_m), (end.pose_odom.x_m, end.pose_odom.y_m)
     )
     moved_truth = math.dist(
-        (start["pose_truth"]["x_m"], start["pose_truth"]["y_m"]),
-        (end["pose_truth"]["x_m"], end["pose_truth"]["y_m"]),
+        (start.pose_truth.x_m, start.pose_truth.y_m), (end.pose_truth.x_m, end.pose_truth.y_m)
     )
     assert moved_odom >= 0.2, moved_odom
     assert moved_truth >= 0.2, moved_truth
-    assert end["fallen"] is False
+    assert not end.fallen
 
 
 def test_deadman_stops_the_robot_when_teleop_stops_arriving(stack: Stack, bus: Bus) -> None:
