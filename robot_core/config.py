@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -128,10 +129,18 @@ class StanceConfig:
     """Horizontal distance from the coxa axis to the foot, along the mount yaw."""
     body_height_m: float = 0.09
     """Height of the coxa joints above the feet while standing."""
+    posture_step_rad: float = math.radians(1.0)
+    """Largest change of the body's roll or pitch in one tick: servos never get a jump."""
+    posture_step_m: float = 0.002
+    """Largest change of the body's height offset in one tick."""
 
     def __post_init__(self) -> None:
         _require(self.foot_radius_m > 0, "stance.foot_radius_m must be > 0")
         _require(self.body_height_m > 0, "stance.body_height_m must be > 0")
+        _require(
+            self.posture_step_rad > 0 and self.posture_step_m > 0,
+            "stance.posture_step_rad and posture_step_m must be > 0",
+        )
 
 
 @dataclass(frozen=True)
@@ -199,12 +208,48 @@ class SafetyConfig:
 
     teleop_deadman_s: float = 0.5
     max_teleop_ttl_s: float = 2.0
+    fallen_tilt_rad: float = math.radians(45.0)
+    """The state reports ``fallen`` beyond this body tilt (or when the body touches anything)."""
     torque_off_on_estop: bool = False
     """Policy: a latched e-stop also turns the servos' torque off (the robot drops)."""
 
     def __post_init__(self) -> None:
         _require(self.teleop_deadman_s > 0, "safety.teleop_deadman_s must be > 0")
         _require(self.max_teleop_ttl_s >= self.teleop_deadman_s, "safety.max_teleop_ttl_s too low")
+        _require(0 < self.fallen_tilt_rad < math.pi, "safety.fallen_tilt_rad must be in (0, π) rad")
+
+
+_NAME_CHARS = re.compile(r"^[A-Za-z0-9_.-]+$")
+
+
+@dataclass(frozen=True)
+class CommandLimits:
+    """What a command may ask for, beyond the gait's speeds and the dead-man: the one set of
+    limits the server checks requests against and robot-core refuses commands by."""
+
+    name_max_chars: int = 48
+    """Box names: 1 … this many letters, digits, '.', '_' or '-'."""
+    source_max_chars: int = 32
+    """Command sources (api, keyboard, …): the same characters."""
+    box_side_m: tuple[float, float] = (0.05, 2.0)
+    """Smallest and largest box footprint side."""
+    box_height_m: tuple[float, float] = (0.02, 1.0)
+    goal_max_abs_m: float = 1000.0
+    """Goal coordinates beyond this are refused outright (robot-core then checks the map)."""
+
+    def __post_init__(self) -> None:
+        _require(self.name_max_chars >= 1, "limits.name_max_chars must be ≥ 1")
+        _require(self.source_max_chars >= 1, "limits.source_max_chars must be ≥ 1")
+        for name in ("box_side_m", "box_height_m"):
+            lo, hi = getattr(self, name)
+            _require(0 < lo <= hi, f"limits.{name} must be (min, max) with 0 < min ≤ max")
+        _require(self.goal_max_abs_m > 0, "limits.goal_max_abs_m must be > 0")
+
+    def name_ok(self, name: str) -> bool:
+        return 1 <= len(name) <= self.name_max_chars and bool(_NAME_CHARS.match(name))
+
+    def source_ok(self, source: str) -> bool:
+        return 1 <= len(source) <= self.source_max_chars and bool(_NAME_CHARS.match(source))
 
 
 DEG = math.pi / 180.0
@@ -339,6 +384,8 @@ class FsrConfig:
     """Standard deviation (V) of the Gaussian noise on the analog input (≈ 4.5 LSB)."""
     contact_threshold_v: float = 0.1
     """Thesis 3.15: the foot is on the ground when its input reads above this voltage."""
+    force_threshold_n: float = 0.5
+    """For a backend without FSRs: the foot is on the ground above this normal force."""
 
     def __post_init__(self) -> None:
         unknown = [leg for leg in self.legs if leg not in LEG_NAMES]
@@ -356,6 +403,7 @@ class FsrConfig:
             _require(getattr(self, name) > 0, f"fsr.{name} must be > 0")
         _require(1 <= self.adc_bits <= 24, "fsr.adc_bits must be in [1, 24]")
         _require(self.noise_v >= 0, "fsr.noise_v must be >= 0")
+        _require(self.force_threshold_n > 0, "fsr.force_threshold_n must be > 0")
         _require(
             0 < self.contact_threshold_v < min(self.supply_v, self.adc_reference_v),
             "fsr.contact_threshold_v must be between 0 and the supply/reference voltage",
@@ -457,6 +505,36 @@ class OdometryConfig:
         )
 
 
+#: Where a world-model or planning worker runs (``robot_core.runtime.workers.WorkerMode``).
+WORKER_MODES = ("inline", "thread", "process")
+
+
+@dataclass(frozen=True)
+class WorkersConfig:
+    """Where perception/mapping and mode 5's planning run (docs/architecture.md, "Workers").
+
+    ``inline`` runs them inside the 40 Hz tick (deterministic: the scenarios' mode);
+    ``thread`` / ``process`` run them beside it on the newest input, the tick reading their
+    newest immutable snapshot. ``hexapod core`` defaults to the measured best pair.
+    """
+
+    mapping: str = "inline"
+    planning: str = "inline"
+
+    def __post_init__(self) -> None:
+        for name in ("mapping", "planning"):
+            value = getattr(self, name)
+            _require(
+                value in WORKER_MODES,
+                f"workers.{name} must be one of {', '.join(WORKER_MODES)}, not {value!r}",
+            )
+
+
+#: The workers ``hexapod core`` runs with unless told otherwise (chosen by
+#: ``hexapod bench --only realtime``: a thread's mapping contends for the GIL with the tick).
+REALTIME_WORKERS = WorkersConfig(mapping="process", planning="process")
+
+
 @dataclass(frozen=True)
 class BatteryConfig:
     """Low-battery rule (issue 17): below ``low_v`` for ``debounce_s`` the robot sits down and
@@ -542,6 +620,7 @@ class RobotConfig:
     stance: StanceConfig = field(default_factory=StanceConfig)
     gait: GaitConfig = field(default_factory=GaitConfig)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
+    limits: CommandLimits = field(default_factory=CommandLimits)
     sim: SimConfig = field(default_factory=SimConfig)
     fsr: FsrConfig = field(default_factory=FsrConfig)
     odometry: OdometryConfig = field(default_factory=OdometryConfig)
@@ -551,6 +630,7 @@ class RobotConfig:
     navigation: NavigationConfig = field(default_factory=NavigationConfig)
     obstacle_check: ObstacleCheckConfig = field(default_factory=ObstacleCheckConfig)
     balance: BalanceConfig = field(default_factory=BalanceConfig)
+    workers: WorkersConfig = field(default_factory=WorkersConfig)
     battery: BatteryConfig = field(default_factory=BatteryConfig)
     dynamixel: DynamixelConfig = field(default_factory=DynamixelConfig)
     map_pose_source: str = "odometry"
