@@ -64,6 +64,9 @@ SERVER_TIMEOUT_S = 30.0
 ONLINE_TIMEOUT_S = 30.0
 """How long robot-core may take to appear online (PyBullet start-up included)."""
 STOP_TIMEOUT_S = 5.0
+LEFTOVER_GRACE_S = 1.0
+"""A grandchild that exits by itself this soon after its parent (a multiprocessing resource
+tracker reading its parent's end) is not reported as left behind."""
 
 
 class StackError(HexapodError, RuntimeError):
@@ -118,14 +121,19 @@ class StackProcess:
         return self.log_path.read_text(errors="replace") if self.log_path.exists() else ""
 
     def group_alive(self) -> bool:
-        """True while any process of this child's process group exists (itself included)."""
+        """True while any live process of this child's process group exists (itself included).
+
+        A zombie does not count: it has exited and holds nothing, and where PID 1 does not
+        reap orphans (a container) one outlives its parent for good — robot-core's
+        multiprocessing resource tracker does."""
         try:
             os.killpg(self.pid, 0)
         except ProcessLookupError:
             return False
         except PermissionError:  # a member exists but belongs to someone else
             return True
-        return True
+        states = group_states(self.pid)
+        return states is None or any(state != "Z" for state in states)
 
     def stop(self, sig: int = signal.SIGINT, timeout_s: float = STOP_TIMEOUT_S) -> int:
         """Send ``sig`` and wait; SIGKILL the whole group if it has not exited in ``timeout_s``.
@@ -140,7 +148,8 @@ class StackProcess:
                 self.killed = True
                 self._kill_group()
                 self.popen.wait()
-        if self.group_alive():  # a grandchild outlived its parent
+        if self.group_alive() and not self._group_ends_within(LEFTOVER_GRACE_S):
+            # a grandchild outlived its parent
             log.warning("%s left processes behind in group %d: killing them", self.name, self.pid)
             self.left_behind = True
             self._kill_group()
@@ -150,9 +159,35 @@ class StackProcess:
                 log.error("%s: %s", self.name, exc)
         return int(self.popen.returncode)
 
+    def _group_ends_within(self, timeout_s: float) -> bool:
+        try:
+            wait_for(lambda: not self.group_alive(), timeout_s, f"group {self.pid} to end")
+        except StackTimeout:
+            return False
+        return True
+
     def _kill_group(self) -> None:
         with suppress(ProcessLookupError):
             os.killpg(self.pid, signal.SIGKILL)
+
+
+def group_states(pgid: int) -> list[str] | None:
+    """The states (``R``, ``S``, ``Z``, ...) of the processes in group ``pgid`` from /proc;
+    None where there is no /proc."""
+    proc = Path("/proc")
+    if not proc.is_dir():
+        return None
+    states = []
+    for entry in proc.iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue  # gone meanwhile
+        if len(fields) > 2 and fields[2] == str(pgid):  # state, ppid, pgrp
+            states.append(fields[0])
+    return states
 
 
 def spawn(

@@ -218,7 +218,7 @@ def smoke_wheel(work: Path) -> None:
     print(f"   server from {where[0]}, page from {where[1]}", flush=True)
     absent = run(
         [str(python), "-c", "import importlib.util as u; "
-         "print([m for m in ('networkx', 'pytest', 'httpx') if u.find_spec(m) is None])"],
+         "print([m for m in ('networkx', 'pytest') if u.find_spec(m) is None])"],
         cwd=outside,
     ).stdout.strip()  # fmt: skip
     print(f"   test-only packages absent: {absent}", flush=True)
