@@ -31,9 +31,9 @@ def test_reaches_a_goal(robot: Robot) -> None:
 
 @pytest.mark.hexapod(scene="empty", fresh=True)
 def test_detours_around_a_dropped_box(robot: Robot) -> None:
-    # 1.2 m ahead: beyond the depth camera's blind near field (0.8 m), so it is seen at once.
-    robot.sim.drop_box(1.2, 0.0, size_m=0.3, height_m=0.3, name="in-the-way")
-    result = robot.goal(2.2, 0.0, tolerance_m=0.2).wait(timeout_s=90)
+    # 1.1 m ahead: beyond the depth camera's blind near field (0.8 m), so it is seen at once.
+    robot.sim.drop_box(1.1, 0.0, size_m=0.3, height_m=0.3, name="in-the-way")
+    result = robot.goal(1.9, 0.0, tolerance_m=0.2).wait(timeout_s=90)
     assert result.outcome is GoalOutcome.REACHED, result.reason
     assert result.nav is not None
     widest_m = max(abs(y) for _x, y in result.nav.trail_xy_m)
