@@ -38,6 +38,22 @@ def test_an_unknown_mode_is_refused_with_the_servers_sentence(robot: Robot) -> N
     assert state is not None and state.mode == 1
 
 
+def test_commands_while_the_estop_is_latched_are_refused(robot: Robot) -> None:
+    robot.estop()
+    robot.wait_for(lambda s: s.estop, 5.0, "the e-stop latched")
+    try:
+        with pytest.raises(EStopLatched, match="e-stop is engaged: release it first") as caught:
+            robot.mode(5)
+        assert caught.value.status == 409 and isinstance(caught.value, Refused)
+        with pytest.raises(EStopLatched, match="e-stop"):
+            robot.teleop(forward_m_s=0.05)
+    finally:
+        robot.release()
+    robot.wait_for(lambda s: not s.estop, 5.0, "the e-stop released")
+    robot.teleop(forward_m_s=0.05)  # control: accepted once released
+    assert robot.mode(5) is not None
+
+
 def test_robot_core_refusals_arrive_verbatim(robot: Robot) -> None:
     with pytest.raises(Refused, match="no depth camera"):
         robot.goal(1.0, 0.0)
@@ -87,10 +103,8 @@ def test_no_server_is_unreachable() -> None:
 
 
 def test_status_mapping_of_the_answers_the_server_does_not_give_here() -> None:
-    """The lease/token answers (until the server here gives them) and unknown ones."""
+    """The lease answer (until the server here gives one) and an unknown one."""
     assert type(error_for(409, "robot 'hexapod' is leased to 'ui-1' for 4.2 s")).__name__ == (
         "LeaseHeld"
     )
-    latched = error_for(409, "mode 5 refused: the e-stop is engaged: release it first")
-    assert isinstance(latched, EStopLatched) and isinstance(latched, Refused)
     assert isinstance(error_for(500, "boom"), ServerError)
