@@ -10,7 +10,6 @@ from typing import TYPE_CHECKING
 
 import msgspec
 
-from hexapod.client.errors import NotOnline
 from robot_core.messages import NavStatus
 
 if TYPE_CHECKING:
@@ -80,10 +79,7 @@ class GoalHandle:
         while True:
             state = self.robot.state()
             elapsed = state.stamp_s - self.accepted_robot_s
-            try:
-                nav = nav_status(self.robot.transport.get(self.robot.path("nav")))
-            except NotOnline:
-                raise
+            nav = self.robot.nav()
             result = self._verdict(nav, state.pose_odom.x_m, state.pose_odom.y_m, elapsed)
             if result is not None:
                 return result
