@@ -26,8 +26,9 @@ BUTTONS = ("L6", "L5", "L4", "R3", "R2", "R1")
 TELEOP_PERIOD_S = 0.1
 """How often :meth:`Robot.teleop` re-sends the command (10 Hz, well inside its ttl_s)."""
 TELEOP_TTL_S = 0.5
-SCENE_WAIT_S = 2.5
-"""How long the first sim call waits for robot-core's scene (published about once a second)."""
+SCENE_WAIT_S = 2.0
+"""Robot-clock seconds the first sim call waits for robot-core's scene (published every 1 s)."""
+SCENE_WAIT_WALL_S = 20.0
 
 
 @dataclass(frozen=True)
@@ -188,16 +189,23 @@ class SimControls:
     def scene(self) -> SceneInfo:
         """The simulated world (floor, boxes); NotSimulated when the robot has none.
 
-        robot-core publishes its scene about once a second, so a robot just started may not
-        have one yet: the first call waits up to :data:`SCENE_WAIT_S` for it."""
-        deadline = time.monotonic() + (SCENE_WAIT_S if self.simulated is None else 0.0)
+        robot-core publishes its scene once a second of robot time, so a robot just started
+        may not have one yet: the first call waits up to :data:`SCENE_WAIT_S` of robot time
+        (a loaded machine's sim runs slower than the wall clock) for it."""
+        waiting = self.simulated is None
+        first_robot_s = self.robot.state().stamp_s if waiting else 0.0
+        wall_deadline = time.monotonic() + SCENE_WAIT_WALL_S
         while True:
             try:
                 payload = self.robot.transport.get(self.robot.path("scene"))
             except ServerError as exc:
                 if exc.status != 503:
                     raise
-                if time.monotonic() < deadline:
+                if (
+                    waiting
+                    and self.robot.state().stamp_s - first_robot_s < SCENE_WAIT_S
+                    and time.monotonic() < wall_deadline
+                ):
                     time.sleep(0.1)
                     continue
                 self.simulated = False

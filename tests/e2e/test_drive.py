@@ -42,7 +42,7 @@ def _drive(stack: Stack, seconds: float, forward_m_s: float = 0.12, ttl_s: float
 def test_rest_only_drive_moves_the_robot(client: Robot) -> None:
     start = client.mode(1)
     assert start is not None and not start.estop
-    client.teleop(forward_m_s=0.12, for_s=3.0)
+    client.teleop(forward_m_s=0.12, for_s=3.5)
     end = client.state()
     assert start.pose_truth is not None and end.pose_truth is not None
     moved_odom = math.dist(
