@@ -17,6 +17,7 @@ import math
 import re
 import tomllib
 from dataclasses import dataclass, field
+from enum import StrEnum
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -630,6 +631,46 @@ class DynamixelConfig:
         )
 
 
+class TakePolicy(StrEnum):
+    """What "Take control" does while another client holds the lease."""
+
+    IMMEDIATE = "immediate"
+    """The taker gets the lease at once; the holder becomes a watcher."""
+    ASK = "ask"
+    """The holder is asked; the taker waits until it answers or ``ask_timeout_s`` passes."""
+
+
+@dataclass(frozen=True)
+class LeaseConfig:
+    """The console's control lease (issue 15): one client drives, the others watch."""
+
+    take_policy: str = "immediate"
+    """``immediate`` or ``ask`` (:class:`TakePolicy`)."""
+    timeout_s: float = 2.0
+    """The lease is lost this long after the holder's last heartbeat; the robot then stops."""
+    ask_timeout_s: float = 10.0
+    """Under ``ask``: an unanswered request is granted after this long."""
+    heartbeat_period_s: float = 0.5
+    """How often the page sends its heartbeat."""
+
+    def __post_init__(self) -> None:
+        policies = ", ".join(p.value for p in TakePolicy)
+        _require(
+            self.take_policy in {p.value for p in TakePolicy},
+            f"lease.take_policy must be one of {policies}, not {self.take_policy!r}",
+        )
+        _require(self.timeout_s > 0, "lease.timeout_s must be > 0")
+        _require(self.ask_timeout_s > 0, "lease.ask_timeout_s must be > 0")
+        _require(
+            0 < self.heartbeat_period_s < self.timeout_s,
+            "lease.heartbeat_period_s must be > 0 and < lease.timeout_s",
+        )
+
+    @property
+    def policy(self) -> TakePolicy:
+        return TakePolicy(self.take_policy)
+
+
 @dataclass(frozen=True)
 class RobotConfig:
     """Everything robot-core and the simulator need to know about the robot."""
@@ -655,6 +696,8 @@ class RobotConfig:
     workers: WorkersConfig = field(default_factory=WorkersConfig)
     battery: BatteryConfig = field(default_factory=BatteryConfig)
     dynamixel: DynamixelConfig = field(default_factory=DynamixelConfig)
+    lease: LeaseConfig = field(default_factory=LeaseConfig)
+    """The console's control lease (server side)."""
     map_pose_source: str = "odometry"
     """Pose the map is built with: ``odometry`` (as on the real robot) or ``ground_truth`` (sim)."""
 

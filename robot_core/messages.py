@@ -97,12 +97,15 @@ class TeleopCommand(Message, frozen=True, kw_only=True):
     yaw_rate_rad_s: float = 0.0
     ttl_s: float = 0.5
     source: str = "api"
+    sender: str = ""
 
 
 class ModeCommand(Message, frozen=True, kw_only=True):
     """Switch to a mode (pressing one of the six buttons)."""
 
     mode: int
+    sender: str = ""
+    """Who sent it (the console client holding the control lease; empty: anonymous)."""
 
 
 class EStopCommand(Message, frozen=True, kw_only=True):
@@ -110,6 +113,7 @@ class EStopCommand(Message, frozen=True, kw_only=True):
 
     engaged: bool
     source: str = "api"
+    sender: str = ""
 
 
 class GoalCommand(Message, frozen=True, kw_only=True):
@@ -120,6 +124,7 @@ class GoalCommand(Message, frozen=True, kw_only=True):
     y_m: float = 0.0
     cancel: bool = False
     source: str = "api"
+    sender: str = ""
 
 
 class SimBoxCommand(Message, frozen=True, kw_only=True):
@@ -131,6 +136,7 @@ class SimBoxCommand(Message, frozen=True, kw_only=True):
     center_m: tuple[float, float, float] = (0.0, 0.0, 0.15)
     size_m: tuple[float, float, float] = (0.3, 0.3, 0.3)
     yaw_rad: float = 0.0
+    sender: str = ""
 
 
 #: robot-core's reason for refusing a command while the e-stop is latched (one text for all).

@@ -27,6 +27,7 @@ from robot_core.bus.remote import RobotDirectory
 from robot_core.messages import ESTOP_LATCHED_REASON, SceneInfo
 from server.console import Console, NoAnswer, RobotNotFound
 from server.docs import message_schema
+from server.lease_api import ClientIdHeader, LeasesDep, SenderDep
 from server.responses import (
     CommandSent,
     EventsResponse,
@@ -146,14 +147,16 @@ def view(robot_id: str, request: Request, console: ConsoleDep) -> dict[str, Any]
     response_model=CommandSent,
     responses=errors(404, 409, 422, 504),
 )
-def mode(robot_id: str, body: ModeRequest, console: ConsoleDep) -> dict[str, object]:
+def mode(
+    robot_id: str, body: ModeRequest, console: ConsoleDep, sender: SenderDep
+) -> dict[str, object]:
     _online(console, robot_id)
     try:
         command = mode_command(body, console.directory.next_seq())
     except InvalidRequest as exc:
         raise _invalid(exc) from None
     try:
-        reply = console.request(robot_id, command)
+        reply = console.request(robot_id, command, sender=sender)
     except RobotNotFound as exc:
         raise HTTPException(status_code=404, detail=str(exc)) from None
     except NoAnswer as exc:
@@ -169,11 +172,13 @@ def mode(robot_id: str, body: ModeRequest, console: ConsoleDep) -> dict[str, obj
 @router.post(
     "/robots/{robot_id}/teleop",
     status_code=202,
-    summary="Drive (until ttl_s runs out); 409 while the e-stop is latched",
+    summary="Drive (until ttl_s runs out); 409 while latched or another client has control",
     response_model=CommandSent,
     responses=errors(404, 409, 422),
 )
-async def teleop(robot_id: str, body: TeleopRequest, console: ConsoleDep) -> dict[str, object]:
+async def teleop(
+    robot_id: str, body: TeleopRequest, console: ConsoleDep, sender: SenderDep
+) -> dict[str, object]:
     _online(console, robot_id)
     try:
         command = teleop_command(body, console.limits, console.directory.next_seq())
@@ -182,19 +187,32 @@ async def teleop(robot_id: str, body: TeleopRequest, console: ConsoleDep) -> dic
     sample = console.directory.latest(robot_id)
     if sample is not None and sample.state.estop:
         raise HTTPException(status_code=409, detail=f"teleop refused: {ESTOP_LATCHED_REASON}")
-    return console.send(robot_id, command)
+    return console.send(robot_id, command, sender=sender)
 
 
 @router.post(
     "/robots/{robot_id}/estop",
     status_code=202,
-    summary="Engage the e-stop (latched)",
+    summary="Engage the e-stop (latched); works from every client, a watcher's ends the lease",
     response_model=CommandSent,
     responses=errors(404),
 )
-async def estop(robot_id: str, console: ConsoleDep) -> dict[str, object]:
+async def estop(
+    robot_id: str, console: ConsoleDep, leases: LeasesDep, client_id: ClientIdHeader = None
+) -> dict[str, object]:
     _online(console, robot_id)
-    return console.send(robot_id, estop_command(True, console.directory.next_seq()))
+    caller = leases.clients.get(client_id or "")
+    sent = console.send(
+        robot_id,
+        estop_command(True, console.directory.next_seq()),
+        sender=caller.name if caller else "",
+    )
+    holder = leases.holder(robot_id)
+    if holder is not None and (caller is None or caller.client_id != holder.client_id):
+        leases.end(robot_id)
+        who = caller.name if caller else "an anonymous client"
+        log.warning("e-stop of %s by %s: the lease of %r ended", robot_id, who, holder.name)
+    return sent
 
 
 @router.post(
@@ -202,11 +220,11 @@ async def estop(robot_id: str, console: ConsoleDep) -> dict[str, object]:
     status_code=202,
     summary="Release the e-stop: the robot stands in mode 1, a goal stays paused until R2",
     response_model=CommandSent,
-    responses=errors(404),
+    responses=errors(404, 409),
 )
-async def estop_release(robot_id: str, console: ConsoleDep) -> dict[str, object]:
+async def estop_release(robot_id: str, console: ConsoleDep, sender: SenderDep) -> dict[str, object]:
     _online(console, robot_id)
-    return console.send(robot_id, estop_command(False, console.directory.next_seq()))
+    return console.send(robot_id, estop_command(False, console.directory.next_seq()), sender=sender)
 
 
 @router.websocket("/robots/{robot_id}/ws")

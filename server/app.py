@@ -31,6 +31,9 @@ from robot_core.errors import HexapodError
 from server.api import router
 from server.console import Console
 from server.docs import install_docs
+from server.lease import LeaseBook
+from server.lease_api import expire_leases
+from server.lease_api import router as lease_router
 from server.options import DEFAULT_HTTP_PORT, DEFAULT_VISER_PORT, add_server_arguments
 from server.replay_api import router as replay_router
 from server.stream import ChangeHub
@@ -99,6 +102,8 @@ def create_app(settings: ServerSettings) -> FastAPI:
         console = Console(directory, settings.config)
         console.hub = ChangeHub(directory, asyncio.get_running_loop())
         app.state.replays = replays = ReplayWatcher(session)
+        app.state.leases = leases = LeaseBook(settings.config.lease)
+        expiry = asyncio.create_task(expire_leases(console, leases))
         view = None
         try:
             if settings.viser_port is not None:
@@ -110,6 +115,7 @@ def create_app(settings: ServerSettings) -> FastAPI:
             app.state.view = view
             yield
         finally:
+            expiry.cancel()
             if view is not None:
                 view.close()
             console.hub.close()
@@ -129,6 +135,7 @@ def create_app(settings: ServerSettings) -> FastAPI:
     )
     app.add_exception_handler(RequestValidationError, _validation_error)
     app.include_router(router)
+    app.include_router(lease_router)
     app.include_router(world_router)
     app.include_router(replay_router)
     install_docs(app)  # /docs and /redoc from package assets (works offline)

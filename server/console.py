@@ -10,6 +10,8 @@ import logging
 import uuid
 from dataclasses import dataclass, field
 
+import msgspec
+
 from robot_core import codec, keys
 from robot_core.bus.remote import RobotDirectory, command_key
 from robot_core.config import RobotConfig
@@ -59,9 +61,12 @@ class Console:
             raise RobotNotFound(f"robot {robot_id!r} is not online (online: {online})")
         return robot_id
 
-    def send(self, robot_id: str, command: Command) -> dict[str, object]:
-        """Publish ``command`` to an online robot; the API's description of what was sent."""
+    def send(self, robot_id: str, command: Command, sender: str = "") -> dict[str, object]:
+        """Publish ``command`` to an online robot; the API's description of what was sent.
+        ``sender``: who sent it (the lease holder's name), carried on the bus."""
         self.require_online(robot_id)
+        if sender:
+            command = msgspec.structs.replace(command, sender=sender)
         self.directory.send(robot_id, command)
         log.debug("sent %s to %s", type(command).__name__, robot_id)
         return self.described(robot_id, command)
@@ -76,11 +81,17 @@ class Console:
         }
 
     def request(
-        self, robot_id: str, command: Command, timeout_s: float = REPLY_TIMEOUT_S
+        self,
+        robot_id: str,
+        command: Command,
+        timeout_s: float = REPLY_TIMEOUT_S,
+        sender: str = "",
     ) -> CommandReply:
         """Send ``command`` to an online robot as a query and return robot-core's answer
         (blocks up to ``timeout_s``; :class:`NoAnswer` when none came)."""
         self.require_online(robot_id)
+        if sender:
+            command = msgspec.structs.replace(command, sender=sender)
         reply = self.directory.request(robot_id, command, timeout_s)
         if reply is None:
             raise NoAnswer(f"robot {robot_id!r} did not answer within {timeout_s:g} s")

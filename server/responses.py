@@ -20,7 +20,8 @@ class ErrorBody(BaseModel):
 
 _ERROR_TEXT = {
     404: "The robot id is malformed or that robot is not online.",
-    409: "Refused by robot-core: the e-stop is latched (its reason verbatim); release it first.",
+    409: "Refused: another client has control (the holder named), or by robot-core: the e-stop "
+    "is latched (its reason verbatim); release it first.",
     422: "Invalid request (what was wrong), or refused by robot-core (its reason verbatim).",
     503: "Not available yet: no state/map/nav/depth/scene received, or no 3D view.",
     504: "robot-core did not answer the command in time.",

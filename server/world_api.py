@@ -19,6 +19,7 @@ from robot_core import codec
 from robot_core.messages import ArrayBlob, Command, CommandReply
 from server.console import Console, NoAnswer, RobotNotFound
 from server.docs import message_schema
+from server.lease_api import SenderDep
 from server.mapview import data_url, depth_rgb, png, render_map
 from server.responses import (
     BoxAdded,
@@ -59,11 +60,11 @@ def _online(console: Console, robot_id: str) -> None:
         raise HTTPException(status_code=404, detail=str(exc)) from None
 
 
-def _ask(console: Console, robot_id: str, command: Command) -> CommandReply:
+def _ask(console: Console, robot_id: str, command: Command, sender: str = "") -> CommandReply:
     """robot-core's answer to ``command``, as HTTP: 422 (409 while latched) with its reason
     when refused."""
     try:
-        reply = console.request(robot_id, command)
+        reply = console.request(robot_id, command, sender=sender)
     except RobotNotFound as exc:
         raise HTTPException(status_code=404, detail=str(exc)) from None
     except NoAnswer as exc:
@@ -88,10 +89,12 @@ def _build(builder: Any, *args: Any) -> Any:
     response_model=GoalAccepted,
     responses=errors(404, 409, 422, 504),
 )
-def set_goal(robot_id: str, body: GoalRequest, console: ConsoleDep) -> dict[str, Any]:
+def set_goal(
+    robot_id: str, body: GoalRequest, console: ConsoleDep, sender: SenderDep
+) -> dict[str, Any]:
     _online(console, robot_id)
     command = _build(goal_command, body, console.directory.next_seq(), console.limits.commands)
-    _ask(console, robot_id, command)
+    _ask(console, robot_id, command, sender)
     return {"robot_id": robot_id, "accepted": True, "goal_xy_m": [command.x_m, command.y_m]}
 
 
@@ -99,11 +102,11 @@ def set_goal(robot_id: str, body: GoalRequest, console: ConsoleDep) -> dict[str,
     "/robots/{robot_id}/goal",
     summary="Cancel the mode-5 goal",
     response_model=GoalCancelled,
-    responses=errors(404, 422, 504),
+    responses=errors(404, 409, 422, 504),
 )
-def cancel_goal(robot_id: str, console: ConsoleDep) -> dict[str, Any]:
+def cancel_goal(robot_id: str, console: ConsoleDep, sender: SenderDep) -> dict[str, Any]:
     _online(console, robot_id)
-    _ask(console, robot_id, cancel_goal_command(console.directory.next_seq()))
+    _ask(console, robot_id, cancel_goal_command(console.directory.next_seq()), sender)
     return {"robot_id": robot_id, "cancelled": True}
 
 
@@ -111,12 +114,14 @@ def cancel_goal(robot_id: str, console: ConsoleDep) -> dict[str, Any]:
     "/robots/{robot_id}/sim/boxes",
     summary="Drop a box into the simulated world",
     response_model=BoxAdded,
-    responses=errors(404, 422, 504),
+    responses=errors(404, 409, 422, 504),
 )
-def add_box(robot_id: str, body: BoxRequest, console: ConsoleDep) -> dict[str, Any]:
+def add_box(
+    robot_id: str, body: BoxRequest, console: ConsoleDep, sender: SenderDep
+) -> dict[str, Any]:
     _online(console, robot_id)
     command = _build(box_command, body, console.directory.next_seq(), console.limits.commands)
-    _ask(console, robot_id, command)
+    _ask(console, robot_id, command, sender)
     return {
         "robot_id": robot_id,
         "name": command.name,
@@ -129,13 +134,13 @@ def add_box(robot_id: str, body: BoxRequest, console: ConsoleDep) -> dict[str, A
     "/robots/{robot_id}/sim/boxes/{name}",
     summary="Remove a box from the sim",
     response_model=BoxRemoved,
-    responses=errors(404, 422, 504),
+    responses=errors(404, 409, 422, 504),
 )
-def remove_box(robot_id: str, name: str, console: ConsoleDep) -> dict[str, Any]:
+def remove_box(robot_id: str, name: str, console: ConsoleDep, sender: SenderDep) -> dict[str, Any]:
     _online(console, robot_id)
     limits = console.limits.commands
     command = _build(remove_box_command, name, console.directory.next_seq(), limits)
-    _ask(console, robot_id, command)
+    _ask(console, robot_id, command, sender)
     return {"robot_id": robot_id, "removed": name}
 
 
