@@ -28,6 +28,7 @@ from hexapod.client.errors import (
     Unreachable,
 )
 from hexapod.client.goals import GoalHandle, GoalOutcome, GoalResult
+from hexapod.client.lease import Lease
 from hexapod.client.robot import BUTTONS, Robot, SimControls, TeleopRun
 from hexapod.client.stream import (
     EventFrame,
@@ -51,6 +52,7 @@ __all__ = [
     "GoalHandle",
     "GoalOutcome",
     "GoalResult",
+    "Lease",
     "LeaseHeld",
     "NavFrame",
     "NotOnline",

@@ -6,6 +6,7 @@ from types import TracebackType
 from typing import Any
 
 from hexapod.client.errors import NotOnline
+from hexapod.client.lease import register
 from hexapod.client.robot import Robot
 from hexapod.client.transport import DEFAULT_TIMEOUT_S, Transport
 
@@ -13,12 +14,21 @@ __all__ = ["Console"]
 
 
 class Console:
-    """``Console("http://127.0.0.1:8000", token=None)``; close it (or use ``with``)."""
+    """``Console("http://127.0.0.1:8000", token=None, name=None)``; close it (or ``with``).
+
+    ``name``: register with the server as a named client now (its id then goes with every
+    request, and the lease's 409 names it); otherwise that happens at the first lease."""
 
     def __init__(
-        self, url: str, token: str | None = None, timeout_s: float = DEFAULT_TIMEOUT_S
+        self,
+        url: str,
+        token: str | None = None,
+        timeout_s: float = DEFAULT_TIMEOUT_S,
+        name: str | None = None,
     ) -> None:
         self.transport = Transport(url, token, timeout_s)
+        if name is not None:
+            register(self.transport, name)
 
     @property
     def url(self) -> str:

@@ -77,7 +77,7 @@ class ServerError(ClientError, RuntimeError):
     """Any other unexpected answer (5xx, a body that is not the API's)."""
 
 
-_LEASE = re.compile(r"\b(lease|leased)\b", re.IGNORECASE)
+_LEASE = re.compile(r"\b(lease|leased)\b|has control of|take control", re.IGNORECASE)
 
 
 def _is_lease(detail: str) -> bool:

@@ -20,6 +20,9 @@ __all__ = ["GoalHandle", "GoalOutcome", "GoalResult", "nav_status"]
 #: NavStatus.status values robot-core publishes (robot_core.navigation.navigator.NavState).
 REACHED = "goal reached"
 NO_PATH = "no path"
+WALL_FACTOR = 5.0
+"""Waits on the robot's clock give up after this many times as long on the wall clock (a
+simulator on a loaded machine was measured at 0.2× real time)."""
 SEEN_WITHIN_S = 5.0
 """Robot-clock seconds robot-core has to show an accepted goal in its nav status."""
 
@@ -66,7 +69,9 @@ class GoalHandle:
     def cancel(self) -> None:
         self.robot.cancel_goal()
 
-    def wait(self, timeout_s: float, poll_s: float = 0.25, wall_factor: float = 3.0) -> GoalResult:
+    def wait(
+        self, timeout_s: float, poll_s: float = 0.25, wall_factor: float = WALL_FACTOR
+    ) -> GoalResult:
         """Until robot-core reports the goal reached (and the estimated pose is within
         ``tolerance_m`` of it), no path, or the goal gone (cancelled or replaced).
 

@@ -11,7 +11,8 @@ from typing import Any
 import msgspec
 
 from hexapod.client.errors import NotSimulated, ServerError, Timeout
-from hexapod.client.goals import GoalHandle, nav_status
+from hexapod.client.goals import WALL_FACTOR, GoalHandle, nav_status
+from hexapod.client.lease import HEARTBEAT_PERIOD_S, Lease
 from hexapod.client.stream import EventStream
 from hexapod.client.transport import Transport
 from robot_core.messages import Mode, NavStatus, RobotState, SceneInfo
@@ -54,6 +55,11 @@ class Robot:
         self.transport = transport
         self.robot_id = robot_id
         self.sim = SimControls(self)
+
+    def lease(self, period_s: float = HEARTBEAT_PERIOD_S) -> Lease:
+        """The robot's control lease: ``with robot.lease(): ...`` holds it (heartbeat kept);
+        another client's commands meanwhile raise LeaseHeld naming this one."""
+        return Lease(self, period_s)
 
     def path(self, tail: str) -> str:
         return f"/api/robots/{self.robot_id}/{tail}"
@@ -124,7 +130,7 @@ class Robot:
         for_s: float | None = None,
         ttl_s: float = TELEOP_TTL_S,
         stop: bool = True,
-        wall_factor: float = 3.0,
+        wall_factor: float = WALL_FACTOR,
     ) -> TeleopRun:
         """Drive. Without ``for_s``: one command, valid for ``ttl_s``. With it: re-send every
         0.1 s (the dead-man stays fed) for ``for_s`` seconds of robot time (capped at

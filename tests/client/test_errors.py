@@ -8,11 +8,14 @@ from __future__ import annotations
 
 import os
 import signal
+import time
 
 import pytest
 
 from hexapod.client import (
     Console,
+    EStopLatched,
+    LeaseHeld,
     NotOnline,
     NotSimulated,
     Refused,
@@ -21,7 +24,7 @@ from hexapod.client import (
     Timeout,
     Unreachable,
 )
-from hexapod.client.errors import EStopLatched, error_for
+from hexapod.client.errors import error_for
 from hexapod.stack import Stack, free_port
 
 pytestmark = [pytest.mark.processes, pytest.mark.hexapod(hardware="fake", camera=False)]
@@ -103,8 +106,28 @@ def test_no_server_is_unreachable() -> None:
 
 
 def test_status_mapping_of_the_answers_the_server_does_not_give_here() -> None:
-    """The lease answer (until the server here gives one) and an unknown one."""
-    assert type(error_for(409, "robot 'hexapod' is leased to 'ui-1' for 4.2 s")).__name__ == (
-        "LeaseHeld"
-    )
+    """Answers this server does not give here: another lease sentence, an unknown status."""
+    assert isinstance(error_for(409, "robot 'hexapod' is leased to 'ui-1'"), LeaseHeld)
     assert isinstance(error_for(500, "boom"), ServerError)
+
+
+def test_another_clients_lease_is_lease_held_naming_the_holder(hexapod_stack: Stack) -> None:
+    with (
+        Console(hexapod_stack.url, name="booth laptop") as holder_console,
+        Console(hexapod_stack.url, name="ci script") as other_console,
+    ):
+        holder = holder_console.robot("hexapod")
+        other = other_console.robot("hexapod")
+        with holder.lease() as lease:
+            assert lease.view()["you_hold"] is True
+            with pytest.raises(
+                LeaseHeld, match="'booth laptop' has control of 'hexapod'"
+            ) as caught:
+                other.teleop(forward_m_s=0.05)
+            assert caught.value.status == 409
+            holder.teleop(forward_m_s=0.05)  # control: the holder may drive
+            time.sleep(2.5)  # past the 2 s timeout: the heartbeat keeps the lease
+            assert not lease.lost.is_set()
+            with pytest.raises(LeaseHeld):
+                other.mode(1)
+        other.teleop(forward_m_s=0.0)  # released: anyone may command again
