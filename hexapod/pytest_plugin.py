@@ -31,7 +31,14 @@ import pytest
 
 from hexapod.client import Console, NotSimulated, Robot
 from hexapod.client.errors import ClientError
-from hexapod.stack import Stack, StackError, StackOptions, StackPorts, StopReport
+from hexapod.stack import (
+    LEFTOVER_GRACE_S,
+    Stack,
+    StackError,
+    StackOptions,
+    StackPorts,
+    StopReport,
+)
 
 __all__ = ["MARKER", "StackPool", "stack_options"]
 
@@ -114,7 +121,7 @@ class StackPool:
     def stop(self, stack: Stack) -> str | None:
         """Stop ``stack``; a sentence saying what was wrong, None when it stopped cleanly and
         nothing of it is left."""
-        report = stack.stop()
+        report = stack.stop(grace_s=LEFTOVER_GRACE_S)
         self.reports.append((stack, report))
         gone = all(not p.alive() and not p.group_alive() for p in stack.processes())
         if report.clean and gone:

@@ -65,8 +65,9 @@ ONLINE_TIMEOUT_S = 30.0
 """How long robot-core may take to appear online (PyBullet start-up included)."""
 STOP_TIMEOUT_S = 5.0
 LEFTOVER_GRACE_S = 1.0
-"""A grandchild that exits by itself this soon after its parent (a multiprocessing resource
-tracker reading its parent's end) is not reported as left behind."""
+"""What the pytest plugin gives a grandchild to exit by itself after its parent (robot-core's
+multiprocessing resource tracker reads its parent's end) before calling it left behind;
+:meth:`Stack.stop`'s default is 0 (kill at once)."""
 
 
 class StackError(HexapodError, RuntimeError):
@@ -135,8 +136,11 @@ class StackProcess:
         states = group_states(self.pid)
         return states is None or any(state != "Z" for state in states)
 
-    def stop(self, sig: int = signal.SIGINT, timeout_s: float = STOP_TIMEOUT_S) -> int:
+    def stop(
+        self, sig: int = signal.SIGINT, timeout_s: float = STOP_TIMEOUT_S, grace_s: float = 0.0
+    ) -> int:
         """Send ``sig`` and wait; SIGKILL the whole group if it has not exited in ``timeout_s``.
+        Members of the group still alive ``grace_s`` after it exited are left behind (killed).
 
         Returns the exit status (negative: killed by that signal)."""
         if self.alive():
@@ -148,7 +152,7 @@ class StackProcess:
                 self.killed = True
                 self._kill_group()
                 self.popen.wait()
-        if self.group_alive() and not self._group_ends_within(LEFTOVER_GRACE_S):
+        if self.group_alive() and not self._group_ends_within(grace_s):
             # a grandchild outlived its parent
             log.warning("%s left processes behind in group %d: killing them", self.name, self.pid)
             self.left_behind = True
@@ -398,10 +402,11 @@ class Stack:
 
     # -- stopping ---------------------------------------------------------------------------
 
-    def stop(self, timeout_s: float = STOP_TIMEOUT_S) -> StopReport:
-        """SIGINT the server, then robot-core; kill what does not exit; check all are gone."""
+    def stop(self, timeout_s: float = STOP_TIMEOUT_S, grace_s: float = 0.0) -> StopReport:
+        """SIGINT the server, then robot-core; kill what does not exit (and grandchildren
+        alive ``grace_s`` after their parent); check all are gone."""
         parts = [p for p in (self.server, self.core) if p is not None]
-        codes = {p.name: p.stop(signal.SIGINT, timeout_s) for p in parts}
+        codes = {p.name: p.stop(signal.SIGINT, timeout_s, grace_s) for p in parts}
         report = StopReport(
             exit_codes=codes,
             killed=tuple(p.name for p in parts if p.killed),

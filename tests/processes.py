@@ -65,8 +65,8 @@ class Stack(_stack.Stack):
     def delete(self, path: str) -> httpx.Response:
         return self.http.delete(f"{self.url}/api/robots/{self.robot_id}/{path}")
 
-    def stop(self, timeout_s: float = _stack.STOP_TIMEOUT_S) -> StopReport:
-        report = super().stop(timeout_s)
+    def stop(self, timeout_s: float = _stack.STOP_TIMEOUT_S, grace_s: float = 0.0) -> StopReport:
+        report = super().stop(timeout_s, grace_s)
         self.http.close()
         return report
 
