@@ -1,0 +1,111 @@
+"""Every scenario on several seeds, its controls, and the documented regressions (issue 9).
+
+These are the slow tests of the suite: each scenario runs the whole robot in the simulator
+(most with the depth camera rendering at 10 Hz), once per seed and once per control. All the
+(scenario, seed) runs the selected tests need go into one process pool (up to the core count)
+at the first test, so that both cores work; every test then reads its runs.
+
+A scenario that fails honestly — a limit set from what the behaviour should achieve that the
+robot does not meet, or a control that does not fail — is marked ``xfail(strict=True)`` with
+the reason, so that it shows here and turns red the day it starts to pass.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+
+from scenarios.registry import scenario_names
+from scenarios.seeds import run_seeds
+
+CI_SEEDS = (0, 1, 2)
+
+#: Scenarios that do not pass on the CI seeds, and why (measured on seeds 0-2 after merging
+#: sensors 4e628c6; docs/scenarios.md has the numbers).
+KNOWN_FAILURES: dict[str, str] = {
+    "fsr-step-down": "on the flat floor mode 3 extends legs for 14 leg-ticks (moving state 1), "
+    "which it should never do there",
+    "fsr-table-edge": "approaching diagonally front-left a probing foot dips 6.0 cm below the "
+    "table top, beyond probe depth + 1.5 cm (4.5 cm); it still stops and backs off",
+    "obstacle-stop": "seed 0: after stopping, mode 4 handed back to mode 2 with the box still "
+    "there (held mode 2)",
+    "planning-dynamic": "seed 0: true end 0.26 m from the goal (tolerance 0.2 m); seeds 1-2: "
+    "walked 1.20-1.21 × the lower bound against limits of 1.20 ×",
+    "planning-static": "true end 0.31-0.36 m from the goal and 1.26-1.30 × the lower bound "
+    "(limit 1.20-1.24 ×) with sensors e147435; not re-measured after the merge",
+    "planning-unreachable": "true end 0.22-0.30 m from the goal and 1.08 × the lower bound "
+    "(limit 1.05 ×) with sensors e147435; not re-measured after the merge",
+    "ransac": "RANSAC (four planes) succeeds 36-39 % on scene 3 (thesis: 'corrected' by four "
+    "planes, judged at 90 %) and 91-95 % on scene 2 on seeds 0-1 (thesis 100 %, bound 96.3 %)",
+}
+
+#: The documented regressions (docs/architecture.md, issue 9): the scenario, the control that
+#: runs the regression (name prefix) and the criterion it is documented to break (prefix).
+REGRESSIONS: dict[str, tuple[str, str, str]] = {
+    "no double support": ("walk", "no double support", "distance ≥"),
+    "stiff servo gains": ("walk", "stiff servo gains", "distance ≥"),
+    "mode 1 on the stone": ("fsr-stone", "mode 1", "all six feet carry load"),
+    "mode 1 on the step": ("fsr-step-down", "mode 1", "stance feet past the edge"),
+    "no balancing": ("balance", "mode 1 (no balancing)", "tilt pitch 10°"),
+}
+#: Regressions whose documented effect does not show (measured), and why.
+KNOWN_PASSING_REGRESSIONS: dict[str, str] = {
+    "no double support": "the distance loss does not reproduce: without double support the "
+    "robot walks 0.99 × (imperfect sensors) and 1.01 × (ideal) the commanded distance, not "
+    "≈ 15 % short as docs/architecture.md said (the walk still fails, on 10 % odometry error)",
+}
+
+
+def _param(name: str, known: dict[str, str]) -> Any:
+    if name in known:
+        return pytest.param(name, marks=pytest.mark.xfail(strict=True, reason=known[name]))
+    return name
+
+
+@pytest.fixture(scope="module")
+def runs(request: pytest.FixtureRequest) -> dict[str, list[dict[str, Any]]]:
+    wanted: set[str] = set()
+    for item in request.session.items:
+        spec = getattr(item, "callspec", None)
+        if spec is None or getattr(item, "module", None) is not request.module:
+            continue
+        if "name" in spec.params:
+            wanted.add(spec.params["name"])
+        if "regression" in spec.params:
+            wanted.add(REGRESSIONS[spec.params["regression"]][0])
+    return run_seeds(sorted(wanted), CI_SEEDS)
+
+
+@pytest.mark.parametrize("name", [_param(n, KNOWN_FAILURES) for n in scenario_names()])
+def test_scenario_passes_on_every_ci_seed(name: str, runs: dict[str, list[dict[str, Any]]]) -> None:
+    assert [r["seed"] for r in runs[name]] == list(CI_SEEDS)
+    for run in runs[name]:
+        assert run["controls"], f"{name} names no control run"
+        assert run["criteria"], f"{name} has no criteria"
+    failed = {
+        r["seed"]: [f"{c['name']}: {c['detail']}" for c in r["criteria"] if not c["passed"]]
+        + [f"control {k['name']!r} passed" for k in r["controls"] if k["passed"]]
+        for r in runs[name]
+        if not r["passed"]
+    }
+    assert not failed, failed
+
+
+@pytest.mark.parametrize("regression", [_param(n, KNOWN_PASSING_REGRESSIONS) for n in REGRESSIONS])
+def test_documented_regression_fails_its_scenario(
+    regression: str, runs: dict[str, list[dict[str, Any]]]
+) -> None:
+    """The scenario, run with the regression, fails on every seed — on the criterion the
+    regression is documented to break, not merely on some other one."""
+    name, prefix, criterion = REGRESSIONS[regression]
+    for run in runs[name]:
+        matches = [c for c in run["controls"] if c["name"].startswith(prefix)]
+        assert len(matches) == 1, [c["name"] for c in run["controls"]]
+        control = matches[0]
+        broken = [c for c in control["criteria"] if c["name"].startswith(criterion)]
+        assert broken, [c["name"] for c in control["criteria"]]
+        assert not control["passed"] and not all(c["passed"] for c in broken), (
+            f"seed {run['seed']}: {name} meets '{criterion}' with the regression "
+            f"'{regression}': {control['metrics']}"
+        )
