@@ -64,6 +64,10 @@ SERVER_TIMEOUT_S = 30.0
 ONLINE_TIMEOUT_S = 30.0
 """How long robot-core may take to appear online (PyBullet start-up included)."""
 STOP_TIMEOUT_S = 5.0
+LEFTOVER_GRACE_S = 1.0
+"""What the pytest plugin gives a grandchild to exit by itself after its parent (robot-core's
+multiprocessing resource tracker reads its parent's end) before calling it left behind;
+:meth:`Stack.stop`'s default is 0 (kill at once)."""
 
 
 class StackError(HexapodError, RuntimeError):
@@ -118,17 +122,25 @@ class StackProcess:
         return self.log_path.read_text(errors="replace") if self.log_path.exists() else ""
 
     def group_alive(self) -> bool:
-        """True while any process of this child's process group exists (itself included)."""
+        """True while any live process of this child's process group exists (itself included).
+
+        A zombie does not count: it has exited and holds nothing, and where PID 1 does not
+        reap orphans (a container) one outlives its parent for good — robot-core's
+        multiprocessing resource tracker does."""
         try:
             os.killpg(self.pid, 0)
         except ProcessLookupError:
             return False
         except PermissionError:  # a member exists but belongs to someone else
             return True
-        return True
+        states = group_states(self.pid)
+        return states is None or any(state != "Z" for state in states)
 
-    def stop(self, sig: int = signal.SIGINT, timeout_s: float = STOP_TIMEOUT_S) -> int:
+    def stop(
+        self, sig: int = signal.SIGINT, timeout_s: float = STOP_TIMEOUT_S, grace_s: float = 0.0
+    ) -> int:
         """Send ``sig`` and wait; SIGKILL the whole group if it has not exited in ``timeout_s``.
+        Members of the group still alive ``grace_s`` after it exited are left behind (killed).
 
         Returns the exit status (negative: killed by that signal)."""
         if self.alive():
@@ -140,7 +152,8 @@ class StackProcess:
                 self.killed = True
                 self._kill_group()
                 self.popen.wait()
-        if self.group_alive():  # a grandchild outlived its parent
+        if self.group_alive() and not self._group_ends_within(grace_s):
+            # a grandchild outlived its parent
             log.warning("%s left processes behind in group %d: killing them", self.name, self.pid)
             self.left_behind = True
             self._kill_group()
@@ -150,9 +163,35 @@ class StackProcess:
                 log.error("%s: %s", self.name, exc)
         return int(self.popen.returncode)
 
+    def _group_ends_within(self, timeout_s: float) -> bool:
+        try:
+            wait_for(lambda: not self.group_alive(), timeout_s, f"group {self.pid} to end")
+        except StackTimeout:
+            return False
+        return True
+
     def _kill_group(self) -> None:
         with suppress(ProcessLookupError):
             os.killpg(self.pid, signal.SIGKILL)
+
+
+def group_states(pgid: int) -> list[str] | None:
+    """The states (``R``, ``S``, ``Z``, ...) of the processes in group ``pgid`` from /proc;
+    None where there is no /proc."""
+    proc = Path("/proc")
+    if not proc.is_dir():
+        return None
+    states = []
+    for entry in proc.iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue  # gone meanwhile
+        if len(fields) > 2 and fields[2] == str(pgid):  # state, ppid, pgrp
+            states.append(fields[0])
+    return states
 
 
 def spawn(
@@ -363,10 +402,11 @@ class Stack:
 
     # -- stopping ---------------------------------------------------------------------------
 
-    def stop(self, timeout_s: float = STOP_TIMEOUT_S) -> StopReport:
-        """SIGINT the server, then robot-core; kill what does not exit; check all are gone."""
+    def stop(self, timeout_s: float = STOP_TIMEOUT_S, grace_s: float = 0.0) -> StopReport:
+        """SIGINT the server, then robot-core; kill what does not exit (and grandchildren
+        alive ``grace_s`` after their parent); check all are gone."""
         parts = [p for p in (self.server, self.core) if p is not None]
-        codes = {p.name: p.stop(signal.SIGINT, timeout_s) for p in parts}
+        codes = {p.name: p.stop(signal.SIGINT, timeout_s, grace_s) for p in parts}
         report = StopReport(
             exit_codes=codes,
             killed=tuple(p.name for p in parts if p.killed),
