@@ -66,7 +66,7 @@ from robot_core.navigation.path_planner import PlannerFactory, PlanPort
 from robot_core.odometry import Pose2, body_motion_from_feet, integrate
 from robot_core.runtime.guard import HealthGuard
 from robot_core.runtime.state import build_state
-from robot_core.runtime.workers import WorkerMode, make_executor
+from robot_core.runtime.workers import WorkerMode, make_executor, stop_process_support
 from robot_core.runtime.world_model import WorldModel
 
 log = logging.getLogger(__name__)
@@ -161,6 +161,7 @@ class RobotCore:
         close_port = getattr(self.navigator.port, "close", None)
         if close_port is not None:
             close_port()
+        stop_process_support()  # every worker process is gone: no helper may outlive us
         self.hardware.close()
 
     @property

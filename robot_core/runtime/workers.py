@@ -27,6 +27,7 @@ from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 from enum import Enum
+from multiprocessing import resource_tracker
 from multiprocessing.connection import Connection
 from typing import Generic, Protocol, TypeVar
 
@@ -281,6 +282,20 @@ class ProcessExecutor(Executor[J, R]):
         self._conn.close()
 
 
+def stop_process_support() -> None:
+    """Stop the ``spawn`` context's resource tracker, once every worker process has closed.
+
+    The first spawned worker starts that helper process; left alone it notices our exit only
+    after we are gone, so whoever supervises robot-core (the demo launcher, a test's stack
+    check, systemd) sees a grandchild outlive it. Its stop is private API (Python ≥ 3.8):
+    where it is missing the tracker simply ends a moment later, as before."""
+    tracker = getattr(resource_tracker, "_resource_tracker", None)
+    stop = getattr(tracker, "_stop", None)
+    started_here = getattr(tracker, "_pid", None) is not None  # not a child's inherited one
+    if stop is not None and started_here and not multiprocessing.active_children():
+        stop()
+
+
 def make_executor(mode: WorkerMode, factory: Callable[[], Core[J, R]], name: str) -> Executor[J, R]:
     """An executor of ``mode`` running the core ``factory()`` builds."""
     if mode is WorkerMode.INLINE:
@@ -300,4 +315,5 @@ __all__ = [
     "ThreadExecutor",
     "WorkerMode",
     "make_executor",
+    "stop_process_support",
 ]
