@@ -216,6 +216,15 @@ class LeaseBook:
             f"cannot {what}: {holder.name!r} has control of {robot_id!r}; take control first"
         )
 
+    def excuse(self, stall_s: float) -> None:
+        """The server itself was stalled ``stall_s`` (its heartbeat handling with it): that
+        time is not counted as any client's silence."""
+        for client in self.clients.values():
+            client.last_seen_s += stall_s
+        for lease in self.leases.values():
+            if lease.request is not None:
+                lease.request.asked_s += stall_s
+
     def expire(self, now_s: float) -> list[Lost]:
         """End the leases whose holder has been silent longer than ``timeout_s``, grant
         unanswered requests after ``ask_timeout_s``, and forget long-silent clients."""

@@ -254,9 +254,17 @@ async def stop_robot(console: Console, robot_id: str, why: str) -> None:
 
 async def expire_leases(console: Console, leases: LeaseBook) -> None:
     """Runs for the server's lifetime: ends silent leases and stops their robots."""
+    last_s = time.monotonic()
     while True:
         await asyncio.sleep(EXPIRY_PERIOD_S)
-        for lost in leases.expire(time.monotonic()):
+        now_s = time.monotonic()
+        late_s = now_s - last_s - EXPIRY_PERIOD_S
+        last_s = now_s
+        if late_s > EXPIRY_PERIOD_S:
+            # This loop (and with it the heartbeats' handling) was held up: not their silence.
+            log.warning("server event loop stalled %.2f s: lease timers extended", late_s)
+            leases.excuse(late_s)
+        for lost in leases.expire(now_s):
             why = f"lease of {lost.holder_name!r} lost: no heartbeat for {lost.silent_s:.1f} s"
             try:
                 await stop_robot(console, lost.robot_id, why)

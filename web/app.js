@@ -9,6 +9,7 @@
 
 import { TeleopController, bindGamepad, bindJoystick, bindKeyboard } from "./teleop.js";
 import { WorldPanels } from "./world.js";
+import { Lease } from "./lease.js";
 
 const $ = (id) => document.getElementById(id);
 const LEGS = ["RF", "RM", "RR", "LF", "LM", "LR"];
@@ -37,7 +38,7 @@ async function request(method, url, body, quiet = false) {
   try {
     const response = await fetch(url, {
       method,
-      headers: body === undefined ? {} : { "Content-Type": "application/json" },
+      headers: { ...lease.headers(), ...(body === undefined ? {} : { "Content-Type": "application/json" }) },
       body: body === undefined ? undefined : JSON.stringify(body),
     });
     let data = null;
@@ -76,6 +77,7 @@ function toast(text, kind = "error") {
   toastTimer = setTimeout(() => (el.hidden = true), 4000);
 }
 
+const lease = (hexapod.lease = new Lease({ toast }));
 const world = new WorldPanels({ request, robotRequest, toast });
 
 // --- modes -------------------------------------------------------------------------------------
@@ -438,6 +440,7 @@ function selectRobot(id) {
   if (id === robotId) return;
   teleop.releaseAll();
   robotId = id;
+  lease.select(id);
   hexapod.state = null;
   const url = new URL(location.href);
   url.searchParams.set("robot", id);
@@ -479,6 +482,7 @@ async function main() {
   bindTabs();
   bindViewTools();
   info = await fetchInfo();
+  await lease.start();
   teleop.configure(Math.round(info.teleop.send_period_s * 1000), info.teleop.ttl_s);
   buildModes();
   const wanted = new URLSearchParams(location.search).get("robot");

@@ -96,3 +96,12 @@ def test_end_release_and_bad_input() -> None:
         book.register("x" * 41, 0.0)
     with pytest.raises(ConfigError, match=r"lease\.take_policy must be one of immediate, ask"):
         LeaseConfig(take_policy="vote")
+
+
+def test_a_server_stall_is_not_the_holders_silence() -> None:
+    book = _book()
+    a = book.register("a", 0.0)
+    book.take(R, a.client_id, 0.0)
+    book.excuse(3.0)
+    assert book.expire(4.0) == []  # 4 s since the heartbeat, 3 of them the server's stall
+    assert [x.holder_name for x in book.expire(5.1)] == ["a"]  # control: 2.1 s of silence
