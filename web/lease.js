@@ -32,11 +32,15 @@ export class Lease {
         headers: { "Content-Type": "application/json" },
         body: JSON.stringify({ name: this.name }),
       });
-      if (r.ok) this.clientId = (await r.json()).client_id;
+      if (r.ok) {
+        this.clientId = (await r.json()).client_id;
+        if (this.worker) this.worker.postMessage({ clientId: this.clientId, periodMs: this.periodMs });
+      }
     } catch { /* server offline: retried by the heartbeat */ }
   }
 
   async start() {
+    this.worker = new Worker("heartbeat-worker.js");
     await this.register();
     $("lease-name").value = this.name;
     $("lease-name").addEventListener("change", (e) => this.rename(e.target.value));
@@ -44,21 +48,14 @@ export class Lease {
     $("lease-release").addEventListener("click", () => this.call("DELETE", "lease"));
     $("lease-grant").addEventListener("click", () => this.call("POST", "lease/answer", { grant: true }));
     $("lease-deny").addEventListener("click", () => this.call("POST", "lease/answer", { grant: false }));
-    setInterval(() => this.beat(), this.periodMs);
+    this.worker.onmessage = () => this.register();  // forgotten (server restarted): a new id
+    setInterval(() => { if (!this.clientId) this.register(); }, 2000);
     setInterval(() => this.poll(), POLL_MS);
   }
 
   select(robotId) {
     this.robotId = robotId;
     this.poll();
-  }
-
-  async beat() {
-    if (!this.clientId) { await this.register(); return; }
-    try {
-      const r = await fetch("/api/clients/me/heartbeat", { method: "POST", headers: this.headers() });
-      if (r.status === 404) await this.register();  // forgotten (server restarted): a new id
-    } catch { /* offline: the page says so elsewhere */ }
   }
 
   async rename(name) {

@@ -85,17 +85,21 @@ def test_one_page_takes_control_the_other_watches_and_its_estop_stops_the_robot(
         assert _holder_text(phone) == "booth laptop has control"
         assert _holder_text(booth) == "you (booth laptop) have control"
 
-        # The watcher presses L6: refused, the toast names the holder; the mode is unchanged.
-        phone.locator(".mode[data-button=L5]").dispatch_event("click")
+        # The watcher presses R1 (mode 6): refused, a toast names the holder, no mode change.
+        phone.locator(".mode[data-button=R1]").dispatch_event("click")
         _wait_js(phone, "window.hexapod.toasts.some(t => t.text.includes('409'))")
         toast = [t["text"] for t in phone.evaluate("window.hexapod.toasts") if "409" in t["text"]]
         assert "'booth laptop' has control" in toast[-1], toast
         time.sleep(0.5)
-        assert stack.state()["mode"] != 2
+        assert stack.state()["mode"] != 6
 
         # Control: the holder's press goes through.
-        booth.locator(".mode[data-button=L5]").dispatch_event("click")
-        wait_for(lambda: stack.state()["mode"] == 2, 10.0, "mode 2 from the holder")
+        booth.locator(".mode[data-button=R1]").dispatch_event("click")
+        wait_for(
+            lambda: stack.state()["mode"] == 6,
+            10.0,
+            f"mode 6 from the holder; {booth.evaluate('window.hexapod.toasts')}",
+        )
 
         # The watcher's e-stop stops the robot and ends the lease.
         phone.locator("#estop").dispatch_event("click")
