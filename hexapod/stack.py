@@ -192,6 +192,8 @@ class StackOptions:
     cwd: Path | None = None
     """Working directory of the children (None: this process's)."""
     python: str = sys.executable
+    token: str | None = None
+    """The server's access token (``--token``); sent as a bearer token by :meth:`Stack.request`."""
 
 
 @dataclass(frozen=True)
@@ -293,6 +295,7 @@ class Stack:
             "-m", "server", "--connect", self.endpoint, *extra, "--host", LOOPBACK,
             "--port", str(self.ports.http), "--viser-port", str(self.ports.viser),
             *(["--config", str(o.config)] if o.config is not None else []),
+            *(["--token", o.token] if o.token is not None else []),
         ]  # fmt: skip
         self.server = spawn("server", args, self.log_dir, o.cwd, o.python)
         wait_for(self._server_up, timeout_s, "the server to answer /api/info", poll_s=0.05)
@@ -333,6 +336,8 @@ class Stack:
         server cannot be reached."""
         data = None if body is None else json.dumps(body).encode()
         headers = {"Content-Type": "application/json"} if data is not None else {}
+        if self.options.token is not None:
+            headers["Authorization"] = f"Bearer {self.options.token}"
         req = urllib.request.Request(self.url + path, data=data, method=method, headers=headers)
         try:
             with urllib.request.urlopen(req, timeout=timeout_s) as response:

@@ -25,6 +25,7 @@ from fastapi.responses import Response
 from robot_core import codec
 from robot_core.bus.remote import RobotDirectory
 from robot_core.messages import ESTOP_LATCHED_REASON, SceneInfo
+from server.access import WS_POLICY_VIOLATION, websocket_allowed
 from server.console import Console, NoAnswer, RobotNotFound
 from server.docs import message_schema
 from server.lease_api import ClientIdHeader, LeasesDep, SenderDep
@@ -240,6 +241,10 @@ async def state_stream(websocket: WebSocket, robot_id: str) -> None:
     console: Console = websocket.app.state.console
     hub = console.hub
     await websocket.accept()
+    allowed, reason = websocket_allowed(websocket)
+    if not allowed:
+        await websocket.close(code=WS_POLICY_VIOLATION, reason=reason[:120])
+        return
     if hub is None:
         await websocket.close(code=1011, reason="server is starting")
         return

@@ -28,6 +28,7 @@ from robot_core.bus.replay_client import ReplayWatcher
 from robot_core.bus.session import Endpoints, endpoints_from_args, open_session
 from robot_core.config import RobotConfig, load_config
 from robot_core.errors import HexapodError
+from server.access import AccessPolicy, install_access
 from server.api import router
 from server.console import Console
 from server.docs import install_docs
@@ -64,6 +65,10 @@ class ServerSettings:
     viser_port: int | None = DEFAULT_VISER_PORT
     """None: no 3D view (API tests)."""
     web_dir: Path = WEB_DIR
+    token: str | None = None
+    """The access token off-localhost; None: none on a loopback bind, made up on any other."""
+    public_view: bool = False
+    """Off-localhost: watching needs no token (control still does)."""
 
 
 def _describe(error: dict[str, object]) -> str:
@@ -134,6 +139,7 @@ def create_app(settings: ServerSettings) -> FastAPI:
         redoc_url=None,
     )
     app.add_exception_handler(RequestValidationError, _validation_error)
+    install_access(app, AccessPolicy.for_bind(settings.host, settings.token, settings.public_view))
     app.include_router(router)
     app.include_router(lease_router)
     app.include_router(world_router)
@@ -150,6 +156,8 @@ def settings_from_args(args: argparse.Namespace) -> ServerSettings:
         host=args.host,
         port=args.port,
         viser_port=args.viser_port,
+        token=getattr(args, "token", None),
+        public_view=getattr(args, "public_view", False),
     )
 
 
@@ -170,6 +178,10 @@ def run(args: argparse.Namespace) -> int:
         ws_ping_interval=None,
     )
     log.info("remote on http://%s:%d/ (API docs at /docs)", settings.host, settings.port)
+    token = app.state.access.token
+    if token is not None:
+        # CLI output: the operator needs this line to drive.
+        print(f"access token: {token}  open http://{settings.host}:{settings.port}/?token={token}")
     # uvicorn shuts down on SIGINT/SIGTERM, then re-raises the signal with the handlers it
     # found: these make that re-raise a clean exit (status 0) instead of a traceback or -15.
     signal.signal(signal.SIGINT, _exit_cleanly)

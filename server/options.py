@@ -20,4 +20,14 @@ def add_server_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--config", default=None, metavar="FILE.toml", help="robot config (limits, geometry)"
     )
+    parser.add_argument(
+        "--token",
+        default=None,
+        help="access token off-localhost (default: made up and printed at start)",
+    )
+    parser.add_argument(
+        "--public-view",
+        action="store_true",
+        help="off-localhost: watching needs no token (control still does)",
+    )
     add_endpoint_arguments(parser)

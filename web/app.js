@@ -45,11 +45,27 @@ async function request(method, url, body, quiet = false) {
     try { data = await response.json(); } catch { /* not JSON */ }
     const detail = (data && data.detail) || `HTTP ${response.status}`;
     if (!response.ok) hexapod.failures += 1;
+    if (response.status === 401 || response.status === 403) askToken(detail);
     return { ok: response.ok, status: response.status, detail, body: data };
   } catch (err) {
     hexapod.failures += 1;
     if (!quiet) toast(`server unreachable (${err.message || err})`);
     return { ok: false, status: 0, detail: "server unreachable", body: null };
+  }
+}
+
+/** Off-localhost the server wants its access token: ask once, then reload with it in the URL
+ * (the server keeps it in a cookie from then on). */
+let tokenAsked = false;
+function askToken(why) {
+  if (tokenAsked) return;
+  tokenAsked = true;
+  hexapod.tokenAsked = why;
+  const token = window.prompt(`${why}\n\nAccess token:`);
+  if (token) {
+    const url = new URL(location.href);
+    url.searchParams.set("token", token.trim());
+    location.href = url.toString();
   }
 }
 
@@ -388,7 +404,8 @@ function connect() {
     }
     setConn();
   };
-  ws.onclose = () => {
+  ws.onclose = (e) => {
+    if (e.code === 1008) askToken(e.reason || "watching needs the access token");
     if (socket === ws) {
       hexapod.online = false;
       setConn();
