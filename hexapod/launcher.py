@@ -65,6 +65,12 @@ def run_server(args: argparse.Namespace) -> int:
 
 def add_demo_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--host", default="127.0.0.1", help="HTTP address; 0.0.0.0 to serve a LAN")
+    parser.add_argument(
+        "--token", default=None, help="access token off-localhost (default: made up, printed)"
+    )
+    parser.add_argument(
+        "--public-view", action="store_true", help="off-localhost: watching needs no token"
+    )
     busy = "; when the default is busy, the next free port"
     parser.add_argument(
         "--port", type=int, default=None, help=f"HTTP port (default {DEFAULT_HTTP_PORT}{busy})"
@@ -115,6 +121,8 @@ def child_commands(args: argparse.Namespace) -> tuple[list[str], list[str]]:
     server = [
         sys.executable, "-m", "server", "--connect", endpoint, "--host", args.host,
         "--port", str(args.port), "--viser-port", str(args.viser_port), *common,
+        *(["--token", args.token] if getattr(args, "token", None) else []),
+        *(["--public-view"] if getattr(args, "public_view", False) else []),
     ]  # fmt: skip
     return core, server
 
