@@ -56,6 +56,12 @@ def cmd_sim_box(robot_id: str) -> str:
     return f"{robot_prefix(robot_id)}/cmd/sim/box"
 
 
+def cmd_reset(robot_id: str) -> str:
+    """ResetCommand, sent as a query; robot-core replies a CommandReply (refused on real
+    hardware)."""
+    return f"{robot_prefix(robot_id)}/cmd/reset"
+
+
 def map_(robot_id: str) -> str:
     """MapUpdate, on change, ≤ 5 Hz."""
     return f"{robot_prefix(robot_id)}/map"

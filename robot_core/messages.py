@@ -139,6 +139,14 @@ class SimBoxCommand(Message, frozen=True, kw_only=True):
     sender: str = ""
 
 
+class ResetCommand(Message, frozen=True, kw_only=True):
+    """Respawn the robot at a safe pose (the start, standing, mode 1); simulated backends only:
+    robot-core refuses it on real hardware with the reason. The map starts afresh."""
+
+    reason: str = "operator"
+    sender: str = ""
+
+
 #: robot-core's reason for refusing a command while the e-stop is latched (one text for all).
 ESTOP_LATCHED_REASON: Final = "the e-stop is engaged: release it first"
 
@@ -161,7 +169,7 @@ class CommandReply(Message, frozen=True, kw_only=True):
     """Set when ``ok`` is false."""
 
 
-Command = TeleopCommand | ModeCommand | EStopCommand | GoalCommand | SimBoxCommand
+Command = TeleopCommand | ModeCommand | EStopCommand | GoalCommand | SimBoxCommand | ResetCommand
 
 
 # --- state (robot → console) ----------------------------------------------------------------

@@ -165,3 +165,8 @@ class ViewOptionsResponse(BaseModel):
     click_tool: str
     show_floor_fit: bool
     follow: bool
+
+
+class ResetDone(BaseModel):
+    robot_id: str
+    reset: bool = Field(description="robot-core respawned the robot at the start")

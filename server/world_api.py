@@ -10,13 +10,14 @@ and ranges; robot-core decides.
 from __future__ import annotations
 
 import base64
+import time
 from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, Depends, HTTPException, Request
 from pydantic import BaseModel, ConfigDict
 
 from robot_core import codec
-from robot_core.messages import ArrayBlob, Command, CommandReply
+from robot_core.messages import ArrayBlob, Command, CommandReply, ResetCommand
 from server.console import Console, NoAnswer, RobotNotFound
 from server.docs import message_schema
 from server.lease_api import SenderDep
@@ -28,6 +29,7 @@ from server.responses import (
     GoalAccepted,
     GoalCancelled,
     MapResponse,
+    ResetDone,
     ViewOptionsResponse,
     errors,
     refusal_status,
@@ -128,6 +130,19 @@ def add_box(
         "center_m": list(command.center_m),
         "size_m": list(command.size_m),
     }
+
+
+@router.post(
+    "/robots/{robot_id}/reset",
+    summary="Respawn the robot at a safe pose (sim only; robot-core refuses on real hardware)",
+    response_model=ResetDone,
+    responses=errors(404, 409, 422, 504),
+)
+def reset_robot(robot_id: str, console: ConsoleDep, sender: SenderDep) -> dict[str, Any]:
+    _online(console, robot_id)
+    command = ResetCommand(stamp_s=time.time(), seq=console.directory.next_seq())
+    _ask(console, robot_id, command, sender)
+    return {"robot_id": robot_id, "reset": True}
 
 
 @router.delete(

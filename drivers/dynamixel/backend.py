@@ -100,6 +100,7 @@ class DynamixelHardware:
         self._dxl = config.dynamixel
         self.period_s = config.gait.period_s
         self._info = HardwareInfo(
+            is_real=True,
             name="dynamixel",
             control_period_s=self.period_s,
             has_ground_truth=False,

@@ -55,6 +55,7 @@ from robot_core.messages import (
     Event,
     GoalCommand,
     ModeCommand,
+    ResetCommand,
     RobotState,
     SceneInfo,
     SimBoxCommand,
@@ -123,6 +124,7 @@ class RobotNode:
             (keys.cmd_mode(robot_id), ModeCommand),
             (keys.cmd_goal(robot_id), GoalCommand),
             (keys.cmd_sim_box(robot_id), SimBoxCommand),
+            (keys.cmd_reset(robot_id), ResetCommand),
         )
         self._subscribers += [
             session.declare_queryable(key, self._query_callback(kind)) for key, kind in queries

@@ -35,6 +35,7 @@ from robot_core.messages import (
     Message,
     ModeCommand,
     NavStatus,
+    ResetCommand,
     RobotState,
     SceneInfo,
     SimBoxCommand,
@@ -88,6 +89,8 @@ def command_key(robot_id: str, command: Command) -> str:
         return keys.cmd_goal(robot_id)
     if isinstance(command, SimBoxCommand):
         return keys.cmd_sim_box(robot_id)
+    if isinstance(command, ResetCommand):
+        return keys.cmd_reset(robot_id)
     raise TypeError(f"not a command: {type(command).__name__}")
 
 

@@ -57,6 +57,8 @@ class HardwareInfo:
     """``SensorFrame.foot_force_n`` (or the FSRs) tell a foot on the ground."""
     has_fsr: bool = False
     """Every frame carries ``SensorFrame.fsr_voltage_v``."""
+    is_real: bool = False
+    """A physical robot: robot-core refuses a reset (nobody can respawn it)."""
 
 
 @dataclass(frozen=True)

@@ -47,6 +47,7 @@ from robot_core.messages import (
     Mode,
     ModeAvailability,
     ModeCommand,
+    ResetCommand,
     RobotState,
     SimBoxCommand,
     TeleopCommand,
@@ -202,6 +203,8 @@ class RobotCore:
             self._sim_box(command)
         elif isinstance(command, EStopCommand):
             self._estop(command.engaged)
+        elif isinstance(command, ResetCommand):
+            self._respawn(command)
         else:
             raise InvalidCommand(f"not a command: {type(command).__name__}")
 
@@ -219,6 +222,17 @@ class RobotCore:
         if not engaged and self.navigator.goal_xy is not None:
             self.navigator.hold("after the e-stop: press R2 (mode 5) to resume")
             self.record_event("goal", "goal paused by the e-stop: press R2 (mode 5) to resume")
+
+    def _respawn(self, command: ResetCommand) -> None:
+        """Respawn at the start, standing in mode 1, the map afresh; refused on a real robot."""
+        info = self.hardware.info
+        if info.is_real:
+            raise InvalidCommand(
+                f"reset refused: the {info.name} backend is a real robot: "
+                "nobody can respawn it; stand it up by hand and restart robot-core"
+            )
+        self.reset()
+        self.record_event("reset", f"robot respawned at the start ({command.reason})")
 
     def _goal(self, command: GoalCommand) -> None:
         if command.cancel:

@@ -192,3 +192,22 @@ def test_control_loop_applies_queued_commands_and_reports_refusals(core: RobotCo
     loop.run(stop, on_tick)
     assert "refused" in seen and "mode" in seen
     assert core.state.mode == 2
+
+
+def test_reset_command_respawns_a_simulated_robot_and_is_refused_on_a_real_one(
+    core: RobotCore,
+) -> None:
+    import dataclasses
+
+    from robot_core.messages import ResetCommand
+
+    walk(core, 1.0)
+    assert core.state.seq > 0 and core.pose.x_m > 0.01
+    core.submit(ResetCommand(seq=1, reason="test"))
+    assert core.pose.x_m == 0.0
+    assert any(e.kind == "reset" for e in core.drain_events())
+    # Control: the same command to a backend that says it is a real robot is refused.
+    real = dataclasses.replace(core.hardware.info, is_real=True)
+    core.hardware._info = real  # type: ignore[attr-defined]
+    with pytest.raises(InvalidCommand, match="real robot: nobody can respawn it"):
+        core.submit(ResetCommand(seq=2))

@@ -122,3 +122,23 @@ def test_unknown_clients_and_bad_names_are_refused(client: TestClient) -> None:
     assert client.post("/api/clients/me/heartbeat").status_code == 404
     bad = client.post("/api/clients", json={"name": ""})
     assert bad.status_code == 422 and "must not be empty" in bad.json()["detail"]
+
+
+def test_reset_goes_to_robot_core_and_its_refusal_comes_back(
+    client: TestClient, robot: Robot
+) -> None:
+    from robot_core.messages import CommandReply, Refusal, ResetCommand
+
+    booth = _register(client, "resetter")
+    ok = client.post("/api/robots/hexapod/reset", headers=booth)
+    assert ok.status_code == 200 and ok.json()["reset"] is True
+    wait_for(lambda: robot.sink.commands, 3.0, "the reset command")
+    sent = robot.sink.commands[-1]
+    assert isinstance(sent, ResetCommand) and sent.sender == "resetter"
+    reason = "reset refused: the dynamixel backend is a real robot: nobody can respawn it"
+    robot.sink.reply = CommandReply(ok=False, reason=reason, refusal=Refusal.INVALID)
+    try:
+        refused = client.post("/api/robots/hexapod/reset", headers=booth)
+        assert refused.status_code == 422 and refused.json()["detail"] == reason
+    finally:
+        robot.sink.reply = CommandReply(ok=True)
