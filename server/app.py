@@ -25,13 +25,15 @@ from fastapi.staticfiles import StaticFiles
 
 from robot_core.bus.remote import RobotDirectory
 from robot_core.bus.replay_client import ReplayWatcher
-from robot_core.bus.session import Endpoints, endpoints_from_args, open_session
+from robot_core.bus.session import Endpoints, endpoints_from_args, open_session, zenoh_config
 from robot_core.config import RobotConfig, load_config
 from robot_core.errors import HexapodError
 from server.access import AccessPolicy, install_access
 from server.api import router
 from server.console import Console
 from server.docs import install_docs
+from server.fleet import FleetTrails
+from server.fleet import router as fleet_router
 from server.lease import LeaseBook
 from server.lease_api import expire_leases
 from server.lease_api import router as lease_router
@@ -117,6 +119,7 @@ def create_app(settings: ServerSettings) -> FastAPI:
                 view = View3D(console, settings.config, settings.host, settings.viser_port)
                 console.viser_port = view.port
             app.state.console = console
+            app.state.fleet = FleetTrails(directory)
             app.state.view = view
             yield
         finally:
@@ -144,14 +147,17 @@ def create_app(settings: ServerSettings) -> FastAPI:
     app.include_router(lease_router)
     app.include_router(world_router)
     app.include_router(replay_router)
+    app.include_router(fleet_router)
     install_docs(app)  # /docs and /redoc from package assets (works offline)
     app.mount("/", StaticFiles(directory=settings.web_dir, html=True), name="web")
     return app
 
 
 def settings_from_args(args: argparse.Namespace) -> ServerSettings:
+    endpoints = endpoints_from_args(args, Endpoints.console_default())
+    zenoh_config(endpoints)  # a bad --zenoh-config file is a clear error now, not at startup
     return ServerSettings(
-        endpoints=endpoints_from_args(args, Endpoints.console_default()),
+        endpoints=endpoints,
         config=load_config(args.config),
         host=args.host,
         port=args.port,
