@@ -9,6 +9,7 @@
 
 import { TeleopController, bindGamepad, bindJoystick, bindKeyboard } from "./teleop.js";
 import { WorldPanels } from "./world.js";
+import { Lease } from "./lease.js";
 import { FleetOverview } from "./fleet.js";
 
 const $ = (id) => document.getElementById(id);
@@ -38,18 +39,34 @@ async function request(method, url, body, quiet = false) {
   try {
     const response = await fetch(url, {
       method,
-      headers: body === undefined ? {} : { "Content-Type": "application/json" },
+      headers: { ...lease.headers(), ...(body === undefined ? {} : { "Content-Type": "application/json" }) },
       body: body === undefined ? undefined : JSON.stringify(body),
     });
     let data = null;
     try { data = await response.json(); } catch { /* not JSON */ }
     const detail = (data && data.detail) || `HTTP ${response.status}`;
     if (!response.ok) hexapod.failures += 1;
+    if (response.status === 401 || response.status === 403) askToken(detail);
     return { ok: response.ok, status: response.status, detail, body: data };
   } catch (err) {
     hexapod.failures += 1;
     if (!quiet) toast(`server unreachable (${err.message || err})`);
     return { ok: false, status: 0, detail: "server unreachable", body: null };
+  }
+}
+
+/** Off-localhost the server wants its access token: ask once, then reload with it in the URL
+ * (the server keeps it in a cookie from then on). */
+let tokenAsked = false;
+function askToken(why) {
+  if (tokenAsked) return;
+  tokenAsked = true;
+  hexapod.tokenAsked = why;
+  const token = window.prompt(`${why}\n\nAccess token:`);
+  if (token) {
+    const url = new URL(location.href);
+    url.searchParams.set("token", token.trim());
+    location.href = url.toString();
   }
 }
 
@@ -77,6 +94,7 @@ function toast(text, kind = "error") {
   toastTimer = setTimeout(() => (el.hidden = true), 4000);
 }
 
+const lease = (hexapod.lease = new Lease({ toast }));
 const world = new WorldPanels({ request, robotRequest, toast });
 
 // --- modes -------------------------------------------------------------------------------------
@@ -387,7 +405,8 @@ function connect() {
     }
     setConn();
   };
-  ws.onclose = () => {
+  ws.onclose = (e) => {
+    if (e.code === 1008) askToken(e.reason || "watching needs the access token");
     if (socket === ws) {
       hexapod.online = false;
       setConn();
@@ -451,6 +470,7 @@ function selectRobot(id) {
   if (id === robotId) return;
   teleop.releaseAll();
   robotId = id;
+  lease.select(id);
   hexapod.state = null;
   const url = new URL(location.href);
   url.searchParams.set("robot", id);
@@ -492,6 +512,7 @@ async function main() {
   bindTabs();
   bindViewTools();
   info = await fetchInfo();
+  await lease.start();
   teleop.configure(Math.round(info.teleop.send_period_s * 1000), info.teleop.ttl_s);
   buildModes();
   const wanted = new URLSearchParams(location.search).get("robot");
