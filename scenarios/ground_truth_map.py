@@ -1,7 +1,8 @@
 """The true planning map of a scene, and the shortest collision-free path on it.
 
 The scoring reference of the planning scenarios: the scene's boxes rasterised onto the
-planning grid (0.1 m), grown by the same margin the robot plans with, searched with A*
+planning grid (0.1 m), grown by the lethal (inscribed) radius the robot plans with — the
+body's clearance, without the inflation costs, so it is a lower bound — searched with A*
 and shortened by the same any-angle pass. That is the path a planner with perfect knowledge of
 the world would walk.
 """
@@ -15,11 +16,12 @@ import numpy as np
 import numpy.typing as npt
 
 from robot_core.mapping import PLANNING_GRID, GridSpec, PlanCell
-from robot_core.mapping.planning_map import inflate
+from robot_core.mapping.costmap import inflation_costs
+from robot_core.mapping.occupancy import MappingConfig
 from robot_core.planning import AStarPlanner, PathFound, PlannerConfig, shorten_path
 from sim.scenes import Box
 
-MARGIN_CELLS = 4
+_MAPPING = MappingConfig()
 
 
 def rasterise(
@@ -54,7 +56,14 @@ def rasterise(
 def true_planning_map(boxes: Iterable[Box]) -> npt.NDArray[np.uint8]:
     occupied = rasterise(boxes)
     plan = np.full(occupied.shape, PlanCell.FREE, dtype=np.uint8)
-    plan[inflate(occupied, MARGIN_CELLS)] = PlanCell.MARGIN
+    lethal = inflation_costs(
+        occupied,
+        PLANNING_GRID.resolution_m,
+        _MAPPING.inscribed_radius_m,
+        _MAPPING.inflation_radius_m,
+        _MAPPING.cost_scaling_per_m,
+    )
+    plan[lethal == PlanCell.MARGIN] = PlanCell.MARGIN
     plan[occupied] = PlanCell.OBSTACLE
     return plan
 
