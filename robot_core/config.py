@@ -498,12 +498,16 @@ class NavigationConfig:
     trail_max_points: int = 4000
     route_change_m: float = 0.3
     """A new path counts as a changed route when it leaves the old one by more than this."""
+    goal_tolerance_m: float = 0.3
+    """A goal whose cell proves lethal is replaced by the nearest free cell this near (Nav2's
+    goal tolerance); a goal request's ``tolerance_m`` overrides it."""
 
     def __post_init__(self) -> None:
         _require(
             self.replan_rate_hz > 0 and self.start_search_cells >= 0,
             "navigation.replan_rate_hz must be > 0, start_search_cells ≥ 0",
         )
+        _require(self.goal_tolerance_m >= 0, "navigation.goal_tolerance_m must be ≥ 0")
 
 
 @dataclass(frozen=True)

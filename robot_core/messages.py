@@ -120,6 +120,8 @@ class GoalCommand(Message, frozen=True, kw_only=True):
     y_m: float = 0.0
     cancel: bool = False
     source: str = "api"
+    tolerance_m: float | None = None
+    """Nearest free cell this near when the goal's cell proves lethal (None: the config's)."""
 
 
 class SimBoxCommand(Message, frozen=True, kw_only=True):

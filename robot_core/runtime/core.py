@@ -230,7 +230,9 @@ class RobotCore:
             raise EStopLatched(f"goal refused: {ESTOP_LATCHED_REASON}")
         if self.world is None:
             raise InvalidCommand("this robot has no depth camera, so no map to navigate in")
-        self.navigator.set_goal(command.x_m, command.y_m, self.world.planning_map())
+        self.navigator.set_goal(
+            command.x_m, command.y_m, self.world.planning_map(), command.tolerance_m
+        )
         self.record_event("goal", f"goal set to ({command.x_m:.2f}, {command.y_m:.2f}) m")
 
     def _sim_box(self, command: SimBoxCommand) -> None:
