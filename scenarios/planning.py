@@ -223,10 +223,11 @@ def planning_unreachable(options: ScenarioOptions) -> ScenarioResult:
         for _ in range(round(2.0 / core.config.gait.period_s)):
             driver.idle()
             run.sample(core)
-            if core.navigator.state is NavState.NO_PATH and no_path_at is None:
+            reported = core.navigator.state in (NavState.NO_PATH, NavState.RECOVERING)
+            if reported and no_path_at is None:
                 no_path_at = core.now_s
         truth_before = core.state.pose_truth
-        stopped = core.state.command.forward_m_s == 0.0
+        stopped = core.state.command.forward_m_s <= 0.0  # recovery turns in place, backs off
         cycle_s = 1.0 / core.navigator.config.replan_rate_hz
         # Open the gate, as the console's "remove box" tool does.
         core.submit(SimBoxCommand(action="remove", name="gate"))

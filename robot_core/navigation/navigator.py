@@ -24,6 +24,7 @@ from robot_core.config import NavigationConfig
 from robot_core.control import FollowerStatus, PathFollower
 from robot_core.errors import InvalidCommand
 from robot_core.mapping import PLANNING_GRID
+from robot_core.navigation.recovery import Recovery, RecoveryStep
 from robot_core.navigation.path_planner import InlinePlanPort, PlanJob, PlanOutcome, PlanPort
 from robot_core.odometry import Pose2
 from robot_core.planning import NoPath
@@ -40,6 +41,8 @@ class NavState(Enum):
     GOAL_REACHED = "goal reached"
     PAUSED = "paused"
     """A goal is kept but not pursued (after an e-stop) until mode 5 is pressed again."""
+    RECOVERING = "recovering"
+    """No path was found: turning in place to look and backing off before replanning."""
 
 
 @dataclass(frozen=True)
@@ -81,6 +84,13 @@ class Navigator:
         """Where the robot is planned to: the goal, or the nearest free cell within the
         tolerance when the goal's cell proved lethal (``target_reason`` says why)."""
         self.target_reason = ""
+        self.recovery = Recovery(self.config.recovery)
+        self.recoveries = 0
+        """Recoveries started for the current goal."""
+        self.events: deque[str] = deque(maxlen=32)
+        """Recovery steps for the console's event log (the runtime drains it)."""
+        self._no_path_detail = ""
+        self._pose = Pose2()
 
     # --- goal -----------------------------------------------------------------------------
 
@@ -121,6 +131,8 @@ class Navigator:
         self.tolerance_m = tol
         self.target_xy = self.goal_xy
         self.target_reason = ""
+        self.recoveries = 0
+        self.recovery.stop()
         self._goal_epoch += 1
         self.path_xy = ()
         self.path_length_m = 0.0
@@ -133,6 +145,7 @@ class Navigator:
         self.goal_xy = None
         self.target_xy = None
         self.target_reason = ""
+        self.recovery.stop()
         self._goal_epoch += 1
         self.path_xy = ()
         self.path_length_m = 0.0
@@ -143,6 +156,7 @@ class Navigator:
 
     def pause(self) -> None:
         """Leaving mode 5: stop commanding, keep the goal for when it comes back."""
+        self.recovery.stop()
         self.follower.reset()
         self._command = (0.0, 0.0)
         self._last_plan_s = -math.inf
@@ -167,10 +181,13 @@ class Navigator:
         self, now_s: float, pose: Pose2, plan: npt.NDArray[np.uint8], map_version: int
     ) -> NavOutput:
         self._record_trail(pose)
+        self._pose = pose
         if self.goal_xy is None:
             self._command = (0.0, 0.0)
             return NavOutput(0.0, 0.0, NavState.IDLE, "no goal: click the map to set one")
         cfg = self.config
+        if self.recovery.active:
+            return self._recover(pose)
         due = now_s - self._last_plan_s >= 1.0 / cfg.replan_rate_hz - 1e-9
         if due and (map_version != self._map_version or not self.path_xy):
             self._request_plan(pose, plan, map_version)
@@ -250,9 +267,7 @@ class Navigator:
         self._map_version = map_version
         target = self._target(plan)
         if isinstance(target, str):
-            self.path_xy = ()
-            self.path_length_m = 0.0
-            self._set_state(NavState.NO_PATH, target)
+            self._no_path(target)
             return
         cell, reason = target
         if reason:
@@ -289,9 +304,7 @@ class Navigator:
             return  # answers a goal that was replaced, cancelled or reached meanwhile
         self.replans += 1
         if isinstance(outcome.result, NoPath):
-            self.path_xy = ()
-            self.path_length_m = 0.0
-            self._set_state(NavState.NO_PATH, outcome.result.detail or outcome.result.reason.value)
+            self._no_path(outcome.result.detail or outcome.result.reason.value)
             return
         path = outcome.result
         if self.path_xy and _departs(self.path_xy, path, self.config.route_change_m):
@@ -301,6 +314,38 @@ class Navigator:
         if self.state in (NavState.NO_PATH, NavState.PLANNING, NavState.IDLE):
             self._set_state(NavState.FOLLOWING, "")
         self.version += 1
+
+    def _no_path(self, detail: str) -> None:
+        """No path on the known map: recover first (turn to look, back off, replan), and only
+        when that was tried ``recovery.max_attempts`` times does "no path" stand."""
+        self.path_xy = ()
+        self.path_length_m = 0.0
+        self.follower.reset()
+        if self.recoveries < self.config.recovery.max_attempts:
+            self.recoveries += 1
+            self._no_path_detail = detail
+            step = self.recovery.start(self._pose)
+            self.events.append(f"no path ({detail}): recovery {self.recoveries}: {step.value}")
+            self._set_state(NavState.RECOVERING, f"no path: {detail}; {step.value}")
+            return
+        tried = " (after turning to look and backing off)" if self.recoveries else ""
+        self._set_state(NavState.NO_PATH, f"{detail}{tried}")
+
+    def _recover(self, pose: Pose2) -> NavOutput:
+        before = self.recovery.step_now
+        out = self.recovery.step(pose)
+        if out.step is not before:
+            self.events.append(f"recovery {self.recoveries}: {out.step.value}")
+        if out.step is RecoveryStep.REPLAN:
+            self.recovery.stop()
+            self._map_version = None
+            self._last_plan_s = -math.inf
+            self._set_state(NavState.PLANNING, "replanning after recovery")
+            self._command = (0.0, 0.0)
+            return NavOutput(0.0, 0.0, self.state, self.detail)
+        self._set_state(NavState.RECOVERING, f"no path: {self._no_path_detail}; {out.step.value}")
+        self._command = (out.forward_m_s, out.yaw_rate_rad_s)
+        return NavOutput(out.forward_m_s, out.yaw_rate_rad_s, self.state, self.detail)
 
     def _start_cell(self, pose: Pose2, plan: npt.NDArray[np.uint8]) -> Cell:
         cells, _ = PLANNING_GRID.world_to_cell([[pose.x_m, pose.y_m]])

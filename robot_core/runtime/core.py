@@ -283,6 +283,8 @@ class RobotCore:
             self.world.refresh()  # the workers' newest map snapshot (a reference read)
         teleop = self._fresh_teleop(now)
         self.output = self._guarded(self.modes.step(self._mode_inputs(teleop)))
+        while self.navigator.events:  # recovery steps, for the console's event log
+            self.record_event("nav", self.navigator.events.popleft())
         for kind, text in self.output.events:
             self.record_event(kind, text)
         # A tripped dead-man stops at once, like the e-stop, rather than ramping down.
