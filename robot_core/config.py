@@ -502,7 +502,6 @@ class RecoveryConfig:
             raise ConfigError("recovery: need back_off_m >= 0, speed > 0, max_attempts >= 0")
 
 
-
 @dataclass(frozen=True)
 class NavigationConfig:
     replan_rate_hz: float = 5.0

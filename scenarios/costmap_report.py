@@ -52,9 +52,8 @@ def look_around(
                 [origin_xy[0] + steps * math.cos(a), origin_xy[1] + steps * math.sin(a)], axis=1
             )
             cells, inside = OCCUPANCY_GRID.world_to_cell(pts)
-            occ_along = np.array(
-                [truth_fine[c[0], c[1]] if ok else False for c, ok in zip(cells, inside)]
-            )
+            occ_along = np.zeros(len(steps), dtype=bool)
+            occ_along[inside] = truth_fine[cells[inside, 0], cells[inside, 1]]
             first = int(np.argmax(occ_along)) if occ_along.any() else len(steps)
             hits = pts[first : first + 1] if first < len(steps) else np.zeros((0, 2))
             occ.integrate_xy(hits, pts[:first], np.array(origin_xy))

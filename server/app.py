@@ -31,6 +31,7 @@ from robot_core.errors import HexapodError
 from server.api import router
 from server.console import Console
 from server.docs import install_docs
+from server.mission_api import router as mission_router
 from server.options import DEFAULT_HTTP_PORT, DEFAULT_VISER_PORT, add_server_arguments
 from server.replay_api import router as replay_router
 from server.stream import ChangeHub
@@ -130,6 +131,7 @@ def create_app(settings: ServerSettings) -> FastAPI:
     app.add_exception_handler(RequestValidationError, _validation_error)
     app.include_router(router)
     app.include_router(world_router)
+    app.include_router(mission_router)
     app.include_router(replay_router)
     install_docs(app)  # /docs and /redoc from package assets (works offline)
     app.mount("/", StaticFiles(directory=settings.web_dir, html=True), name="web")

@@ -24,8 +24,8 @@ from robot_core.config import NavigationConfig
 from robot_core.control import FollowerStatus, PathFollower
 from robot_core.errors import InvalidCommand
 from robot_core.mapping import PLANNING_GRID
-from robot_core.navigation.recovery import Recovery, RecoveryStep
 from robot_core.navigation.path_planner import InlinePlanPort, PlanJob, PlanOutcome, PlanPort
+from robot_core.navigation.recovery import Recovery, RecoveryStep
 from robot_core.odometry import Pose2
 from robot_core.planning import NoPath
 from robot_core.planning.cells import PlanCell, is_blocked
@@ -212,7 +212,9 @@ class Navigator:
                     # Nothing left to walk: the remaining path is gone, not "0.10 m".
                     self.path_xy = ()
                     self.path_length_m = 0.0
-                    self._set_state(NavState.GOAL_REACHED, self._reached_detail(pose, out.distance_to_goal_m))
+                    self._set_state(
+                        NavState.GOAL_REACHED, self._reached_detail(pose, out.distance_to_goal_m)
+                    )
             elif self.state is not NavState.FOLLOWING:
                 self._set_state(NavState.FOLLOWING, "")
         self._command = (out.forward_m_s, out.yaw_rate_rad_s)

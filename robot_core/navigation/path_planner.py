@@ -70,7 +70,6 @@ class PathPlannerCore:
             path = tuple((float(x), float(y)) for x, y in points)
         return PlanOutcome(job.goal_epoch, job.map_version, path, time.perf_counter() - started)
 
-
     def _shortcut_mask(self, path: tuple[Cell, ...]) -> npt.NDArray[np.bool_]:
         """Cells a shortcut may cross: traversable and cheap, plus the grid path's own."""
         graph = self.planner.graph

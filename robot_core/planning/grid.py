@@ -110,7 +110,7 @@ def value_penalty(value: int) -> int:
 
 
 def edge_cost(base: int, weight: int, pen_a: int, pen_b: int) -> int:
-    """Integer cost of an edge of length ``base`` between cells of penalties ``pen_a``, ``pen_b``."""
+    """Integer cost of an edge of length ``base`` between cells of penalties ``pen_a``/``pen_b``."""
     return base + (base * weight * (pen_a + pen_b)) // _COST_DEN
 
 

@@ -86,8 +86,9 @@ def test_inscribed_radius_is_the_feet_reach_of_the_body_config():
     from robot_core.config import RobotConfig
 
     cfg = RobotConfig()
+    r = cfg.stance.foot_radius_m
     reach = max(
-        math.hypot(x + cfg.stance.foot_radius_m * math.cos(a), y + cfg.stance.foot_radius_m * math.sin(a))
+        math.hypot(x + r * math.cos(a), y + r * math.sin(a))
         for (x, y), a in zip(cfg.body.mount_xy_m, cfg.body.mount_yaw_rad, strict=True)
     )
     assert abs(MappingConfig().inscribed_radius_m - reach) < 0.005
@@ -148,5 +149,3 @@ def test_an_obstacles_far_side_is_a_shadow_along_the_rays_until_seen():
     # Seen over (a floor return behind the wall): the shadow clears along that ray.
     occ.integrate_xy(np.zeros((0, 2)), np.array([[2.2, 0.0]]), np.array([0.0, 0.0]))
     assert not occ.shadow[OCCUPANCY_GRID.world_to_cell([[1.85, 0.0]])[0][0][0], 200]
-
-
