@@ -70,6 +70,9 @@ from robot_core.runtime.state import build_state
 from robot_core.runtime.workers import WorkerMode, make_executor
 from robot_core.runtime.world_model import WorldModel
 
+HOLD_OUTSIDE_PLANNING = "press R2 (mode 5) to walk there"
+"""The status of a goal set in a mode that does not plan (modes 1–4, 6)."""
+
 log = logging.getLogger(__name__)
 
 FloatArray = npt.NDArray[np.float64]
@@ -248,10 +251,17 @@ class RobotCore:
             self.mission = mission
             kind = "looping mission" if mission.loop else "mission"
             self.record_event("mission", f"{kind} of {len(mission.waypoints)} waypoints started")
+            self._hold_unless_planning()
             return
         self.navigator.set_goal(command.x_m, command.y_m, plan, command.tolerance_m)
         self.mission = None  # a plain goal replaces a mission
         self.record_event("goal", f"goal set to ({command.x_m:.2f}, {command.y_m:.2f}) m")
+        self._hold_unless_planning()
+
+    def _hold_unless_planning(self) -> None:
+        """A goal set in a mode that does not plan is kept, and its status says how to go."""
+        if self.modes.mode is not Mode.PLANNING:
+            self.navigator.hold(HOLD_OUTSIDE_PLANNING)
 
     def _advance_mission(self) -> None:
         """The navigator reached the mission's waypoint: on to the next, or done."""
