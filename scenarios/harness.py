@@ -21,6 +21,7 @@ from robot_core.hardware import create_hardware
 from robot_core.messages import RobotState, TeleopCommand
 from robot_core.rotations import tilt_rad
 from robot_core.runtime.core import RobotCore
+from scenarios.registry import ScenarioOptions
 from sim.scenes import Scene
 
 
@@ -61,6 +62,13 @@ class Recorder:
 CORE_OBSERVERS: list[Callable[[RobotCore], None]] = []
 
 
+def base_config(options: ScenarioOptions) -> RobotConfig:
+    """The robot configuration every scenario starts from (controls derive theirs from it):
+    the default robot, with exact sensors when ``options.ideal_sensors``."""
+    config = RobotConfig()
+    return with_ideal_sensors(config) if options.ideal_sensors else config
+
+
 @contextmanager
 def simulated_robot(
     scene: str | Scene = "empty",
@@ -90,10 +98,17 @@ def simulated_robot(
 class Driver:
     """Sends teleop the way the console does: a fresh command every tick, numbered."""
 
-    def __init__(self, core: RobotCore, recorder: Recorder) -> None:
+    def __init__(
+        self,
+        core: RobotCore,
+        recorder: Recorder,
+        on_tick: Callable[[RobotCore], None] | None = None,
+    ) -> None:
         self.core = core
         self.recorder = recorder
         self.seq = 0
+        self.on_tick = on_tick
+        """Called after every tick (e.g. to note the true camera pose of a depth frame)."""
 
     def drive(
         self, forward: float = 0.0, sideways: float = 0.0, yaw_rate: float = 0.0
@@ -115,6 +130,8 @@ class Driver:
     def idle(self) -> RobotState:
         state = self.core.tick()
         self.recorder.add(state)
+        if self.on_tick is not None:
+            self.on_tick(self.core)
         return state
 
     def for_seconds(self, seconds: float, **twist: float) -> RobotState:

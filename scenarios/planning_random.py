@@ -10,9 +10,10 @@ left the robot (in truth), and reachable on the true map — sent as the console
 * reach rate: goals ended with the truth within ``REACH_M`` (0.15 m) of the goal, ≥ 98 %;
 * contacts: PyBullet contact points between any robot link (feet included) and any box,
   sampled after every control tick (a touch shorter than a tick can be missed): 0;
-* length: walked ÷ the true shortest path for the body's clearance
-  (:func:`scenarios.ground_truth_map.shortest_length_m`, the lethal radius the robot plans
-  with) over all goals ≤ 1.25; the worst goal's ratio is reported too;
+* length: walked ÷ the true lower bound for the body's clearance
+  (:func:`scenarios.reference_path.lower_bound_length_m` with
+  :func:`scenarios.planning.body_clearance_m`, the planning scenarios' yardstick) over all
+  goals ≤ 1.25; the worst goal's ratio is reported too;
 * the truth error at every goal (median and worst reported).
 
 The scoring (:func:`score_goals`) is pure and has its own tests, with a control run that must
@@ -35,6 +36,8 @@ from robot_core.planning.cells import is_blocked
 from robot_core.runtime.core import RobotCore
 from scenarios.ground_truth_map import shortest_length_m, true_planning_map
 from scenarios.harness import Driver, Recorder, simulated_robot
+from scenarios.planning import body_clearance_m
+from scenarios.reference_path import lower_bound_length_m
 from scenarios.registry import (
     Criterion,
     ScenarioOptions,
@@ -207,9 +210,8 @@ def run_goals(scene: Scene, seed: int, n_goals: int, ideal_sensors: bool) -> Sce
             status = core.navigator.state.value
             if core.navigator.detail:
                 status += f": {core.navigator.detail}"
-            runs.append(
-                GoalRun(goal, start, last, walked, shortest_length_m(boxes, start, goal), status)
-            )
+            bound = lower_bound_length_m(boxes, body_clearance_m(), start, goal)
+            runs.append(GoalRun(goal, start, last, walked, bound, status))
     result = score_goals("planning-random", runs, contacts)
     result.metrics["scene"] = scene.name
     result.metrics["seed"] = seed
