@@ -28,7 +28,6 @@ from pathlib import Path
 import numpy as np
 
 from robot_core.config import RobotConfig
-from robot_core.mapping import PLANNING_GRID
 from robot_core.messages import GoalCommand, ModeCommand, SimBoxCommand
 from robot_core.navigation import NavState
 from robot_core.runtime.core import RobotCore

@@ -39,6 +39,7 @@ from scenarios.harness import Driver, Recorder, simulated_robot
 from scenarios.planning import body_clearance_m
 from scenarios.reference_path import lower_bound_length_m
 from scenarios.registry import (
+    ControlRun,
     Criterion,
     ScenarioOptions,
     ScenarioResult,
@@ -55,6 +56,7 @@ GOAL_CLEARANCE_M = 0.45
 GOAL_RANGE_M = (1.0, 3.5)
 GOAL_TIMEOUT_S = 60.0
 DEFAULT_GOALS = 25
+CI_GOALS = 3
 
 
 def random_field(rng: np.random.Generator) -> tuple[Box, ...]:
@@ -181,7 +183,9 @@ def _truth_xy(core: RobotCore) -> tuple[float, float]:
     return (t.x_m, t.y_m)
 
 
-def run_goals(scene: Scene, seed: int, n_goals: int, ideal_sensors: bool) -> ScenarioResult:
+def run_goals(
+    scene: Scene, seed: int, n_goals: int, ideal_sensors: bool, name: str = "planning-random"
+) -> ScenarioResult:
     rng = np.random.default_rng(10_000 + seed)
     boxes = scene.boxes
     bounds = 1.6 if scene.name == "room" else 3.5
@@ -212,10 +216,19 @@ def run_goals(scene: Scene, seed: int, n_goals: int, ideal_sensors: bool) -> Sce
                 status += f": {core.navigator.detail}"
             bound = lower_bound_length_m(boxes, body_clearance_m(), start, goal)
             runs.append(GoalRun(goal, start, last, walked, bound, status))
-    result = score_goals("planning-random", runs, contacts)
+    result = score_goals(name, runs, contacts)
+    # Control: the same goals scored for a robot that stays where each goal found it (it must
+    # fail the reach criterion; it shows the score reads the truth, not the robot's word).
+    still = [GoalRun(r.goal_xy_m, r.start_xy_m, r.start_xy_m, 0.0, r.shortest_m, "") for r in runs]
+    control = score_goals(name, still, set())
     result.metrics["scene"] = scene.name
     result.metrics["seed"] = seed
-    return result
+    return ScenarioResult(
+        result.name,
+        result.metrics,
+        result.criteria,
+        (ControlRun("robot that does not walk", control.metrics, control.criteria),),
+    )
 
 
 @scenario(
@@ -225,3 +238,18 @@ def run_goals(scene: Scene, seed: int, n_goals: int, ideal_sensors: bool) -> Sce
 def planning_random(options: ScenarioOptions) -> ScenarioResult:
     n = int(options.extra.get("goals", DEFAULT_GOALS))
     return run_goals(scene_for_seed(options.seed), options.seed, n, options.ideal_sensors)
+
+
+@scenario(
+    "planning-random-short",
+    "planning-random's CI variant: 3 goals in a row per seed, same scenes and scoring",
+)
+def planning_random_short(options: ScenarioOptions) -> ScenarioResult:
+    n = int(options.extra.get("goals", CI_GOALS))
+    return run_goals(
+        scene_for_seed(options.seed),
+        options.seed,
+        n,
+        options.ideal_sensors,
+        "planning-random-short",
+    )
