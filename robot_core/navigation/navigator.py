@@ -253,7 +253,7 @@ class Navigator:
                     continue
                 cx, cy = PLANNING_GRID.cell_to_world(np.array([c]))[0]
                 d = math.hypot(float(cx) - gx, float(cy) - gy)
-                if d <= self.tolerance_m and (best is None or d < best[0]):
+                if d <= self.tolerance_m + 1e-9 and (best is None or d < best[0]):
                     best = (d, c)
         if best is None:
             return (

@@ -56,10 +56,11 @@ def test_goals_in_margin_unseen_and_behind_a_box_then_a_looping_mission(stack: S
     assert nav["status"] == "goal reached", nav
     assert math.dist(_truth(stack), unseen) <= 0.15
 
-    # In the margin in front of the box (0.1 m from its face): accepted, ends within tolerance.
-    margin = (BOX[0] - 0.25, 0.0)
+    # In the margin in front of the box (0.2 m from its face, lethal: the inscribed radius is
+    # 0.28 m): accepted, ends at the nearest free cell within the 0.3 m tolerance.
+    margin = (BOX[0] - 0.35, 0.0)
     nav = _go(stack, margin)
-    assert nav["status"] == "goal reached", nav
+    assert nav["status"] == "goal reached", nav["detail"]
     d = math.dist(_truth(stack), margin)
     assert d <= 0.3 + 0.15, d
     if d > 0.15:
@@ -68,7 +69,7 @@ def test_goals_in_margin_unseen_and_behind_a_box_then_a_looping_mission(stack: S
     # Behind the box: accepted, reached around it.
     behind = (BOX[0] + 0.6, 0.0)
     nav = _go(stack, behind)
-    assert nav["status"] == "goal reached", nav
+    assert nav["status"] == "goal reached", nav["detail"]
     assert math.dist(_truth(stack), behind) <= 0.15 + 0.3
 
     # Inside the seen box: 422 with the reason.
