@@ -72,8 +72,9 @@ def test_goals_in_margin_unseen_and_behind_a_box_then_a_looping_mission(stack: S
     assert nav["status"] == "goal reached", nav["detail"]
     assert math.dist(_truth(stack), behind) <= 0.15 + 0.3
 
-    # Inside the seen box: 422 with the reason.
-    inside = stack.post("goal", {"x_m": BOX[0], "y_m": BOX[1]})
+    # On the box's seen front face (its interior is never seen, so a goal there is accepted
+    # with the tolerance): 422 with the reason.
+    inside = stack.post("goal", {"x_m": BOX[0] - 0.13, "y_m": BOX[1]})
     assert inside.status_code == 422 and "inside an obstacle" in inside.json()["detail"]
 
     # A looping mission of two waypoints: visited in order, lap after lap, then cancelled.
