@@ -25,15 +25,18 @@ from types import FrameType
 from hexapod.ports import PortError, PortRequest, choose_ports
 from hexapod.supervisor import Supervised
 from robot_core.bus.node import add_core_arguments
+from robot_core.bus.router import add_router_arguments
 from robot_core.bus.session import DEFAULT_PORT
 from server.options import DEFAULT_HTTP_PORT, DEFAULT_VISER_PORT, add_server_arguments
 
 __all__ = [
     "add_core_arguments",
     "add_demo_arguments",
+    "add_router_arguments",
     "add_server_arguments",
     "run_core",
     "run_demo",
+    "run_router",
     "run_server",
 ]
 
@@ -54,6 +57,13 @@ def run_core(args: argparse.Namespace) -> int:
 
         return run_core_recorded(args)
     return node.run(args)
+
+
+def run_router(args: argparse.Namespace) -> int:
+    """``hexapod router``: a Zenoh router in this process."""
+    from robot_core.bus import router
+
+    return router.run(args)
 
 
 def run_server(args: argparse.Namespace) -> int:
@@ -78,6 +88,14 @@ def add_demo_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scene", default="room", help="sim scene")
     parser.add_argument("--hardware", default="sim", help="hardware backend (sim or fake)")
     parser.add_argument("--robot-id", default=None, help="robot id (default: from the config)")
+    parser.add_argument(
+        "--robots",
+        type=int,
+        default=1,
+        metavar="N",
+        help="N robot-cores (ids <robot-id or 'robot'>-1..N, each in its own sim world) "
+        "through a Zenoh router on the Zenoh port (docs/deploy.md)",
+    )
     parser.add_argument("--config", default=None, metavar="FILE.toml", help="robot config")
     parser.add_argument(
         "--ideal-sensors",
@@ -117,6 +135,17 @@ def child_commands(args: argparse.Namespace) -> tuple[list[str], list[str]]:
         "--port", str(args.port), "--viser-port", str(args.viser_port), *common,
     ]  # fmt: skip
     return core, server
+
+
+def demo_commands(args: argparse.Namespace) -> list[tuple[str, list[str]]]:
+    """The parts of ``hexapod demo`` by name: robot-core and server, or with ``--robots N``
+    (N > 1) a router, N robot-cores and the server (:mod:`hexapod.fleet`)."""
+    if getattr(args, "robots", 1) != 1:
+        from hexapod.fleet import fleet_commands
+
+        return fleet_commands(args)
+    core, server = child_commands(args)
+    return [("robot-core", core), ("server", server)]
 
 
 def recorder_command(args: argparse.Namespace) -> list[str] | None:
@@ -176,9 +205,13 @@ def run_demo(args: argparse.Namespace) -> int:
     except PortError as exc:
         log.error("%s", exc)
         return 2
+    try:
+        commands = demo_commands(args)
+    except ValueError as exc:
+        log.error("%s", exc)
+        return 2
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
-    core_cmd, server_cmd = child_commands(args)
     record_cmd = recorder_command(args)
     if record_cmd is not None:
         from hexapod.recording.alongside import check_recording_arguments
@@ -188,7 +221,7 @@ def run_demo(args: argparse.Namespace) -> int:
             log.error("%s", problem)
             return 2
     recorder = [Supervised("recorder", record_cmd)] if record_cmd is not None else []
-    parts = [Supervised("robot-core", core_cmd), Supervised("server", server_cmd)]
+    parts = [Supervised(name, command) for name, command in commands]
     try:
         for part in recorder + parts:  # the recorder first, so it hears the others start
             part.start()

@@ -9,6 +9,7 @@
 
 import { TeleopController, bindGamepad, bindJoystick, bindKeyboard } from "./teleop.js";
 import { WorldPanels } from "./world.js";
+import { FleetOverview } from "./fleet.js";
 
 const $ = (id) => document.getElementById(id);
 const LEGS = ["RF", "RM", "RR", "LF", "LM", "LR"];
@@ -427,14 +428,26 @@ async function refreshRobots() {
     const { robots } = await (await fetch("/api/robots")).json();
     const select = $("robot");
     const ids = robots.map((r) => r.robot_id);
+    // No robot asked for in the URL and the config's default is not on the bus (a fleet):
+    // select the first robot online.
+    if (!pinned && ids.length && !ids.includes(robotId)) selectRobot(ids[0]);
     if (robotId && !ids.includes(robotId)) ids.unshift(robotId);
     if ([...select.options].map((o) => o.value).join() !== ids.join()) {
       select.replaceChildren(...ids.map((id) => new Option(id, id, false, id === robotId)));
     }
+    select.value = robotId;
   } catch { /* server offline: the WebSocket status says so */ }
 }
 
+let pinned = false; // the robot came from ?robot= or from the user's choice
+const fleet = new FleetOverview({
+  card: $("fleet-card"), canvas: $("fleet-map"), list: $("fleet-list"),
+  onSelect: (id) => { pinned = true; selectRobot(id); },
+});
+
 function selectRobot(id) {
+  fleet.select(id);
+  if ([...$("robot").options].some((o) => o.value === id)) $("robot").value = id;
   if (id === robotId) return;
   teleop.releaseAll();
   robotId = id;
@@ -482,10 +495,13 @@ async function main() {
   teleop.configure(Math.round(info.teleop.send_period_s * 1000), info.teleop.ttl_s);
   buildModes();
   const wanted = new URLSearchParams(location.search).get("robot");
+  pinned = !!wanted;
   selectRobot(wanted || info.default_robot_id);
-  $("robot").addEventListener("change", (e) => selectRobot(e.target.value));
+  $("robot").addEventListener("change", (e) => { pinned = true; selectRobot(e.target.value); });
   await refreshRobots();
   setInterval(refreshRobots, 2000);
+  fleet.refresh();
+  setInterval(() => fleet.refresh(), 500);
 
   loadView();
   $("estop").addEventListener("click", engageEstop);
