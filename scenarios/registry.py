@@ -24,7 +24,6 @@ from typing import Any
 SCENARIO_MODULES: tuple[str, ...] = (
     "scenarios.locomotion",
     "scenarios.planning",
-    "scenarios.planning_random",
     "scenarios.mapping",
     "scenarios.terrain",
     "scenarios.ransac",
