@@ -515,7 +515,9 @@ class OdometryConfig:
     feet_source: str = "measured"
     """Feet the motion is fitted to: ``measured`` (FK of the servos' position readback, so a
     servo that lags its goal inside its deadband does not count as motion) or ``commanded``
-    (the gait's feet: the thesis's assumption of exact actuation)."""
+    (the gait's feet: the thesis's assumption of exact actuation). ``measured`` falls back to
+    the commanded feet on a backend that does not read every joint every tick
+    (``HardwareInfo.joints_read_every_tick``)."""
 
     def __post_init__(self) -> None:
         _require(

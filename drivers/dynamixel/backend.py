@@ -107,6 +107,7 @@ class DynamixelHardware:
             has_depth_camera=camera is not None,
             has_foot_sensors=foot_sensors is not None,
             has_fsr=foot_sensors is not None,
+            joints_read_every_tick=self._dxl.reads_per_tick >= N_JOINTS,
         )
         self._kinematics = BodyKinematics(config)
         ids = calibration.ids
@@ -116,14 +117,6 @@ class DynamixelHardware:
         self._goal_rad = np.zeros(N_JOINTS)
         self._steps = 0
         self._closed = False
-        if config.odometry.feet_source == "measured" and self._dxl.reads_per_tick < N_JOINTS:
-            log.warning(
-                "odometry.feet_source = measured with %d of 18 servos read per tick: the "
-                "readings are up to %d ticks old and the odometry undercounts (≈ 35%% on the "
-                'emulator); set [odometry] feet_source = "commanded" (docs/hardware.md)',
-                self._dxl.reads_per_tick,
-                -(-N_JOINTS // self._dxl.reads_per_tick),
-            )
         self._start()
 
     # --- start and stop -----------------------------------------------------------------

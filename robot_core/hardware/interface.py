@@ -59,6 +59,10 @@ class HardwareInfo:
     """Every frame carries ``SensorFrame.fsr_voltage_v``."""
     is_real: bool = False
     """A physical robot: robot-core refuses a reset (nobody can respawn it)."""
+    joints_read_every_tick: bool = True
+    """Every frame's 18 joint positions were read in that control period. False where a bus
+    reads them round robin (the AX-12A bus: a few servos a tick), so most are a few ticks old:
+    robot-core then fits odometry to the commanded feet, not to the stale readback."""
 
 
 @dataclass(frozen=True)

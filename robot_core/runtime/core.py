@@ -321,6 +321,7 @@ class RobotCore:
         measured = self.kinematics.fk(self.frame.joint_positions_rad, self.posture)
         if (
             self.config.odometry.feet_source == "measured"
+            and self.hardware.info.joints_read_every_tick
             and stance_before is not None
             and self._measured_feet is not None
         ):

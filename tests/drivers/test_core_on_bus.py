@@ -3,6 +3,7 @@ it stands, walks a few steps by odometry, freezes on an e-stop and stops on a de
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Iterator
 
 import numpy as np
@@ -100,3 +101,28 @@ def test_close_switches_the_torque_off(core: RobotCore, rig: Rig) -> None:
 
         time.sleep(0.005)
     assert not any(s.torque_enabled for s in bus.servos.values())
+
+
+def test_odometry_is_not_fitted_to_stale_round_robin_readings(rig: Rig) -> None:
+    """3 of 18 servos read a tick: the readback is up to 6 ticks old, so robot-core fits
+    odometry to the commanded feet. Control: the same walk believing the readings are fresh
+    (the measured fit) undercounts."""
+
+    def odometry_after_walk(hardware_info_fresh: bool | None) -> float:
+        hardware = rig.backend(rig.bus())
+        if hardware_info_fresh is not None:
+            hardware._info = dataclasses.replace(  # the control: claim every joint is fresh
+                hardware.info, joints_read_every_tick=hardware_info_fresh
+            )
+        core = RobotCore(CONFIG, hardware)
+        core.reset(seed=0)
+        try:
+            return walk(core, 2.0).pose_odom.x_m
+        finally:
+            core.close()
+
+    assert not rig.backend(rig.bus()).info.joints_read_every_tick
+    commanded_fit = odometry_after_walk(None)
+    stale_fit = odometry_after_walk(True)
+    assert commanded_fit > 0.15
+    assert stale_fit < 0.8 * commanded_fit, (stale_fit, commanded_fit)

@@ -152,4 +152,4 @@ def test_the_config_example_in_the_docs_loads(tmp_path) -> None:
     (tmp_path / "robot.toml").write_text(example)
     config = load_config(tmp_path / "robot.toml")
     assert config.dynamixel.fsr_adc_channels == (0, 1, 2, 3, 4, 5)
-    assert config.odometry.feet_source == "commanded" and config.battery.low_v == 10.0
+    assert config.battery.low_v == 10.0 and not config.safety.torque_off_on_estop
