@@ -22,6 +22,7 @@ import logging
 import statistics
 import time
 from collections.abc import Callable
+from functools import partial
 from typing import Any, Protocol
 
 import numpy as np
@@ -145,18 +146,28 @@ class DynamixelHardware:
             )
         delay = self._dxl.return_delay_us // 2
         for servo_id in self.calibration.ids:
-            current = self.bus.read(servo_id, Address.RETURN_DELAY, 1)
-            if current.ok and current.data[0] != delay:  # EEPROM: write only when it differs
+            current = self._must(
+                partial(self.bus.read, servo_id, Address.RETURN_DELAY, 1),
+                servo_id,
+                "read the return delay",
+            )
+            if current.data[0] != delay:  # EEPROM: write only when it differs
                 self._must(
-                    self.bus.write1(servo_id, Address.RETURN_DELAY, delay),
+                    partial(self.bus.write1, servo_id, Address.RETURN_DELAY, delay),
                     servo_id,
                     "set the return delay",
                 )
         self.set_torque(True)
 
-    def _must(self, reply: Reply, servo_id: int, what: str) -> None:
-        if not reply.ok:
-            raise HardwareError(f"servo {servo_id}: could not {what} ({reply.comm.value})")
+    def _must(self, request: Callable[[], Reply], servo_id: int, what: str) -> Reply:
+        """``request`` until it is answered, up to START_PING_TRIES times (a start-up packet
+        lost on a busy bus is sent again, as the pings are); a servo that never answers is an
+        error naming it."""
+        for _ in range(START_PING_TRIES):
+            reply = request()
+            if reply.ok:
+                return reply
+        raise HardwareError(f"servo {servo_id}: could not {what} ({reply.comm.value})")
 
     def set_torque(self, enabled: bool) -> None:
         """Switch every servo's torque on (each write checked) or off (one broadcast)."""
@@ -166,7 +177,9 @@ class DynamixelHardware:
             return
         for servo_id in self.calibration.ids:
             self._must(
-                self.bus.write1(servo_id, Address.TORQUE_ENABLE, 1), servo_id, "enable torque"
+                partial(self.bus.write1, servo_id, Address.TORQUE_ENABLE, 1),
+                servo_id,
+                "enable torque",
             )
 
     def close(self) -> None:

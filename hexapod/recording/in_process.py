@@ -21,7 +21,9 @@ from robot_core.messages import Message
 from robot_core.runtime import snapshots
 from robot_core.runtime.core import RobotCore
 
-_GAP_NS = 1_000_000_000
+RUN_GAP_NS = 1_000_000_000
+"""Log-time gap before each further RobotCore a feed records (a scenario's control runs):
+consecutive states are one control period apart, so a gap this long separates runs."""
 
 
 class MessageSink(Protocol):
@@ -42,7 +44,7 @@ class CoreFeed:
     def attach(self, core: RobotCore) -> None:
         """Record ``core`` from now on (its current state first)."""
         self.recorder.set_config(core.config)
-        start_ns = time.time_ns() if self.cores == 0 else self._last_ns + _GAP_NS
+        start_ns = time.time_ns() if self.cores == 0 else self._last_ns + RUN_GAP_NS
         self._base_ns = start_ns - round(core.now_s * 1e9)
         self.cores += 1
         tracker = _Tracker(self, core)

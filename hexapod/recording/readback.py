@@ -22,6 +22,7 @@ from mcap.records import Message as McapMessage
 from mcap.stream_reader import StreamReader
 
 from hexapod.recording import topics
+from hexapod.recording.in_process import RUN_GAP_NS
 from robot_core.messages import Message, RobotState
 from robot_core.rotations import tilt_rad
 
@@ -85,14 +86,25 @@ def load_recording(path: Path) -> Recording:
     )
 
 
-def truth_trail(path: Path) -> dict[str, np.ndarray]:
+def truth_trail(path: Path, run: int | None = None) -> dict[str, np.ndarray]:
     """The simulator's truth per recorded state: arrays ``t_s`` and ``x_m`` … ``yaw_rad``
-    (from ``/truth/state``), plus ``fallen`` and the set of ``collisions``."""
+    (from ``/truth/state``), plus ``fallen`` and the set of ``collisions``.
+
+    A scenario's file holds its own run(s) first, then each control run, every further run
+    starting :data:`~hexapod.recording.in_process.RUN_GAP_NS` after the last: ``run=k`` keeps
+    the k-th of them (0: the scenario's own first run); ``None`` keeps the whole file."""
     rows: list[dict[str, Any]] = []
     times: list[int] = []
+    index, last_ns = 0, None
     for _, record in iter_records(path, {topics.TRUTH}):
-        rows.append(json.loads(record.data))
-        times.append(record.log_time)
+        if last_ns is not None and record.log_time - last_ns >= RUN_GAP_NS // 2:
+            index += 1
+        last_ns = record.log_time
+        if run is None or index == run:
+            rows.append(json.loads(record.data))
+            times.append(record.log_time)
+        elif index > run:
+            break
     keys = ("x_m", "y_m", "z_m", "roll_rad", "pitch_rad", "yaw_rad")
     out = {k: np.array([r[k] for r in rows], dtype=float) for k in keys}
     out["t_s"] = (np.array(times, dtype=float) - (times[0] if times else 0)) / 1e9

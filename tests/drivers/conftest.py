@@ -17,7 +17,7 @@ from robot_core.kinematics import standing_joint_angles
 
 # A generous reply timeout: the emulator shares two busy cores with the whole test run.
 CONFIG = dataclasses.replace(
-    RobotConfig(), dynamixel=dataclasses.replace(RobotConfig().dynamixel, packet_timeout_ms=50.0)
+    RobotConfig(), dynamixel=dataclasses.replace(RobotConfig().dynamixel, packet_timeout_ms=100.0)
 )
 CALIBRATION = stock_calibration(CONFIG.leg)
 

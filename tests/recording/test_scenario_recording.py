@@ -26,12 +26,15 @@ def test_turn_scenario_recording_gives_back_its_metrics(tmp_path: Path) -> None:
     assert harness.CORE_OBSERVERS == [], "the recorder stays attached after the run"
     stored = stored_scenario_result(path)
     assert stored == result.to_json()
-    recomputed = trail_metrics(truth_trail(path))
+    recomputed = trail_metrics(truth_trail(path, run=0))  # its own run; the control follows
     metrics = result.metrics
     assert round(recomputed["turned_deg"], 3) == metrics["turned_deg"]
     assert round(recomputed["position_drift_m"], 4) == metrics["position_drift_m"]
     assert round(recomputed["max_tilt_deg"], 3) == metrics["max_tilt_deg"]
     assert bool(recomputed["fallen"]) == metrics["fallen"]
+    # The control run is in the file too, after the gap, with its own (failing) metrics.
+    control = result.controls[0].metrics
+    assert round(trail_metrics(truth_trail(path, run=1))["turned_deg"], 3) == control["turned_deg"]
     # Control: a different run's recording does not give these metrics.
     other = tmp_path / "walk.mcap"
     run_recorded("walk", ScenarioOptions(seed=0), _args(other))
