@@ -31,6 +31,9 @@ pytestmark = [pytest.mark.processes]
 REASON = why_no_namespaces()
 ROBOTS = {"a": "robot-a", "b": "robot-b"}
 ZENOH_PORT = 7447
+TOKEN = "namespace-test-token"
+"""Bound off loopback, the server asks every client for a token (docs/api.md, "access")."""
+AUTH = {"Authorization": f"Bearer {TOKEN}"}
 HTTP_PORT = 8000
 OFFLINE_WITHIN_S = 2.0
 DEPLOY = REPO / "deploy" / "zenoh"
@@ -56,31 +59,40 @@ class Fleet:
 
     def online(self) -> set[str]:
         try:
-            body = httpx.get(f"{self.url}/api/robots", timeout=1.0).json()
+            body = httpx.get(f"{self.url}/api/robots", timeout=1.0, headers=AUTH).json()
         except httpx.HTTPError:
             return set()
+        assert "robots" in body, body
         return {r["robot_id"] for r in body["robots"]}
 
     def xy(self, robot_id: str) -> tuple[float, float]:
-        response = httpx.get(f"{self.url}/api/robots/{robot_id}/state", timeout=1.0)
+        response = httpx.get(f"{self.url}/api/robots/{robot_id}/state", timeout=1.0, headers=AUTH)
         assert response.status_code == 200, response.text
         pose = response.json()["pose_odom"]
         return (float(pose["x_m"]), float(pose["y_m"]))
 
     def drive(self, robot_id: str, seconds: float) -> None:
         base = f"{self.url}/api/robots/{robot_id}"
-        assert httpx.post(f"{base}/mode", json={"button": "L6"}, timeout=2).status_code == 202
+        assert (
+            httpx.post(f"{base}/mode", json={"button": "L6"}, timeout=2, headers=AUTH).status_code
+            == 202
+        )
         time.sleep(0.3)
         end = time.monotonic() + seconds
         while time.monotonic() < end:
             body = {"forward_m_s": 0.1, "sideways_m_s": 0.0, "yaw_rate_rad_s": 0.0, "ttl_s": 0.4}
-            assert httpx.post(f"{base}/teleop", json=body, timeout=2).status_code == 202
+            assert (
+                httpx.post(f"{base}/teleop", json=body, timeout=2, headers=AUTH).status_code == 202
+            )
             time.sleep(0.1)
         time.sleep(0.6)  # the robot stops when the commands' ttl ran out
 
 
 def _has_state(fleet: Fleet, robot_id: str) -> bool:
-    return httpx.get(f"{fleet.url}/api/robots/{robot_id}/state", timeout=1.0).status_code == 200
+    return (
+        httpx.get(f"{fleet.url}/api/robots/{robot_id}/state", timeout=1.0, headers=AUTH).status_code
+        == 200
+    )
 
 
 @pytest.fixture
@@ -105,7 +117,7 @@ def fleet(tmp_path: Path) -> Iterator[Fleet]:
                 "--zenoh-config", str(DEPLOY / "robot-client.json5"), "--connect", router,
             ])  # fmt: skip
         fleet.start("server", "s", [
-            "-m", "server", "--host", host.addr_b, "--port", str(HTTP_PORT),
+            "-m", "server", "--host", host.addr_b, "--port", str(HTTP_PORT), "--token", TOKEN,
             "--zenoh-config", str(DEPLOY / "console-client.json5"),
             "--connect", f"tcp/{to_server.addr_a}:{ZENOH_PORT}",
         ])  # fmt: skip
