@@ -129,14 +129,20 @@ async function engageEstop() {
   teleop.releaseAll();
   teleop.setEnabled(false);
   // Re-send until the robot reports it (the bus is reliable; this covers a lost HTTP request).
-  // One toast for a failure, not one per attempt.
+  // The operator hears of the first failure at once (one toast, not one per attempt), and
+  // of a retry that got through.
   let failed = null;
+  let told = false;
   for (let i = 0; i < 5 && !(hexapod.state && hexapod.state.estop); i++) {
     const r = await request("POST", `/api/robots/${encodeURIComponent(robotId)}/estop`, {}, true);
-    if (r.ok) { failed = null; } else { failed = r; }
+    failed = r.ok ? null : r;
+    if (failed && !told) {
+      told = true;
+      toast(failed.status === 0 ? "E-STOP NOT SENT: the server is unreachable (retrying)" : `E-STOP refused (${failed.status}): ${failed.detail}`);
+    }
+    if (r.ok && told) { toast("e-stop sent on a retry", "info"); told = false; }
     await new Promise((res) => setTimeout(res, 300));
   }
-  if (failed) toast(failed.status === 0 ? "E-STOP NOT SENT: the server is unreachable" : `E-STOP refused (${failed.status}): ${failed.detail}`);
 }
 
 async function releaseEstop() {
