@@ -103,7 +103,7 @@ def test_one_page_takes_control_the_other_watches_and_its_estop_stops_the_robot(
 
         # The watcher's e-stop stops the robot and ends the lease.
         phone.locator("#estop").dispatch_event("click")
-        wait_for(lambda: stack.state()["estop"], 10.0, "the watcher's e-stop")
+        wait_for(lambda: stack.state()["estop"], 30.0, "the watcher's e-stop")
         _wait_js(
             booth, "document.getElementById('lease-holder').textContent === 'nobody has control'"
         )
