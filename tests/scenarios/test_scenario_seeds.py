@@ -21,6 +21,10 @@ from scenarios.seeds import run_seeds
 
 CI_SEEDS = (0, 1, 2)
 
+#: All the runs go into one process pool in the first test's setup: 318 s for seeds 0-2 on
+#: this 2-core machine (quiet but for one browser test), beyond the suite's 300 s per test.
+pytestmark = pytest.mark.timeout(1500)
+
 #: Scenarios that do not pass on the CI seeds, and why (measured on seeds 0-2 after merging
 #: sensors 4e628c6; docs/scenarios.md has the numbers).
 KNOWN_FAILURES: dict[str, str] = {
@@ -28,8 +32,6 @@ KNOWN_FAILURES: dict[str, str] = {
     "which it should never do there",
     "fsr-table-edge": "approaching diagonally front-left a probing foot dips 6.0 cm below the "
     "table top, beyond probe depth + 1.5 cm (4.5 cm); it still stops and backs off",
-    "obstacle-stop": "seed 0: after stopping, mode 4 handed back to mode 2 with the box still "
-    "there (held mode 2)",
     "planning-dynamic": "seed 0: true end 0.26 m from the goal (tolerance 0.2 m); seeds 1-2: "
     "walked 1.20-1.21 × the lower bound against limits of 1.20 ×",
     "planning-static": "true end 0.31-0.36 m from the goal and 1.26-1.30 × the lower bound "
