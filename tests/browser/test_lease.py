@@ -103,7 +103,14 @@ def test_one_page_takes_control_the_other_watches_and_its_estop_stops_the_robot(
 
         # The watcher's e-stop stops the robot and ends the lease.
         phone.locator("#estop").dispatch_event("click")
-        wait_for(lambda: stack.state()["estop"], 30.0, "the watcher's e-stop")
+        try:
+            wait_for(lambda: stack.state()["estop"], 30.0, "the watcher's e-stop")
+        except AssertionError as exc:
+            toasts = phone.evaluate("window.hexapod.toasts.slice(-5)")
+            state = stack.state() or {}
+            seen = {k: state.get(k) for k in ("stamp_s", "seq", "mode", "mode_status", "estop")}
+            message = f"{exc}; the watcher's toasts {toasts}; the state {seen}"
+            raise AssertionError(message) from None
         _wait_js(
             booth, "document.getElementById('lease-holder').textContent === 'nobody has control'"
         )

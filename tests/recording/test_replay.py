@@ -166,7 +166,12 @@ def test_page_shows_the_replay_and_seek_jumps_the_pose(
                 "() => document.getElementById('t-pose').textContent.startsWith('x ')",
                 timeout=20_000, polling=POLL_MS,
             )  # fmt: skip
-            # The 4 s recording may have played out while the page loaded: back to the start.
+            # The 4 s recording may be playing still, or have played out, while the page loaded:
+            # pause it (a seek keeps a playing replay playing), then back to the start.
+            if page.evaluate("() => window.hexapodReplay.status().playing"):
+                page.locator("#replay-play").dispatch_event("click")
+                wait_for(lambda: (s := replay.status()) is not None and not s["playing"], 10,
+                         "paused before the seek to the start")  # fmt: skip
             seek_with_slider(page, 0.0)
             wait_for(lambda: abs(shown_x()) < 0.02, 30, "the page's pose at the start")
             # A tenth of the speed (the page's speed control): 40 s, time to pause it even when
