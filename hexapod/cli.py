@@ -24,6 +24,7 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
         seed=args.seed,
         plot_path=Path(args.plot) if args.plot else None,
         ideal_sensors=args.ideal_sensors,
+        extra={"goals": args.goals} if getattr(args, "goals", None) is not None else {},
     )
     if args.record or args.foxglove is not None:
         from hexapod.recording.scenario import run_recorded
@@ -147,6 +148,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--jsonl", metavar="FILE", help="with --seeds: append each run's JSON")
     p.add_argument("--plot", metavar="FILE.png", help="write a figure of the run")
+    p.add_argument(
+        "--goals", type=int, default=None, help="planning-random: goals in a row (default 25)"
+    )
     p.add_argument(
         "--ideal-sensors",
         action="store_true",

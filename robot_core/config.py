@@ -488,6 +488,22 @@ class ObstacleCheckConfig:
 
 
 @dataclass(frozen=True)
+class RecoveryConfig:
+    turn_angle_rad: float = 2.0 * math.pi
+    turn_rate_rad_s: float = 0.5
+    back_off_m: float = 0.15
+    back_off_speed_m_s: float = 0.05
+    max_attempts: int = 1
+    """Recoveries (turn in place to look, back off, replan) per goal before "no path" stands."""
+
+    def __post_init__(self) -> None:
+        if not (self.turn_angle_rad >= 0 and self.turn_rate_rad_s > 0):
+            raise ConfigError("recovery: need turn_angle_rad >= 0 and turn_rate_rad_s > 0")
+        if not (self.back_off_m >= 0 and self.back_off_speed_m_s > 0 and self.max_attempts >= 0):
+            raise ConfigError("recovery: need back_off_m >= 0, speed > 0, max_attempts >= 0")
+
+
+@dataclass(frozen=True)
 class NavigationConfig:
     replan_rate_hz: float = 5.0
     """Planning runs on every map update, at most this often (the thesis: 1 Hz)."""
@@ -499,12 +515,17 @@ class NavigationConfig:
     trail_max_points: int = 4000
     route_change_m: float = 0.3
     """A new path counts as a changed route when it leaves the old one by more than this."""
+    recovery: RecoveryConfig = field(default_factory=RecoveryConfig)
+    goal_tolerance_m: float = 0.3
+    """A goal whose cell proves lethal is replaced by the nearest free cell this near (Nav2's
+    goal tolerance); a goal request's ``tolerance_m`` overrides it."""
 
     def __post_init__(self) -> None:
         _require(
             self.replan_rate_hz > 0 and self.start_search_cells >= 0,
             "navigation.replan_rate_hz must be > 0, start_search_cells ≥ 0",
         )
+        _require(self.goal_tolerance_m >= 0, "navigation.goal_tolerance_m must be ≥ 0")
 
 
 @dataclass(frozen=True)

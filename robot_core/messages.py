@@ -125,6 +125,12 @@ class GoalCommand(Message, frozen=True, kw_only=True):
     cancel: bool = False
     source: str = "api"
     sender: str = ""
+    tolerance_m: float | None = None
+    """Nearest free cell this near when the goal's cell proves lethal (None: the config's)."""
+    waypoints_xy_m: tuple[tuple[float, float], ...] = ()
+    """A mission: these goals one after the other (``x_m``/``y_m`` are then ignored)."""
+    loop: bool = False
+    """A mission that starts over after its last waypoint (a patrol)."""
 
 
 class SimBoxCommand(Message, frozen=True, kw_only=True):
@@ -323,6 +329,14 @@ class NavStatus(Message, frozen=True, kw_only=True):
     replans: int = 0
     route_changes: int = 0
     trail_xy_m: tuple[tuple[float, float], ...] = ()
+    mission_waypoints_xy_m: tuple[tuple[float, float], ...] = ()
+    """The mission's waypoints (empty without a mission)."""
+    mission_index: int = -1
+    """The waypoint being walked to; ``len(waypoints)`` once a mission is complete."""
+    mission_loop: bool = False
+    mission_laps: int = 0
+    mission_visited: tuple[int, ...] = ()
+    """Waypoint indices in the order they were reached (the last 100)."""
 
 
 class DepthPreview(Message, frozen=True, kw_only=True):

@@ -2,9 +2,10 @@
 
 ``rasterise`` gives the mapping scenario its true footprints. ``shortest_length_m`` is the
 path a planner with perfect knowledge of the world would walk: the boxes on the planning grid
-(0.1 m), grown by the robot's planning margin, A* and the any-angle pass. It is *not* a lower
-bound on what the robot can walk (it keeps the planner's margin); the planning scenarios score
-against :mod:`scenarios.reference_path`, and the tests check that bound never exceeds this.
+(0.1 m), grown by the robot's lethal (inscribed) radius, A* and the any-angle pass. It is
+*not* a lower bound on what the robot can walk (it keeps the planner's lethal radius); the
+planning scenarios score against :mod:`scenarios.reference_path`, and the tests check that
+bound never exceeds this.
 """
 
 from __future__ import annotations
@@ -16,11 +17,12 @@ import numpy as np
 import numpy.typing as npt
 
 from robot_core.mapping import PLANNING_GRID, GridSpec, PlanCell
-from robot_core.mapping.planning_map import inflate
+from robot_core.mapping.costmap import inflation_costs
+from robot_core.mapping.occupancy import MappingConfig
 from robot_core.planning import AStarPlanner, PathFound, PlannerConfig, shorten_path
 from sim.scenes import Box
 
-MARGIN_CELLS = 4
+_MAPPING = MappingConfig()
 
 
 def rasterise(
@@ -55,7 +57,14 @@ def rasterise(
 def true_planning_map(boxes: Iterable[Box]) -> npt.NDArray[np.uint8]:
     occupied = rasterise(boxes)
     plan = np.full(occupied.shape, PlanCell.FREE, dtype=np.uint8)
-    plan[inflate(occupied, MARGIN_CELLS)] = PlanCell.MARGIN
+    lethal = inflation_costs(
+        occupied,
+        PLANNING_GRID.resolution_m,
+        _MAPPING.inscribed_radius_m,
+        _MAPPING.inflation_radius_m,
+        _MAPPING.cost_scaling_per_m,
+    )
+    plan[lethal == PlanCell.MARGIN] = PlanCell.MARGIN
     plan[occupied] = PlanCell.OBSTACLE
     return plan
 

@@ -28,7 +28,6 @@ from pathlib import Path
 import numpy as np
 
 from robot_core.config import RobotConfig
-from robot_core.mapping import PLANNING_GRID
 from robot_core.messages import GoalCommand, ModeCommand, SimBoxCommand
 from robot_core.navigation import NavState
 from robot_core.runtime.core import RobotCore
@@ -107,9 +106,10 @@ def body_clearance_m() -> float:
 
 
 def planner_margin_m() -> float:
-    """The clearance the planner keeps from a box's edge: its margin cells plus the cell the
-    edge falls in (an obstacle anywhere in a planning cell blocks the whole cell)."""
-    return (RobotConfig().perception.mapping.margin_cells + 1) * PLANNING_GRID.resolution_m
+    """The clearance the planner keeps from a box's edge: its lethal (inscribed) radius (cells
+    whose centre is nearer than that plus half a cell to an obstacle cell's centre are lethal,
+    and a box edge lies anywhere in its cell)."""
+    return RobotConfig().perception.mapping.inscribed_radius_m
 
 
 def _score(
@@ -356,7 +356,8 @@ def _unreachable_run(
         for _ in range(round((2 * cycle_s + STILL_WINDOW_S) / core.config.gait.period_s) + 1):
             driver.idle()
             run.sample(core)
-            if core.navigator.state is NavState.NO_PATH and no_path_at is None:
+            reported = core.navigator.state in (NavState.NO_PATH, NavState.RECOVERING)
+            if reported and no_path_at is None:
                 no_path_at = core.now_s
                 at_no_path = core.state.pose_truth
                 window_end = no_path_at + STILL_WINDOW_S

@@ -24,6 +24,7 @@ from typing import Any
 SCENARIO_MODULES: tuple[str, ...] = (
     "scenarios.locomotion",
     "scenarios.planning",
+    "scenarios.planning_random",
     "scenarios.mapping",
     "scenarios.terrain",
     "scenarios.ransac",

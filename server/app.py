@@ -37,6 +37,7 @@ from server.fleet import router as fleet_router
 from server.lease import LeaseBook
 from server.lease_api import expire_leases
 from server.lease_api import router as lease_router
+from server.mission_api import router as mission_router
 from server.options import DEFAULT_HTTP_PORT, DEFAULT_VISER_PORT, add_server_arguments
 from server.replay_api import router as replay_router
 from server.stream import ChangeHub
@@ -146,6 +147,7 @@ def create_app(settings: ServerSettings) -> FastAPI:
     app.include_router(router)
     app.include_router(lease_router)
     app.include_router(world_router)
+    app.include_router(mission_router)
     app.include_router(replay_router)
     app.include_router(fleet_router)
     install_docs(app)  # /docs and /redoc from package assets (works offline)

@@ -133,6 +133,12 @@ class GoalRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     x_m: float = Field(examples=[1.2])
     y_m: float = Field(examples=[-0.4])
+    tolerance_m: float | None = Field(
+        default=None,
+        description="if the goal's cell proves blocked (an obstacle's margin or unseen far "
+        "side), stop at the nearest free cell this near (m); default 0.3",
+        examples=[0.3],
+    )
 
 
 class BoxRequest(BaseModel):
@@ -157,7 +163,14 @@ def goal_command(request: GoalRequest, seq: int, limits: CommandLimits) -> GoalC
         _finite(name, value)
         if abs(value) > bound:
             raise InvalidRequest(f"{name} must be within ±{bound:g} m, not {value:g}")
-    return GoalCommand(x_m=request.x_m, y_m=request.y_m, stamp_s=time.time(), seq=seq)
+    tol = request.tolerance_m
+    if tol is not None:
+        _finite("tolerance_m", tol)
+        if not 0 <= tol <= bound:
+            raise InvalidRequest(f"tolerance_m must be within 0..{bound:g} m, not {tol:g}")
+    return GoalCommand(
+        x_m=request.x_m, y_m=request.y_m, tolerance_m=tol, stamp_s=time.time(), seq=seq
+    )
 
 
 def cancel_goal_command(seq: int) -> GoalCommand:

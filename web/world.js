@@ -35,6 +35,9 @@ export class WorldPanels {
     }
     $("floor-fit").addEventListener("change", (e) => this.setFloor(e.target.checked));
     $("cancel-goal").addEventListener("click", () => this.cancelGoal());
+    this.waypoints = []; // shift-clicked, not yet sent
+    $("start-mission").addEventListener("click", () => this.startMission());
+    $("go-home").addEventListener("click", () => this.goHome());
     $("resume-goal").addEventListener("click", () => this.resumeGoal());
     new ResizeObserver(() => this.resize()).observe(this.canvas.parentElement);
     this.resize();
@@ -186,6 +189,14 @@ export class WorldPanels {
     if (!xy) return;
     window.hexapod.map.clicks += 1;
     const [x, y] = xy.map((v) => Math.round(v * 100) / 100);
+    if (e.shiftKey) {
+      // Shift-click: one more waypoint of a mission (sent with "Start mission").
+      this.waypoints.push([x, y]);
+      $("start-mission").disabled = false;
+      $("start-mission").textContent = `▶ Start mission (${this.waypoints.length})`;
+      this.dirty = true;
+      return;
+    }
     if (this.tool === "box") {
       const r = await this.api.robotRequest("POST", "sim/boxes", { x_m: x, y_m: y, size_m: 0.3, height_m: 0.3 });
       if (r.ok) this.api.toast(`box ${r.body.name} dropped at (${x.toFixed(2)}, ${y.toFixed(2)})`, "info");
@@ -194,6 +205,37 @@ export class WorldPanels {
       const r = await this.api.robotRequest("POST", "goal", { x_m: x, y_m: y });
       if (!r.ok) this.api.toast(`Goal refused: ${r.detail}`);
     }
+  }
+
+  async startMission() {
+    if (!this.waypoints.length) return;
+    const loop = $("mission-loop").checked;
+    const r = await this.api.robotRequest("POST", "mission", { waypoints_xy_m: this.waypoints, loop });
+    if (!r.ok) { this.api.toast(`Mission refused: ${r.detail}`); return; }
+    this.api.toast(`${loop ? "looping " : ""}mission of ${this.waypoints.length} waypoints started`, "info");
+    this.waypoints = [];
+    $("start-mission").disabled = true;
+    $("start-mission").textContent = "▶ Start mission";
+    this.dirty = true;
+  }
+
+  async goHome() {
+    // Back to the start: the world frame's origin is where the robot started.
+    const r = await this.api.robotRequest("POST", "goal", { x_m: 0, y_m: 0 });
+    if (!r.ok) this.api.toast(`Go home refused: ${r.detail}`);
+  }
+
+  drawWaypoints(ctx, points, s, color) {
+    if (!points || !points.length) return;
+    this.polyline(ctx, points, color, 2 * s, [3 * s, 4 * s]);
+    ctx.save();
+    ctx.font = `${11 * s}px sans-serif`; ctx.textAlign = "center"; ctx.textBaseline = "middle";
+    points.forEach(([x, y], i) => {
+      const [px, py] = this.toPx(x, y);
+      ctx.fillStyle = color; ctx.beginPath(); ctx.arc(px, py, 8 * s, 0, 2 * Math.PI); ctx.fill();
+      ctx.fillStyle = "#0b1220"; ctx.fillText(String(i + 1), px, py);
+    });
+    ctx.restore();
   }
 
   async resumeGoal() {
@@ -261,7 +303,10 @@ export class WorldPanels {
       this.polyline(ctx, n.trail_xy_m, COLORS.trail, 2.5 * s, []);
       this.polyline(ctx, n.path_xy_m, COLORS.path, 3 * s, [7 * s, 5 * s]);
       if (n.goal_xy_m) this.drawGoal(ctx, n.goal_xy_m, s);
+      this.drawWaypoints(ctx, n.mission_waypoints_xy_m, s, COLORS.path);
     }
+    this.drawWaypoints(ctx, this.waypoints, s, "#facc15");
+    window.hexapod.map.waypoints = this.waypoints.length + (n && n.mission_waypoints_xy_m ? n.mission_waypoints_xy_m.length : 0);
     if (this.pose) this.drawRobot(ctx, this.pose, s);
   }
 

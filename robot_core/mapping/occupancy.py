@@ -31,13 +31,17 @@ class MappingConfig:
 
     occupancy: GridSpec = OCCUPANCY_GRID
     planning: GridSpec = PLANNING_GRID
-    margin_cells: int = 4
-    """Planning-map cells added around every obstacle on all sides (Fig. 3.9 uses 3; our legs
-    reach 0.28 m from the body centre, and with 3 cells the robot brushed boxes whose sides the
-    camera never saw in the dynamic planning test, so we keep one more cell of room)."""
-    unseen_depth_cells: int = 5
-    """Unknown planning cells this near a seen obstacle count as obstacle until a ray sees them:
-    the camera sees an obstacle's front only, and its hidden back must not be planned through."""
+    inscribed_radius_m: float = 0.28
+    """Lethal distance around an obstacle (Nav2's inscribed radius): the feet's reach from the
+    body centre — a corner coxa at |(0.12, 0.06)| m plus the 0.15 m stance radius along its 45°
+    mount is 0.28 m (``BodyGeometry`` + ``StanceConfig``; a test checks the two agree)."""
+    inflation_radius_m: float = 0.6
+    """Beyond the inscribed radius a cost decays with distance up to this radius (Nav2's)."""
+    cost_scaling_per_m: float = 5.0
+    """Decay rate of that cost (Nav2's ``cost_scaling_factor``)."""
+    shadow_depth_m: float = 0.5
+    """How far behind a seen obstacle, along the camera's ray through it, unknown cells count
+    as its unseen far side (lethal) until a ray sees them."""
     min_obstacle_height_m: float = 0.04
     max_obstacle_height_m: float = 0.40
     floor_tolerance_m: float = 0.03
@@ -55,8 +59,10 @@ class MappingConfig:
             raise ConfigError("mapping: planning resolution must be a whole multiple of the map's")
         if abs(plan.size_cells * plan.resolution_m - occ.size_cells * occ.resolution_m) > 1e-9:
             raise ConfigError("mapping: the two grids must cover the same area")
-        if self.margin_cells < 0 or self.unseen_depth_cells < 0:
-            raise ConfigError("mapping.margin_cells and unseen_depth_cells must be >= 0")
+        if not 0 < self.inscribed_radius_m <= self.inflation_radius_m:
+            raise ConfigError("mapping: need 0 < inscribed_radius_m <= inflation_radius_m")
+        if self.cost_scaling_per_m <= 0 or self.shadow_depth_m < 0:
+            raise ConfigError("mapping: need cost_scaling_per_m > 0 and shadow_depth_m >= 0")
         if not 0 <= self.floor_tolerance_m < self.min_obstacle_height_m:
             raise ConfigError("mapping: need 0 <= floor_tolerance_m < min_obstacle_height_m")
         if self.max_obstacle_height_m <= self.min_obstacle_height_m:
@@ -108,6 +114,17 @@ def trace_rays(mask: npt.NDArray[np.uint8], origin_cell: FloatArray, end_cells: 
     cv2.polylines(mask, list(segs), False, 1, lineType=cv2.LINE_8, shift=_SHIFT)
 
 
+def trace_segments(mask: npt.NDArray[np.uint8], starts: FloatArray, ends: FloatArray) -> None:
+    """Like :func:`trace_rays` with one start (K, 2) per segment."""
+    if starts.shape[0] == 0:
+        return
+    scale = float(1 << _SHIFT)
+    segs = np.empty((starts.shape[0], 2, 2), dtype=np.int32)
+    segs[:, 0, :] = np.round((starts[:, ::-1] - 0.5) * scale)
+    segs[:, 1, :] = np.round((ends[:, ::-1] - 0.5) * scale)
+    cv2.polylines(mask, list(segs), False, 1, lineType=cv2.LINE_8, shift=_SHIFT)
+
+
 class OccupancyMap:
     """A 400 × 400 log-odds grid (``log_odds[ix, iy]``, 0 = unknown) that frames update."""
 
@@ -115,9 +132,13 @@ class OccupancyMap:
         self.cfg = cfg if cfg is not None else MappingConfig()
         self.grid = self.cfg.occupancy
         self.log_odds = np.zeros(self.grid.shape, dtype=np.float32)
+        self.shadow = np.zeros(self.grid.shape, dtype=bool)
+        """Cells behind a hit along the camera's ray (its unseen far side), until a ray
+        crosses them."""
 
     def reset(self) -> None:
         self.log_odds[:] = 0.0
+        self.shadow[:] = False
 
     def states(self) -> npt.NDArray[np.uint8]:
         """Per cell: :class:`CellState` FREE, OCCUPIED or UNKNOWN."""
@@ -202,6 +223,7 @@ class OccupancyMap:
         free_mask = rays.reshape(-1).astype(bool)
         free_mask[free_end_flat] = True
         free_mask &= ~hit_mask
+        self._cast_shadows(hit_flat, origin, free_mask)
         lo = self.log_odds.reshape(-1)
         lo[free_mask] += cfg.log_odds_free
         lo[hit_mask] += cfg.log_odds_hit
@@ -213,3 +235,24 @@ class OccupancyMap:
             hit_cells=int(hit_flat.size),
             cleared_cells=int(free_mask.sum()),
         )
+
+    def _cast_shadows(
+        self, hit_flat: npt.NDArray[np.int64], origin_cell: FloatArray, seen: npt.NDArray[np.bool_]
+    ) -> None:
+        """Cells a ray crossed lose their shadow; each hit casts one ``shadow_depth_m`` long
+        behind it, away from the sensor (thesis 3.10's unseen far side, drawn as a shadow)."""
+        shadow = self.shadow.reshape(-1)
+        shadow[seen] = False
+        depth_cells = self.cfg.shadow_depth_m / self.grid.resolution_m
+        if hit_flat.size == 0 or depth_cells <= 0:
+            return
+        size = self.grid.size_cells
+        hits = np.stack([hit_flat // size, hit_flat % size], axis=1).astype(np.float64) + 0.5
+        away = hits - origin_cell[None, :]
+        norm = np.linalg.norm(away, axis=1)
+        ok = norm > 1e-9
+        hits, away, norm = hits[ok], away[ok], norm[ok]
+        ends = hits + away / norm[:, None] * depth_cells
+        cast = np.zeros(self.grid.shape, dtype=np.uint8)
+        trace_segments(cast, hits, ends)
+        shadow |= cast.reshape(-1).astype(bool) & ~seen

@@ -25,9 +25,10 @@ from robot_core.control import FollowerStatus, PathFollower
 from robot_core.errors import InvalidCommand
 from robot_core.mapping import PLANNING_GRID
 from robot_core.navigation.path_planner import InlinePlanPort, PlanJob, PlanOutcome, PlanPort
+from robot_core.navigation.recovery import Recovery, RecoveryStep
 from robot_core.odometry import Pose2
 from robot_core.planning import NoPath
-from robot_core.planning.cells import is_blocked
+from robot_core.planning.cells import PlanCell, is_blocked
 
 Cell = tuple[int, int]
 
@@ -40,6 +41,8 @@ class NavState(Enum):
     GOAL_REACHED = "goal reached"
     PAUSED = "paused"
     """A goal is kept but not pursued (after an e-stop) until mode 5 is pressed again."""
+    RECOVERING = "recovering"
+    """No path was found: turning in place to look and backing off before replanning."""
 
 
 @dataclass(frozen=True)
@@ -76,11 +79,25 @@ class Navigator:
         self._command = (0.0, 0.0)
         self._goal_epoch = 0
         self._applied_seq = 0
+        self.tolerance_m = self.config.goal_tolerance_m
+        self.target_xy: tuple[float, float] | None = None
+        """Where the robot is planned to: the goal, or the nearest free cell within the
+        tolerance when the goal's cell proved lethal (``target_reason`` says why)."""
+        self.target_reason = ""
+        self.recovery = Recovery(self.config.recovery)
+        self.recoveries = 0
+        """Recoveries started for the current goal."""
+        self.events: deque[str] = deque(maxlen=32)
+        """Recovery steps for the console's event log (the runtime drains it)."""
+        self._no_path_detail = ""
+        self._pose = Pose2()
 
     # --- goal -----------------------------------------------------------------------------
 
     def check_goal(self, x_m: float, y_m: float, plan: npt.NDArray[np.uint8]) -> Cell:
-        """The goal's cell, or :class:`InvalidCommand` saying why the goal is refused."""
+        """The goal's cell, or :class:`InvalidCommand` saying why the goal is refused: only off
+        the map or inside a footprint the map has seen occupied. A goal in an obstacle's margin,
+        in its unseen far side or in unseen space is accepted (see :meth:`_target`)."""
         if not (math.isfinite(x_m) and math.isfinite(y_m)):
             raise InvalidCommand(f"goal ({x_m}, {y_m}) is not a finite point")
         cells, inside = PLANNING_GRID.world_to_cell([[x_m, y_m]])
@@ -90,16 +107,32 @@ class Navigator:
                 f"goal ({x_m:.2f}, {y_m:.2f}) m is outside the map (±{half:.1f} m around the start)"
             )
         cell = (int(cells[0, 0]), int(cells[0, 1]))
-        if is_blocked(plan)[cell]:
+        if plan[cell] == PlanCell.OBSTACLE:
             raise InvalidCommand(
-                f"goal ({x_m:.2f}, {y_m:.2f}) m is inside an obstacle or its safety margin"
+                f"goal ({x_m:.2f}, {y_m:.2f}) m is inside an obstacle the map has seen"
             )
         return cell
 
-    def set_goal(self, x_m: float, y_m: float, plan: npt.NDArray[np.uint8]) -> None:
-        """Set a new goal (validated first: a refused goal keeps the current one)."""
+    def set_goal(
+        self,
+        x_m: float,
+        y_m: float,
+        plan: npt.NDArray[np.uint8],
+        tolerance_m: float | None = None,
+    ) -> None:
+        """Set a new goal (validated first: a refused goal keeps the current one). If its cell
+        is lethal when planned, the robot goes to the nearest free cell within ``tolerance_m``
+        (default ``NavigationConfig.goal_tolerance_m``) and says so."""
+        tol = self.config.goal_tolerance_m if tolerance_m is None else float(tolerance_m)
+        if not (math.isfinite(tol) and tol >= 0):
+            raise InvalidCommand(f"goal tolerance_m must be a finite number >= 0, not {tol}")
         self.check_goal(x_m, y_m, plan)
         self.goal_xy = (float(x_m), float(y_m))
+        self.tolerance_m = tol
+        self.target_xy = self.goal_xy
+        self.target_reason = ""
+        self.recoveries = 0
+        self.recovery.stop()
         self._goal_epoch += 1
         self.path_xy = ()
         self.path_length_m = 0.0
@@ -110,6 +143,9 @@ class Navigator:
     def cancel(self) -> None:
         had_goal = self.goal_xy is not None
         self.goal_xy = None
+        self.target_xy = None
+        self.target_reason = ""
+        self.recovery.stop()
         self._goal_epoch += 1
         self.path_xy = ()
         self.path_length_m = 0.0
@@ -120,6 +156,7 @@ class Navigator:
 
     def pause(self) -> None:
         """Leaving mode 5: stop commanding, keep the goal for when it comes back."""
+        self.recovery.stop()
         self.follower.reset()
         self._command = (0.0, 0.0)
         self._last_plan_s = -math.inf
@@ -144,10 +181,13 @@ class Navigator:
         self, now_s: float, pose: Pose2, plan: npt.NDArray[np.uint8], map_version: int
     ) -> NavOutput:
         self._record_trail(pose)
+        self._pose = pose
         if self.goal_xy is None:
             self._command = (0.0, 0.0)
             return NavOutput(0.0, 0.0, NavState.IDLE, "no goal: click the map to set one")
         cfg = self.config
+        if self.recovery.active:
+            return self._recover(pose)
         due = now_s - self._last_plan_s >= 1.0 / cfg.replan_rate_hz - 1e-9
         if due and (map_version != self._map_version or not self.path_xy):
             self._request_plan(pose, plan, map_version)
@@ -172,23 +212,80 @@ class Navigator:
                     # Nothing left to walk: the remaining path is gone, not "0.10 m".
                     self.path_xy = ()
                     self.path_length_m = 0.0
-                    self._set_state(NavState.GOAL_REACHED, f"within {out.distance_to_goal_m:.2f} m")
+                    self._set_state(
+                        NavState.GOAL_REACHED, self._reached_detail(pose, out.distance_to_goal_m)
+                    )
             elif self.state is not NavState.FOLLOWING:
                 self._set_state(NavState.FOLLOWING, "")
         self._command = (out.forward_m_s, out.yaw_rate_rad_s)
+
+    def _reached_detail(self, pose: Pose2, distance_to_target_m: float) -> str:
+        assert self.goal_xy is not None
+        if not self.target_reason:
+            return f"within {distance_to_target_m:.2f} m"
+        d = math.dist((pose.x_m, pose.y_m), self.goal_xy)
+        return f"stopped {d:.2f} m from the goal: the goal is {self.target_reason}"
+
+    def _target(self, plan: npt.NDArray[np.uint8]) -> tuple[Cell, str] | str:
+        """The cell to plan to and why it is not the goal's ("" when it is), or, when the goal
+        is lethal and no free cell lies within the tolerance, the reason there is no target."""
+        assert self.goal_xy is not None
+        cells, _ = PLANNING_GRID.world_to_cell([self.goal_xy])
+        goal = (int(cells[0, 0]), int(cells[0, 1]))
+        blocked = is_blocked(plan)
+        if not blocked[goal]:
+            return goal, ""
+        reason = (
+            "inside an obstacle seen after it was set"
+            if plan[goal] == PlanCell.OBSTACLE
+            else "inside the margin of an obstacle (or its unseen far side)"
+        )
+        res = PLANNING_GRID.resolution_m
+        r = int(self.tolerance_m / res) + 1
+        best: tuple[float, Cell] | None = None
+        gx, gy = self.goal_xy
+        for dx in range(-r, r + 1):
+            for dy in range(-r, r + 1):
+                c = (goal[0] + dx, goal[1] + dy)
+                if not (0 <= c[0] < blocked.shape[0] and 0 <= c[1] < blocked.shape[1]):
+                    continue
+                if blocked[c]:
+                    continue
+                cx, cy = PLANNING_GRID.cell_to_world(np.array([c]))[0]
+                d = math.hypot(float(cx) - gx, float(cy) - gy)
+                if d <= self.tolerance_m + 1e-9 and (best is None or d < best[0]):
+                    best = (d, c)
+        if best is None:
+            return (
+                f"the goal is {reason} and no free cell lies within "
+                f"{self.tolerance_m:.2f} m of it (tolerance_m)"
+            )
+        return best[1], reason
 
     def _request_plan(self, pose: Pose2, plan: npt.NDArray[np.uint8], map_version: int) -> None:
         assert self.goal_xy is not None
         if self.state is NavState.GOAL_REACHED:
             return
         self._map_version = map_version
-        goal_cells, _ = PLANNING_GRID.world_to_cell([self.goal_xy])
+        target = self._target(plan)
+        if isinstance(target, str):
+            self._no_path(target)
+            return
+        cell, reason = target
+        if reason:
+            centre = PLANNING_GRID.cell_to_world(np.array([cell]))[0]
+            target_xy = (float(centre[0]), float(centre[1]))
+        else:
+            target_xy = self.goal_xy
+        if target_xy != self.target_xy or reason != self.target_reason:
+            self.target_xy, self.target_reason = target_xy, reason
+            self.version += 1
         job = PlanJob(
             goal_epoch=self._goal_epoch,
             start=self._start_cell(pose, plan),
-            goal=(int(goal_cells[0, 0]), int(goal_cells[0, 1])),
+            goal=cell,
             start_xy_m=(pose.x_m, pose.y_m),
-            goal_xy_m=self.goal_xy,
+            goal_xy_m=target_xy,
             plan=plan,
             map_version=map_version,
         )
@@ -209,9 +306,7 @@ class Navigator:
             return  # answers a goal that was replaced, cancelled or reached meanwhile
         self.replans += 1
         if isinstance(outcome.result, NoPath):
-            self.path_xy = ()
-            self.path_length_m = 0.0
-            self._set_state(NavState.NO_PATH, outcome.result.detail or outcome.result.reason.value)
+            self._no_path(outcome.result.detail or outcome.result.reason.value)
             return
         path = outcome.result
         if self.path_xy and _departs(self.path_xy, path, self.config.route_change_m):
@@ -221,6 +316,38 @@ class Navigator:
         if self.state in (NavState.NO_PATH, NavState.PLANNING, NavState.IDLE):
             self._set_state(NavState.FOLLOWING, "")
         self.version += 1
+
+    def _no_path(self, detail: str) -> None:
+        """No path on the known map: recover first (turn to look, back off, replan), and only
+        when that was tried ``recovery.max_attempts`` times does "no path" stand."""
+        self.path_xy = ()
+        self.path_length_m = 0.0
+        self.follower.reset()
+        if self.recoveries < self.config.recovery.max_attempts:
+            self.recoveries += 1
+            self._no_path_detail = detail
+            step = self.recovery.start(self._pose)
+            self.events.append(f"no path ({detail}): recovery {self.recoveries}: {step.value}")
+            self._set_state(NavState.RECOVERING, f"no path: {detail}; {step.value}")
+            return
+        tried = " (after turning to look and backing off)" if self.recoveries else ""
+        self._set_state(NavState.NO_PATH, f"{detail}{tried}")
+
+    def _recover(self, pose: Pose2) -> NavOutput:
+        before = self.recovery.step_now
+        out = self.recovery.step(pose)
+        if out.step is not before:
+            self.events.append(f"recovery {self.recoveries}: {out.step.value}")
+        if out.step is RecoveryStep.REPLAN:
+            self.recovery.stop()
+            self._map_version = None
+            self._last_plan_s = -math.inf
+            self._set_state(NavState.PLANNING, "replanning after recovery")
+            self._command = (0.0, 0.0)
+            return NavOutput(0.0, 0.0, self.state, self.detail)
+        self._set_state(NavState.RECOVERING, f"no path: {self._no_path_detail}; {out.step.value}")
+        self._command = (out.forward_m_s, out.yaw_rate_rad_s)
+        return NavOutput(out.forward_m_s, out.yaw_rate_rad_s, self.state, self.detail)
 
     def _start_cell(self, pose: Pose2, plan: npt.NDArray[np.uint8]) -> Cell:
         cells, _ = PLANNING_GRID.world_to_cell([[pose.x_m, pose.y_m]])

@@ -63,12 +63,21 @@ class PathPlannerCore:
             path: tuple[XY, ...] | NoPath = result
         else:
             assert isinstance(result, PathFound)
-            cells = shorten_path(list(result.cells), self.planner.graph.mask)  # type: ignore[union-attr]
+            cells = shorten_path(list(result.cells), self._shortcut_mask(result.cells))
             points = [tuple(p) for p in PLANNING_GRID.cell_to_world(np.array(cells)).tolist()]
             points[0] = job.start_xy_m
             points[-1] = job.goal_xy_m
             path = tuple((float(x), float(y)) for x, y in points)
         return PlanOutcome(job.goal_epoch, job.map_version, path, time.perf_counter() - started)
+
+    def _shortcut_mask(self, path: tuple[Cell, ...]) -> npt.NDArray[np.bool_]:
+        """Cells a shortcut may cross: traversable and cheap, plus the grid path's own."""
+        graph = self.planner.graph
+        assert graph is not None
+        mask = graph.mask & (graph.penalty <= self.planner.config.shortcut_max_cost)
+        rows, cols = zip(*path, strict=True)
+        mask[list(rows), list(cols)] = True
+        return np.asarray(mask)
 
 
 @dataclass(frozen=True)

@@ -7,8 +7,8 @@ from collections.abc import Iterable
 import numpy as np
 import numpy.typing as npt
 
-from robot_core.planning.cells import value_traversable
-from robot_core.planning.grid import Cell, GridGraph, PlannerConfig
+from robot_core.planning.cells import traversable_mask, value_traversable
+from robot_core.planning.grid import Cell, GridGraph, PlannerConfig, cell_penalties, value_penalty
 from robot_core.planning.types import NoPath, NoPathReason, PlannerStats, check_endpoints
 
 
@@ -29,11 +29,16 @@ class GraphPlannerBase:
         """Apply ``((row, col), new_map_value)`` changes; return how many cells changed."""
         graph = self._require_graph()
         unknown = self.config.unknown_is_traversable
-        pending = [(cell, value_traversable(int(v), unknown)) for cell, v in changes]
+        pending = [
+            (cell, value_traversable(int(v), unknown), value_penalty(int(v))) for cell, v in changes
+        ]
         changed = sum(
-            1 for cell, t in pending if graph.in_bounds(cell) and graph.is_traversable(cell) != t
+            1
+            for cell, t, p in pending
+            if graph.in_bounds(cell)
+            and (graph.is_traversable(cell) != t or graph.pen[graph.index(cell)] != p)
         )
-        touched = graph.apply_changes(pending)
+        touched = graph.apply_values(pending)
         if touched:
             self._edges_changed(touched)
         return changed
@@ -44,7 +49,9 @@ class GraphPlannerBase:
         changed = graph.diff(grid)
         if not changed:
             return 0
-        touched = graph.apply_changes((cell, not graph.is_traversable(cell)) for cell in changed)
+        mask = traversable_mask(grid, self.config.unknown_is_traversable)
+        pen = cell_penalties(grid)
+        touched = graph.apply_values((cell, bool(mask[cell]), int(pen[cell])) for cell in changed)
         self._edges_changed(touched)
         return len(changed)
 

@@ -15,6 +15,11 @@ Corner cutting: a diagonal step is allowed only when *both* orthogonal cells it 
 are traversable, so a path never touches a lethal cell, not even at its corner. This also means a
 diagonal line of single lethal cells is a wall.
 
+Cell costs (Nav2-style inflation, :mod:`robot_core.mapping.costmap`): a traversable map value
+``v`` in 1…252 is a penalty; an edge between cells with values ``a`` and ``b`` costs
+``base + base · cost_weight · (a + b) // (2 · 252)`` — still an integer, never below ``base``
+(so the octile heuristic stays admissible), and the same both ways.
+
 The graph is symmetric (an edge u→v exists iff v→u exists, with the same cost), so predecessors
 equal successors.
 """
@@ -72,10 +77,41 @@ class PlannerConfig:
 
     unknown_is_traversable: bool = True
     max_path_cells: int = 0
+    cost_weight: int = 3
+    """An edge between two cells of the highest cost (252) costs ``1 + cost_weight`` times its
+    length; 0 plans on lethal/free only."""
+    shortcut_max_cost: int = 100
+    """Any-angle shortening may cut across cells up to this cost (and the grid path's own
+    cells), so a shortcut does not undo the clearance the costs bought."""
 
     def __post_init__(self) -> None:
         if self.max_path_cells < 0:
             raise ConfigError("planner.max_path_cells must be >= 0 (0 = number of cells)")
+        if self.cost_weight < 0:
+            raise ConfigError("planner.cost_weight must be >= 0")
+        if not 0 <= self.shortcut_max_cost < MARGIN:
+            raise ConfigError("planner.shortcut_max_cost must be in 0..252")
+
+
+_COST_DEN = 2 * (int(MARGIN) - 1)
+
+
+def cell_penalties(grid: npt.NDArray[np.generic]) -> npt.NDArray[np.int64]:
+    """Per cell its cost value (1…252) if it has one, else 0 (free, lethal, unknown, bool maps)."""
+    if grid.dtype == np.bool_:
+        return np.zeros(grid.shape, dtype=np.int64)
+    values = grid.astype(np.int64)
+    return np.where((values > FREE) & (values < MARGIN), values, 0)
+
+
+def value_penalty(value: int) -> int:
+    """:func:`cell_penalties` of one map value."""
+    return value if FREE < value < MARGIN else 0
+
+
+def edge_cost(base: int, weight: int, pen_a: int, pen_b: int) -> int:
+    """Integer cost of an edge of length ``base`` between cells of penalties ``pen_a``/``pen_b``."""
+    return base + (base * weight * (pen_a + pen_b)) // _COST_DEN
 
 
 def octile(r0: int, c0: int, r1: int, c1: int) -> int:
@@ -103,14 +139,18 @@ class GridGraph:
         self.size = self.height * self.width
         self.mask = mask.copy()
         self.trav: list[bool] = mask.ravel().tolist()
+        self.penalty = cell_penalties(grid)
+        self.pen: list[int] = self.penalty.ravel().tolist()
         self.adj: list[list[tuple[int, int]]] = [[] for _ in range(self.size)]
         self._rebuild(range(self.size))
 
     def _rebuild(self, cells: Iterable[int]) -> None:
         """Recompute ``adj`` of the flat ``cells`` from ``trav``."""
-        trav, adj = self.trav, self.adj
+        trav, adj, pen = self.trav, self.adj, self.pen
         w, h = self.width, self.height
         orth, diag = ORTHOGONAL_COST, DIAGONAL_COST
+        weight = self.config.cost_weight
+        ow, dw, den = orth * weight, diag * weight, _COST_DEN
         last_r, last_c = h - 1, w - 1
         for i in cells:
             if not trav[i]:
@@ -123,24 +163,25 @@ class GridGraph:
                 n, s, west, e = i - w, i + w, i - 1, i + 1
                 tn, ts, tw, te = trav[n], trav[s], trav[west], trav[e]
                 out: list[tuple[int, int]] = []
+                pi = pen[i]
                 if tn:
-                    out.append((n, orth))
+                    out.append((n, orth + (ow * (pi + pen[n])) // den))
                 if ts:
-                    out.append((s, orth))
+                    out.append((s, orth + (ow * (pi + pen[s])) // den))
                 if tw:
-                    out.append((west, orth))
+                    out.append((west, orth + (ow * (pi + pen[west])) // den))
                 if te:
-                    out.append((e, orth))
+                    out.append((e, orth + (ow * (pi + pen[e])) // den))
                 if tn:
                     if tw and trav[n - 1]:
-                        out.append((n - 1, diag))
+                        out.append((n - 1, diag + (dw * (pi + pen[n - 1])) // den))
                     if te and trav[n + 1]:
-                        out.append((n + 1, diag))
+                        out.append((n + 1, diag + (dw * (pi + pen[n + 1])) // den))
                 if ts:
                     if tw and trav[s - 1]:
-                        out.append((s - 1, diag))
+                        out.append((s - 1, diag + (dw * (pi + pen[s - 1])) // den))
                     if te and trav[s + 1]:
-                        out.append((s + 1, diag))
+                        out.append((s + 1, diag + (dw * (pi + pen[s + 1])) // den))
                 adj[i] = out
                 continue
             out = []
@@ -153,7 +194,7 @@ class GridGraph:
                     continue
                 if dr and dc and not (trav[rr * w + c] and trav[r * w + cc]):
                     continue
-                out.append((j, cost))
+                out.append((j, edge_cost(cost, weight, pen[i], pen[j])))
             adj[i] = out
 
     def in_bounds(self, cell: Cell) -> bool:
@@ -174,32 +215,40 @@ class GridGraph:
         return self.trav[cell[0] * self.width + cell[1]]
 
     def diff(self, grid: npt.NDArray[np.generic]) -> list[Cell]:
-        """Cells whose traversability differs between this graph and a new planning map."""
+        """Cells whose traversability or cost differs between this graph and a new map."""
         mask = traversable_mask(grid, self.config.unknown_is_traversable)
         if mask.shape != self.mask.shape:
             raise ValueError(f"map shape changed from {self.mask.shape} to {mask.shape}")
-        rows, cols = np.nonzero(mask != self.mask)
+        rows, cols = np.nonzero((mask != self.mask) | (cell_penalties(grid) != self.penalty))
         return list(zip(rows.tolist(), cols.tolist(), strict=True))
 
     def apply_changes(self, changes: Iterable[tuple[Cell, bool]]) -> set[int]:
-        """Set the traversability of cells; return the flat cells whose edges changed.
+        """Set the traversability of cells (costs kept); return the flat cells whose edges
+        changed. ``changes`` yields ``((row, col), traversable)``; see :meth:`apply_values`."""
+        w = self.width
+        return self.apply_values(
+            (cell, t, self.pen[cell[0] * w + cell[1]] if self.in_bounds(cell) else 0)
+            for cell, t in changes
+        )
 
-        ``changes`` yields ``((row, col), traversable)``. Cells whose value does not change are
-        ignored; out-of-map cells raise ``ValueError``.
-        """
+    def apply_values(self, changes: Iterable[tuple[Cell, bool, int]]) -> set[int]:
+        """Set traversability and cost penalty of cells; return the flat cells whose edges
+        changed. ``changes`` yields ``((row, col), traversable, penalty)``. Cells that do not
+        change are ignored; out-of-map cells raise ``ValueError``."""
         w, h = self.width, self.height
-        trav = self.trav
+        trav, pen = self.trav, self.pen
         touched: set[int] = set()
         add_block = touched.update
-        final: dict[int, bool] = {}
-        for (r, c), value in changes:
+        final: dict[int, tuple[bool, int]] = {}
+        for (r, c), value, penalty in changes:
             if not (0 <= r < h and 0 <= c < w):
                 raise ValueError(f"cell {(r, c)} is outside the {h}×{w} map")
             i = r * w + c
-            if trav[i] == value:
+            if trav[i] == value and pen[i] == penalty:
                 continue
             trav[i] = value
-            final[i] = value
+            pen[i] = penalty
+            final[i] = (value, penalty)
             if 0 < r < h - 1 and 0 < c < w - 1:
                 n, s = i - w, i + w
                 add_block((n - 1, n, n + 1, i - 1, i, i + 1, s - 1, s, s + 1))
@@ -208,7 +257,9 @@ class GridGraph:
                     for cc in range(max(c - 1, 0), min(c + 2, w)):
                         touched.add(rr * w + cc)
         if final:
-            self.mask.reshape(-1)[list(final)] = list(final.values())
+            idx = list(final)
+            self.mask.reshape(-1)[idx] = [v for v, _ in final.values()]
+            self.penalty.reshape(-1)[idx] = [p for _, p in final.values()]
             self._rebuild(touched)
         return touched
 

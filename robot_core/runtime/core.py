@@ -62,13 +62,17 @@ from robot_core.modes import (
     default_behaviours,
 )
 from robot_core.modes.teleop import accept
-from robot_core.navigation import Navigator
+from robot_core.navigation import Navigator, NavState
+from robot_core.navigation.mission import Mission
 from robot_core.navigation.path_planner import PlannerFactory, PlanPort
 from robot_core.odometry import Pose2, body_motion_from_feet, integrate
 from robot_core.runtime.guard import HealthGuard
 from robot_core.runtime.state import build_state
 from robot_core.runtime.workers import WorkerMode, make_executor, stop_process_support
 from robot_core.runtime.world_model import WorldModel
+
+HOLD_OUTSIDE_PLANNING = "press R2 (mode 5) to walk there"
+"""The status of a goal set in a mode that does not plan (modes 1–4, 6)."""
 
 log = logging.getLogger(__name__)
 
@@ -103,6 +107,8 @@ class RobotCore:
                 workers=WorkerMode(config.workers.mapping),
             )
         self.navigator = Navigator(config.navigation, _plan_port(config))
+        self.mission: Mission | None = None
+        """The waypoints mode 5 walks one after the other (a goal command with waypoints)."""
         self.modes = ModeMachine(
             behaviours
             or default_behaviours(
@@ -147,6 +153,7 @@ class RobotCore:
         self.modes = ModeMachine(self.modes.behaviours)
         for behaviour in self.modes.behaviours.values():
             behaviour.reset()
+        self.mission = None
         self.navigator.cancel()
         if self.world is not None:
             self.world.reset()
@@ -238,6 +245,7 @@ class RobotCore:
     def _goal(self, command: GoalCommand) -> None:
         if command.cancel:
             # Cancelling only ever makes the robot do less: allowed while latched.
+            self.mission = None
             self.navigator.cancel()
             self.record_event("goal", "goal cancelled")
             return
@@ -245,8 +253,50 @@ class RobotCore:
             raise EStopLatched(f"goal refused: {ESTOP_LATCHED_REASON}")
         if self.world is None:
             raise InvalidCommand("this robot has no depth camera, so no map to navigate in")
-        self.navigator.set_goal(command.x_m, command.y_m, self.world.planning_map())
+        plan = self.world.planning_map()
+        if command.waypoints_xy_m:
+            mission = Mission(tuple(command.waypoints_xy_m), command.loop, command.tolerance_m)
+            for k, (x, y) in enumerate(mission.waypoints):
+                try:
+                    self.navigator.check_goal(x, y, plan)
+                except InvalidCommand as exc:
+                    raise InvalidCommand(f"waypoint {k + 1}: {exc}") from None
+            x0, y0 = mission.waypoints[0]
+            self.navigator.set_goal(x0, y0, plan, command.tolerance_m)
+            self.mission = mission
+            kind = "looping mission" if mission.loop else "mission"
+            self.record_event("mission", f"{kind} of {len(mission.waypoints)} waypoints started")
+            self._hold_unless_planning()
+            return
+        self.navigator.set_goal(command.x_m, command.y_m, plan, command.tolerance_m)
+        self.mission = None  # a plain goal replaces a mission
         self.record_event("goal", f"goal set to ({command.x_m:.2f}, {command.y_m:.2f}) m")
+        self._hold_unless_planning()
+
+    def _hold_unless_planning(self) -> None:
+        """A goal set in a mode that does not plan is kept, and its status says how to go."""
+        if self.modes.mode is not Mode.PLANNING:
+            self.navigator.hold(HOLD_OUTSIDE_PLANNING)
+
+    def _advance_mission(self) -> None:
+        """The navigator reached the mission's waypoint: on to the next, or done."""
+        mission = self.mission
+        if mission is None or mission.done or self.world is None:
+            return
+        if self.navigator.state is not NavState.GOAL_REACHED:
+            return
+        k = mission.index
+        nxt = mission.advance()
+        if nxt is None:
+            self.record_event("mission", f"waypoint {k + 1} reached: mission complete")
+            return
+        try:
+            self.navigator.set_goal(nxt[0], nxt[1], self.world.planning_map(), mission.tolerance_m)
+        except InvalidCommand as exc:
+            self.record_event("mission", f"mission stopped at waypoint {mission.index + 1}: {exc}")
+            self.mission = None
+            return
+        self.record_event("mission", f"waypoint {k + 1} reached; on to {mission.index + 1}")
 
     def _sim_box(self, command: SimBoxCommand) -> None:
         if not isinstance(self.hardware, SceneEditor):
@@ -296,6 +346,9 @@ class RobotCore:
             self.world.refresh()  # the workers' newest map snapshot (a reference read)
         teleop = self._fresh_teleop(now)
         self.output = self._guarded(self.modes.step(self._mode_inputs(teleop)))
+        self._advance_mission()
+        while self.navigator.events:  # recovery steps, for the console's event log
+            self.record_event("nav", self.navigator.events.popleft())
         for kind, text in self.output.events:
             self.record_event(kind, text)
         # A tripped dead-man stops at once, like the e-stop, rather than ramping down.

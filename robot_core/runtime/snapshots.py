@@ -46,6 +46,7 @@ def map_update(core: RobotCore, seq: int = 0) -> MapUpdate | None:
 
 def nav_status(core: RobotCore, seq: int = 0) -> NavStatus:
     nav = core.navigator
+    mission = core.mission
     trail = list(nav.trail)
     if len(trail) > MAX_TRAIL_POINTS:
         step = len(trail) / MAX_TRAIL_POINTS
@@ -62,6 +63,11 @@ def nav_status(core: RobotCore, seq: int = 0) -> NavStatus:
         replans=nav.replans,
         route_changes=nav.route_changes,
         trail_xy_m=tuple((round(x, 3), round(y, 3)) for x, y in trail),
+        mission_waypoints_xy_m=mission.waypoints if mission else (),
+        mission_index=mission.index if mission else -1,
+        mission_loop=mission.loop if mission else False,
+        mission_laps=mission.laps if mission else 0,
+        mission_visited=tuple(mission.visited[-100:]) if mission else (),
     )
 
 

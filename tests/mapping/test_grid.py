@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -61,17 +63,50 @@ def test_mismatched_grids_are_refused():
         MappingConfig(min_obstacle_height_m=0.5, max_obstacle_height_m=0.4)
 
 
-def test_one_cell_obstacle_becomes_a_seven_by_seven_block():
+def test_one_cell_obstacle_is_lethal_within_the_inscribed_radius_then_costly():
     occ = OccupancyMap()
     occ.log_odds[101, 60] = 2.0  # one fine cell → planning cell (50, 30)
-    plan = planning_map(occ, MappingConfig(margin_cells=3, unseen_depth_cells=0))  # Fig. 3.9
+    plan = planning_map(occ, MappingConfig(shadow_depth_m=0.0))
     assert plan.shape == (200, 200) and plan.dtype == np.uint8
     assert plan[50, 30] == PlanCell.OBSTACLE
     blocked = is_blocked(plan)
-    assert blocked.sum() == 49
-    assert blocked[47:54, 27:34].all()
-    assert not blocked[46, 30] and not blocked[54, 30] and not blocked[50, 26]
+    # Lethal: cell centres closer than 0.28 + 0.05 m, a disc (not the old 9 × 9 square).
+    assert blocked[47, 30] and blocked[50, 33] and blocked[48, 28] and blocked[53, 31]
+    assert not blocked[46, 30] and not blocked[47, 27] and not blocked[53, 33]
+    disc = sum(1 for dx in range(-4, 5) for dy in range(-4, 5) if math.hypot(dx, dy) * 0.1 < 0.33)
+    assert blocked.sum() == disc
+    # Beyond it a cost that falls with distance, none past the inflation radius (0.6 m).
+    costs = [int(plan[50, 30 + k]) for k in range(4, 7)]
+    assert 0 < costs[-1] < costs[0] < PlanCell.MARGIN and costs == sorted(costs, reverse=True)
+    assert plan[50, 37] == PlanCell.UNKNOWN  # 0.7 m: untouched
     assert plan[0, 0] == PlanCell.UNKNOWN
+
+
+def test_inscribed_radius_is_the_feet_reach_of_the_body_config():
+    from robot_core.config import RobotConfig
+
+    cfg = RobotConfig()
+    r = cfg.stance.foot_radius_m
+    reach = max(
+        math.hypot(x + r * math.cos(a), y + r * math.sin(a))
+        for (x, y), a in zip(cfg.body.mount_xy_m, cfg.body.mount_yaw_rad, strict=True)
+    )
+    assert abs(MappingConfig().inscribed_radius_m - reach) < 0.005
+
+
+def test_a_narrow_passage_the_body_fits_through_stays_open():
+    occ = OccupancyMap()
+    # Two walls 0.8 m apart (planning rows 40 and 48): the centre line is 0.4 m from each.
+    occ.log_odds[80:82, 40:120] = 2.0
+    occ.log_odds[96:98, 40:120] = 2.0
+    plan = planning_map(occ, MappingConfig(shadow_depth_m=0.0))
+    blocked = is_blocked(plan)
+    assert not blocked[44, 40]
+    assert 0 < plan[44, 40] < PlanCell.MARGIN  # costly, still traversable
+    narrow = OccupancyMap()  # control: 0.6 m apart, the centre is 0.3 m from each wall
+    narrow.log_odds[80:82, 40:120] = 2.0
+    narrow.log_odds[92:94, 40:120] = 2.0
+    assert is_blocked(planning_map(narrow, MappingConfig(shadow_depth_m=0.0)))[43, 40]
 
 
 def test_margin_reaches_three_cells_and_clips_at_the_edge():
@@ -87,23 +122,30 @@ def test_planning_cells_take_the_worst_of_their_fine_cells():
     occ.log_odds[10, 10] = -2.0  # free
     occ.log_odds[20, 20] = -2.0
     occ.log_odds[21, 21] = 2.0  # occupied beats free in the same block
-    plan = planning_map(occ, MappingConfig(margin_cells=0, unseen_depth_cells=0))
+    plan = planning_map(occ, MappingConfig(shadow_depth_m=0.0))
     assert plan[5, 5] == PlanCell.FREE
     assert plan[10, 10] == PlanCell.OBSTACLE
-    assert plan[7, 7] == PlanCell.UNKNOWN
+    assert plan[17, 17] == PlanCell.UNKNOWN
 
 
-def test_unknown_cells_behind_an_obstacle_are_assumed_blocked_until_seen_free():
-    occ = OccupancyMap()
-    occ.log_odds[100:102, 60:62] = 2.0  # obstacle at planning cell (50, 30)
-    occ.log_odds[80:100, 40:80] = -2.0  # seen free floor in front of it (planning rows 40–49)
-    cfg = MappingConfig(margin_cells=0, unseen_depth_cells=2)
-    plan = planning_map(occ, cfg)
-    blocked = is_blocked(plan)
-    assert plan[50, 30] == PlanCell.OBSTACLE
-    # Its unseen far side (unknown) is blocked two cells deep, the seen floor stays free.
-    assert blocked[51, 30] and blocked[52, 30] and not blocked[53, 30]
-    assert plan[49, 30] == PlanCell.FREE and not blocked[48, 30]
-    # Once a ray sees the far side free, it opens.
-    occ.log_odds[102:106, 60:62] = -2.0
-    assert not is_blocked(planning_map(occ, cfg))[51, 30]
+def test_an_obstacles_far_side_is_a_shadow_along_the_rays_until_seen():
+    cfg = MappingConfig(shadow_depth_m=0.5)
+    occ = OccupancyMap(cfg)
+    # Camera at the origin looks along +x at a small wall 1.5 m ahead (x = 1.5 m, |y| < 0.1 m).
+    ys = np.linspace(-0.09, 0.09, 10)
+    hits = np.stack([np.full_like(ys, 1.52), ys], axis=1)
+    floor = np.stack([np.linspace(0.3, 1.4, 50), np.zeros(50)], axis=1)
+    occ.integrate_xy(hits, floor, np.array([0.0, 0.0]))
+    plan = planning_map(occ)
+    cell = lambda x, y: tuple(int(v) for v in PLANNING_GRID.world_to_cell([[x, y]])[0][0])  # noqa: E731
+    assert plan[cell(1.52, 0.0)] == PlanCell.OBSTACLE
+    # Behind it, along the rays: assumed obstacle (lethal, but not "seen occupied").
+    assert plan[cell(1.85, 0.0)] == PlanCell.MARGIN
+    assert occ.shadow[OCCUPANCY_GRID.world_to_cell([[1.85, 0.0]])[0][0][0], 200]
+    # Beside it (not behind along any ray) no shadow: a disc would have blocked these.
+    assert not occ.shadow[OCCUPANCY_GRID.world_to_cell([[1.55, 0.45]])[0][0][0], 209]
+    side = is_blocked(plan)[cell(1.55, 0.5)]
+    assert not side
+    # Seen over (a floor return behind the wall): the shadow clears along that ray.
+    occ.integrate_xy(np.zeros((0, 2)), np.array([[2.2, 0.0]]), np.array([0.0, 0.0]))
+    assert not occ.shadow[OCCUPANCY_GRID.world_to_cell([[1.85, 0.0]])[0][0][0], 200]

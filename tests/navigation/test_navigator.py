@@ -101,7 +101,9 @@ def test_walled_off_goal_reports_no_path_in_one_cycle_then_goes_when_opened() ->
     block(plan, 2.4, 2.5, -0.6, 0.6, margin=0)
     nav.set_goal(2.0, 0.0, plan)
     out = nav.step(0.0, Pose2(), plan, 1)
-    assert out.state is NavState.NO_PATH and out.forward_m_s == 0.0
+    # "No path" at once, and recovery starts: turn in place (no forward motion) to look.
+    assert out.state is NavState.RECOVERING and out.detail.startswith("no path:")
+    assert out.forward_m_s == 0.0
     opened = empty_map()
     _pose, _ = drive(nav, opened, 60.0, version=2)
     assert nav.state is NavState.GOAL_REACHED
@@ -183,3 +185,69 @@ def test_a_late_answer_is_applied_once_and_one_for_an_old_goal_is_ignored() -> N
     port.answer_job(1)  # the answer for the new goal
     nav.step(1.0 + 2 * DT, START, plan, 1)
     assert nav.path_xy[-1] == (0.0, 2.0) and nav.replans == 2
+
+
+def test_goal_in_a_margin_is_accepted_and_ends_at_the_nearest_free_cell_saying_so() -> None:
+    nav = Navigator()
+    plan = empty_map()
+    block(plan, 1.5, 1.7, -0.1, 0.1)  # obstacle x 1.5–1.7 m, margin 3 cells to x = 1.2 m
+    nav.set_goal(1.3, 0.0, plan)  # in the margin, 0.2 m in front of the box: accepted
+    pose, _ = drive(nav, plan, 30.0)
+    assert nav.state is NavState.GOAL_REACHED
+    d = math.hypot(pose.x_m - 1.3, pose.y_m)
+    assert 0.05 < d <= 0.3 + 0.1  # within the tolerance (+ the follower's goal radius)
+    assert nav.detail.startswith(f"stopped {d:.2f} m from the goal: the goal is inside the margin")
+    ((ix, iy),), _ = PLANNING_GRID.world_to_cell([[pose.x_m, pose.y_m]])
+    assert plan[int(ix), int(iy)] == PlanCell.FREE
+
+
+def test_goal_deeper_than_the_tolerance_says_why_there_is_no_path() -> None:
+    nav = Navigator()
+    plan = empty_map()
+    block(plan, 1.5, 1.7, -0.1, 0.1, margin=6)
+    nav.set_goal(1.0, 0.0, plan, tolerance_m=0.1)  # control: the free floor is 0.1+ m away
+    drive(nav, plan, 1.0)
+    assert nav.state is NavState.RECOVERING
+    assert "no free cell lies within 0.10 m" in nav.detail
+    nav.set_goal(1.0, 0.0, plan, tolerance_m=0.5)
+    drive(nav, plan, 1.0)
+    assert nav.state is not NavState.NO_PATH
+    with pytest.raises(InvalidCommand, match="tolerance_m"):
+        nav.set_goal(1.0, 0.0, plan, tolerance_m=-1.0)
+
+
+def test_goal_in_unknown_space_is_accepted() -> None:
+    nav = Navigator()
+    plan = np.full(PLANNING_GRID.shape, PlanCell.UNKNOWN, dtype=np.uint8)
+    nav.set_goal(1.5, 0.5, plan)
+    pose, _ = drive(nav, plan, 30.0)
+    assert nav.state is NavState.GOAL_REACHED and math.hypot(pose.x_m - 1.5, pose.y_m - 0.5) < 0.15
+
+
+def test_recovery_turns_backs_off_replans_then_no_path_stands_with_events() -> None:
+    nav = Navigator()
+    plan = empty_map()
+    block(plan, 1.5, 2.5, 0.5, 0.6, margin=0)
+    block(plan, 1.5, 2.5, -0.6, -0.5, margin=0)
+    block(plan, 1.5, 1.6, -0.6, 0.6, margin=0)
+    block(plan, 2.4, 2.5, -0.6, 0.6, margin=0)
+    nav.set_goal(2.0, 0.0, plan)
+    states: list[NavState] = []
+    yaw_total = 0.0
+    pose = START
+    t = 0.0
+    for _ in range(round(40.0 / DT)):
+        out = nav.step(t, pose, plan, 1)
+        states.append(out.state)
+        yaw_total += abs(out.yaw_rate_rad_s) * DT
+        pose = integrate(pose, out.forward_m_s * DT, 0.0, out.yaw_rate_rad_s * DT)
+        t += DT
+        if out.state is NavState.NO_PATH:
+            break
+    assert NavState.RECOVERING in states and states[-1] is NavState.NO_PATH
+    assert yaw_total >= 2 * math.pi - 0.1  # a full look around
+    assert math.hypot(pose.x_m, pose.y_m) >= 0.14  # backed off a step
+    assert "after turning to look and backing off" in nav.detail
+    events = list(nav.events)
+    assert [e for e in events if "turn in place" in e] and [e for e in events if "back off" in e]
+    assert [e for e in events if e.endswith("replan")]

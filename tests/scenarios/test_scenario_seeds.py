@@ -59,6 +59,13 @@ KNOWN_PASSING_REGRESSIONS: dict[str, str] = {
 }
 
 
+#: Long runs documented in docs/scenarios.md, whose short variant runs here instead.
+LONG_RUNS: dict[str, str] = {
+    "planning-random": "25 goals a seed (≈ 20-50 min on this machine); planning-random-short "
+    "runs the same scenes and scoring with 3 goals",
+}
+
+
 def _param(name: str, known: dict[str, str]) -> Any:
     if name in known:
         return pytest.param(name, marks=pytest.mark.xfail(strict=True, reason=known[name]))
@@ -79,7 +86,9 @@ def runs(request: pytest.FixtureRequest) -> dict[str, list[dict[str, Any]]]:
     return run_seeds(sorted(wanted), CI_SEEDS)
 
 
-@pytest.mark.parametrize("name", [_param(n, KNOWN_FAILURES) for n in scenario_names()])
+@pytest.mark.parametrize(
+    "name", [_param(n, KNOWN_FAILURES) for n in scenario_names() if n not in LONG_RUNS]
+)
 def test_scenario_passes_on_every_ci_seed(name: str, runs: dict[str, list[dict[str, Any]]]) -> None:
     assert [r["seed"] for r in runs[name]] == list(CI_SEEDS)
     for run in runs[name]:
