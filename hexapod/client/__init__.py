@@ -10,8 +10,10 @@
         result = robot.goal(1.2, -0.4, tolerance_m=0.2).wait(timeout_s=60)
         assert result.outcome is GoalOutcome.REACHED, result.reason
 
-Every refusal is a typed exception carrying the server's sentence
-(:class:`Refused`, :class:`NotOnline`, :class:`LeaseHeld`, :class:`Timeout`, ...).
+``robot.mission([(1, 0), (1, 1)])`` walks waypoints in order (a handle with ``progress()``,
+``cancel()``, ``wait()``); :mod:`hexapod.client.aio` is the async twin (``AsyncConsole``,
+``AsyncRobot``) with the same calls, awaited. Every refusal is a typed exception carrying the
+server's sentence (:class:`Refused`, :class:`NotOnline`, :class:`LeaseHeld`, :class:`Timeout`, ...).
 """
 
 from hexapod.client.console import Console
@@ -29,6 +31,7 @@ from hexapod.client.errors import (
 )
 from hexapod.client.goals import GoalHandle, GoalOutcome, GoalResult
 from hexapod.client.lease import Lease
+from hexapod.client.missions import MissionHandle, MissionOutcome, MissionProgress, MissionResult
 from hexapod.client.robot import BUTTONS, Robot, SimControls, TeleopRun
 from hexapod.client.stream import (
     EventFrame,
@@ -54,6 +57,10 @@ __all__ = [
     "GoalResult",
     "Lease",
     "LeaseHeld",
+    "MissionHandle",
+    "MissionOutcome",
+    "MissionProgress",
+    "MissionResult",
     "NavFrame",
     "NotOnline",
     "NotSimulated",

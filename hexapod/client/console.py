@@ -5,7 +5,7 @@ from __future__ import annotations
 from types import TracebackType
 from typing import Any
 
-from hexapod.client.errors import NotOnline
+from hexapod.client import plans
 from hexapod.client.lease import register
 from hexapod.client.robot import Robot
 from hexapod.client.transport import DEFAULT_TIMEOUT_S, Transport
@@ -36,23 +36,16 @@ class Console:
 
     def info(self) -> dict[str, Any]:
         """Limits, modes, the 3D view's port and the default robot id (``/api/info``)."""
-        return dict(self.transport.get("/api/info"))
+        return self.transport.run(plans.info())
 
     def robots(self) -> list[str]:
         """The ids of the robots online."""
-        return [r["robot_id"] for r in self.transport.get("/api/robots")["robots"]]
+        return self.transport.run(plans.robots())
 
     def robot(self, robot_id: str | None = None, require_online: bool = True) -> Robot:
         """The robot ``robot_id`` (None: the server's default); :class:`NotOnline` naming the
         robots there are when it is not online (unless ``require_online=False``)."""
-        rid = robot_id if robot_id is not None else str(self.info()["default_robot_id"])
-        if require_online:
-            online = self.robots()
-            if rid not in online:
-                raise NotOnline(
-                    f"robot {rid!r} is not online (online: {', '.join(online) or 'none'})", 404
-                )
-        return Robot(self.transport, rid)
+        return Robot(self.transport, self.transport.run(plans.robot_id(robot_id, require_online)))
 
     def close(self) -> None:
         self.transport.close()

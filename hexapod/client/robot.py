@@ -1,18 +1,25 @@
-"""One robot of a console: state, modes, teleop, goals, e-stop, the sim, the event stream."""
+"""One robot of a console: state, modes, teleop, goals, missions, e-stop, the sim, the event
+stream. Each call runs the one plan of :mod:`hexapod.client.plans` that the async twin
+(:mod:`hexapod.client.aio`) runs too."""
 
 from __future__ import annotations
 
 import logging
-import time
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
 from typing import Any
 
-import msgspec
-
-from hexapod.client.errors import NotSimulated, ServerError, Timeout
-from hexapod.client.goals import WALL_FACTOR, GoalHandle, nav_status
+from hexapod.client import plans
+from hexapod.client.goals import GoalHandle, cancel_goal
 from hexapod.client.lease import HEARTBEAT_PERIOD_S, Lease
+from hexapod.client.missions import MissionHandle, cancel_mission, start_mission
+from hexapod.client.plans import (
+    BUTTONS,
+    TELEOP_TTL_S,
+    WALL_FACTOR,
+    SimBook,
+    TeleopRun,
+)
+from hexapod.client.protocol import auth_headers, ws_url
 from hexapod.client.stream import EventStream
 from hexapod.client.transport import Transport
 from robot_core.messages import Mode, NavStatus, RobotState, SceneInfo
@@ -21,30 +28,8 @@ __all__ = ["BUTTONS", "Robot", "SimControls", "TeleopRun"]
 
 log = logging.getLogger(__name__)
 
-#: The remote's buttons (thesis Table 3.3), as robot_core.messages.Mode numbers them.
-BUTTONS = ("L6", "L5", "L4", "R3", "R2", "R1")
-
-TELEOP_PERIOD_S = 0.1
-"""How often :meth:`Robot.teleop` re-sends the command (10 Hz, well inside its ttl_s)."""
-TELEOP_TTL_S = 0.5
-SCENE_WAIT_S = 2.0
-"""Robot-clock seconds the first sim call waits for robot-core's scene (published every 1 s)."""
-SCENE_WAIT_WALL_S = 20.0
-
-
-@dataclass(frozen=True)
-class TeleopRun:
-    """What :meth:`Robot.teleop` sent."""
-
-    commands_sent: int
-    start_robot_s: float
-    """The robot clock when the first command was sent."""
-    last_sent_robot_s: float
-    """The newest robot clock seen just before the last (non-stop) command."""
-    last_sent_wall_s: float
-    """time.time() just before the last (non-stop) command."""
-    stopped: bool
-    """A zero command was sent at the end (else the dead-man stops the robot after ttl_s)."""
+DEFAULT_GOAL_TOLERANCE_M = 0.2
+"""The client's default ``tolerance_m`` for goals (sent to robot-core, and checked)."""
 
 
 class Robot:
@@ -54,6 +39,7 @@ class Robot:
     def __init__(self, transport: Transport, robot_id: str) -> None:
         self.transport = transport
         self.robot_id = robot_id
+        self.base = plans.base_path(robot_id)
         self.sim = SimControls(self)
 
     def lease(self, period_s: float = HEARTBEAT_PERIOD_S) -> Lease:
@@ -62,20 +48,20 @@ class Robot:
         return Lease(self, period_s)
 
     def path(self, tail: str) -> str:
-        return f"/api/robots/{self.robot_id}/{tail}"
+        return f"{self.base}/{tail}"
 
     # -- reading ----------------------------------------------------------------------------
 
     def state(self) -> RobotState:
         """The latest state (NotOnline when the robot is not online or has sent none)."""
-        return msgspec.convert(self.transport.get(self.path("state")), RobotState)
+        return self.transport.run(plans.state(self.base))
 
     def nav(self) -> NavStatus:
-        return nav_status(self.transport.get(self.path("nav")))
+        return self.transport.run(plans.nav(self.base))
 
     def recent_events(self) -> list[Any]:
         """The server's last 50 events (JSON dicts), oldest first."""
-        return list(self.transport.get(self.path("events"))["events"])
+        return self.transport.run(plans.recent_events(self.base))
 
     def wait_for(
         self,
@@ -86,26 +72,12 @@ class Robot:
     ) -> RobotState:
         """The first state for which ``predicate`` is true; :class:`Timeout` after
         ``timeout_s`` (wall clock) naming ``what`` and the last state's mode and status."""
-        deadline = time.monotonic() + timeout_s
-        last: RobotState | None = None
-        while True:
-            last = self.state()
-            if predicate(last):
-                return last
-            if time.monotonic() > deadline:
-                raise Timeout(
-                    f"timed out after {timeout_s} s waiting for {what} "
-                    f"(robot {self.robot_id!r} in mode {last.mode}: {last.mode_status})"
-                )
-            time.sleep(poll_s)
+        return self.transport.run(plans.wait_for(self.base, predicate, timeout_s, what, poll_s))
 
     def events(self, timeout_s: float = 10.0) -> EventStream:
         """The robot's WebSocket (states, events, nav, scene, ...) as an iterator."""
-        ws_url = "ws" + self.transport.url[len("http") :] + self.path("ws")
-        headers = {**self.transport.headers}
-        if self.transport.token is not None:
-            headers["Authorization"] = f"Bearer {self.transport.token}"
-        return EventStream(ws_url, headers, timeout_s)
+        headers = auth_headers(self.transport.headers, self.transport.token)
+        return EventStream(ws_url(self.transport.url, self.path("ws")), headers, timeout_s)
 
     # -- commanding -------------------------------------------------------------------------
 
@@ -114,12 +86,7 @@ class Robot:
 
         Waits up to ``wait_s`` until the state shows that mode (None: does not wait) and
         returns that state; the server refuses an unknown mode (:class:`Refused`)."""
-        body: dict[str, object] = {"button": mode} if isinstance(mode, str) else {"mode": int(mode)}
-        self.transport.post(self.path("mode"), body)
-        if wait_s is None:
-            return None
-        wanted = BUTTONS.index(mode) + 1 if isinstance(mode, str) else int(mode)
-        return self.wait_for(lambda s: s.mode == wanted, wait_s, f"mode {wanted}")
+        return self.transport.run(plans.mode(self.base, mode, wait_s))
 
     def teleop(
         self,
@@ -136,27 +103,10 @@ class Robot:
         0.1 s (the dead-man stays fed) for ``for_s`` seconds of robot time (capped at
         ``wall_factor × for_s`` wall seconds), then send a zero command unless ``stop=False``
         (then the dead-man stops the robot ``ttl_s`` after the last one)."""
-        body = {
-            "forward_m_s": forward_m_s,
-            "sideways_m_s": sideways_m_s,
-            "yaw_rate_rad_s": yaw_rate_rad_s,
-            "ttl_s": ttl_s,
-        }
-        start_robot_s = robot_s = self.state().stamp_s
-        sent, last_wall_s, last_robot_s = 0, time.time(), robot_s
-        if for_s is None:
-            self.transport.post(self.path("teleop"), body)
-            return TeleopRun(1, start_robot_s, robot_s, last_wall_s, stopped=False)
-        wall_deadline = time.monotonic() + wall_factor * for_s
-        while robot_s - start_robot_s < for_s and time.monotonic() < wall_deadline:
-            last_wall_s, last_robot_s = time.time(), robot_s
-            self.transport.post(self.path("teleop"), body)
-            sent += 1
-            time.sleep(TELEOP_PERIOD_S)
-            robot_s = self.state().stamp_s
-        if stop:
-            self.transport.post(self.path("teleop"), {"ttl_s": ttl_s})
-        return TeleopRun(sent, start_robot_s, last_robot_s, last_wall_s, stopped=stop)
+        plan = plans.teleop(
+            self.base, forward_m_s, sideways_m_s, yaw_rate_rad_s, for_s, ttl_s, stop, wall_factor
+        )
+        return self.transport.run(plan)
 
     def estop(self) -> None:
         """Engage the e-stop (latched until :meth:`release`)."""
@@ -167,19 +117,42 @@ class Robot:
         self.transport.post(self.path("estop/release"))
 
     def goal(
-        self, x_m: float, y_m: float, tolerance_m: float = 0.2, *, mode5: bool = True
+        self,
+        x_m: float,
+        y_m: float,
+        tolerance_m: float = DEFAULT_GOAL_TOLERANCE_M,
+        *,
+        mode5: bool = True,
     ) -> GoalHandle:
         """Set the mode-5 goal (world frame, m) and return its handle; :class:`Refused` with
-        robot-core's reason (outside the map, inside an obstacle, ...). ``mode5``: press R2
-        first when the robot is in another mode."""
-        if mode5 and self.state().mode != Mode.PLANNING:
-            self.mode(Mode.PLANNING)
-        accepted_s = self.state().stamp_s
-        self.transport.post(self.path("goal"), {"x_m": x_m, "y_m": y_m})
+        robot-core's reason (outside the map, inside an obstacle, ...). ``tolerance_m`` goes to
+        robot-core (the nearest free cell this near when the goal's cell proves blocked) and is
+        what the handle checks. ``mode5``: press R2 first when the robot is in another mode."""
+        accepted_s = self.transport.run(plans.goal(self.base, x_m, y_m, tolerance_m, mode5))
         return GoalHandle(self, x_m, y_m, tolerance_m, accepted_s)
 
     def cancel_goal(self) -> None:
-        self.transport.delete(self.path("goal"))
+        self.transport.run(cancel_goal(self.base))
+
+    def mission(
+        self,
+        waypoints_xy_m: Sequence[tuple[float, float]],
+        loop: bool = False,
+        tolerance_m: float | None = None,
+        *,
+        mode5: bool = True,
+    ) -> MissionHandle:
+        """Walk ``waypoints_xy_m`` (world frame, m) in order in mode 5, starting over after the
+        last when ``loop``; the handle has ``progress()``, ``cancel()`` and ``wait()``.
+        :class:`Refused` naming the first refused waypoint (nothing is started then)."""
+        waypoints = tuple((float(x), float(y)) for x, y in waypoints_xy_m)
+        plan = start_mission(self.base, waypoints, loop, tolerance_m, mode5)
+        accepted_s = self.transport.run(plan)
+        return MissionHandle(self, waypoints, loop, accepted_s)
+
+    def cancel_mission(self) -> None:
+        """Cancel the mission and its current goal."""
+        self.transport.run(cancel_mission(self.base))
 
 
 class SimControls:
@@ -187,39 +160,23 @@ class SimControls:
 
     def __init__(self, robot: Robot) -> None:
         self.robot = robot
-        self.dropped: list[str] = []
+        self.book = SimBook()
+
+    @property
+    def dropped(self) -> list[str]:
         """Names of the boxes this client dropped and has not removed (what reset() removes)."""
-        self.simulated: bool | None = None
+        return self.book.dropped
+
+    @property
+    def simulated(self) -> bool | None:
         """Whether the robot has a simulator (None: not asked yet)."""
+        return self.book.simulated
 
     def scene(self) -> SceneInfo:
-        """The simulated world (floor, boxes); NotSimulated when the robot has none.
-
-        robot-core publishes its scene once a second of robot time, so a robot just started
-        may not have one yet: the first call waits up to :data:`SCENE_WAIT_S` of robot time
-        (a loaded machine's sim runs slower than the wall clock) for it."""
-        waiting = self.simulated is None
-        first_robot_s = self.robot.state().stamp_s if waiting else 0.0
-        wall_deadline = time.monotonic() + SCENE_WAIT_WALL_S
-        while True:
-            try:
-                payload = self.robot.transport.get(self.robot.path("scene"))
-            except ServerError as exc:
-                if exc.status != 503:
-                    raise
-                if (
-                    waiting
-                    and self.robot.state().stamp_s - first_robot_s < SCENE_WAIT_S
-                    and time.monotonic() < wall_deadline
-                ):
-                    time.sleep(0.1)
-                    continue
-                self.simulated = False
-                raise NotSimulated(
-                    f"robot {self.robot.robot_id!r} has no simulator ({exc.detail})", 503
-                ) from exc
-            self.simulated = True
-            return msgspec.convert(payload, SceneInfo)
+        """The simulated world (floor, boxes); NotSimulated when the robot has none (the first
+        call waits a little for a just-started robot's first scene)."""
+        r = self.robot
+        return r.transport.run(plans.scene(r.base, r.robot_id, self.book))
 
     def drop_box(
         self,
@@ -230,26 +187,16 @@ class SimControls:
         name: str | None = None,
     ) -> str:
         """Drop a square box standing on the floor at (x_m, y_m); its name."""
-        self.scene()  # NotSimulated on a real robot, before anything is sent
-        body: dict[str, object] = {"x_m": x_m, "y_m": y_m, "size_m": size_m, "height_m": height_m}
-        if name is not None:
-            body["name"] = name
-        answer = self.robot.transport.post(self.robot.path("sim/boxes"), body)
-        dropped = str(answer["name"])
-        self.dropped.append(dropped)
-        return dropped
+        r = self.robot
+        plan = plans.drop_box(r.base, r.robot_id, self.book, x_m, y_m, size_m, height_m, name)
+        return r.transport.run(plan)
 
     def remove_box(self, name: str) -> None:
-        self.robot.transport.delete(self.robot.path(f"sim/boxes/{name}"))
-        if name in self.dropped:
-            self.dropped.remove(name)
+        self.robot.transport.run(plans.remove_box(self.robot.base, self.book, name))
 
     def reset(self) -> list[str]:
         """Remove every box this client dropped (the scene as it started); the names removed.
 
         The API has no way to put the robot back at its start: a test that needs that asks
         the plugin for a fresh stack (``@pytest.mark.hexapod(fresh=True)``)."""
-        removed = list(self.dropped)
-        for name in removed:
-            self.remove_box(name)
-        return removed
+        return self.robot.transport.run(plans.reset_sim(self.robot.base, self.book))

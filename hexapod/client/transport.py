@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, TypeVar
 
 import httpx
 
-from hexapod.client.errors import Unreachable, error_for
+from hexapod.client.errors import Unreachable
+from hexapod.client.protocol import Plan, auth_headers, check_url, decode_answer, run_plan
 
 __all__ = ["DEFAULT_TIMEOUT_S", "Transport"]
+
+T = TypeVar("T")
 
 DEFAULT_TIMEOUT_S = 5.0
 """Per request; robot-core's own answer time for goals and boxes is 2 s (then 504)."""
@@ -21,31 +24,22 @@ class Transport:
     headers on every request (the lease's, once held)."""
 
     def __init__(self, url: str, token: str | None = None, timeout_s: float = DEFAULT_TIMEOUT_S):
-        if not url.startswith(("http://", "https://")):
-            raise ValueError(f"console URL must start with http:// or https://, not {url!r}")
-        self.url = url.rstrip("/")
+        self.url = check_url(url)
         self.token = token
         self.headers: dict[str, str] = {}
         self._http = httpx.Client(base_url=self.url, timeout=timeout_s)
 
-    def _headers(self) -> dict[str, str]:
-        out = dict(self.headers)
-        if self.token is not None:
-            out["Authorization"] = f"Bearer {self.token}"
-        return out
-
     def request(self, method: str, path: str, body: object = None) -> Any:
+        headers = auth_headers(self.headers, self.token)
         try:
-            response = self._http.request(method, path, json=body, headers=self._headers() or None)
+            response = self._http.request(method, path, json=body, headers=headers or None)
         except httpx.HTTPError as exc:
             raise Unreachable(f"{method} {self.url}{path}: {exc}", None, method, path) from exc
-        try:
-            payload = response.json() if response.content else None
-        except ValueError:
-            payload = None
-        if response.is_success:
-            return payload
-        raise error_for(response.status_code, _detail(payload, response.text), method, path)
+        return decode_answer(response, method, path)
+
+    def run(self, plan: Plan[T]) -> T:
+        """Run a plan of :mod:`hexapod.client.protocol` with blocking requests."""
+        return run_plan(self, plan)
 
     def get(self, path: str) -> Any:
         return self.request("GET", path)
@@ -58,16 +52,3 @@ class Transport:
 
     def close(self) -> None:
         self._http.close()
-
-
-def _detail(payload: Any, text: str) -> str:
-    """The API's one-sentence ``detail`` (FastAPI's validation list joined when it is one)."""
-    if isinstance(payload, dict) and "detail" in payload:
-        detail = payload["detail"]
-        if isinstance(detail, str):
-            return detail
-        if isinstance(detail, list):
-            parts = (str(d.get("msg", d)) if isinstance(d, dict) else str(d) for d in detail)
-            return "; ".join(parts)
-        return str(detail)
-    return text.strip() or "(empty answer)"
