@@ -301,9 +301,11 @@ class AsyncMissionHandle:
         laps: int = 1,
         poll_s: float = 0.25,
         wall_factor: float = WALL_FACTOR,
+        on_progress: Callable[[MissionProgress], object] | None = None,
     ) -> MissionResult:
-        plan = wait_mission(self.robot.base, self.tracker, timeout_s, laps, poll_s, wall_factor)
-        return await self.robot.transport.run(plan)
+        r = self.robot
+        plan = wait_mission(r.base, self.tracker, timeout_s, laps, poll_s, wall_factor, on_progress)
+        return await r.transport.run(plan)
 
 
 class AsyncSimControls:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from enum import Enum
 from typing import TYPE_CHECKING
@@ -153,15 +154,19 @@ def wait_mission(
     laps: int,
     poll_s: float,
     wall_factor: float,
+    on_progress: Callable[[MissionProgress], object] | None = None,
 ) -> Plan[MissionResult]:
     """Until the mission is complete (``laps`` laps of a looping one), has no path, or is gone;
-    TIMED_OUT after ``timeout_s`` robot seconds (capped at ``wall_factor × timeout_s`` wall)."""
+    TIMED_OUT after ``timeout_s`` robot seconds (capped at ``wall_factor × timeout_s`` wall).
+    ``on_progress`` is called with every progress read (to report it while it walks)."""
     if tracker.loop and laps < 1:
         raise ValueError("a looping mission never completes by itself: wait(laps=n) with n ≥ 1")
     wall_deadline = time.monotonic() + wall_factor * timeout_s
     while True:
         elapsed = (yield from plans.state(base)).stamp_s - tracker.accepted_robot_s
         progress = yield from mission_progress(base)
+        if on_progress is not None:
+            on_progress(progress)
         result = tracker.verdict(progress, elapsed, laps)
         if result is not None:
             if result.outcome is MissionOutcome.CANCELLED:
@@ -206,9 +211,12 @@ class MissionHandle:
         laps: int = 1,
         poll_s: float = 0.25,
         wall_factor: float = WALL_FACTOR,
+        on_progress: Callable[[MissionProgress], object] | None = None,
     ) -> MissionResult:
         """Until every waypoint is reached (a looping mission: ``laps`` laps), no path, or the
-        mission gone. ``timeout_s`` counts on the robot's clock like :meth:`GoalHandle.wait`;
-        never raises on a timeout: the outcome says TIMED_OUT."""
-        plan = wait_mission(self.robot.base, self.tracker, timeout_s, laps, poll_s, wall_factor)
-        return self.robot.transport.run(plan)
+        mission gone. ``timeout_s`` counts on the robot's clock from the mission's start, like
+        :meth:`GoalHandle.wait`; never raises on a timeout: the outcome says TIMED_OUT.
+        ``on_progress(progress)`` is called at every poll."""
+        r = self.robot
+        plan = wait_mission(r.base, self.tracker, timeout_s, laps, poll_s, wall_factor, on_progress)
+        return r.transport.run(plan)

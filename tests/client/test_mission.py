@@ -1,0 +1,64 @@
+"""Missions through the client against a real stack (robot-core + sim with its camera): a
+refused waypoint, a looping mission watched lap by lap and cancelled (async twin), a plain
+goal replacing a mission. The completed mission is examples/test_scripts.py's."""
+
+from __future__ import annotations
+
+import asyncio
+
+import pytest
+
+from hexapod.client import MissionOutcome, MissionProgress, Refused, Robot
+from hexapod.client.aio import AsyncConsole
+from hexapod.stack import Stack
+
+pytestmark = [pytest.mark.processes, pytest.mark.hexapod(scene="empty")]
+
+
+def test_a_refused_waypoint_is_named_and_nothing_starts(robot: Robot) -> None:
+    with pytest.raises(Refused, match=r"waypoint 2: goal \(50.00, 0.00\) m is outside the map") as caught:
+        robot.mission([(0.5, 0.0), (50.0, 0.0)])
+    assert caught.value.status == 422
+    assert robot.nav().mission_waypoints_xy_m == ()  # nothing was started
+    with pytest.raises(Refused, match="at least 2 waypoints"):
+        robot.mission([(0.5, 0.0)], loop=True)  # robot-core's own refusal
+    handle = robot.mission([(0.3, 0.0)])  # control: a valid one is accepted
+    assert handle.progress().waypoints_xy_m in ((), ((0.3, 0.0),))  # (nav is published at 2 Hz)
+    handle.cancel()
+
+
+def test_a_looping_mission_watched_and_cancelled_with_the_async_twin(
+    hexapod_stack: Stack, robot: Robot
+) -> None:
+    start = robot.state().pose_odom
+    wps = ((start.x_m + 0.3, start.y_m), (start.x_m + 0.3, start.y_m + 0.25))
+    seen: list[MissionProgress] = []
+
+    async def main() -> tuple[MissionOutcome, MissionOutcome, str]:
+        async with AsyncConsole(hexapod_stack.url) as console:
+            bot = await console.robot(hexapod_stack.robot_id)
+            handle = await bot.mission(wps, loop=True)
+            lap = await handle.wait(timeout_s=90.0, laps=1, on_progress=seen.append)
+            still = await handle.progress()  # a lap done, and still walking
+            assert still.active and still.loop and still.laps >= 1, still
+            await handle.cancel()
+            ended = await handle.wait(timeout_s=10.0, laps=2)
+            return lap.outcome, ended.outcome, ended.reason
+
+    lap, ended, reason = asyncio.run(main())
+    assert lap is MissionOutcome.COMPLETED
+    ours = [p for p in seen if p.waypoints_xy_m == wps]
+    assert ours and ours[-1].visited[:2] == (0, 1), ours[-1:]
+    assert [p.laps for p in ours][0] == 0 and ours[-1].laps == 1  # watched lap by lap
+    assert ended is MissionOutcome.CANCELLED
+    assert reason == "mission ended: goal cancelled", reason
+
+
+def test_a_goal_replaces_the_mission(robot: Robot) -> None:
+    here = robot.state().pose_odom
+    handle = robot.mission([(here.x_m + 1.0, here.y_m), (here.x_m + 1.0, here.y_m + 1.0)])
+    robot.wait_for(lambda s: True, 0.1)
+    robot.goal(here.x_m - 0.3, here.y_m)
+    result = handle.wait(timeout_s=15.0)
+    assert result.outcome is MissionOutcome.CANCELLED, result
+    assert "goal set to" in result.reason, result.reason
