@@ -16,7 +16,8 @@ pytestmark = [pytest.mark.processes, pytest.mark.hexapod(scene="empty")]
 
 
 def test_a_refused_waypoint_is_named_and_nothing_starts(robot: Robot) -> None:
-    with pytest.raises(Refused, match=r"waypoint 2: goal \(50.00, 0.00\) m is outside the map") as caught:
+    refusal = r"waypoint 2: goal \(50.00, 0.00\) m is outside the map"
+    with pytest.raises(Refused, match=refusal) as caught:
         robot.mission([(0.5, 0.0), (50.0, 0.0)])
     assert caught.value.status == 422
     assert robot.nav().mission_waypoints_xy_m == ()  # nothing was started
@@ -49,7 +50,7 @@ def test_a_looping_mission_watched_and_cancelled_with_the_async_twin(
     assert lap is MissionOutcome.COMPLETED
     ours = [p for p in seen if p.waypoints_xy_m == wps]
     assert ours and ours[-1].visited[:2] == (0, 1), ours[-1:]
-    assert [p.laps for p in ours][0] == 0 and ours[-1].laps == 1  # watched lap by lap
+    assert ours[0].laps == 0 and ours[-1].laps == 1  # watched lap by lap
     assert ended is MissionOutcome.CANCELLED
     assert reason == "mission ended: goal cancelled", reason
 

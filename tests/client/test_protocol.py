@@ -81,7 +81,7 @@ def test_a_plan_catches_the_typed_error_thrown_into_it_in_both_drivers() -> None
     ):
         transport = make(_no_scene_answers())
         book = plans.SimBook()
-        with pytest.raises(NotSimulated, match="has no simulator .*has sent no scene"):
+        with pytest.raises(NotSimulated, match=r"has no simulator .*has sent no scene"):
             run(transport, plans.scene(BASE, "hexapod", book))
         assert book.simulated is False
         assert [c.path for c in transport.calls].count(f"{BASE}/scene") >= 2  # it retried
