@@ -16,28 +16,6 @@ from tests.processes import Stack, wait_for
 
 pytestmark = pytest.mark.processes
 
-TELEOP_PERIOD_S = 0.1
-
-
-def _robot_time(stack: Stack) -> float:
-    state = stack.state()
-    assert state is not None
-    return float(state["stamp_s"])
-
-
-def _drive(stack: Stack, seconds: float, forward_m_s: float = 0.12, ttl_s: float = 0.5) -> float:
-    """Send teleop at 10 Hz for ``seconds`` of robot time (the sim lags the wall clock when
-    the machine is loaded); the wall time just before the last send."""
-    start = _robot_time(stack)
-    wall_cap = time.monotonic() + 3 * seconds
-    last = time.time()
-    while _robot_time(stack) - start < seconds and time.monotonic() < wall_cap:
-        last = time.time()
-        response = stack.post("teleop", {"forward_m_s": forward_m_s, "ttl_s": ttl_s})
-        assert response.status_code == 202, response.text
-        time.sleep(TELEOP_PERIOD_S)
-    return last
-
 
 def test_rest_only_drive_moves_the_robot(client: Robot) -> None:
     start = client.mode(1)
@@ -56,7 +34,9 @@ def test_rest_only_drive_moves_the_robot(client: Robot) -> None:
     assert not end.fallen
 
 
-def test_deadman_stops_the_robot_when_teleop_stops_arriving(stack: Stack, bus: Bus) -> None:
+def test_deadman_stops_the_robot_when_teleop_stops_arriving(
+    stack: Stack, bus: Bus, client: Robot
+) -> None:
     samples: list[StateSample] = []
     arrivals: list[float] = []
 
@@ -71,7 +51,8 @@ def test_deadman_stops_the_robot_when_teleop_stops_arriving(stack: Stack, bus: B
     )
     try:
         ttl_s = 0.5
-        _drive(stack, 1.0, ttl_s=ttl_s)
+        run = client.teleop(forward_m_s=0.12, for_s=1.0, ttl_s=ttl_s, stop=False)
+        assert run.commands_sent >= 5 and not run.stopped
         wait_for(lambda: samples and samples[-1].state.deadman_tripped, 3.0, "the dead-man to trip")
     finally:
         bus.directory.remove_listener(record)

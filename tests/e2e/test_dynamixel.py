@@ -5,13 +5,13 @@ when it exits."""
 from __future__ import annotations
 
 import signal
-import time
 from pathlib import Path
 
 import pytest
 
 from drivers.dynamixel.calibration import stock_calibration
 from drivers.emulator import phantomx_bus
+from hexapod.client import Console
 from robot_core.config import RobotConfig
 from tests.processes import Stack, spawn, wait_for
 
@@ -33,22 +33,18 @@ def test_core_drives_the_emulated_robot_through_the_console(log_dir: Path, tmp_p
         try:
             stack.start_server()
             stack.wait_online(timeout_s=30.0)
-            state = stack.state()
-            assert state is not None and state["battery_v"] == pytest.approx(11.1)
-            assert all(s.torque_enabled for s in bus.servos.values())
-            assert stack.post("mode", {"mode": 1}).status_code == 202
-            deadline = time.monotonic() + 10.0
-            while time.monotonic() < deadline and stack.state()["pose_odom"]["x_m"] < 0.03:  # type: ignore[index]
-                stack.post("teleop", {"forward_m_s": 0.1, "ttl_s": 0.4})
-                time.sleep(0.1)
-            assert stack.state()["pose_odom"]["x_m"] >= 0.03  # type: ignore[index]
-            with bus.lock:
-                bus.servo(16).set_temperature(80)
-            fault = wait_for(
-                lambda: (s := stack.state()) and s["faults"] and s, 5.0, "the fault in the state"
-            )
-            assert "servo 16 (RM_femur): overheating" in fault["faults"]
-            assert fault["estop"] and "servo 16 (RM_femur)" in fault["mode_status"]
+            with Console(stack.url) as console:
+                robot = console.robot(stack.robot_id)
+                assert robot.state().battery_v == pytest.approx(11.1)
+                assert all(s.torque_enabled for s in bus.servos.values())
+                robot.mode(1)
+                robot.teleop(forward_m_s=0.1, for_s=2.0, ttl_s=0.4)
+                assert robot.state().pose_odom.x_m >= 0.03
+                with bus.lock:
+                    bus.servo(16).set_temperature(80)
+                fault = robot.wait_for(lambda s: bool(s.faults), 5.0, "the fault in the state")
+            assert "servo 16 (RM_femur): overheating" in fault.faults
+            assert fault.estop and "servo 16 (RM_femur)" in fault.mode_status
             assert stack.core.stop(signal.SIGTERM, timeout_s=5.0) == 0, stack.core.log()
             wait_for(
                 lambda: not any(s.torque_enabled for s in bus.servos.values()), 2.0, "torque off"
