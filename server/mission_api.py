@@ -1,6 +1,8 @@
 """Missions (issue 13): ordered waypoints for mode 5, optionally looping — POST to start one,
 GET for its progress (from the robot's nav status), DELETE to cancel. robot-core checks every
-waypoint as it checks a goal (422 with the reason, naming the waypoint)."""
+waypoint as it checks a goal (422 with the reason, naming the waypoint). POST and DELETE are
+command routes: they depend on :data:`~server.lease_api.SenderDep` (409 naming the holder
+while another client has the lease)."""
 
 from __future__ import annotations
 
@@ -11,6 +13,7 @@ from fastapi import APIRouter, HTTPException
 from pydantic import BaseModel, ConfigDict, Field
 
 from robot_core.messages import GoalCommand
+from server.lease_api import SenderDep
 from server.responses import errors
 from server.validation import InvalidRequest, cancel_goal_command
 from server.world_api import ConsoleDep, _ask, _online
@@ -68,7 +71,9 @@ def mission_command(body: MissionRequest, seq: int, bound_m: float) -> GoalComma
     response_model=MissionProgress,
     responses=errors(404, 409, 422, 504),
 )
-def start_mission(robot_id: str, body: MissionRequest, console: ConsoleDep) -> dict[str, Any]:
+def start_mission(
+    robot_id: str, body: MissionRequest, console: ConsoleDep, sender: SenderDep
+) -> dict[str, Any]:
     _online(console, robot_id)
     try:
         command = mission_command(
@@ -76,7 +81,7 @@ def start_mission(robot_id: str, body: MissionRequest, console: ConsoleDep) -> d
         )
     except InvalidRequest as exc:
         raise HTTPException(status_code=422, detail=str(exc)) from None
-    _ask(console, robot_id, command)
+    _ask(console, robot_id, command, sender)
     return {
         "robot_id": robot_id,
         "active": True,
@@ -118,9 +123,9 @@ def get_mission(robot_id: str, console: ConsoleDep) -> dict[str, Any]:
 @router.delete(
     "/robots/{robot_id}/mission",
     summary="Cancel the mission (and its current goal)",
-    responses=errors(404, 504),
+    responses=errors(404, 409, 504),
 )
-def cancel_mission(robot_id: str, console: ConsoleDep) -> dict[str, Any]:
+def cancel_mission(robot_id: str, console: ConsoleDep, sender: SenderDep) -> dict[str, Any]:
     _online(console, robot_id)
-    _ask(console, robot_id, cancel_goal_command(console.directory.next_seq()))
+    _ask(console, robot_id, cancel_goal_command(console.directory.next_seq()), sender)
     return {"robot_id": robot_id, "cancelled": True}

@@ -16,6 +16,18 @@ endpoint, robot, client, _fresh_sink = _api.endpoint, _api.robot, _api.client, _
 
 LEASE = "/api/robots/hexapod/lease"
 DRIVE = {"forward_m_s": 0.05, "ttl_s": 0.4}
+MISSION = {"waypoints_xy_m": [[1.0, 0.0], [1.0, 1.0]]}
+
+#: Routes under /api/robots/{robot_id} that change nothing on the robot or are open to all by
+#: design (the e-stop always gets through; the lease routes manage the lease itself; a replay
+#: plays a recording on the server).
+NOT_LEASE_GATED = {
+    ("POST", "/api/robots/{robot_id}/estop"),
+    ("POST", "/api/robots/{robot_id}/lease"),
+    ("POST", "/api/robots/{robot_id}/lease/answer"),
+    ("DELETE", "/api/robots/{robot_id}/lease"),
+    ("POST", "/api/robots/{robot_id}/replay"),
+}
 
 
 def _register(client: TestClient, name: str) -> dict[str, str]:
@@ -41,18 +53,38 @@ def test_holder_drives_watcher_gets_409_naming_the_holder_and_its_estop_ends_the
         assert isinstance(sent, TeleopCommand) and sent.sender == "booth laptop"
 
         robot.sink.commands.clear()
-        for path, body in (
-            ("/api/robots/hexapod/teleop", DRIVE),
-            ("/api/robots/hexapod/mode", {"mode": 1}),
-            ("/api/robots/hexapod/goal", {"x_m": 1.0, "y_m": 0.0}),
-            ("/api/robots/hexapod/sim/boxes", {"x_m": 1.0, "y_m": 0.0}),
+        for method, path, body in (
+            ("POST", "/api/robots/hexapod/teleop", DRIVE),
+            ("POST", "/api/robots/hexapod/mode", {"mode": 1}),
+            ("POST", "/api/robots/hexapod/goal", {"x_m": 1.0, "y_m": 0.0}),
+            ("DELETE", "/api/robots/hexapod/goal", None),
+            ("POST", "/api/robots/hexapod/mission", MISSION),
+            ("DELETE", "/api/robots/hexapod/mission", None),
+            ("POST", "/api/robots/hexapod/sim/boxes", {"x_m": 1.0, "y_m": 0.0}),
+            ("DELETE", "/api/robots/hexapod/sim/boxes/box1", None),
+            ("POST", "/api/robots/hexapod/reset", None),
         ):
             for headers in (phone, {}):
-                refused = client.post(path, json=body, headers=headers)
-                assert refused.status_code == 409, (path, refused.text)
+                refused = client.request(method, path, json=body, headers=headers)
+                assert refused.status_code == 409, (method, path, refused.text)
                 assert "'booth laptop' has control" in refused.json()["detail"]
         time.sleep(0.2)
         assert robot.sink.commands == []
+
+        # control: the holder's mission and its cancel go through, under the holder's name
+        started = client.post("/api/robots/hexapod/mission", json=MISSION, headers=booth)
+        assert started.status_code == 200, started.text
+        cancelled = client.delete("/api/robots/hexapod/mission", headers=booth)
+        assert cancelled.status_code == 200, cancelled.text
+        wait_for(lambda: len(robot.sink.commands) >= 2, 3.0, "the holder's mission commands")
+        mission, cancel = robot.sink.commands[:2]
+        assert isinstance(mission, GoalCommand) and mission.waypoints_xy_m == (
+            (1.0, 0.0),
+            (1.0, 1.0),
+        )
+        assert isinstance(cancel, GoalCommand) and cancel.cancel
+        assert {mission.sender, cancel.sender} == {"booth laptop"}
+        robot.sink.commands.clear()
 
         # the watcher's e-stop goes through and ends the lease
         assert client.post("/api/robots/hexapod/estop", headers=phone).status_code == 202
@@ -60,6 +92,42 @@ def test_holder_drives_watcher_gets_409_naming_the_holder_and_its_estop_ends_the
         stop = robot.sink.commands[0]
         assert isinstance(stop, EStopCommand) and stop.engaged and stop.sender == "phone"
         assert client.get(LEASE).json()["holder_name"] is None
+    finally:
+        client.delete(LEASE, headers=booth)
+
+
+def _command_routes(client: TestClient) -> set[tuple[str, str]]:
+    """Every state-changing operation under /api/robots/{robot_id}, from the OpenAPI schema."""
+    paths = client.get("/openapi.json").json()["paths"]
+    return {
+        (method.upper(), path)
+        for path, ops in paths.items()
+        if path.startswith("/api/robots/{robot_id}")
+        for method in ops
+        if method in ("post", "put", "patch", "delete")
+    }
+
+
+def test_every_command_route_depends_on_the_lease(client: TestClient, robot: Robot) -> None:
+    """A watcher gets 409 naming the holder from every command route the API has (the lease
+    dependency runs before the body is validated, so an empty body is enough)."""
+    routes = _command_routes(client)
+    # the walk finds what it should (an empty walk would pass vacuously)
+    assert ("POST", "/api/robots/{robot_id}/mission") in routes
+    assert routes >= NOT_LEASE_GATED, NOT_LEASE_GATED - routes  # the allow-list is not stale
+    booth, phone = _register(client, "route walker"), _register(client, "phone")
+    robot.sink.commands.clear()
+    try:
+        assert client.post(LEASE, headers=booth).json()["you_hold"]
+        ungated = []
+        for method, path in sorted(routes - NOT_LEASE_GATED):
+            url = path.replace("{robot_id}", "hexapod").replace("{name}", "box1")
+            answer = client.request(method, url, json={}, headers=phone)
+            if answer.status_code != 409 or "'route walker' has control" not in answer.text:
+                ungated.append((method, path, answer.status_code))
+        assert ungated == [], f"command routes a watcher can use: {ungated}"
+        time.sleep(0.2)
+        assert robot.sink.commands == []
     finally:
         client.delete(LEASE, headers=booth)
 
