@@ -130,4 +130,6 @@ def test_another_clients_lease_is_lease_held_naming_the_holder(hexapod_stack: St
             assert not lease.lost.is_set()
             with pytest.raises(LeaseHeld):
                 other.mode(1)
+            with pytest.raises(LeaseHeld, match="'booth laptop' has control"):
+                other.mission([(1.0, 0.0)], mode5=False)  # the mission routes are gated too
         other.teleop(forward_m_s=0.0)  # released: anyone may command again
