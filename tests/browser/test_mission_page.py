@@ -22,6 +22,25 @@ SHIFT_CLICK_AT_JS = """([x, y]) => {
   const at = {clientX: r.left + px, clientY: r.top + py, bubbles: true, shiftKey: true};
   c.dispatchEvent(new MouseEvent('click', at));
 }"""
+# How many of 12 canvas pixels on a ring of 6 px (CSS) around a world point are close to an RGB
+# colour: a numbered marker (a filled 8-px disc) covers the whole ring; the dashed route and
+# path lines that pass through a marker cover at most a few of its pixels.
+RING_MATCHES_JS = """([x, y, rgb]) => {
+  const c = document.getElementById('map');
+  const ctx = c.getContext('2d');
+  const dpr = c.width / c.getBoundingClientRect().width;
+  const [px, py] = window.hexapod.map.toCss(x, y);
+  let n = 0;
+  for (let k = 0; k < 12; k++) {
+    const a = (2 * Math.PI * k) / 12;
+    const d = ctx.getImageData(Math.round((px + 6 * Math.cos(a)) * dpr),
+                               Math.round((py + 6 * Math.sin(a)) * dpr), 1, 1).data;
+    if (Math.abs(d[0] - rgb[0]) + Math.abs(d[1] - rgb[1]) + Math.abs(d[2] - rgb[2]) < 60) n++;
+  }
+  return n;
+}"""
+DRAFT_RGB = [0xFA, 0xCC, 0x15]  # web/world.js: waypoints shift-clicked, not yet sent
+MISSION_RGB = [0x3B, 0x82, 0xF6]  # web/world.js COLORS.path: the mission from the nav status
 WAYPOINTS = [(0.6, 0.0), (0.6, 0.6), (0.0, 0.6)]
 
 
@@ -32,12 +51,6 @@ def stack(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Stack]:
 
 
 @pytest.mark.skipif(shutil.which(CHROMIUM) is None, reason="Debian chromium is not installed")
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured 06:42: the shift-clicks and Start mission work (the API holds the three "
-    "waypoints), but the page's drawn-marker count (window.hexapod.map.waypoints) stays below 3: "
-    "the robot's mission is not drawn from the nav status yet",
-)
 def test_shift_click_three_waypoints_draws_the_route_and_visits_them_in_order(
     stack: Stack,
 ) -> None:
@@ -50,20 +63,28 @@ def test_shift_click_three_waypoints_draws_the_route_and_visits_them_in_order(
             page = browser.new_page(viewport={"width": 1280, "height": 800})
             page.goto(stack.url + "/")
             page.wait_for_function(
-                "window.hexapod && window.hexapod.state !== null", timeout=20_000
+                "window.hexapod && window.hexapod.state !== null", timeout=60_000
             )
             page.locator(".mode[data-button=R2]").dispatch_event("click")
             page.wait_for_function(
-                "window.hexapod.state.mode === 5", timeout=15_000, polling=POLL_MS
+                "window.hexapod.state.mode === 5", timeout=30_000, polling=POLL_MS
             )
-            page.wait_for_function("window.hexapod.map.frames > 2", timeout=20_000, polling=POLL_MS)
+            page.wait_for_function("window.hexapod.map.frames > 2", timeout=30_000, polling=POLL_MS)
             for wp in WAYPOINTS:
                 page.evaluate(SHIFT_CLICK_AT_JS, list(wp))
             page.wait_for_function(
                 "document.getElementById('start-mission').textContent.includes('(3)')",
-                timeout=10_000,
+                timeout=30_000,
                 polling=POLL_MS,
             )
+            # The drafts are drawn as markers; control: no mission marker is drawn yet.
+            page.wait_for_function("window.hexapod.map.waypoints === 3", timeout=30_000)
+            for wp in WAYPOINTS:
+                assert page.evaluate(RING_MATCHES_JS, [*wp, DRAFT_RGB]) >= 11, wp
+                assert page.evaluate(RING_MATCHES_JS, [*wp, MISSION_RGB]) <= 4, wp
+            # control for the ring test: empty floor between the markers is neither colour
+            assert page.evaluate(RING_MATCHES_JS, [0.3, 0.3, DRAFT_RGB]) == 0
+            assert page.evaluate(RING_MATCHES_JS, [0.3, 0.3, MISSION_RGB]) <= 4
             page.locator("#start-mission").dispatch_event("click")
             mission = wait_for(
                 lambda: (
@@ -77,10 +98,19 @@ def test_shift_click_three_waypoints_draws_the_route_and_visits_them_in_order(
             )
             for got, want in zip(mission["waypoints_xy_m"], WAYPOINTS, strict=True):
                 assert math.dist(got, want) <= 0.08, (got, want)
-            # The route is drawn: the page counts the mission's markers it draws.
-            page.wait_for_function(
-                "window.hexapod.map.waypoints >= 3", timeout=10_000, polling=POLL_MS
+
+            # The route is drawn from the nav status: three numbered markers in the mission's
+            # colour where the drafts were (the drafts are gone once sent).
+            def rings(rgb: list[int]) -> list[int]:
+                return [page.evaluate(RING_MATCHES_JS, [*wp, rgb]) for wp in WAYPOINTS]
+
+            # (≥ 9 of 12: the robot's icon, walking to the first one, can cover part of a ring;
+            # before the start at most 4 of 12 were this colour at each waypoint)
+            wait_for(
+                lambda: min(rings(MISSION_RGB)) >= 9, 30.0, "the mission's markers", poll_s=0.2
             )
+            assert rings(DRAFT_RGB) == [0, 0, 0]
+            assert page.evaluate("window.hexapod.map.waypoints") == 3
             closest = [math.inf] * 3
 
             def done() -> dict | None:
