@@ -91,6 +91,8 @@ class Navigator:
         """Recovery steps for the console's event log (the runtime drains it)."""
         self._no_path_detail = ""
         self._pose = Pose2()
+        self._start_blocked = False  # the robot's cell was blocked when last planned from
+        self._backed_off = False  # the last recovery stepped back
 
     # --- goal -----------------------------------------------------------------------------
 
@@ -326,11 +328,16 @@ class Navigator:
         if self.recoveries < self.config.recovery.max_attempts:
             self.recoveries += 1
             self._no_path_detail = detail
-            step = self.recovery.start(self._pose)
+            # The step back only where the inflation boxes the robot in (its cell is blocked).
+            self._backed_off = self._start_blocked
+            step = self.recovery.start(self._pose, back_off=self._backed_off)
             self.events.append(f"no path ({detail}): recovery {self.recoveries}: {step.value}")
             self._set_state(NavState.RECOVERING, f"no path: {detail}; {step.value}")
             return
-        tried = " (after turning to look and backing off)" if self.recoveries else ""
+        tried = ""
+        if self.recoveries:
+            tried = " (after turning to look and backing off)" if self._backed_off else ""
+            tried = tried or " (after turning to look)"
         self._set_state(NavState.NO_PATH, f"{detail}{tried}")
 
     def _recover(self, pose: Pose2) -> NavOutput:
@@ -353,6 +360,7 @@ class Navigator:
         cells, _ = PLANNING_GRID.world_to_cell([[pose.x_m, pose.y_m]])
         start = (int(cells[0, 0]), int(cells[0, 1]))
         blocked = is_blocked(plan)
+        self._start_blocked = bool(blocked[start])
         if not blocked[start]:
             return start
         r = self.config.start_search_cells

@@ -4,8 +4,10 @@ back off a step, then replan.
 The camera sees 58°, so a full turn in place shows the map everything around the robot: the
 rays of those frames clear cells that were stale (an obstacle since removed, a false hit), and
 fill in the unseen space the plan failed in. Backing off a step moves the robot out of a spot
-where the inflation boxed it in. :class:`Recovery` is a pure state machine driven by time and
-pose; it owns no clock and no I/O, and says which step it is in (for the console's events).
+where the inflation boxed it in, so it is done only when the robot stands on a blocked cell
+(elsewhere a step back only moves a robot that has nowhere to go). :class:`Recovery` is a pure
+state machine driven by time and pose; it owns no clock and no I/O, and says which step it is
+in (for the console's events).
 """
 
 from __future__ import annotations
@@ -38,13 +40,17 @@ class Recovery:
         self._turned = 0.0
         self._last_yaw = 0.0
         self._from_xy = (0.0, 0.0)
+        self._back_off = True
 
     @property
     def active(self) -> bool:
         return self.step_now is not None and self.step_now is not RecoveryStep.REPLAN
 
-    def start(self, pose: Pose2) -> RecoveryStep:
+    def start(self, pose: Pose2, back_off: bool = True) -> RecoveryStep:
+        """Begin a recovery; ``back_off``: whether the step back follows the turn (the robot
+        stands where the inflation blocks it)."""
         self.step_now = RecoveryStep.TURN
+        self._back_off = back_off
         self._turned = 0.0
         self._last_yaw = pose.yaw_rad
         return self.step_now
@@ -61,7 +67,7 @@ class Recovery:
             self._last_yaw = pose.yaw_rad
             if self._turned < cfg.turn_angle_rad:
                 return RecoveryOutput(0.0, cfg.turn_rate_rad_s, RecoveryStep.TURN)
-            self.step_now = RecoveryStep.BACK_OFF
+            self.step_now = RecoveryStep.BACK_OFF if self._back_off else RecoveryStep.REPLAN
             self._from_xy = (pose.x_m, pose.y_m)
         if self.step_now is RecoveryStep.BACK_OFF:
             if math.dist((pose.x_m, pose.y_m), self._from_xy) < cfg.back_off_m:

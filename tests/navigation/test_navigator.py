@@ -224,17 +224,18 @@ def test_goal_in_unknown_space_is_accepted() -> None:
     assert nav.state is NavState.GOAL_REACHED and math.hypot(pose.x_m - 1.5, pose.y_m - 0.5) < 0.15
 
 
-def test_recovery_turns_backs_off_replans_then_no_path_stands_with_events() -> None:
-    nav = Navigator()
+def _walled_goal_plan() -> np.ndarray:
     plan = empty_map()
     block(plan, 1.5, 2.5, 0.5, 0.6, margin=0)
     block(plan, 1.5, 2.5, -0.6, -0.5, margin=0)
     block(plan, 1.5, 1.6, -0.6, 0.6, margin=0)
     block(plan, 2.4, 2.5, -0.6, 0.6, margin=0)
-    nav.set_goal(2.0, 0.0, plan)
+    return plan
+
+
+def _until_no_path(nav: Navigator, plan: np.ndarray, pose: Pose2) -> tuple[Pose2, list, float]:
     states: list[NavState] = []
     yaw_total = 0.0
-    pose = START
     t = 0.0
     for _ in range(round(40.0 / DT)):
         out = nav.step(t, pose, plan, 1)
@@ -244,10 +245,38 @@ def test_recovery_turns_backs_off_replans_then_no_path_stands_with_events() -> N
         t += DT
         if out.state is NavState.NO_PATH:
             break
+    return pose, states, yaw_total
+
+
+def test_recovery_turns_replans_then_no_path_stands_with_events_without_a_step_back() -> None:
+    """On a free cell the robot turns to look and replans; it does not step back (that only
+    moves a robot with nowhere to go: planning-unreachable's robot must stand still)."""
+    nav = Navigator()
+    plan = _walled_goal_plan()
+    nav.set_goal(2.0, 0.0, plan)
+    pose, states, yaw_total = _until_no_path(nav, plan, START)
     assert NavState.RECOVERING in states and states[-1] is NavState.NO_PATH
     assert yaw_total >= 2 * math.pi - 0.1  # a full look around
+    assert math.hypot(pose.x_m, pose.y_m) <= 1e-6  # turned in place, no step back
+    assert nav.detail.endswith("(after turning to look)")
+    events = list(nav.events)
+    assert [e for e in events if "turn in place" in e] and not [
+        e for e in events if "back off" in e
+    ]
+    assert [e for e in events if e.endswith("replan")]
+
+
+def test_recovery_backs_off_a_step_where_the_inflation_boxes_the_robot_in() -> None:
+    # control for the test above: the same walled goal, the robot standing in a margin
+    nav = Navigator()
+    plan = _walled_goal_plan()
+    block(plan, -0.5, -0.4, -0.5, 0.5, margin=4)  # a wall behind it whose margin covers (0, 0)
+    (cell,), _ = PLANNING_GRID.world_to_cell([[0.0, 0.0]])
+    assert plan[cell[0], cell[1]] == PlanCell.MARGIN
+    nav.set_goal(2.0, 0.0, plan)
+    pose, states, yaw_total = _until_no_path(nav, plan, START)
+    assert NavState.RECOVERING in states and states[-1] is NavState.NO_PATH
+    assert yaw_total >= 2 * math.pi - 0.1
     assert math.hypot(pose.x_m, pose.y_m) >= 0.14  # backed off a step
     assert "after turning to look and backing off" in nav.detail
-    events = list(nav.events)
-    assert [e for e in events if "turn in place" in e] and [e for e in events if "back off" in e]
-    assert [e for e in events if e.endswith("replan")]
+    assert [e for e in list(nav.events) if "back off" in e]
