@@ -182,6 +182,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_servo_commands(p)
 
+    from hexapod.soak.options import add_soak_command
+
+    add_soak_command(sub)
+
     p = sub.add_parser("scenarios", help="list the scenarios")
     p.set_defaults(
         func=lambda a: print("\n".join(f"{k:24s} {v}" for k, v in scenario_names().items())) or 0

@@ -61,10 +61,11 @@ from robot_core.messages import (
     SimBoxCommand,
     TeleopCommand,
 )
+from robot_core.runtime.loop_stats import LOOP_STATS_PERIOD_S, format_line, summarise
 
 if TYPE_CHECKING:
     from robot_core.runtime.core import RobotCore
-    from robot_core.runtime.loop import ControlLoop
+    from robot_core.runtime.loop import ControlLoop, TickCallback
 
 log = logging.getLogger(__name__)
 
@@ -263,6 +264,26 @@ def log_timing(loop: ControlLoop, node: RobotNode) -> None:
                          ms[len(ms) // 2], ms[-1])  # fmt: skip
 
 
+def periodic_loop_stats(
+    loop: ControlLoop, on_tick: TickCallback, period_s: float = LOOP_STATS_PERIOD_S
+) -> TickCallback:
+    """``on_tick``, then once every ``period_s`` a ``loop stats:`` log line of the ticks
+    since the last one (:mod:`robot_core.runtime.loop_stats`; ``hexapod soak`` reads it)."""
+    due_s = time.monotonic() + period_s
+
+    def tick(state: RobotState, events: list[Event]) -> None:
+        nonlocal due_s
+        on_tick(state, events)
+        now_s = time.monotonic()
+        if now_s >= due_s:
+            due_s = now_s + period_s
+            stats = summarise(*loop.take_window())
+            if stats is not None:
+                log.info("%s", format_line(stats))
+
+    return tick
+
+
 def install_stop_signals(stop: threading.Event) -> None:
     """Set ``stop`` on SIGINT and SIGTERM (call from the main thread)."""
 
@@ -354,7 +375,7 @@ def run(args: argparse.Namespace) -> int:
         source = (lambda: scene_info(hardware, robot_id)) if scene is not None else None
         node = RobotNode(session, robot_id, loop, source, core=core)
         log.info("robot-core %s running on %s hardware", robot_id, args.hardware)
-        loop.run(stop, node.on_tick)
+        loop.run(stop, periodic_loop_stats(loop, node.on_tick))
         log_timing(loop, node)
     finally:
         if node is not None:

@@ -47,6 +47,8 @@ class ControlLoop:
         self.ticks = 0
         self.tick_durations_s: list[float] = []
         """Wall time of the last ticks (tick + on_tick), for measurements (bounded)."""
+        self._window_s: list[float] = []
+        self._window_overruns = 0
 
     def submit(self, command: Command) -> None:
         """Queue a command for the next tick (thread-safe, never blocks)."""
@@ -113,12 +115,22 @@ class ControlLoop:
                 stop.wait(delay)
                 continue
             self.overruns += 1
+            self._window_overruns += 1
             if -delay >= period:  # a whole period behind: skip the missed deadlines
                 missed = math.floor(-delay / period)
                 self.skipped += missed
                 next_deadline += missed * period
 
+    def take_window(self) -> tuple[list[float], int]:
+        """The tick durations and overruns since the last call (call on the loop's thread,
+        e.g. from ``on_tick``; the latest tick's duration is in the next window)."""
+        window, overruns = self._window_s, self._window_overruns
+        self._window_s, self._window_overruns = [], 0
+        return window, overruns
+
     def _record(self, duration_s: float) -> None:
         self.tick_durations_s.append(duration_s)
+        if len(self._window_s) < 200_000:
+            self._window_s.append(duration_s)
         if len(self.tick_durations_s) > 20_000:
             del self.tick_durations_s[:10_000]
