@@ -34,6 +34,7 @@ from server.console import Console
 from server.docs import install_docs
 from server.fleet import FleetTrails
 from server.fleet import router as fleet_router
+from server.kiosk import install_kiosk
 from server.lease import LeaseBook
 from server.lease_api import expire_leases
 from server.lease_api import router as lease_router
@@ -149,6 +150,7 @@ def create_app(settings: ServerSettings) -> FastAPI:
     app.include_router(replay_router)
     app.include_router(fleet_router)
     install_docs(app)  # /docs and /redoc from package assets (works offline)
+    install_kiosk(app, settings.web_dir, settings.host, settings.port)
     app.mount("/", StaticFiles(directory=settings.web_dir, html=True), name="web")
     return app
 

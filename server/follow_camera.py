@@ -55,3 +55,15 @@ def framed(
     k = distance_m / n
     eye = (target_m[0] + wx * k, target_m[1] + wy * k, target_m[2] + bz * k)
     return eye, target_m
+
+
+#: The fastest slow orbit the kiosk may ask for (rad/s): a turn in about 30 s.
+MAX_ORBIT_RAD_S = 0.2
+
+
+def orbited(eye_m: Vec3, look_at_m: Vec3, angle_rad: float) -> Vec3:
+    """The eye turned by ``angle_rad`` (counter-clockwise seen from above) about the vertical
+    through ``look_at_m``; its height and distance are kept."""
+    ox, oy = eye_m[0] - look_at_m[0], eye_m[1] - look_at_m[1]
+    c, s = math.cos(angle_rad), math.sin(angle_rad)
+    return (look_at_m[0] + c * ox - s * oy, look_at_m[1] + s * ox + c * oy, eye_m[2])

@@ -165,6 +165,7 @@ class ViewOptionsResponse(BaseModel):
     click_tool: str
     show_floor_fit: bool
     follow: bool
+    orbit_rad_s: float = 0.0
 
 
 class ResetDone(BaseModel):

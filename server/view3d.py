@@ -21,6 +21,7 @@ from __future__ import annotations
 import logging
 import math
 import threading
+import time
 
 import numpy as np
 import numpy.typing as npt
@@ -30,7 +31,7 @@ from robot_core.config import RobotConfig
 from robot_core.kinematics.body import BodyKinematics
 from robot_core.messages import Command, RobotState, SceneInfo
 from server.console import Console, NoAnswer, RobotNotFound
-from server.follow_camera import FOLLOW_STEP_M, follow, framed
+from server.follow_camera import FOLLOW_STEP_M, follow, framed, orbited
 from server.validation import BoxRequest, GoalRequest, InvalidRequest, box_command, goal_command
 from server.view3d_world import WorldDrawing, floor_hit, run_in_thread
 
@@ -149,6 +150,9 @@ class View3D:
         self.follow = True
         """The follow camera (:mod:`server.follow_camera`) for every client; the page toggles it."""
         self._followed: dict[int, tuple[float, float, float]] = {}
+        self.orbit_rad_s = 0.0
+        """A slow orbit of every following camera about the robot (the kiosk view's option)."""
+        self._orbited_at = time.monotonic()
         self.server = viser.ViserServer(host=host, port=port, label="Hexapod", verbose=False)
         self.port = self.server.get_port()
         self.server.gui.configure_theme(
@@ -266,16 +270,22 @@ class View3D:
             client.camera.position = eye
 
     def _follow_cameras(self, target: tuple[float, float, float]) -> None:
-        """Keep the robot in view of every client (their viewing direction is kept)."""
+        """Keep the robot in view of every client (their viewing direction is kept, turned by
+        the orbit when one is set)."""
+        now = time.monotonic()
+        turn_rad = self.orbit_rad_s * min(now - self._orbited_at, 0.5)
+        self._orbited_at = now
         for client_id, client in self.server.get_clients().items():
             last = self._followed.get(client_id)
-            if last is not None and math.dist(last, target) < FOLLOW_STEP_M:
+            if not turn_rad and last is not None and math.dist(last, target) < FOLLOW_STEP_M:
                 continue
             try:
                 eye = tuple(float(v) for v in client.camera.position)
                 look = tuple(float(v) for v in client.camera.look_at)
             except Exception:  # a client still connecting has no camera yet
                 continue
+            if turn_rad:
+                eye = orbited(eye, look, turn_rad)  # type: ignore[arg-type]
             new_eye, new_look = follow(eye, look, target)  # type: ignore[arg-type]
             self._place_camera(client, new_eye, new_look)
             self._followed[client_id] = target

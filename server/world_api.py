@@ -14,12 +14,13 @@ import time
 from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, Depends, HTTPException, Request
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, Field
 
 from robot_core import codec
 from robot_core.messages import ArrayBlob, Command, CommandReply, ResetCommand
 from server.console import Console, NoAnswer, RobotNotFound
 from server.docs import message_schema
+from server.follow_camera import MAX_ORBIT_RAD_S
 from server.lease_api import SenderDep
 from server.mapview import data_url, depth_rgb, png, render_map
 from server.responses import (
@@ -242,6 +243,8 @@ class ViewOptions(BaseModel):
     """The follow camera (default on)."""
     frame_robot: bool | None = None
     """True: point the camera at the robot now."""
+    orbit_rad_s: float | None = Field(default=None, ge=-MAX_ORBIT_RAD_S, le=MAX_ORBIT_RAD_S)
+    """A slow orbit of the following cameras about the robot (0: none; the kiosk view's)."""
 
 
 @router.post(
@@ -260,12 +263,15 @@ def view_options(body: ViewOptions, request: Request) -> dict[str, Any]:
         view.show_floor_fit = body.show_floor_fit
     if body.follow is not None:
         view.follow = body.follow
+    if body.orbit_rad_s is not None:
+        view.orbit_rad_s = body.orbit_rad_s
     if body.frame_robot and not view.frame_robot():
         raise HTTPException(status_code=503, detail="no robot is drawn in the 3D view yet")
     return {
         "click_tool": view.click_tool,
         "show_floor_fit": view.show_floor_fit,
         "follow": view.follow,
+        "orbit_rad_s": view.orbit_rad_s,
     }
 
 

@@ -1,0 +1,99 @@
+"""The kiosk view in real Chromium (issue 15): /view shows the robot large in the 3D view,
+the map with the walked trail, the active mode and events in large type, no controls, and a
+QR code to the operator page. Writes artifacts/kiosk.png (docs/kiosk.png is a copy)."""
+
+from __future__ import annotations
+
+import io
+import shutil
+import time
+from collections.abc import Iterator
+
+import numpy as np
+import pytest
+
+from tests.browser.test_remote import ARGS, ARTIFACTS, CHROMIUM, POLL_MS
+from tests.processes import Stack, running_stack, wait_for
+
+pytestmark = [
+    pytest.mark.timeout(300),
+    pytest.mark.browser,
+    pytest.mark.processes,
+    pytest.mark.skipif(shutil.which(CHROMIUM) is None, reason="Debian chromium is not installed"),
+]
+
+ORANGE_FEMUR = (232, 110, 34)
+"""server.view3d.FEMUR_RGB: the robot's femurs, a colour nothing else in the scene has."""
+
+
+@pytest.fixture(scope="module")
+def stack(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Stack]:
+    with running_stack(tmp_path_factory.mktemp("logs")) as started:
+        yield started
+
+
+def robot_extent(png: bytes) -> float:
+    """The width of the femurs' bounding box as a fraction of the picture's width (0: none)."""
+    from PIL import Image
+
+    rgb = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+    near = np.abs(rgb - np.array(ORANGE_FEMUR)).sum(axis=2) < 60
+    cols = np.flatnonzero(near.any(axis=0))
+    return 0.0 if near.sum() < 30 else float(cols[-1] - cols[0] + 1) / rgb.shape[1]
+
+
+def test_kiosk_shows_robot_map_mode_events_and_qr_without_controls(stack: Stack) -> None:
+    from playwright.sync_api import sync_playwright
+
+    ARTIFACTS.mkdir(exist_ok=True)
+    # the robot walks first, so the map has a trail and the events list has entries
+    assert stack.request("POST", f"/api/robots/{stack.robot_id}/mode", {"mode": 1})[0] == 202
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1600, "height": 900})
+            page.goto(stack.url + "/view")
+            page.wait_for_function(
+                "window.hexapod && window.hexapod.state !== null", timeout=30_000, polling=POLL_MS
+            )
+            # large type, no controls
+            assert page.locator("button, input, select").count() == 0
+            title_px = page.evaluate(
+                "parseFloat(getComputedStyle(document.getElementById('k-mode-title')).fontSize)"
+            )
+            assert title_px >= 24, title_px
+            assert "Normal walking" in page.locator("#k-mode-title").inner_text()
+            page.wait_for_function(
+                "document.querySelector('#k-qr-img svg') !== null", timeout=10_000, polling=POLL_MS
+            )
+            qr = page.evaluate("window.hexapod.qr")
+            assert qr["operator_url"] == stack.url + "/"
+
+            end = time.monotonic() + 6.0
+            while time.monotonic() < end:  # walk forward ~0.3 m: a trail for the map
+                stack.request(
+                    "POST",
+                    f"/api/robots/{stack.robot_id}/teleop",
+                    {"forward_m_s": 0.1, "ttl_s": 0.5},
+                )
+                time.sleep(0.1)
+            page.wait_for_function(
+                "window.hexapod.mapFrames > 0 && window.hexapod.events > 0"
+                " && window.hexapod.nav && window.hexapod.nav.trail_xy_m.length >= 2",
+                timeout=30_000,
+                polling=POLL_MS,
+            )
+            frame = page.frame_locator("#view3d")
+            frame.locator("canvas").first.wait_for(timeout=60_000)
+
+            def big_enough() -> float:
+                extent = robot_extent(page.locator("#view3d").screenshot(timeout=60_000))
+                return extent if extent >= 0.12 else 0.0
+
+            extent = wait_for(big_enough, 90.0, "the robot drawn large in the 3D view", 1.0)
+            page.screenshot(path=str(ARTIFACTS / "kiosk.png"), timeout=60_000)
+            # the control: the map panel (no femurs there) measures nothing
+            assert robot_extent(page.locator(".k-map-box").screenshot()) == 0.0
+            assert extent >= 0.12
+        finally:
+            browser.close()
