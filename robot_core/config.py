@@ -673,6 +673,64 @@ class LeaseConfig:
         return TakePolicy(self.take_policy)
 
 
+class MapPolicy(StrEnum):
+    """What an automatic recovery does with the map: keep it (the robot is respawned at the
+    start the map is centred on) or start afresh."""
+
+    KEEP = "keep"
+    CLEAR = "clear"
+
+
+@dataclass(frozen=True)
+class RecoveryConfig:
+    """Recovery by itself (issue 15, sim only): a fallen or stuck robot is respawned.
+
+    It reads the simulator's ground truth, like a booth attendant who sees the robot; a real
+    robot gives none (and refuses a reset), so it never acts there."""
+
+    enabled: bool = True
+    stuck_s: float = 30.0
+    """Stuck: walking (a non-zero gait command) this long without progress."""
+    progress_m: float = 0.10
+    """Progress: the true position moved this far (or the heading turned ``progress_rad``)."""
+    progress_rad: float = 0.5
+    fallen_hold_s: float = 1.0
+    """Fallen: the true tilt beyond ``safety.fallen_tilt_rad`` for this long."""
+    cooldown_s: float = 10.0
+    """No second recovery this soon after one (the respawned robot settles)."""
+    map_policy: str = "keep"
+    """``keep`` or ``clear`` (:class:`MapPolicy`)."""
+
+    def __post_init__(self) -> None:
+        _require(self.stuck_s > 0, "recovery.stuck_s must be > 0")
+        _require(self.progress_m > 0, "recovery.progress_m must be > 0")
+        _require(self.progress_rad > 0, "recovery.progress_rad must be > 0")
+        _require(self.fallen_hold_s >= 0, "recovery.fallen_hold_s must be >= 0")
+        _require(self.cooldown_s >= 0, "recovery.cooldown_s must be >= 0")
+        policies = ", ".join(p.value for p in MapPolicy)
+        _require(
+            self.map_policy in {p.value for p in MapPolicy},
+            f"recovery.map_policy must be one of {policies}, not {self.map_policy!r}",
+        )
+
+    @property
+    def policy(self) -> MapPolicy:
+        return MapPolicy(self.map_policy)
+
+
+@dataclass(frozen=True)
+class AttractConfig:
+    """Attract mode (issue 15, server side): with no operator for ``idle_s`` the robot
+    performs on its own; an operator taking control ends it at once."""
+
+    enabled: bool = True
+    idle_s: float = 60.0
+    """Seconds with nobody holding the lease and no command before it starts."""
+
+    def __post_init__(self) -> None:
+        _require(self.idle_s > 0, "attract.idle_s must be > 0")
+
+
 @dataclass(frozen=True)
 class RobotConfig:
     """Everything robot-core and the simulator need to know about the robot."""
@@ -700,6 +758,10 @@ class RobotConfig:
     dynamixel: DynamixelConfig = field(default_factory=DynamixelConfig)
     lease: LeaseConfig = field(default_factory=LeaseConfig)
     """The console's control lease (server side)."""
+    recovery: RecoveryConfig = field(default_factory=RecoveryConfig)
+    """Respawning a fallen or stuck simulated robot by itself."""
+    attract: AttractConfig = field(default_factory=AttractConfig)
+    """The console's attract mode (server side)."""
     map_pose_source: str = "odometry"
     """Pose the map is built with: ``odometry`` (as on the real robot) or ``ground_truth`` (sim)."""
 

@@ -141,10 +141,12 @@ class SimBoxCommand(Message, frozen=True, kw_only=True):
 
 class ResetCommand(Message, frozen=True, kw_only=True):
     """Respawn the robot at a safe pose (the start, standing, mode 1); simulated backends only:
-    robot-core refuses it on real hardware with the reason. The map starts afresh."""
+    robot-core refuses it on real hardware with the reason. The map starts afresh unless
+    ``keep_map`` (an automatic recovery under ``recovery.map_policy = "keep"``)."""
 
     reason: str = "operator"
     sender: str = ""
+    keep_map: bool = False
 
 
 #: robot-core's reason for refusing a command while the e-stop is latched (one text for all).

@@ -21,6 +21,7 @@ from sim.sensors import (
     SensorReadings,
     SimSensor,
 )
+import sim.fair  # noqa: F401  (registers the fair scene)
 from sim.terrain import (
     obstacle_box_scene,
     rock_platform_scene,

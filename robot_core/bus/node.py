@@ -43,6 +43,8 @@ from robot_core.bus.world import WorldPublisher
 from robot_core.config import (
     REALTIME_WORKERS,
     WORKER_MODES,
+    MapPolicy,
+    RobotConfig,
     WorkersConfig,
     load_config,
     with_ideal_sensors,
@@ -264,6 +266,33 @@ def log_timing(loop: ControlLoop, node: RobotNode) -> None:
                          ms[len(ms) // 2], ms[-1])  # fmt: skip
 
 
+def with_recovery(
+    loop: ControlLoop, on_tick: TickCallback, config: RobotConfig, is_real: bool
+) -> TickCallback:
+    """``on_tick``, then the recovery monitor (:mod:`robot_core.runtime.recovery`): a fallen or
+    stuck simulated robot is respawned (an event names why). ``on_tick`` itself when recovery
+    is off or the robot is real (nobody can respawn it)."""
+    from robot_core.runtime.recovery import RecoveryMonitor
+
+    if not config.recovery.enabled or is_real:
+        return on_tick
+    monitor = RecoveryMonitor(config.recovery, config.safety.fallen_tilt_rad)
+    keep_map = config.recovery.policy is MapPolicy.KEEP
+
+    def tick(state: RobotState, events: list[Event]) -> None:
+        on_tick(state, events)
+        found = monitor.update(state)
+        if found is not None:
+            log.warning("recovery: %s: respawning the robot", found.detail)
+            loop.core.record_event(found.trouble.value, f"{found.detail}: respawning")
+            loop.submit(
+                ResetCommand(reason=f"recovery, {found.detail}", keep_map=keep_map,
+                             sender="recovery")
+            )  # fmt: skip
+
+    return tick
+
+
 def periodic_loop_stats(
     loop: ControlLoop, on_tick: TickCallback, period_s: float = LOOP_STATS_PERIOD_S
 ) -> TickCallback:
@@ -375,7 +404,8 @@ def run(args: argparse.Namespace) -> int:
         source = (lambda: scene_info(hardware, robot_id)) if scene is not None else None
         node = RobotNode(session, robot_id, loop, source, core=core)
         log.info("robot-core %s running on %s hardware", robot_id, args.hardware)
-        loop.run(stop, periodic_loop_stats(loop, node.on_tick))
+        on_tick = with_recovery(loop, node.on_tick, config, hardware.info.is_real)
+        loop.run(stop, periodic_loop_stats(loop, on_tick))
         log_timing(loop, node)
     finally:
         if node is not None:

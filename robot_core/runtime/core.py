@@ -132,8 +132,9 @@ class RobotCore:
 
     # --- lifecycle ------------------------------------------------------------------------
 
-    def reset(self, seed: int | None = None) -> RobotState:
-        """Stand the robot up at the origin, in mode 1, e-stop released."""
+    def reset(self, seed: int | None = None, keep_map: bool = False) -> RobotState:
+        """Stand the robot up at the origin, in mode 1, e-stop released (the map afresh
+        unless ``keep_map``: the map is centred on the start the robot is back at)."""
         self.gait = initial_state(self.gait_params)
         self.joint_targets = self.kinematics.ik(self.gait.feet)
         self.frame = self.hardware.reset(self.joint_targets.copy(), seed=seed)
@@ -148,7 +149,7 @@ class RobotCore:
         for behaviour in self.modes.behaviours.values():
             behaviour.reset()
         self.navigator.cancel()
-        if self.world is not None:
+        if self.world is not None and not keep_map:
             self.world.reset()
         self.posture = NEUTRAL_POSTURE
         self._check_health()
@@ -232,8 +233,9 @@ class RobotCore:
                 f"reset refused: the {info.name} backend is a real robot: "
                 "nobody can respawn it; stand it up by hand and restart robot-core"
             )
-        self.reset()
-        self.record_event("reset", f"robot respawned at the start ({command.reason})")
+        self.reset(keep_map=command.keep_map)
+        kept = "; map kept" if command.keep_map else ""
+        self.record_event("reset", f"robot respawned at the start ({command.reason}{kept})")
 
     def _goal(self, command: GoalCommand) -> None:
         if command.cancel:

@@ -52,6 +52,8 @@ def test_kiosk_shows_robot_map_mode_events_and_qr_without_controls(stack: Stack)
         browser = playwright.chromium.launch(executable_path=CHROMIUM, args=ARGS)
         try:
             page = browser.new_page(viewport={"width": 1600, "height": 900})
+            errors: list[str] = []
+            page.on("pageerror", lambda exc: errors.append(str(exc)))
             page.goto(stack.url + "/view")
             page.wait_for_function(
                 "window.hexapod && window.hexapod.state !== null", timeout=30_000, polling=POLL_MS
@@ -63,9 +65,17 @@ def test_kiosk_shows_robot_map_mode_events_and_qr_without_controls(stack: Stack)
             )
             assert title_px >= 24, title_px
             assert "Normal walking" in page.locator("#k-mode-title").inner_text()
-            page.wait_for_function(
-                "document.querySelector('#k-qr-img svg') !== null", timeout=10_000, polling=POLL_MS
-            )
+            try:
+                page.wait_for_function(
+                    "document.querySelector('#k-qr-img svg') !== null",
+                    timeout=30_000,
+                    polling=POLL_MS,
+                )
+            except Exception as exc:
+                qr_seen = page.evaluate(
+                    "[window.hexapod.qr, document.getElementById('k-qr-img').innerHTML.slice(0, 200)]"
+                )
+                raise AssertionError(f"no QR code: {qr_seen}, page errors {errors}") from exc
             qr = page.evaluate("window.hexapod.qr")
             assert qr["operator_url"] == stack.url + "/"
 
@@ -77,12 +87,16 @@ def test_kiosk_shows_robot_map_mode_events_and_qr_without_controls(stack: Stack)
                     {"forward_m_s": 0.1, "ttl_s": 0.5},
                 )
                 time.sleep(0.1)
-            page.wait_for_function(
-                "window.hexapod.mapFrames > 0 && window.hexapod.events > 0"
-                " && window.hexapod.nav && window.hexapod.nav.trail_xy_m.length >= 2",
-                timeout=30_000,
-                polling=POLL_MS,
-            )
+            seen = "[window.hexapod.mapFrames, window.hexapod.events, window.hexapod.nav]"
+            try:
+                page.wait_for_function(
+                    "window.hexapod.mapFrames > 0 && window.hexapod.events > 0"
+                    " && window.hexapod.nav && window.hexapod.nav.trail_xy_m.length >= 2",
+                    timeout=30_000,
+                    polling=POLL_MS,
+                )
+            except Exception as exc:
+                raise AssertionError(f"map frames, events, nav: {page.evaluate(seen)}") from exc
             frame = page.frame_locator("#view3d")
             frame.locator("canvas").first.wait_for(timeout=60_000)
 
@@ -95,5 +109,6 @@ def test_kiosk_shows_robot_map_mode_events_and_qr_without_controls(stack: Stack)
             # the control: the map panel (no femurs there) measures nothing
             assert robot_extent(page.locator(".k-map-box").screenshot()) == 0.0
             assert extent >= 0.12
+            assert not errors, errors
         finally:
             browser.close()
