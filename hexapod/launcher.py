@@ -91,7 +91,10 @@ def add_demo_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--zenoh-port", type=int, default=None, help=f"loopback Zenoh port (default {DEFAULT_PORT})"
     )
-    parser.add_argument("--scene", default="room", help="sim scene")
+    parser.add_argument("--scene", default="room", help="sim scene (fair: the trade-fair booth)")
+    parser.add_argument(
+        "--no-attract", action="store_true", help="no attract mode (fair scene; docs/fair.md)"
+    )
     parser.add_argument("--hardware", default="sim", help="hardware backend (sim or fake)")
     parser.add_argument("--robot-id", default=None, help="robot id (default: from the config)")
     parser.add_argument(
@@ -141,6 +144,7 @@ def child_commands(args: argparse.Namespace) -> tuple[list[str], list[str]]:
         "--port", str(args.port), "--viser-port", str(args.viser_port), *common,
         *(["--token", args.token] if getattr(args, "token", None) else []),
         *(["--public-view"] if getattr(args, "public_view", False) else []),
+        *(["--no-attract"] if getattr(args, "no_attract", False) else []),
     ]  # fmt: skip
     return core, server
 

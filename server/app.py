@@ -30,6 +30,7 @@ from robot_core.config import RobotConfig, load_config
 from robot_core.errors import HexapodError
 from server.access import AccessPolicy, install_access
 from server.api import router
+from server.attract import Attract, install_attract
 from server.console import Console
 from server.docs import install_docs
 from server.fleet import FleetTrails
@@ -72,6 +73,8 @@ class ServerSettings:
     """The access token off-localhost; None: none on a loopback bind, made up on any other."""
     public_view: bool = False
     """Off-localhost: watching needs no token (control still does)."""
+    attract: bool = True
+    """Attract mode (``--no-attract`` turns it off; it runs in the fair scene only)."""
 
 
 def _describe(error: dict[str, object]) -> str:
@@ -112,6 +115,10 @@ def create_app(settings: ServerSettings) -> FastAPI:
         app.state.replays = replays = ReplayWatcher(session)
         app.state.leases = leases = LeaseBook(settings.config.lease)
         expiry = asyncio.create_task(expire_leases(console, leases))
+        app.state.attract = attract = Attract(
+            console, leases, settings.config.attract, settings.attract
+        )
+        attracting = asyncio.create_task(attract.run())
         view = None
         try:
             if settings.viser_port is not None:
@@ -125,6 +132,7 @@ def create_app(settings: ServerSettings) -> FastAPI:
             yield
         finally:
             expiry.cancel()
+            attracting.cancel()
             if view is not None:
                 view.close()
             console.hub.close()
@@ -143,6 +151,7 @@ def create_app(settings: ServerSettings) -> FastAPI:
         redoc_url=None,
     )
     app.add_exception_handler(RequestValidationError, _validation_error)
+    install_attract(app)  # inside the access checks: a refused request is no activity
     install_access(app, AccessPolicy.for_bind(settings.host, settings.token, settings.public_view))
     app.include_router(router)
     app.include_router(lease_router)
@@ -166,6 +175,7 @@ def settings_from_args(args: argparse.Namespace) -> ServerSettings:
         viser_port=args.viser_port,
         token=getattr(args, "token", None),
         public_view=getattr(args, "public_view", False),
+        attract=not getattr(args, "no_attract", False),
     )
 
 

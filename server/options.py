@@ -30,4 +30,9 @@ def add_server_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="off-localhost: watching needs no token (control still does)",
     )
+    parser.add_argument(
+        "--no-attract",
+        action="store_true",
+        help="no attract mode (the fair scene's show when nobody drives; docs/fair.md)",
+    )
     add_endpoint_arguments(parser)

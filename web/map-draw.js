@@ -16,7 +16,8 @@ export function mapView(canvas, bounds) {
   return { k, x0, y1, toPx: (x, y) => [(x - x0) * k, (y1 - y) * k] };
 }
 
-/** Draw `{image, bounds, nav, pose}` (any may be null); `s` is the device pixel ratio. */
+/** Draw `{image, bounds, nav, pose, trail}` (any may be null; `trail` [[x, y], ...] is drawn
+ *  instead of the nav's when given); `s` is the device pixel ratio. */
 export function drawMap(ctx, canvas, world, s = 1) {
   const v = mapView(canvas, world.bounds);
   ctx.fillStyle = MAP_COLORS.background;
@@ -34,8 +35,8 @@ export function drawMap(ctx, canvas, world, s = 1) {
   for (let g = Math.ceil(v.y1 - h); g < v.y1; g++) { const [, py] = v.toPx(0, g); ctx.moveTo(0, py); ctx.lineTo(canvas.width, py); }
   ctx.stroke();
   const n = world.nav;
+  polyline(ctx, v, world.trail || (n && n.trail_xy_m), MAP_COLORS.trail, 3 * s, []);
   if (n) {
-    polyline(ctx, v, n.trail_xy_m, MAP_COLORS.trail, 3 * s, []);
     polyline(ctx, v, n.path_xy_m, MAP_COLORS.path, 4 * s, [9 * s, 6 * s]);
     if (n.goal_xy_m) {
       const [px, py] = v.toPx(n.goal_xy_m[0], n.goal_xy_m[1]);

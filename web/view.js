@@ -13,14 +13,15 @@ const MAP_FPS = 8;
 
 const kiosk = (window.hexapod = {
   state: null, online: false, nav: null, mapFrames: 0, events: 0, caption: null, attract: null,
-  qr: null, viewLoads: 0, errors: [],
+  qr: null, viewLoads: 0, errors: [], trail: [],
 });
 
 let info = null;
 let robotId = params.get("robot");
 let socket = null;
 let states = 0;
-const world = { image: null, bounds: null, nav: null, pose: null };
+const world = { image: null, bounds: null, nav: null, pose: null, trail: null };
+const TRAIL_PERIOD_MS = 2000;
 let dirty = true;
 
 async function getJson(url) {
@@ -123,6 +124,15 @@ async function pollAttract() {
   if (caption) el.textContent = caption;
 }
 
+/** The walked trail the server keeps for every mode (the nav trail is mode 5's only). */
+async function pollTrail() {
+  const f = await getJson("/api/fleet");
+  const me = f && f.robots.find((r) => r.robot_id === robotId);
+  if (!me) return;
+  world.trail = kiosk.trail = me.trail_xy_m;
+  dirty = true;
+}
+
 async function loadQr() {
   const q = await getJson("/api/kiosk");
   if (!q) return;
@@ -159,6 +169,8 @@ async function main() {
   loadQr();
   pollAttract();
   setInterval(pollAttract, 1000);
+  pollTrail();
+  setInterval(pollTrail, TRAIL_PERIOD_MS);
 }
 
 main();

@@ -87,24 +87,31 @@ def test_kiosk_shows_robot_map_mode_events_and_qr_without_controls(stack: Stack)
                     {"forward_m_s": 0.1, "ttl_s": 0.5},
                 )
                 time.sleep(0.1)
-            seen = "[window.hexapod.mapFrames, window.hexapod.events, window.hexapod.nav]"
+            seen = "[window.hexapod.mapFrames, window.hexapod.events, window.hexapod.trail]"
             try:
                 page.wait_for_function(
                     "window.hexapod.mapFrames > 0 && window.hexapod.events > 0"
-                    " && window.hexapod.nav && window.hexapod.nav.trail_xy_m.length >= 2",
+                    " && window.hexapod.trail.length >= 2",
                     timeout=30_000,
                     polling=POLL_MS,
                 )
             except Exception as exc:
-                raise AssertionError(f"map frames, events, nav: {page.evaluate(seen)}") from exc
+                raise AssertionError(f"map frames, events, trail: {page.evaluate(seen)}") from exc
             frame = page.frame_locator("#view3d")
             frame.locator("canvas").first.wait_for(timeout=60_000)
 
-            def big_enough() -> float:
-                extent = robot_extent(page.locator("#view3d").screenshot(timeout=60_000))
-                return extent if extent >= 0.12 else 0.0
+            measured: list[float] = []
 
-            extent = wait_for(big_enough, 90.0, "the robot drawn large in the 3D view", 1.0)
+            def big_enough() -> float:
+                shot = page.locator("#view3d").screenshot(timeout=60_000)
+                (ARTIFACTS / "kiosk_3d.png").write_bytes(shot)
+                measured.append(robot_extent(shot))
+                return measured[-1] if measured[-1] >= 0.12 else 0.0
+
+            try:
+                extent = wait_for(big_enough, 90.0, "the robot drawn large in the 3D view", 1.0)
+            except AssertionError as exc:
+                raise AssertionError(f"{exc}: femur extents {measured[-5:]}") from None
             page.screenshot(path=str(ARTIFACTS / "kiosk.png"), timeout=60_000)
             # the control: the map panel (no femurs there) measures nothing
             assert robot_extent(page.locator(".k-map-box").screenshot()) == 0.0
