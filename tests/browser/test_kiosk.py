@@ -4,6 +4,7 @@ QR code to the operator page. Writes artifacts/kiosk.png (docs/kiosk.png is a co
 
 from __future__ import annotations
 
+import base64
 import io
 import shutil
 import time
@@ -73,7 +74,7 @@ def test_kiosk_shows_robot_map_mode_events_and_qr_without_controls(stack: Stack)
                 )
             except Exception as exc:
                 qr_seen = page.evaluate(
-                    "[window.hexapod.qr, document.getElementById('k-qr-img').innerHTML.slice(0, 200)]"
+                    "[window.hexapod.qr, document.getElementById('k-qr-img').innerHTML.length]"
                 )
                 raise AssertionError(f"no QR code: {qr_seen}, page errors {errors}") from exc
             qr = page.evaluate("window.hexapod.qr")
@@ -102,8 +103,21 @@ def test_kiosk_shows_robot_map_mode_events_and_qr_without_controls(stack: Stack)
 
             measured: list[float] = []
 
+            cdp = page.context.new_cdp_session(page)
+            box = page.locator("#view3d").bounding_box()
+            assert box is not None
+
+            def grab(b: dict[str, float]) -> bytes:
+                """A screenshot of a region now (CDP: no wait for a quiet frame, which the
+                software-rendered 3D view under load may not give for a minute)."""
+                clip = {"x": b["x"], "y": b["y"], "width": b["width"], "height": b["height"]}
+                shot = cdp.send(
+                    "Page.captureScreenshot", {"format": "png", "clip": {**clip, "scale": 1}}
+                )
+                return base64.b64decode(shot["data"])
+
             def big_enough() -> float:
-                shot = page.locator("#view3d").screenshot(timeout=60_000)
+                shot = grab(box)
                 (ARTIFACTS / "kiosk_3d.png").write_bytes(shot)
                 measured.append(robot_extent(shot))
                 return measured[-1] if measured[-1] >= 0.12 else 0.0
@@ -112,9 +126,12 @@ def test_kiosk_shows_robot_map_mode_events_and_qr_without_controls(stack: Stack)
                 extent = wait_for(big_enough, 90.0, "the robot drawn large in the 3D view", 1.0)
             except AssertionError as exc:
                 raise AssertionError(f"{exc}: femur extents {measured[-5:]}") from None
-            page.screenshot(path=str(ARTIFACTS / "kiosk.png"), timeout=60_000)
+            whole = {"x": 0.0, "y": 0.0, "width": 1600.0, "height": 900.0}
+            (ARTIFACTS / "kiosk.png").write_bytes(grab(whole))
             # the control: the map panel (no femurs there) measures nothing
-            assert robot_extent(page.locator(".k-map-box").screenshot()) == 0.0
+            map_box = page.locator(".k-map-box").bounding_box()
+            assert map_box is not None
+            assert robot_extent(grab(map_box)) == 0.0
             assert extent >= 0.12
             assert not errors, errors
         finally:
