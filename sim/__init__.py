@@ -1,5 +1,6 @@
 """PyBullet stand-in for the PhantomX: the URDF, scenes, the world and ``SimHardware``."""
 
+import sim.fair  # noqa: F401  (registers the fair scene)
 from sim.backend import create_hardware
 from sim.fsr import FSR_ADC_KEY, FsrSensor
 from sim.hardware import GRAVITY_M_S2, SimHardware
@@ -21,7 +22,6 @@ from sim.sensors import (
     SensorReadings,
     SimSensor,
 )
-import sim.fair  # noqa: F401  (registers the fair scene)
 from sim.terrain import (
     obstacle_box_scene,
     rock_platform_scene,

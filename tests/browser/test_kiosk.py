@@ -23,8 +23,10 @@ pytestmark = [
     pytest.mark.skipif(shutil.which(CHROMIUM) is None, reason="Debian chromium is not installed"),
 ]
 
-ORANGE_FEMUR = (232, 110, 34)
-"""server.view3d.FEMUR_RGB: the robot's femurs, a colour nothing else in the scene has."""
+TIBIA_CONTACT_DRAWN = (165, 218, 192)
+"""server.view3d.TIBIA_CONTACT_RGB (46, 200, 110) as Viser's line segments come out on the
+screen (measured in a screenshot: lines are drawn lighter): the standing legs' colour, which
+nothing else in the scene has (the femurs' drawn colour matches the crates' lit tops)."""
 
 
 @pytest.fixture(scope="module")
@@ -34,13 +36,16 @@ def stack(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Stack]:
 
 
 def robot_extent(png: bytes) -> float:
-    """The width of the femurs' bounding box as a fraction of the picture's width (0: none)."""
+    """The width of the legs' bounding box as a fraction of the picture's width (0: none)."""
     from PIL import Image
 
     rgb = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
-    near = np.abs(rgb - np.array(ORANGE_FEMUR)).sum(axis=2) < 60
-    cols = np.flatnonzero(near.any(axis=0))
-    return 0.0 if near.sum() < 30 else float(cols[-1] - cols[0] + 1) / rgb.shape[1]
+    near = np.abs(rgb - np.array(TIBIA_CONTACT_DRAWN)).sum(axis=2) < 30
+    if near.sum() < 30:
+        return 0.0
+    xs = np.nonzero(near)[1]
+    lo, hi = np.percentile(xs, [1, 99])
+    return float(hi - lo) / rgb.shape[1]
 
 
 def test_kiosk_shows_robot_map_mode_events_and_qr_without_controls(stack: Stack) -> None:
@@ -125,7 +130,7 @@ def test_kiosk_shows_robot_map_mode_events_and_qr_without_controls(stack: Stack)
             try:
                 extent = wait_for(big_enough, 90.0, "the robot drawn large in the 3D view", 1.0)
             except AssertionError as exc:
-                raise AssertionError(f"{exc}: femur extents {measured[-5:]}") from None
+                raise AssertionError(f"{exc}: leg extents {measured[-5:]}") from None
             whole = {"x": 0.0, "y": 0.0, "width": 1600.0, "height": 900.0}
             (ARTIFACTS / "kiosk.png").write_bytes(grab(whole))
             # the control: the map panel (no femurs there) measures nothing
