@@ -66,7 +66,9 @@ def operator_url(bind_host: str, port: int, request_host: str | None) -> tuple[s
 def qr_svg(text: str) -> str:
     """``text`` as a QR code, an SVG document (dark on white, with the quiet zone)."""
     out = io.BytesIO()
-    segno.make(text, error="m").save(out, kind="svg", scale=8, border=4, dark="#0b1220")
+    segno.make(text, error="m").save(
+        out, kind="svg", scale=8, border=4, dark="#0b1220", omitsize=True
+    )
     return out.getvalue().decode()
 
 

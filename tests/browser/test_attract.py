@@ -12,7 +12,6 @@ from typing import Any
 
 import pytest
 
-from hexapod.stack import StackOptions
 from tests.browser.test_remote import ARGS, CHROMIUM, POLL_MS
 from tests.processes import Stack, running_stack, wait_for
 
@@ -30,8 +29,9 @@ IDLE_S = 6.0
 def stack(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Stack]:
     config = tmp_path_factory.mktemp("config") / "robot.toml"
     config.write_text(f"[attract]\nidle_s = {IDLE_S}\n")
-    options = StackOptions(scene="fair", config=Path(config))
-    with running_stack(tmp_path_factory.mktemp("logs"), options) as started:
+    with running_stack(
+        tmp_path_factory.mktemp("logs"), scene="fair", config=Path(config)
+    ) as started:
         yield started
 
 

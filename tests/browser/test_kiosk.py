@@ -48,6 +48,16 @@ def robot_extent(png: bytes) -> float:
     return float(hi - lo) / rgb.shape[1]
 
 
+def crop(png: bytes, box: dict[str, float]) -> bytes:
+    from PIL import Image
+
+    picture = Image.open(io.BytesIO(png))
+    x, y, w, h = (round(box[k]) for k in ("x", "y", "width", "height"))
+    out = io.BytesIO()
+    picture.crop((x, y, x + w, y + h)).save(out, format="PNG")
+    return out.getvalue()
+
+
 def test_kiosk_shows_robot_map_mode_events_and_qr_without_controls(stack: Stack) -> None:
     from playwright.sync_api import sync_playwright
 
@@ -131,12 +141,12 @@ def test_kiosk_shows_robot_map_mode_events_and_qr_without_controls(stack: Stack)
                 extent = wait_for(big_enough, 90.0, "the robot drawn large in the 3D view", 1.0)
             except AssertionError as exc:
                 raise AssertionError(f"{exc}: leg extents {measured[-5:]}") from None
-            whole = {"x": 0.0, "y": 0.0, "width": 1600.0, "height": 900.0}
-            (ARTIFACTS / "kiosk.png").write_bytes(grab(whole))
-            # the control: the map panel (no femurs there) measures nothing
+            whole = grab({"x": 0.0, "y": 0.0, "width": 1600.0, "height": 900.0})
+            (ARTIFACTS / "kiosk.png").write_bytes(whole)
+            # the control: the map panel of the same picture (no legs there) measures nothing
             map_box = page.locator(".k-map-box").bounding_box()
             assert map_box is not None
-            assert robot_extent(grab(map_box)) == 0.0
+            assert robot_extent(crop(whole, map_box)) == 0.0
             assert extent >= 0.12
             assert not errors, errors
         finally:
