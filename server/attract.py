@@ -39,6 +39,7 @@ from server.attract_script import ACTS
 from server.console import Console, NoAnswer, RobotNotFound
 from server.lease import LeaseBook
 from server.lease_api import stop_robot
+from server.responses import errors
 
 __all__ = ["Attract", "Readiness", "install_attract", "readiness", "router"]
 
@@ -322,6 +323,7 @@ class Attract:
     "/robots/{robot_id}/attract",
     summary="Attract mode: running or not, the act and its caption",
     response_model=AttractStatus,
+    responses=errors(404),
 )
 def attract_status(robot_id: str, request: Request) -> dict[str, Any]:
     attract: Attract = request.app.state.attract
