@@ -80,12 +80,19 @@ def test_attract_starts_when_idle_and_ends_when_someone_takes_control(stack: Sta
                 polling=POLL_MS,
             )
             assert _attract(stack)["active"], "a page that only watches does not end it"
-            taken = time.monotonic()
-            booth.locator("#lease-take").dispatch_event("click")
+            booth.locator("#lease-take").dispatch_event("click", timeout=90_000)
+
+            def holder() -> str | None:
+                lease = stack.get_json(f"/api/robots/{stack.robot_id}/lease") or {}
+                return lease.get("holder_name")
+
+            # a page starved by a loaded machine may take a while to send the click
+            wait_for(lambda: holder() == "booth laptop", 60.0, "the booth to take control", 0.05)
+            granted = time.monotonic()
             stopped = wait_for(
                 lambda: (s := _attract(stack)) and not s["active"] and s, 5.0, "attract to end"
             )
-            assert time.monotonic() - taken < 3.0
+            assert time.monotonic() - granted < 1.0, "attract did not end at once"
             assert "lease" in stopped["last_stop"], stopped
             kiosk.wait_for_function(
                 "window.hexapod.caption === null", timeout=10_000, polling=POLL_MS

@@ -7,7 +7,6 @@ from __future__ import annotations
 import base64
 import io
 import shutil
-import time
 from collections.abc import Iterator
 
 import numpy as np
@@ -95,20 +94,22 @@ def test_kiosk_shows_robot_map_mode_events_and_qr_without_controls(stack: Stack)
             qr = page.evaluate("window.hexapod.qr")
             assert qr["operator_url"] == stack.url + "/"
 
-            end = time.monotonic() + 6.0
-            while time.monotonic() < end:  # walk forward ~0.3 m: a trail for the map
+            def walked() -> bool:  # forward until the server's trail has two points
                 stack.request(
                     "POST",
                     f"/api/robots/{stack.robot_id}/teleop",
                     {"forward_m_s": 0.1, "ttl_s": 0.5},
                 )
-                time.sleep(0.1)
+                fleet = stack.get_json("/api/fleet") or {"robots": []}
+                return any(len(r["trail_xy_m"]) >= 3 for r in fleet["robots"])
+
+            wait_for(walked, 40.0, "the robot to walk a trail", poll_s=0.1)
             seen = "[window.hexapod.mapFrames, window.hexapod.events, window.hexapod.trail]"
             try:
                 page.wait_for_function(
                     "window.hexapod.mapFrames > 0 && window.hexapod.events > 0"
                     " && window.hexapod.trail.length >= 2",
-                    timeout=30_000,
+                    timeout=90_000,
                     polling=POLL_MS,
                 )
             except Exception as exc:
