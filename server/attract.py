@@ -284,6 +284,9 @@ class Attract:
         while True:
             await asyncio.sleep(CHECK_PERIOD_S)
             now = time.monotonic()
+            if self.leases.holder(self.robot_id) is not None:
+                self.last_activity_s = now  # an operator in control is activity: idle counts
+                # from when the lease ends
             if self.show is not None:
                 if self.show.task is None or self.show.task.done():
                     self.show = None
