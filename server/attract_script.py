@@ -147,6 +147,7 @@ async def replanning(d: Driver) -> None:
 
 async def table_edge(d: Driver) -> None:
     await _go_to(d, fair_layout.EDGE_APPROACH_XY_M)
+    await d.cancel_goal()  # reached or not (a time limit): mode 3 walks from here
     await d.mode(Mode.WALK)
 
     def facing_edge() -> bool:
@@ -184,6 +185,7 @@ async def table_edge(d: Driver) -> None:
 
 async def balancing(d: Driver) -> None:
     await _go_to(d, fair_layout.PLATFORM_CENTER_XY_M)
+    await d.cancel_goal()
     await d.mode(Mode.BALANCING)
     await d.sleep(BALANCE_HOLD_S)
     await d.mode(Mode.WALK)
