@@ -161,6 +161,15 @@ class GaitConfig:
     """Mode 3: how far below the swing's end a foot feels for the ground (thesis 3.15: 3 cm)."""
     probe_duration_s: float = 0.25
     """Mode 3: duration of the extended trajectory down (moving state 1)."""
+    contact_wait_s: float = 0.075
+    """Mode 3: how long a foot at the end of its swing waits for its sensor to read contact
+    before it feels lower (moving state 1): the servos lag the command, so a foot commanded onto
+    flat ground loads one or two readings later (measured in the sim, seeds 0-2: 1 reading in
+    84 % of swings, 2 in the rest; never more); three readings at 40 Hz."""
+    contact_confirm_s: float = 0.05
+    """Mode 3: a swing ends on contact only when the sensor reads it on this many consecutive
+    ticks (two at 40 Hz); the foot holds where it first touched meanwhile. A foot that brushes
+    a table's edge (a reading, then none) goes on feeling for the ground."""
     double_support_s: float = 0.05
     """Tripod: all six feet stay down this long between two swings (load transfer)."""
     max_stroke_m: float = 0.06
@@ -179,6 +188,8 @@ class GaitConfig:
         _require(self.double_support_s >= 0, "gait.double_support_s must be ≥ 0")
         _require(0 < self.probe_depth_m <= 0.06, "gait.probe_depth_m must be in (0, 0.06]")
         _require(self.probe_duration_s * self.rate_hz >= 2, "gait.probe_duration_s too short")
+        _require(self.contact_wait_s >= 0, "gait.contact_wait_s must be ≥ 0")
+        _require(self.contact_confirm_s >= 0, "gait.contact_confirm_s must be ≥ 0")
         for name in (
             "max_forward_m_s",
             "max_sideways_m_s",
@@ -201,6 +212,16 @@ class GaitConfig:
     @property
     def probe_ticks(self) -> int:
         return max(2, round(self.probe_duration_s * self.rate_hz))
+
+    @property
+    def contact_wait_ticks(self) -> int:
+        """Readings a foot at its swing's end waits for contact (at least one)."""
+        return max(1, round(self.contact_wait_s * self.rate_hz))
+
+    @property
+    def contact_confirm_ticks(self) -> int:
+        """Consecutive contact readings that end a swing (at least one)."""
+        return max(1, round(self.contact_confirm_s * self.rate_hz))
 
 
 @dataclass(frozen=True)

@@ -14,9 +14,11 @@ The constants live in :class:`robot_core.config.FsrConfig`. With the defaults (1
 10 N → 1.38 V. The thesis's contact test is ``V > contact_threshold_v`` (0.1 V), i.e. a foot
 pressing with at least the actuation force.
 
-:class:`FsrSensor` is the :mod:`sim.sensors` plug-in; it reads the simulator's per-foot normal
-force (averaged over the control period) and fills ``SensorFrame.fsr_voltage_v`` (V, what the
-ADC reports: counts × LSB) and the sim-only extra :data:`FSR_ADC_KEY` (counts). Feet without a
+:class:`FsrSensor` is the :mod:`sim.sensors` plug-in; it reads the force under each sole
+(``FOOT_SOLE_FORCE_KEY``: contacts within 45° of the foot's axis, averaged over the control
+period; a push on the foot's side against a table's edge does not press it) and fills
+``SensorFrame.fsr_voltage_v`` (V, what the ADC reports: counts × LSB) and the sim-only extra
+:data:`FSR_ADC_KEY` (counts). Feet without a
 sensor (``FsrConfig.legs``) read NaN volts and −1 counts.
 """
 
@@ -29,7 +31,7 @@ from robot_core.config import FsrConfig
 from robot_core.hardware import SensorFrame
 from robot_core.hardware.interface import FloatArray
 from robot_core.model import LEG_NAMES
-from sim.sensors import Reading, SensorReadings, SimView
+from sim.sensors import FOOT_SOLE_FORCE_KEY, Reading, SensorReadings, SimView
 
 IntArray = npt.NDArray[np.int64]
 
@@ -118,7 +120,10 @@ class FsrSensor:
         self.gains = np.clip(1.0 + spread, 0.5, 1.5)
 
     def read(self, sim: SimView, frame: SensorFrame) -> SensorReadings:
-        force = np.asarray(frame.foot_force_n) * self.gains
+        # The sensor under the sole feels the force along the foot's axis, not a push on the
+        # foot's side (a backend without that reading gives the plain normal force).
+        sole = frame.extras.get(FOOT_SOLE_FORCE_KEY)
+        force = np.asarray(frame.foot_force_n if sole is None else sole) * self.gains
         volts, counts = read_fsr(force, self.config, None if self.ideal else self._rng)
         volts = np.where(self._fitted, volts, np.nan)
         counts = np.where(self._fitted, counts, -1)

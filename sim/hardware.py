@@ -22,6 +22,8 @@ Sensors, in the frames of :mod:`robot_core.hardware.interface`:
   frame, with the base acceleration ``a`` finite-differenced over the control period
   (≈ (0, 0, +9.81) m/s² at rest);
 - feet: normal force (N) on each foot sphere, averaged over the substeps of the period;
+  ``extras[FOOT_SOLE_FORCE_KEY]`` the part of them the FSR under the sole feels (contacts
+  within 45° of the foot's axis, along it): a push on the foot's side presses no sensor;
 - ground truth: body pose and linear velocity (world), and ``non_foot_contacts``: every robot
   link other than a foot that touched anything (floor, box, platform) during the period; in a
   scene with a platform, ``extras["platform_rpy_rad"]`` is the plate's true (roll, pitch, yaw);
@@ -64,7 +66,13 @@ from robot_core.model import N_JOINTS, N_LEGS
 from sim.imu import ImuNoise
 from sim.model import RobotHandles, load_robot, robot_urdf
 from sim.scenes import Box, Scene, get_scene
-from sim.sensors import JOINT_TORQUE_KEY, PLATFORM_RPY_KEY, Reading, SimSensor
+from sim.sensors import (
+    FOOT_SOLE_FORCE_KEY,
+    JOINT_TORQUE_KEY,
+    PLATFORM_RPY_KEY,
+    Reading,
+    SimSensor,
+)
 from sim.servo import ServoModel
 from sim.world import SimWorld
 
@@ -76,6 +84,13 @@ log = logging.getLogger(__name__)
 GRAVITY_M_S2 = 9.81
 SPAWN_CLEARANCE_M = 1e-4
 """Gap (m) between the lowest foot sphere and the floor when the robot is placed."""
+
+
+_SOLE_CONE_COS = math.cos(math.radians(45.0))
+"""A contact presses the FSR under the sole when its normal is within 45° of the foot's axis
+(on flat ground the tibia leans 15–20°, on the 10° balance plates up to ≈ 30°); a contact on
+the foot's side (a table's edge, a wall) misses the sensor. Inside the cone the sensor reads the
+normal force's component along its axis."""
 
 
 class SimHardware:
@@ -128,6 +143,7 @@ class SimHardware:
         self.rng = np.random.default_rng(seed)
         self._step_count = 0
         self._prev_velocity = np.zeros(3)
+        self._sole_force_n: FloatArray = np.zeros(N_LEGS)
         self._prev_R: FloatArray | None = None
         noise = None if config.sim.ideal_sensors else config.sim.noise
         self.imu_noise = ImuNoise(noise, self.period_s)
@@ -341,6 +357,10 @@ class SimHardware:
         cid, body = self.client_id, self.robot_id
         slot = {link: i for i, link in enumerate(self.robot.foot_links)}
         forces = [0.0] * N_LEGS
+        sole = [0.0] * N_LEGS
+        # Each foot's axis (its link's +z, up the tibia) at the start of the period.
+        feet = p.getLinkStates(body, list(self.robot.foot_links), physicsClientId=cid)
+        axes = [np.array(p.getMatrixFromQuaternion(s[5])).reshape(3, 3)[:, 2] for s in feet]
         touched: set[int] = set()
         for k in range(self.substeps):
             t_s = 0.0 if start_s is None else start_s + (k + 1) * self.physics_dt_s
@@ -353,7 +373,12 @@ class SimHardware:
                     touched.add(link)
                 else:
                     forces[i] += contact[9]
+                    # contact[7]: the normal on the other body, pointing at the foot.
+                    along = float(np.dot(contact[7], axes[i]))
+                    if along >= _SOLE_CONE_COS:
+                        sole[i] += contact[9] * along
         names = tuple(sorted(self.robot.link_names[link] for link in touched))
+        self._sole_force_n = np.asarray(sole) / self.substeps
         return np.asarray(forces) / self.substeps, names
 
     def _remember_motion(self) -> None:
@@ -403,7 +428,7 @@ class SimHardware:
                 linear_velocity_m_s=(float(linear[0]), float(linear[1]), float(linear[2])),
                 non_foot_contacts=contacts,
             ),
-            extras={JOINT_TORQUE_KEY: torque},
+            extras={JOINT_TORQUE_KEY: torque, FOOT_SOLE_FORCE_KEY: self._sole_force_n.copy()},
         )
         if self.world.platform is not None:
             frame.extras[PLATFORM_RPY_KEY] = np.array(self.world.platform.rpy_rad())

@@ -30,6 +30,12 @@ PLATFORM_RPY_KEY = "platform_rpy_rad"
 """Extras key the simulator fills in scenes with a platform: its true (roll, pitch, yaw) (rad)."""
 JOINT_TORQUE_KEY = "joint_torque_nm"
 """Extras key the simulator itself fills: the motor torque of each joint (N·m, joint order)."""
+FOOT_SOLE_FORCE_KEY = "foot_sole_force_n"
+"""Extras key the simulator itself fills: (6,) per foot, what a force sensor under the sole
+feels (N, leg order, averaged over the period): the contacts whose normal is within 45° of the
+foot's own axis (up the tibia), their normal force along that axis. A foot pressed sideways
+against a table's edge or a wall feels nothing there, while ``SensorFrame.foot_force_n`` (the
+true normal force, any direction) reads it in full."""
 
 
 class Reading(enum.Enum):

@@ -63,6 +63,10 @@ class GaitState:
     1 extended trajectory down, 2 back up, 3 back along the swing to the lift-off point."""
     probe_start: FloatArray = field(default_factory=lambda: np.zeros((N_LEGS, 3)))
     """Where each probing leg's swing ended (start of moving state 1)."""
+    contact_ticks: npt.NDArray[np.int64] = field(
+        default_factory=lambda: np.zeros(N_LEGS, dtype=np.int64)
+    )
+    """Per swinging leg, consecutive ticks its sensor has read contact (mode 3)."""
     no_ground: tuple[int, ...] = ()
     """Legs that found no ground and came back to their lift-off point in this tick."""
 
@@ -167,6 +171,7 @@ def gait_step(state: GaitState, request: GaitRequest, params: GaitParams) -> Gai
         state.moving_state.copy(),
         state.lift_off.copy(),
         state.probe_start.copy(),
+        state.contact_ticks.copy(),
     )
     stance = swing.tick < 0
 
@@ -202,6 +207,7 @@ def gait_step(state: GaitState, request: GaitRequest, params: GaitParams) -> Gai
     for lifted_leg in lifted:
         swing_tick[lifted_leg] = 0
         swing.moving_state[lifted_leg] = 0
+        swing.contact_ticks[lifted_leg] = 0
         lift_off[lifted_leg] = feet[lifted_leg]
     if lifted:
         ticks_since_liftoff = 0
@@ -217,6 +223,7 @@ def gait_step(state: GaitState, request: GaitRequest, params: GaitParams) -> Gai
         tick=state.tick + 1,
         moving_state=swing.moving_state,
         probe_start=swing.probe_start,
+        contact_ticks=swing.contact_ticks,
         no_ground=tuple(no_ground),
     )
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from collections.abc import Callable
 
@@ -56,7 +57,9 @@ def test_stone_stops_the_leg_where_it_touches() -> None:
     landed = states[end]
     assert landed.feet[0, 2] == pytest.approx(stone, abs=0.01)
     assert landed.feet[0, 2] > Z0 + 0.01
-    assert end - start < CONFIG.gait.swing_ticks  # the swing ended early
+    # The swing ended before its ellipse's end (one tick held to confirm the contact).
+    assert end - start < CONFIG.gait.swing_ticks + CONFIG.gait.contact_confirm_ticks - 1
+    assert not any(s.moving_state[0] > 0 for s in states[start:end])
     # In stance the foot keeps the stone's height; the other feet keep theirs.
     later = states[end + 3]
     if later.swing_tick[0] < 0:
@@ -97,3 +100,59 @@ def test_edge_runs_moving_states_1_2_3_and_reports_no_ground() -> None:
 def test_without_sensing_the_foot_lands_in_the_air() -> None:
     states = run(lambda leg: -1.0 if leg == 0 else Z0, 40, sensing=False)
     assert not any(s.probing or s.no_ground for s in states)
+
+
+def _params_with(**gait: float) -> GaitParams:
+    return GaitParams.from_config(dataclasses.replace(CONFIG.gait, **gait), KIN.neutral_feet)
+
+
+def _run_lagged(params: GaitParams, lag: int, ticks: int) -> list[GaitState]:
+    """Flat ground read by a sensor ``lag`` ticks behind the command (the servos follow late)."""
+    state = initial_state(params)
+    states = [state]
+    for _ in range(ticks):
+        seen = states[max(0, len(states) - 1 - lag)]
+        contacts = contacts_for(seen, lambda leg: Z0)
+        state = gait_step(state, GaitRequest(FORWARD, contacts=contacts), params)
+        states.append(state)
+    return states
+
+
+def test_a_lagging_sensor_on_flat_ground_does_not_extend_a_leg() -> None:
+    """fsr-step-down's flat-floor criterion, in the pure gait: a foot that loads a reading late
+    waits on target instead of entering moving state 1. Control: a wait of one reading (the
+    flow as first built) extends legs with the same lag."""
+    states = _run_lagged(PARAMS, lag=2, ticks=120)
+    assert sum(s.swing_tick[0] >= 0 for s in states) > 20  # it walked
+    assert not any(s.probing for s in states)
+    assert not any(s.no_ground for s in states)
+    one_reading = _run_lagged(_params_with(contact_wait_s=1 / CONFIG.gait.rate_hz), 2, 120)
+    assert any(s.probing for s in one_reading)
+
+
+def _run_brush(params: GaitParams, ticks: int) -> list[GaitState]:
+    """RF swings over an edge (no ground below) and its sensor reads one tick of contact in
+    the descending half of its first swing, as a foot brushing the table's corner does."""
+    state = initial_state(params)
+    states = [state]
+    brushed = False
+    for _ in range(ticks):
+        contacts = list(contacts_for(state, lambda leg: -1.0 if leg == 0 else Z0))
+        if not brushed and state.swing_tick[0] == params.config.swing_ticks - 2:
+            contacts[0] = brushed = True
+        state = gait_step(state, GaitRequest(FORWARD, contacts=tuple(contacts)), params)
+        states.append(state)
+    return states
+
+
+def test_a_one_tick_brush_does_not_end_the_swing() -> None:
+    """The foot holds for the unconfirmed reading, then goes on feeling for the ground and
+    finds none. Control: with one reading enough the brush ends the swing in the air."""
+    states = _run_brush(PARAMS, 80)
+    start, end = first_swing_of(0, states)
+    assert 0 in states[end].no_ground
+    assert any(s.moving_state[0] == 1 for s in states[start:end])
+    single = _run_brush(_params_with(contact_confirm_s=1 / CONFIG.gait.rate_hz), 80)
+    start, end = first_swing_of(0, single)
+    assert not single[end].no_ground
+    assert all(s.moving_state[0] == 0 for s in single[start:end])

@@ -128,3 +128,40 @@ def test_only_fitted_feet_read_and_noise_follows_the_seed() -> None:
     assert np.all(np.delete(a[0], [Leg.RF, Leg.LF]) == -1)
     with create_hardware(config, camera=False, fsr=False) as sim:
         assert sim.reset(q).fsr_voltage_v is None
+
+
+def test_a_push_on_the_side_of_a_foot_presses_no_sole_sensor() -> None:
+    """The FSR sits under the sole: it feels contacts on the sole, along the foot's axis. A foot
+    pressed sideways against a wall (a probing foot against a table's edge) carries a real
+    normal force, which the sensor must not read as ground. Control: the same force read in
+    full, as the FSR did before, is well above the contact threshold."""
+    from robot_core.kinematics import BodyKinematics
+    from sim import Box
+    from sim.sensors import FOOT_SOLE_FORCE_KEY
+
+    q = standing_joint_angles(CONFIG)
+    kin = BodyKinematics(CONFIG)
+    feet = kin.fk(q)
+    lifted = feet.copy()
+    lifted[Leg.RM, 2] += 0.03  # RM in the air, 3 cm up
+    with create_hardware(CONFIG, camera=False, seed=0) as sim:
+        frame = sim.reset(q, seed=0)
+        sole = frame.extras[FOOT_SOLE_FORCE_KEY]
+        # Standing: the sole feels most of each foot's force (the tibia leans a little).
+        assert np.all(sole > 0.8 * frame.foot_force_n) and np.all(sole <= frame.foot_force_n)
+        for _ in range(20):
+            frame = sim.step(JointCommand(0.0, kin.ik(lifted)))
+        foot = sim.foot_positions_m()[Leg.RM]
+        radius = CONFIG.sim.foot_radius_m
+        # A wall just outside the lifted foot (RM's outside is −y), then the foot pushed into it.
+        face_y = foot[1] - radius - 0.002
+        sim.world.add_box(Box("wall", (foot[0], face_y - 0.05, 0.1), (0.2, 0.1, 0.2)))
+        pushed = lifted.copy()
+        pushed[Leg.RM, 1] -= 0.012
+        for _ in range(20):
+            frame = sim.step(JointCommand(0.0, kin.ik(pushed)))
+        force = float(frame.foot_force_n[Leg.RM])
+        assert force > 1.0, force  # the wall pushes on the foot
+        assert frame.extras[FOOT_SOLE_FORCE_KEY][Leg.RM] < 0.05 * force
+        assert frame.fsr_voltage_v[Leg.RM] < THRESHOLD / 5, frame.fsr_voltage_v
+        assert float(fsr_voltage_v(force, FSR)) > 2 * THRESHOLD  # read in full: "ground"

@@ -15,6 +15,7 @@ from robot_core.perception import CameraConfig
 from sim import create_hardware
 from sim.fsr import FsrSensor, read_fsr
 from sim.imu import ImuNoise, white_sigma
+from sim.sensors import FOOT_SOLE_FORCE_KEY
 from sim.servo import SPEED_UNIT_RAD_S, ServoModel
 
 CONFIG = RobotConfig()
@@ -130,13 +131,14 @@ def test_fsr_parts_spread_and_noise_by_default_exact_when_ideal() -> None:
         sensor.reset(_Sim(seed))  # type: ignore[arg-type]
         gains.append(sensor.gains)
     assert np.std(gains) == pytest.approx(NOISE.fsr_gain_spread, rel=0.1)
+    # The sensor reads the force under the sole (sim.sensors.FOOT_SOLE_FORCE_KEY).
     with create_hardware(IDEAL, camera=False, seed=0) as sim:
         frame = sim.reset(Q, seed=0)
-        exact, _ = read_fsr(frame.foot_force_n, CONFIG.fsr, None)
+        exact, _ = read_fsr(frame.extras[FOOT_SOLE_FORCE_KEY], CONFIG.fsr, None)
         np.testing.assert_array_equal(frame.fsr_voltage_v, exact)
     with create_hardware(CONFIG, camera=False, seed=0) as sim:
         frame = sim.reset(Q, seed=0)
-        exact, _ = read_fsr(frame.foot_force_n, CONFIG.fsr, None)
+        exact, _ = read_fsr(frame.extras[FOOT_SOLE_FORCE_KEY], CONFIG.fsr, None)
         assert not np.array_equal(frame.fsr_voltage_v, exact)
 
 
