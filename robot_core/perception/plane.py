@@ -122,24 +122,32 @@ def random_triples(n_points: int, k: int, rng: np.random.Generator) -> npt.NDArr
 
 
 def refine_plane(
-    points: FloatArray, plane: Plane, threshold_m: float, up: FloatArray | None = None
+    points: FloatArray,
+    plane: Plane,
+    threshold_m: float,
+    up: FloatArray | None = None,
+    max_refits: int = 20,
 ) -> tuple[Plane, npt.NDArray[np.bool_]]:
     """Least-squares refit of ``plane`` on its close points; the plane and its inliers.
 
-    First on the points within ``threshold_m / 2``, then on those within 2.5 robust σ
-    (1.4826 · median |residual|, at least 2 mm) of that fit, so the foot of a wall or a box
-    does not tilt the floor. Inliers are the points within ``threshold_m``. Keeps the previous
-    plane if a refit keeps fewer than half of its inliers (it slid off the model).
+    First on the points within ``threshold_m / 2``, then, again and again, on those within
+    2.5 robust σ (1.4826 · median |residual|, at least 2 mm) of the last fit, so the foot of a
+    wall or a box does not tilt the floor — until the refit set stops changing (at most
+    ``max_refits`` fits: a hypothesis a few degrees off needs several to reach the floor; two
+    left it 2–3° off). Inliers are the points within ``threshold_m``. Keeps the previous plane
+    if a refit keeps fewer than half of its inliers (it slid off the model).
     """
     best = plane
     best_inliers = np.abs(plane.signed_distance(points)) < threshold_m
     band = 0.5 * threshold_m
     current = plane
-    for _ in range(2):
+    previous: npt.NDArray[np.bool_] | None = None
+    for _ in range(max_refits):
         residual = np.abs(current.signed_distance(points))
         close = residual < band
-        if close.sum() < 3:
+        if close.sum() < 3 or (previous is not None and np.array_equal(close, previous)):
             break
+        previous = close
         current = fit_plane_lsq(points[close], up)
         residual = np.abs(current.signed_distance(points))
         inliers = residual < threshold_m

@@ -3,12 +3,22 @@
 Table 4.2 names the parameters of the classic Fischler–Bolles loop: nPoints (40), nIterations
 (10), threshold (0.05 m), nNearby (20). The thesis extracted several planes one after another
 (two, then four for its cluttered Test 3) and took the floor among them. Here, per plane:
-``iterations`` hypotheses, each the plane through a minimal 3-point sample; the one with the
-most points within ``threshold_m`` wins if at least ``min_nearby`` points agree; it is refit by
-least squares on those points, which are then removed. Up to ``max_planes`` planes; the floor is
-the *lowest* plane (median height of its inliers along ``up``) whose normal lies within
-``max_tilt_deg`` of ``up``. ``min_points`` is the
+``iterations`` hypotheses, each the plane through a minimal 3-point sample; the one of least
+truncated cost (every point's distance, capped at ``threshold_m``: MSAC's loss, linear) wins if
+at least ``min_nearby`` points lie within ``threshold_m``; it is refit by least squares on its
+close points until that set stops changing, and its inliers are removed. Up to
+``max_planes`` planes; the floor is the *lowest* plane (median height of its inliers along
+``up``) whose normal lies within ``max_tilt_deg`` of ``up`` (of planes within ``threshold_m``
+of the lowest, the one of least truncated cost over the whole sample). ``min_points`` is the
 smallest cloud worth fitting (the thesis's "smallest number of points required").
+
+Table 4.2's names and descriptions are word for word those of Tim Zaman's ``ransac_tim.m``
+(MATLAB, 2010), so the thesis most likely ran that: it ranks hypotheses by the summed absolute
+fit error of their consensus sets (our cost is that, with outliers priced at the threshold),
+not by the sets' size, which at a 5 cm threshold lets a plane through the floor and the feet of
+boxes beat the floor in clutter. Unlike it, our hypotheses are minimal 3-point samples
+(``ransac_tim.m`` fits each to ``nPoints`` = 40 random points; ours keeps 40 as the smallest
+cloud worth fitting).
 """
 
 from __future__ import annotations
@@ -70,9 +80,15 @@ def _best_plane(
     if not valid.any():
         return None
     dist = np.abs(pts @ normals.T + offsets)  # (M, K)
-    counts = np.where(valid, (dist < cfg.threshold_m).sum(axis=0), -1)
-    k = int(np.argmax(counts))
-    if counts[k] < cfg.min_nearby + 3:
+    counts = (dist < cfg.threshold_m).sum(axis=0)
+    # Each hypothesis costs the sum of its points' distances, each capped at the threshold
+    # (MSAC's truncated loss, linear): the fit error of the consensus set plus a fixed price
+    # per outlier. A plane through floor and box bottoms that gathers a few more points within
+    # 5 cm than the floor loses to the floor, whose points lie on it.
+    cost = np.minimum(dist, cfg.threshold_m).sum(axis=0)
+    cost = np.where(valid & (counts >= cfg.min_nearby + 3), cost, np.inf)
+    k = int(np.argmin(cost))
+    if not np.isfinite(cost[k]):
         return None
     return refine_plane(pts, Plane(normals[k], float(offsets[k])), cfg.threshold_m, up)
 
@@ -95,7 +111,8 @@ def fit_floor_ransac(
     up_v = np.asarray(up, dtype=np.float64)
     up_v = up_v / np.linalg.norm(up_v)
     cos_tilt = math.cos(math.radians(cfg.max_tilt_deg))
-    candidates: list[tuple[float, int, Plane]] = []  # (median inlier height, inliers, plane)
+    # (median inlier height, inliers, truncated cost over the whole sample, plane)
+    candidates: list[tuple[float, int, float, Plane]] = []
     remaining = pts
     for _ in range(cfg.max_planes):
         if remaining.shape[0] < max(3, cfg.min_nearby + 3):
@@ -106,13 +123,16 @@ def fit_floor_ransac(
         plane, inliers = found
         if float(plane.normal @ up_v) >= cos_tilt:
             height = float(np.median(remaining[inliers] @ up_v))
-            candidates.append((height, int(inliers.sum()), plane))
+            cost = float(np.minimum(np.abs(plane.signed_distance(pts)), cfg.threshold_m).sum())
+            candidates.append((height, int(inliers.sum()), cost, plane))
         remaining = remaining[~inliers]
     if not candidates:
         return NoFloor("no plane within the tilt limit of up", used)
-    # The floor is the lowest level plane; planes about as low (split floor) go by support.
+    # The floor is the lowest level plane; of planes about as low (a split floor, or a plane
+    # through floor and box feet found before the floor took part of it) the one of least
+    # truncated cost over the whole sample, the hypotheses' own criterion.
     lowest = min(c[0] for c in candidates)
-    _, count, plane = max(
-        (c for c in candidates if c[0] <= lowest + cfg.threshold_m), key=lambda c: c[1]
+    _, count, _, plane = min(
+        (c for c in candidates if c[0] <= lowest + cfg.threshold_m), key=lambda c: c[2]
     )
     return PlaneFit(plane, count, used, "ransac")

@@ -67,7 +67,9 @@ def test_ransac_single_plane_success_matches_eq_2_5(ratio, iterations):
     trials = 300
     hits = sum(success(fit_floor_ransac(cloud(1000, ratio, rng), cfg, rng)) for _ in range(trials))
     expected = sample_success_probability(ratio, iterations)
-    assert abs(hits / trials - expected) < binomial_band(expected, trials), (hits, expected)
+    # Eq. 2.5 is the chance of an all-floor triple; the refit that follows (until its set stops
+    # changing) also brings some mixed hypotheses down onto the floor, so it is a lower bound.
+    assert hits / trials > expected - binomial_band(expected, trials), (hits, expected)
 
 
 def test_binomial_estimate_values():
