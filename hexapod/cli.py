@@ -13,7 +13,7 @@ from scenarios.registry import ScenarioOptions, run_scenario, scenario_names
 
 def _cmd_scenario(args: argparse.Namespace) -> int:
     names = scenario_names()
-    if args.seeds is not None or args.name == "all":
+    if args.seeds is not None or args.name == "all" or "," in args.name:
         from hexapod.scenario_seeds import run_seed_table
 
         return run_seed_table(args, names)
@@ -133,7 +133,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("scenario", help="run a headless, scored scenario")
-    p.add_argument("name", help="scenario name (hexapod scenarios lists them), or all")
+    p.add_argument(
+        "name", help="scenario name (hexapod scenarios lists them), several as a,b, or all"
+    )
     p.add_argument("--json", action="store_true", help="print metrics as JSON")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument(
@@ -146,6 +148,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--markdown", action="store_true", help="with --seeds: print the docs/scenarios.md table"
     )
     p.add_argument("--jsonl", metavar="FILE", help="with --seeds: append each run's JSON")
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="with --jsonl: keep the runs the file holds and run only the missing ones",
+    )
     p.add_argument("--plot", metavar="FILE.png", help="write a figure of the run")
     p.add_argument(
         "--ideal-sensors",

@@ -11,6 +11,7 @@ from scenarios.seeds import (
     format_markdown,
     format_text,
     parse_seeds,
+    read_jsonl,
     run_seeds,
     summarise,
 )
@@ -19,9 +20,13 @@ from scenarios.seeds import (
 def run_seed_table(args: argparse.Namespace, names: dict[str, str]) -> int:
     """Run the seeds of one scenario (or all), print the summary (text, JSON or Markdown);
     exit 0 only when every scenario passed on every seed."""
-    chosen = list(names) if args.name == "all" else [args.name]
-    if args.name != "all" and args.name not in names:
-        print(f"unknown scenario {args.name!r}; known: {', '.join(names)}", file=sys.stderr)
+    chosen = list(names) if args.name == "all" else args.name.split(",")
+    unknown = [n for n in chosen if n not in names]
+    if unknown:
+        print(f"unknown scenario(s) {unknown}; known: {', '.join(names)}", file=sys.stderr)
+        return 2
+    if getattr(args, "resume", False) and not args.jsonl:
+        print("--resume needs --jsonl FILE (the runs to keep)", file=sys.stderr)
         return 2
     try:
         seeds = parse_seeds(args.seeds if args.seeds is not None else str(args.seed))
@@ -32,6 +37,7 @@ def run_seed_table(args: argparse.Namespace, names: dict[str, str]) -> int:
         print(f"--workers must be ≥ 1, not {args.workers}", file=sys.stderr)
         return 2
 
+    done = read_jsonl(args.jsonl) if getattr(args, "resume", False) else []
     log_file = open(args.jsonl, "a", encoding="utf-8") if args.jsonl else None  # noqa: SIM115
 
     def progress(out: dict[str, Any]) -> None:
@@ -51,6 +57,7 @@ def run_seed_table(args: argparse.Namespace, names: dict[str, str]) -> int:
             workers=args.workers,
             ideal_sensors=getattr(args, "ideal_sensors", False),
             on_result=progress,
+            done=done,
         )
     finally:
         if log_file is not None:

@@ -2,21 +2,23 @@
 
 ``hexapod scenario NAME --seeds 0-19`` and ``hexapod scenario all --seeds 0-4 --markdown`` use
 this. Each (scenario, seed) run is one job in a process pool of up to the core count (every
-run builds its own PyBullet client, so runs share nothing). The summary of a scenario over its
-seeds is: the pass rate; for every criterion how many seeds met it and the median and worst
-(largest for ``≤``, smallest for ``≥``) measured value; for every control how many seeds it
-failed on (it must fail on all of them).
+run builds its own PyBullet client, so runs share nothing), seed by seed; ``--jsonl FILE
+--resume`` keeps the runs a stopped run wrote and runs only the rest. The summary of a
+scenario over its seeds is: the pass rate; for every criterion how many seeds met it and the
+median and worst (largest for ``≤``, smallest for ``≥``) measured value; for every control how
+many seeds it failed on (it must fail on all of them).
 """
 
 from __future__ import annotations
 
+import json
 import math
 import multiprocessing
 import os
 import re
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from typing import Any
 
@@ -52,32 +54,66 @@ def _run_one(job: tuple[str, int, bool]) -> dict[str, Any]:
     return out
 
 
+def job_order(names: Sequence[str], seeds: Sequence[int]) -> list[tuple[str, int]]:
+    """The (scenario, seed) jobs seed by seed — every scenario on the first seed, then on the
+    next — so that a run stopped early has the same seeds of every scenario; within a seed
+    in the order given (put the slow ones first: the pool then ends on short jobs)."""
+    return [(n, s) for s in seeds for n in names]
+
+
+def read_jsonl(path: str) -> list[dict[str, Any]]:
+    """The runs a ``--jsonl`` file holds (a last line cut short by a kill is skipped)."""
+    runs: list[dict[str, Any]] = []
+    try:
+        with open(path, encoding="utf-8") as f:
+            for line in f:
+                try:
+                    runs.append(json.loads(line))
+                except json.JSONDecodeError:
+                    continue
+    except FileNotFoundError:
+        pass
+    return runs
+
+
 def run_seeds(
     names: Sequence[str],
     seeds: Sequence[int],
     workers: int | None = None,
     ideal_sensors: bool = False,
     on_result: Callable[[dict[str, Any]], None] | None = None,
+    done: Sequence[dict[str, Any]] = (),
 ) -> dict[str, list[dict[str, Any]]]:
     """Run every scenario of ``names`` on every seed; name → the runs' JSON, in seed order.
-    ``workers`` defaults to the core count; 1 runs in this process."""
-    jobs = [(n, s, ideal_sensors) for n in names for s in seeds]
+    ``workers`` defaults to the core count; 1 runs in this process. Runs in ``done`` (read
+    back from a ``--jsonl`` file, same sensors) are kept and not run again."""
+    kept = {
+        (r["scenario"], int(r["seed"])): r
+        for r in done
+        if r.get("scenario") in names
+        and int(r["seed"]) in seeds
+        and bool(r.get("ideal_sensors", False)) == ideal_sensors
+    }
+    jobs = [(n, s, ideal_sensors) for n, s in job_order(names, seeds) if (n, s) not in kept]
     n_workers = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
-    results: list[dict[str, Any]] = []
+    results: list[dict[str, Any]] = list(kept.values())
     if n_workers == 1:
         for job in jobs:
             results.append(_run_one(job))
             if on_result is not None:
                 on_result(results[-1])
     else:
+        # The workers live for the whole run (each imports the simulator once) and take the
+        # next job as they finish one.
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(n_workers, mp_context=ctx) as pool:
-            for out in pool.map(_run_one, jobs):
+            for future in as_completed([pool.submit(_run_one, job) for job in jobs]):
+                out = future.result()
                 results.append(out)
                 if on_result is not None:
                     on_result(out)
     grouped: dict[str, list[dict[str, Any]]] = {n: [] for n in names}
-    for out in results:
+    for out in sorted(results, key=lambda r: int(r["seed"])):
         grouped[out["scenario"]].append(out)
     return grouped
 

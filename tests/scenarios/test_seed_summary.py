@@ -69,3 +69,51 @@ def test_cli_rejects_a_bad_seed_list() -> None:
         check=False,
     )
     assert out.returncode == 2 and "end is before the start" in out.stderr
+
+
+def test_jobs_go_seed_by_seed() -> None:
+    from scenarios.seeds import job_order
+
+    assert job_order(["a", "b"], [0, 1]) == [("a", 0), ("b", 0), ("a", 1), ("b", 1)]
+
+
+def test_resume_keeps_the_runs_done_and_runs_the_rest(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Runs read back from a --jsonl file are kept, not run again; the others run. Control: a
+    kept run under the other sensors does not count (it is run)."""
+    import scenarios.seeds as seeds
+
+    ran: list[tuple[str, int, bool]] = []
+
+    def fake(job: tuple[str, int, bool]) -> dict[str, Any]:
+        ran.append(job)
+        return {**_run(job[1], 0.1, 1.0, False), "scenario": job[0], "ideal_sensors": job[2]}
+
+    monkeypatch.setattr(seeds, "_run_one", fake)
+    done = [
+        {**_run(0, 0.7, 1.0, False), "scenario": "s", "ideal_sensors": False},
+        {**_run(1, 0.1, 1.0, False), "scenario": "s", "ideal_sensors": True},
+    ]
+    grouped = seeds.run_seeds(["s"], [0, 1, 2], workers=1, done=done)
+    assert ran == [("s", 1, False), ("s", 2, False)]
+    assert [r["seed"] for r in grouped["s"]] == [0, 1, 2]
+    assert grouped["s"][0]["metrics"]["drift_m"] == 0.7  # the kept run, not a new one
+
+
+def test_read_jsonl_skips_a_line_cut_short(tmp_path: Any) -> None:
+    from scenarios.seeds import read_jsonl
+
+    path = tmp_path / "runs.jsonl"
+    path.write_text('{"scenario": "s", "seed": 0}\n{"scenario": "s", "se')
+    assert read_jsonl(str(path)) == [{"scenario": "s", "seed": 0}]
+    assert read_jsonl(str(tmp_path / "missing.jsonl")) == []
+
+
+def test_cli_resume_needs_a_jsonl_file() -> None:
+    out = subprocess.run(
+        [sys.executable, "-m", "hexapod", "scenario", "turn,walk", "--seeds", "0", "--resume"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
+    assert out.returncode == 2 and "--resume needs --jsonl" in out.stderr
