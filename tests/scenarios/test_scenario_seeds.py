@@ -25,21 +25,18 @@ CI_SEEDS = (0, 1, 2)
 #: this 2-core machine (quiet but for one browser test), beyond the suite's 300 s per test.
 pytestmark = pytest.mark.timeout(1500)
 
-#: Scenarios that do not pass on the CI seeds, and why (measured on seeds 0-2 after merging
-#: sensors 4e628c6; docs/scenarios.md has the numbers).
+#: Scenarios that do not pass on the CI seeds, and why (measured on seeds 0-2; docs/scenarios.md
+#: has the numbers). fsr-step-down and fsr-table-edge pass on seeds 0-2 since mode 3 waits for
+#: and confirms contact and the FSR reads the sole's force, ransac since RANSAC ranks by
+#: truncated cost and refits to convergence (scene 3: 98, 93, 90 % against 90 %; branch yard).
+#: The planning entries are the navigator's (branch nav2) and were not re-measured here.
 KNOWN_FAILURES: dict[str, str] = {
-    "fsr-step-down": "on the flat floor mode 3 extends legs for 14 leg-ticks (moving state 1), "
-    "which it should never do there",
-    "fsr-table-edge": "approaching diagonally front-left a probing foot dips 6.0 cm below the "
-    "table top, beyond probe depth + 1.5 cm (4.5 cm); it still stops and backs off",
     "planning-dynamic": "seed 0: true end 0.26 m from the goal (tolerance 0.2 m); seeds 1-2: "
     "walked 1.20-1.21 × the lower bound against limits of 1.20 ×",
     "planning-static": "true end 0.31-0.36 m from the goal and 1.26-1.30 × the lower bound "
     "(limit 1.20-1.24 ×) with sensors e147435; not re-measured after the merge",
     "planning-unreachable": "true end 0.22-0.30 m from the goal and 1.08 × the lower bound "
     "(limit 1.05 ×) with sensors e147435; not re-measured after the merge",
-    "ransac": "RANSAC (four planes) succeeds 36-39 % on scene 3 (thesis: 'corrected' by four "
-    "planes, judged at 90 %) and 91-95 % on scene 2 on seeds 0-1 (thesis 100 %, bound 96.3 %)",
 }
 
 #: The documented regressions (docs/architecture.md, issue 9): the scenario, the control that
