@@ -35,6 +35,20 @@ def create_hardware(
     frame. ``sensors`` are further plug-ins, read after these; ``seed`` seeds the first reset
     (later resets take their own seed).
     """
+    plugins = sim_plugins(config, sensors, camera, fsr, camera_config, depth_effects)
+    return SimHardware(config, scene=scene, sensors=plugins, seed=seed)
+
+
+def sim_plugins(
+    config: RobotConfig,
+    sensors: Sequence[SimSensor] = (),
+    camera: bool = True,
+    fsr: bool = True,
+    camera_config: CameraConfig | None = None,
+    depth_effects: DepthEffects | None = None,
+) -> list[SimSensor]:
+    """The sensor plug-ins of :func:`create_hardware` (also for a robot of a shared world,
+    :mod:`sim.shared`): the FSRs, the depth camera, then ``sensors``."""
     ideal = config.sim.ideal_sensors
     plugins: list[SimSensor] = []
     if fsr and config.fsr.legs:
@@ -43,7 +57,7 @@ def create_hardware(
         effects = depth_effects if depth_effects is not None else default_depth_effects(config)
         plugins.append(DepthSensor(camera_config or config.perception.camera, effects))
     plugins.extend(sensors)
-    return SimHardware(config, scene=scene, sensors=plugins, seed=seed)
+    return plugins
 
 
 def default_depth_effects(config: RobotConfig) -> DepthEffects:

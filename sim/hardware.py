@@ -113,12 +113,8 @@ class SimHardware:
         self._tmpdir = tempfile.TemporaryDirectory(prefix="hexapod_sim_")
         self._urdf_path = Path(self._tmpdir.name) / "hexapod.urdf"
         self._urdf_path.write_text(robot_urdf(config))
-        self.client_id: int = p.connect(p.DIRECT)
-        if self.client_id < 0:
-            raise HardwareError("cannot start a PyBullet DIRECT client")
         self._closed = False
-        scene_data = get_scene(scene) if isinstance(scene, str) else scene
-        self.world = SimWorld(self.client_id, scene_data, config.sim.floor_friction)
+        self.client_id, self.world = self._open_world(scene)
         n = N_JOINTS
         self._forces = [config.servo.stall_torque_nm] * n
         self._kp = [config.sim.position_gain] * n
@@ -133,6 +129,15 @@ class SimHardware:
         self.imu_noise = ImuNoise(noise, self.period_s)
         self.servos = ServoModel(noise)
         self.reset(standing_joint_angles(config), seed)
+
+    def _open_world(self, scene: str | Scene) -> tuple[int, SimWorld]:
+        """This robot's own PyBullet DIRECT client and world (:mod:`sim.shared` overrides it:
+        a robot in a shared world joins that world's client)."""
+        client_id = p.connect(p.DIRECT)
+        if client_id < 0:
+            raise HardwareError("cannot start a PyBullet DIRECT client")
+        scene_data = get_scene(scene) if isinstance(scene, str) else scene
+        return client_id, SimWorld(client_id, scene_data, self.config.sim.floor_friction)
 
     # -- Hardware protocol -----------------------------------------------------------------
 
@@ -157,17 +162,9 @@ class SimHardware:
         q = checked_positions(self.config.leg, joint_positions_rad)
         cid = self.client_id
         self.rng = np.random.default_rng(seed)
-        p.resetSimulation(physicsClientId=cid)
-        p.setPhysicsEngineParameter(
-            fixedTimeStep=self.physics_dt_s,
-            deterministicOverlappingPairs=1,
-            numSolverIterations=self.config.sim.solver_iterations,
-            physicsClientId=cid,
-        )
-        p.setGravity(0.0, 0.0, -GRAVITY_M_S2, physicsClientId=cid)
-        self.world.build()
-        spawn_z = self.world.start_height_m + self.spawn_height_m(q)
-        self.robot = load_robot(cid, self._urdf_path, (0.0, 0.0, spawn_z))
+        self._rebuild_world()
+        position_m, quaternion_xyzw = self._spawn_pose(q)
+        self.robot = load_robot(cid, self._urdf_path, position_m, quaternion_xyzw=quaternion_xyzw)
         self._configure_dynamics()
         for joint, angle in zip(self.robot.joint_indices, q, strict=True):
             p.resetJointState(self.robot_id, joint, float(angle), 0.0, physicsClientId=cid)
@@ -185,6 +182,26 @@ class SimHardware:
         for sensor in self.sensors:
             sensor.reset(self)
         return self._read(forces, contacts)
+
+    def _rebuild_world(self) -> None:
+        """Rebuild the whole simulation for a reset (a shared world removes only this robot)."""
+        cid = self.client_id
+        p.resetSimulation(physicsClientId=cid)
+        p.setPhysicsEngineParameter(
+            fixedTimeStep=self.physics_dt_s,
+            deterministicOverlappingPairs=1,
+            numSolverIterations=self.config.sim.solver_iterations,
+            physicsClientId=cid,
+        )
+        p.setGravity(0.0, 0.0, -GRAVITY_M_S2, physicsClientId=cid)
+        self.world.build()
+
+    def _spawn_pose(
+        self, q: FloatArray
+    ) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+        """World position (m) and orientation (x, y, z, w) of the body at a reset: the origin,
+        facing +x, at the height where the pose ``q`` stands on the start surface."""
+        return (0.0, 0.0, self.world.start_height_m + self.spawn_height_m(q)), (0.0, 0.0, 0.0, 1.0)
 
     def step(self, command: JointCommand) -> SensorFrame:
         """Hold ``command``'s targets for one control period and read every sensor."""
@@ -338,21 +355,31 @@ class SimHardware:
     def _advance(self, start_s: float | None) -> tuple[FloatArray, tuple[str, ...]]:
         """Run one control period of physics from sim time ``start_s`` (``None``: settling,
         the platform stays level); mean foot forces (N) and non-foot contacts."""
-        cid, body = self.client_id, self.robot_id
-        slot = {link: i for i, link in enumerate(self.robot.foot_links)}
         forces = [0.0] * N_LEGS
         touched: set[int] = set()
         for k in range(self.substeps):
             t_s = 0.0 if start_s is None else start_s + (k + 1) * self.physics_dt_s
             self.world.drive(t_s)
-            p.stepSimulation(physicsClientId=cid)
-            for contact in p.getContactPoints(bodyA=body, physicsClientId=cid):
-                link = contact[3]
-                i = slot.get(link)
-                if i is None:
-                    touched.add(link)
-                else:
-                    forces[i] += contact[9]
+            p.stepSimulation(physicsClientId=self.client_id)
+            self._collect_contacts(forces, touched)
+        return self._contact_result(forces, touched)
+
+    def _collect_contacts(self, forces: list[float], touched: set[int]) -> None:
+        """Add this substep's contacts: normal force per foot into ``forces`` (leg order), the
+        other touching links into ``touched``."""
+        slot = self.robot.foot_slot
+        for contact in p.getContactPoints(bodyA=self.robot_id, physicsClientId=self.client_id):
+            link = contact[3]
+            i = slot.get(link)
+            if i is None:
+                touched.add(link)
+            else:
+                forces[i] += contact[9]
+
+    def _contact_result(
+        self, forces: list[float], touched: set[int]
+    ) -> tuple[FloatArray, tuple[str, ...]]:
+        """Mean foot forces (N) over a period's substeps and the names of the touching links."""
         names = tuple(sorted(self.robot.link_names[link] for link in touched))
         return np.asarray(forces) / self.substeps, names
 

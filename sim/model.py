@@ -21,6 +21,8 @@ total equals ``config.mass.total_kg``. Inertias are those of uniform boxes and s
 
 from __future__ import annotations
 
+import functools
+
 from dataclasses import dataclass
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
@@ -227,18 +229,25 @@ class RobotHandles:
     foot_links: tuple[int, ...]
     link_names: dict[int, str]
 
+    @functools.cached_property
+    def foot_slot(self) -> dict[int, int]:
+        """Leg index (leg order) of each foot link index."""
+        return {link: i for i, link in enumerate(self.foot_links)}
+
 
 def load_robot(
     client_id: int,
     urdf_path: Path,
     base_position_m: tuple[float, float, float] = (0, 0, 0),
     fixed_base: bool = False,
+    quaternion_xyzw: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0),
 ) -> RobotHandles:
-    """Load the URDF at ``urdf_path`` into ``client_id`` with the body at ``base_position_m``."""
+    """Load the URDF at ``urdf_path`` into ``client_id`` with the body at ``base_position_m``,
+    oriented ``quaternion_xyzw`` (default: level, facing +x)."""
     body_id = p.loadURDF(
         str(urdf_path),
         basePosition=base_position_m,
-        baseOrientation=(0, 0, 0, 1),
+        baseOrientation=quaternion_xyzw,
         useFixedBase=fixed_base,
         flags=p.URDF_USE_INERTIA_FROM_FILE,
         physicsClientId=client_id,
