@@ -22,7 +22,6 @@ total equals ``config.mass.total_kg``. Inertias are those of uniform boxes and s
 from __future__ import annotations
 
 import functools
-
 from dataclasses import dataclass
 from pathlib import Path
 from xml.sax.saxutils import quoteattr

@@ -113,21 +113,24 @@ class SharedWorld:
     def add_robot(
         self,
         config: RobotConfig,
-        start: StartPose = StartPose(),
+        start: StartPose | None = None,
         sensors: Sequence[SimSensor] = (),
         seed: int | None = None,
     ) -> SharedSimRobot:
-        """Spawn a robot at ``start`` (standing, settled) and return its hardware backend.
+        """Spawn a robot at ``start`` (default: the origin, facing +x; standing, settled) and
+        return its hardware backend.
 
         ``config`` is that robot's (its own id, noise, …); its physics and control rates must be
         the world's. ``sensors`` are its plug-ins (:func:`sim.backend.sim_plugins`).
         """
         self._check_open()
+        start = start if start is not None else StartPose()
+        ours = self.config
         for name, mine, world in (
-            ("sim.physics_rate_hz", config.sim.physics_rate_hz, self.config.sim.physics_rate_hz),
-            ("gait.rate_hz", config.gait.rate_hz, self.config.gait.rate_hz),
-            ("sim.solver_iterations", config.sim.solver_iterations, self.config.sim.solver_iterations),
-        ):  # fmt: skip
+            ("sim.physics_rate_hz", config.sim.physics_rate_hz, ours.sim.physics_rate_hz),
+            ("gait.rate_hz", config.gait.rate_hz, ours.gait.rate_hz),
+            ("sim.solver_iterations", config.sim.solver_iterations, ours.sim.solver_iterations),
+        ):
             if mine != world:
                 raise ConfigError(
                     f"robot {config.robot_id!r}: {name} = {mine} differs from the shared "

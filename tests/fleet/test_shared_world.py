@@ -23,6 +23,7 @@ from robot_core.mapping.grid import CellState
 from robot_core.messages import TeleopCommand
 from robot_core.runtime.core import RobotCore
 from sim.backend import create_hardware, sim_plugins
+from sim.hardware import SimHardware
 from sim.shared import SharedWorld
 from sim.start_poses import StartPose, row_starts
 
@@ -46,7 +47,7 @@ def _run(cores: Sequence[RobotCore], ticks: int) -> None:
         try:
             for _ in range(ticks):
                 core.tick()
-        except BaseException as exc:  # noqa: BLE001 - re-raised below
+        except BaseException as exc:  # re-raised below
             errors.append(exc)
 
     threads = [threading.Thread(target=run, args=(c,)) for c in cores]
@@ -185,9 +186,7 @@ def test_a_robot_that_does_not_come_is_left_behind_and_a_closed_one_is_not_waite
 
 
 def test_a_robot_with_other_rates_is_refused_by_name() -> None:
-    other = dataclasses.replace(
-        CONFIG, sim=dataclasses.replace(CONFIG.sim, physics_rate_hz=480.0)
-    )
+    other = dataclasses.replace(CONFIG, sim=dataclasses.replace(CONFIG.sim, physics_rate_hz=480.0))
     with SharedWorld(CONFIG, "empty") as world, pytest.raises(ConfigError, match="physics_rate"):
         world.add_robot(other, StartPose())
 
@@ -198,6 +197,8 @@ def _walk_towards_b(shared: bool) -> tuple[set[str], float]:
     ca, cb = _config("a"), _config("b")
     b_start = StartPose(0.55, 0.0, 0.0)
     world = SharedWorld(CONFIG, "empty") if shared else None
+    ha: SimHardware
+    hb: SimHardware
     if world is not None:
         ha = world.add_robot(ca, StartPose(), sim_plugins(ca, camera=False), seed=0)
         hb = world.add_robot(cb, b_start, sim_plugins(cb, camera=False), seed=1)
