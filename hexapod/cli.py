@@ -85,6 +85,14 @@ def _add_bus_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) 
     launcher.add_server_arguments(p)
     p.set_defaults(func=launcher.run_server)
 
+    from hexapod.shared_world import add_world_arguments
+
+    p = sub.add_parser(
+        "world", help="several robot-cores in ONE shared sim world, each its own robot on the bus"
+    )
+    add_world_arguments(p)
+    p.set_defaults(func=launcher.run_world)
+
     p = sub.add_parser(
         "router", help="a Zenoh router relaying between robots and consoles (docs/deploy.md)"
     )

@@ -3,8 +3,9 @@
 With more than one robot the demo runs the fleet set-up of docs/deploy.md on loopback: a
 router (``python -m robot_core.bus.router``) listens on the demo's Zenoh port, every
 robot-core (ids ``<base>-1`` … ``<base>-N``) and the server connect to it as Zenoh clients.
-Each robot has its own simulated world (a shared world, where robots see each other as
-obstacles, is not built: the sim holds one robot per PyBullet world).
+Each robot has its own simulated world, unless ``--shared-world``: then one ``hexapod world``
+process (:mod:`hexapod.shared_world`) runs every robot-core in one PyBullet world, where they
+see each other as obstacles.
 """
 
 from __future__ import annotations
@@ -37,11 +38,16 @@ def fleet_commands(args: argparse.Namespace) -> list[Command]:
     commands: list[Command] = [
         ("router", [sys.executable, "-m", "robot_core.bus.router", "--listen", endpoint])
     ]
-    for index, robot_id in enumerate(robot_ids(args.robots, args.robot_id)):
+    ids = robot_ids(args.robots, args.robot_id)
+    if getattr(args, "shared_world", False):
+        commands.append(("world", world_command(args, ids, [*client, *common])))
+        ids = []
+    for index, robot_id in enumerate(ids):
         core = [
             sys.executable, "-m", "robot_core.bus.node", *client, "--robot-id", robot_id,
             "--hardware", args.hardware, "--scene", args.scene, "--seed", str(index), *common,
             *(["--ideal-sensors"] if getattr(args, "ideal_sensors", False) else []),
+            *(["--no-camera"] if getattr(args, "no_camera", False) else []),
         ]  # fmt: skip
         commands.append((f"robot-core {robot_id}", core))
     server = [
@@ -50,3 +56,15 @@ def fleet_commands(args: argparse.Namespace) -> list[Command]:
     ]  # fmt: skip
     commands.append(("server", server))
     return commands
+
+
+def world_command(args: argparse.Namespace, ids: list[str], options: list[str]) -> list[str]:
+    """The ``hexapod world`` command line of ``--shared-world`` (sim hardware only)."""
+    if args.hardware != "sim":
+        raise ValueError(f"--shared-world needs --hardware sim, not {args.hardware!r}")
+    return [
+        sys.executable, "-m", "hexapod.shared_world", "--robot-ids", ",".join(ids),
+        "--scene", args.scene, "--seed", "0", *options,
+        *(["--ideal-sensors"] if getattr(args, "ideal_sensors", False) else []),
+        *(["--no-camera"] if getattr(args, "no_camera", False) else []),
+    ]  # fmt: skip

@@ -38,6 +38,7 @@ __all__ = [
     "run_demo",
     "run_router",
     "run_server",
+    "run_world",
 ]
 
 log = logging.getLogger(__name__)
@@ -57,6 +58,13 @@ def run_core(args: argparse.Namespace) -> int:
 
         return run_core_recorded(args)
     return node.run(args)
+
+
+def run_world(args: argparse.Namespace) -> int:
+    """``hexapod world``: several robot-cores in one shared sim world, in this process."""
+    from hexapod import shared_world
+
+    return shared_world.run(args)
 
 
 def run_router(args: argparse.Namespace) -> int:
@@ -102,7 +110,16 @@ def add_demo_arguments(parser: argparse.ArgumentParser) -> None:
         help="N robot-cores (ids <robot-id or 'robot'>-1..N, each in its own sim world) "
         "through a Zenoh router on the Zenoh port (docs/deploy.md)",
     )
+    parser.add_argument(
+        "--shared-world",
+        action="store_true",
+        help="with --robots N: all robots in ONE sim world (they see each other as obstacles; "
+        "one process, `hexapod world`) instead of a world each",
+    )
     parser.add_argument("--config", default=None, metavar="FILE.toml", help="robot config")
+    parser.add_argument(
+        "--no-camera", action="store_true", help="sim without the depth camera (no map, no mode 5)"
+    )
     parser.add_argument(
         "--ideal-sensors",
         action="store_true",
@@ -135,6 +152,7 @@ def child_commands(args: argparse.Namespace) -> tuple[list[str], list[str]]:
         "--hardware", args.hardware, "--scene", args.scene, *common,
         *(["--robot-id", args.robot_id] if args.robot_id else []),
         *(["--ideal-sensors"] if getattr(args, "ideal_sensors", False) else []),
+        *(["--no-camera"] if getattr(args, "no_camera", False) else []),
     ]  # fmt: skip
     server = [
         sys.executable, "-m", "server", "--connect", endpoint, "--host", args.host,
@@ -148,7 +166,7 @@ def child_commands(args: argparse.Namespace) -> tuple[list[str], list[str]]:
 def demo_commands(args: argparse.Namespace) -> list[tuple[str, list[str]]]:
     """The parts of ``hexapod demo`` by name: robot-core and server, or with ``--robots N``
     (N > 1) a router, N robot-cores and the server (:mod:`hexapod.fleet`)."""
-    if getattr(args, "robots", 1) != 1:
+    if getattr(args, "robots", 1) != 1 or getattr(args, "shared_world", False):
         from hexapod.fleet import fleet_commands
 
         return fleet_commands(args)

@@ -288,6 +288,10 @@ class SceneInfo(Message, frozen=True, kw_only=True):
     scene: str
     floor_size_m: tuple[float, float] = (8.0, 8.0)
     boxes: tuple[SceneBox, ...] = ()
+    start_pose_world: tuple[float, float, float] | None = None
+    """In a world shared with other robots: this robot's start frame — the frame of its pose,
+    map, paths and of these boxes — in the shared world, (x m, y m, yaw rad); ``None`` when
+    the robot is alone in its world."""
 
 
 # --- world model (robot → console) ----------------------------------------------------------

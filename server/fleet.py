@@ -6,9 +6,11 @@ one trail per robot from the :class:`RobotDirectory`'s state listener (tiny: one
 a lock on the Zenoh thread). ``GET /api/fleet`` lists the robots with their pose, trail and —
 in mode 5 — their planned path, for the page's overview map.
 
-Positions are each robot's own odometry frame (``pose_odom``): robots in separate simulated
-worlds all start at the origin, so the overview overlays their frames; it is not one shared
-map.
+Positions are each robot's own odometry frame (``pose_odom``, trail and path alike). Robots in
+separate simulated worlds all start at the origin, so the overview overlays their frames. A
+robot in a shared world (``hexapod demo --shared-world``) says where its frame is in that
+world (``SceneInfo.start_pose_world``), listed as ``start_world``: the page draws it there, so
+the overview is then one map of the shared world.
 """
 
 from __future__ import annotations
@@ -105,6 +107,8 @@ def fleet(parts: PartsDep) -> dict[str, Any]:
         sample = directory.latest(robot_id)
         nav = directory.nav(robot_id)
         pose = sample.state.pose_odom if sample is not None else None
+        scene = directory.scene(robot_id)
+        start = scene.start_pose_world if scene is not None else None
         listed.append(
             {
                 "robot_id": robot_id,
@@ -116,6 +120,11 @@ def fleet(parts: PartsDep) -> dict[str, Any]:
                 "trail_xy_m": trails.trail(robot_id),
                 "path_xy_m": [list(p) for p in nav.path_xy_m] if nav is not None else [],
                 "goal_xy_m": list(nav.goal_xy_m) if nav is not None and nav.goal_xy_m else None,
+                "start_world": None
+                if start is None
+                else {"x_m": start[0], "y_m": start[1], "yaw_rad": start[2]},
             }
         )
-    return {"frame": "odom (each robot's own)", "robots": listed}
+    shared = bool(listed) and all(r["start_world"] is not None for r in listed)
+    frame = "shared world (odom placed by start_world)" if shared else "odom (each robot's own)"
+    return {"frame": frame, "robots": listed}

@@ -469,6 +469,7 @@ const fleet = new FleetOverview({
   card: $("fleet-card"), canvas: $("fleet-map"), list: $("fleet-list"),
   onSelect: (id) => { pinned = true; selectRobot(id); },
 });
+hexapod.fleet = fleet; // tests read fleet.drawn (where the overview draws each robot)
 
 function selectRobot(id) {
   fleet.select(id);

@@ -1,6 +1,8 @@
-// The fleet overview: every robot the console knows on one small map (each robot's odometry
-// frame), its walked trail and planned path, and a list to select a robot. Shown only when
-// the console knows more than one robot. Polls GET /api/fleet.
+// The fleet overview: every robot the console knows on one small map, its walked trail and
+// planned path, and a list to select a robot. Shown only when the console knows more than one
+// robot. Polls GET /api/fleet. Each robot's pose, trail and path are in its own odometry frame;
+// a robot of a shared world has `start_world` (that frame in the world) and is drawn there, so
+// the map is the shared world; robots without it overlay their frames at the origin.
 
 const COLORS = ["#38bdf8", "#f472b6", "#a3e635", "#fbbf24", "#c084fc", "#f87171", "#2dd4bf"];
 const MIN_SPAN_M = 2.0;
@@ -14,6 +16,7 @@ export class FleetOverview {
     this.selected = null;
     this.robots = [];
     this.colors = new Map();
+    this.drawn = {};
   }
 
   color(id) {
@@ -63,6 +66,14 @@ export class FleetOverview {
     });
   }
 
+  // A robot's odometry-frame point in the overview's frame (the shared world if it has one).
+  static placed(r, [x, y]) {
+    const s = r.start_world;
+    if (!s) return [x, y];
+    const c = Math.cos(s.yaw_rad), n = Math.sin(s.yaw_rad);
+    return [s.x_m + c * x - n * y, s.y_m + n * x + c * y];
+  }
+
   draw() {
     const c = this.canvas;
     const w = (c.width = c.clientWidth || 280);
@@ -70,9 +81,17 @@ export class FleetOverview {
     const g = c.getContext("2d");
     g.fillStyle = "#0b1220";
     g.fillRect(0, 0, w, h);
-    const pts = this.robots.flatMap((r) => [
-      ...r.trail_xy_m, ...r.path_xy_m, ...(r.pose_odom ? [[r.pose_odom.x_m, r.pose_odom.y_m]] : []),
-    ]);
+    const placed = this.robots.map((r) => {
+      const at = (p) => FleetOverview.placed(r, p);
+      const pose = r.pose_odom && {
+        xy: at([r.pose_odom.x_m, r.pose_odom.y_m]),
+        yaw: r.pose_odom.yaw_rad + (r.start_world ? r.start_world.yaw_rad : 0),
+      };
+      return { r, trail: r.trail_xy_m.map(at), path: r.path_xy_m.map(at), pose };
+    });
+    // Where each robot is drawn (overview frame, m): for tests and the curious.
+    this.drawn = Object.fromEntries(placed.filter((d) => d.pose).map((d) => [d.r.robot_id, d.pose.xy]));
+    const pts = placed.flatMap((d) => [...d.trail, ...d.path, ...(d.pose ? [d.pose.xy] : [])]);
     if (!pts.length) return;
     const xs = pts.map((p) => p[0]), ys = pts.map((p) => p[1]);
     const cx = (Math.min(...xs) + Math.max(...xs)) / 2, cy = (Math.min(...ys) + Math.max(...ys)) / 2;
@@ -85,13 +104,13 @@ export class FleetOverview {
       points.forEach((p, i) => { const [x, y] = px(p); i ? g.lineTo(x, y) : g.moveTo(x, y); });
       g.stroke();
     };
-    for (const r of this.robots) {
+    for (const { r, trail, path, pose } of placed) {
       const color = this.color(r.robot_id);
-      line(r.trail_xy_m, color, []);
-      line(r.path_xy_m, color, [4, 3]);
-      if (!r.pose_odom) continue;
-      const [x, y] = px([r.pose_odom.x_m, r.pose_odom.y_m]);
-      const yaw = r.pose_odom.yaw_rad;
+      line(trail, color, []);
+      line(path, color, [4, 3]);
+      if (!pose) continue;
+      const [x, y] = px(pose.xy);
+      const yaw = pose.yaw;
       g.setLineDash([]);
       g.fillStyle = r.online ? color : "#475569";
       g.beginPath();

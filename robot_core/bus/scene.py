@@ -3,13 +3,16 @@
 robot-core never imports the simulator. A backend that knows its world exposes it as a
 ``scene`` attribute, or a ``world.scene`` attribute (``sim``'s ``SimHardware.world.scene``),
 shaped like :class:`SceneLike`: a name and boxes with centre, size, yaw and an RGBA colour in
-0..1. A backend without one (a real robot, the fake) publishes no scene.
+0..1. A backend without one (a real robot, the fake) publishes no scene. A robot in a world shared
+with others also has ``start_pose_world`` (x, y, yaw of its start frame in that world).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from typing import Protocol
+
+import msgspec
 
 from robot_core.messages import SceneBox, SceneInfo
 
@@ -69,4 +72,9 @@ def scene_info(hardware: object, robot_id: str) -> SceneInfo | None:
         scene = getattr(getattr(hardware, "world", None), "scene", None)
     if scene is None or not hasattr(scene, "boxes") or not hasattr(scene, "name"):
         return None
-    return scene_message(scene, robot_id)
+    message = scene_message(scene, robot_id)
+    start = getattr(hardware, "start_pose_world", None)
+    if start is not None:  # a robot in a shared world (sim.shared)
+        x_m, y_m, yaw_rad = (float(v) for v in start)
+        message = msgspec.structs.replace(message, start_pose_world=(x_m, y_m, yaw_rad))
+    return message

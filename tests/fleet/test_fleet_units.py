@@ -57,3 +57,31 @@ def test_demo_with_one_robot_is_unchanged() -> None:
     commands = demo_commands(_demo_args())
     assert [name for name, _ in commands] == ["robot-core", "server"]
     assert "--mode" not in commands[0][1] and "--listen" in commands[0][1]
+
+
+def test_demo_with_a_shared_world_runs_one_world_process_for_all_robots() -> None:
+    commands = fleet_commands(_demo_args("--robots", "3", "--shared-world", "--no-camera"))
+    assert [name for name, _ in commands] == ["router", "world", "server"]
+    world = commands[1][1]
+    assert world[world.index("-m") + 1] == "hexapod.shared_world"
+    assert world[world.index("--robot-ids") + 1] == "robot-1,robot-2,robot-3"
+    assert world[world.index("--mode") + 1] == "client"
+    assert "--no-camera" in world
+    # The control: without the flag, one robot-core process per robot.
+    names = [name for name, _ in fleet_commands(_demo_args("--robots", "3"))]
+    assert names.count("world") == 0 and len(names) == 5
+
+
+def test_a_shared_world_needs_the_sim() -> None:
+    with pytest.raises(ValueError, match="--shared-world needs --hardware sim"):
+        fleet_commands(_demo_args("--robots", "2", "--shared-world", "--hardware", "fake"))
+
+
+def test_the_worlds_robot_ids_are_checked() -> None:
+    from hexapod.shared_world import parse_robot_ids
+
+    assert parse_robot_ids("a, b,c") == ["a", "b", "c"]
+    with pytest.raises(ValueError, match="more than once"):
+        parse_robot_ids("a,b,a")
+    with pytest.raises(ValueError, match="non-empty"):
+        parse_robot_ids("a,,b")

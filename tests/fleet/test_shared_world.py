@@ -262,3 +262,10 @@ def test_start_pose_transforms_are_inverse() -> None:
     assert start.to_start(x, y) == pytest.approx((0.3, 0.4))
     assert start.to_world(0.0, 0.0) == pytest.approx((1.0, -2.0))
     assert StartPose(0, 0, math.pi / 2).to_world(1.0, 0.0) == pytest.approx((0.0, 1.0))
+
+
+def test_the_hosts_default_spacing_is_the_sims() -> None:
+    from hexapod.shared_world import DEFAULT_SPACING_M
+    from sim.start_poses import DEFAULT_SPACING_M as SIM_SPACING_M
+
+    assert DEFAULT_SPACING_M == SIM_SPACING_M
