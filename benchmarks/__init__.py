@@ -19,6 +19,7 @@ BENCHMARKS: dict[str, str] = {
     "realtime": "benchmarks.realtime",
     "plan-replay": "benchmarks.plan_replay",
     "fleet": "benchmarks.fleet",
+    "shared-world": "benchmarks.shared_world",
 }
 
 

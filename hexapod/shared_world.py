@@ -180,6 +180,7 @@ def run(args: argparse.Namespace) -> int:
             stop.wait(0.2)
     finally:
         stop.set()
+        world.stop_waiting()
         for robot in robots:
             if robot.thread is not None:
                 robot.thread.join(timeout=JOIN_TIMEOUT_S)
@@ -189,11 +190,22 @@ def run(args: argparse.Namespace) -> int:
                 robot.node.close()
         if session is not None:
             session.close()
-        for robot in robots:
-            robot.core.close()
+        _close_all([robot.core for robot in robots])
         world.close()
         log.info("shared world stopped (%d ticks left a late robot behind)", world.left_behind)
     return 0
+
+
+def _close_all(cores: list[RobotCore]) -> None:
+    """Close the cores side by side (each waits for its worker processes to end), as separate
+    robot-core processes would; the last closes alone, so it stops the resource tracker."""
+    threads = [threading.Thread(target=core.close, name="close") for core in cores[:-1]]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join(timeout=JOIN_TIMEOUT_S)
+    if cores:
+        cores[-1].close()
 
 
 def _node(session: zenoh.Session, robot: HostedRobot) -> RobotNode:

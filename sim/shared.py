@@ -96,6 +96,7 @@ class SharedWorld:
         self._physics_steps = 0
         self.left_behind = 0
         """Ticks stepped without every robot (one timed out at the gate)."""
+        self._stopping = False
 
     # -- robots -----------------------------------------------------------------------------
 
@@ -146,6 +147,13 @@ class SharedWorld:
         )  # fmt: skip
         return robot
 
+    def stop_waiting(self) -> None:
+        """From now on nobody waits at the gate (each step steps the world at once): call it
+        when the control loops are stopping, so a loop that already ended holds no one up."""
+        with self.lock:
+            self._stopping = True
+            self.lock.notify_all()
+
     def _leave(self, robot: SharedSimRobot) -> None:
         with self.lock:
             if robot in self._robots:
@@ -164,7 +172,7 @@ class SharedWorld:
         tick = self._tick
         self._arrived.add(id(robot))
         while self._tick == tick:
-            if all(id(r) in self._arrived for r in self._robots):
+            if self._stopping or all(id(r) in self._arrived for r in self._robots):
                 self._advance([*self._robots])
                 break
             if not self.lock.wait(self.gate_timeout_s) and self._tick == tick:

@@ -466,7 +466,7 @@ async function refreshRobots() {
 
 let pinned = false; // the robot came from ?robot= or from the user's choice
 const fleet = new FleetOverview({
-  card: $("fleet-card"), canvas: $("fleet-map"), list: $("fleet-list"),
+  card: $("fleet-card"), canvas: $("fleet-map"), list: $("fleet-list"), frameLabel: $("fleet-frame"),
   onSelect: (id) => { pinned = true; selectRobot(id); },
 });
 hexapod.fleet = fleet; // tests read fleet.drawn (where the overview draws each robot)

@@ -8,7 +8,8 @@ const COLORS = ["#38bdf8", "#f472b6", "#a3e635", "#fbbf24", "#c084fc", "#f87171"
 const MIN_SPAN_M = 2.0;
 
 export class FleetOverview {
-  constructor({ card, canvas, list, onSelect }) {
+  constructor({ card, canvas, list, onSelect, frameLabel = null }) {
+    this.frameLabel = frameLabel;
     this.card = card;
     this.canvas = canvas;
     this.list = list;
@@ -28,8 +29,11 @@ export class FleetOverview {
     try {
       const response = await fetch("/api/fleet");
       if (!response.ok) return;
-      this.robots = (await response.json()).robots;
+      const body = await response.json();
+      this.robots = body.robots;
+      this.shared = body.robots.length > 0 && body.robots.every((r) => r.start_world);
     } catch { return; /* server offline: the status pill says so */ }
+    if (this.frameLabel) this.frameLabel.textContent = this.shared ? "one shared world" : "odometry frames";
     this.card.hidden = this.robots.length < 2;
     if (this.card.hidden) return; // one robot: nothing to draw, no layout work
     this.renderList();
