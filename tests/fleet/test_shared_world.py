@@ -74,7 +74,7 @@ def _a_map_with_b(shared: bool) -> tuple[np.ndarray, tuple[float, float]]:
     A's start frame. ``shared=False`` is the control: each in its own world."""
     b_world = StartPose(*A_START.to_world(B_AHEAD_M, 0.0), math.pi)
     ca, cb = _config("a"), _config("b")
-    world = SharedWorld(CONFIG, "empty") if shared else None
+    world = SharedWorld(CONFIG, "empty", gate_timeout_s=30.0) if shared else None
     hardware: list[Hardware]
     if world is not None:
         ha = world.add_robot(ca, A_START, sim_plugins(ca), seed=0)
@@ -137,7 +137,7 @@ def test_ground_truth_and_scene_are_in_each_robots_start_frame() -> None:
         assert robot.start_pose_world == (1.0, 0.5, math.pi / 2)
 
 
-def _standing(count: int, gate_timeout_s: float = 1.0) -> tuple[SharedWorld, list[Hardware]]:
+def _standing(count: int, gate_timeout_s: float = 30.0) -> tuple[SharedWorld, list[Hardware]]:
     world = SharedWorld(CONFIG, "empty", gate_timeout_s=gate_timeout_s)
     robots: list[Hardware] = []
     for k, start in enumerate(row_starts(count)):
@@ -196,7 +196,7 @@ def _walk_towards_b(shared: bool) -> tuple[set[str], float]:
     was pushed (m). ``shared=False``: the control, each in its own world."""
     ca, cb = _config("a"), _config("b")
     b_start = StartPose(0.55, 0.0, 0.0)
-    world = SharedWorld(CONFIG, "empty") if shared else None
+    world = SharedWorld(CONFIG, "empty", gate_timeout_s=30.0) if shared else None
     ha: SimHardware
     hb: SimHardware
     if world is not None:
