@@ -125,6 +125,7 @@ def test_select_each_robot_drive_it_and_the_other_does_not_move(demo: Demo) -> N
             assert page.locator("#fleet-card").is_visible()
             # Separate worlds: the overview overlays odometry frames, and says so.
             assert page.locator("#fleet-frame").text_content() == "odometry frames"
+            assert all(demo.fleet()[r]["start_world"] is None for r in ROBOTS)
 
             page.locator("#fleet-list li[data-robot=robot-1]").dispatch_event("click")
             _drive(page, demo, "robot-1", "robot-2")

@@ -15,6 +15,7 @@ from collections.abc import Sequence
 import numpy as np
 import pytest
 
+from robot_core.bus.scene import scene_info
 from robot_core.config import RobotConfig, with_ideal_sensors
 from robot_core.errors import ConfigError, HardwareError
 from robot_core.hardware import Hardware, JointCommand
@@ -135,6 +136,14 @@ def test_ground_truth_and_scene_are_in_each_robots_start_frame() -> None:
         robot.add_box("dropped", (1.0, 0.0, 0.1), (0.2, 0.2, 0.2))
         assert world.world.box("dropped").center_m[:2] == pytest.approx((1.0, 1.5), abs=1e-9)
         assert robot.start_pose_world == (1.0, 0.5, math.pi / 2)
+        # What robot-core publishes for it: the scene in its frame, placed in the world.
+        message = scene_info(robot, "a")
+        assert message is not None and message.start_pose_world == (1.0, 0.5, math.pi / 2)
+        assert {b.name for b in message.boxes} >= {"box_a", "dropped"}
+    # The control: a robot alone in its world says nothing of a shared one.
+    with create_hardware(config, "room", camera=False, fsr=False) as alone:
+        message = scene_info(alone, "a")
+        assert message is not None and message.start_pose_world is None
 
 
 def _standing(count: int, gate_timeout_s: float = 30.0) -> tuple[SharedWorld, list[Hardware]]:
