@@ -184,6 +184,14 @@ class SharedWorld:
         return robot._tick_contacts
 
     def _advance(self, robots: list[SharedSimRobot]) -> None:
+        """One tick of the gate: a control period of physics, contacts for ``robots``, and
+        every robot waiting at the gate goes on."""
+        self._step_physics(robots)
+        self._tick += 1
+        self._arrived.clear()
+        self.lock.notify_all()
+
+    def _step_physics(self, robots: list[SharedSimRobot]) -> None:
         """One control period of physics for the whole world; contacts for ``robots``."""
         forces = {id(r): [0.0] * N_LEGS for r in robots}
         touched: dict[int, set[int]] = {id(r): set() for r in robots}
@@ -195,9 +203,6 @@ class SharedWorld:
                 r._collect_contacts(forces[id(r)], touched[id(r)])
         for r in robots:
             r._tick_contacts = r._contact_result(forces[id(r)], touched[id(r)])
-        self._tick += 1
-        self._arrived.clear()
-        self.lock.notify_all()
 
     # -- lifecycle --------------------------------------------------------------------------
 
@@ -288,8 +293,9 @@ class SharedSimRobot(SimHardware):
         return (self.start.x_m, self.start.y_m, z), self.start.quaternion_xyzw()
 
     def _advance(self, start_s: float | None) -> tuple[FloatArray, tuple[str, ...]]:
-        """A settle period at a reset: the whole world steps (the others hold their joints)."""
-        self._shared._advance([self])
+        """A settle period at a reset: the whole world steps (the others hold their joints);
+        not a tick of the gate (robots waiting there go on waiting for this one)."""
+        self._shared._step_physics([self])
         return self._tick_contacts
 
     # -- Hardware protocol --------------------------------------------------------------------

@@ -194,6 +194,31 @@ def test_a_robot_that_does_not_come_is_left_behind_and_a_closed_one_is_not_waite
             robots[1].step(q)
 
 
+def test_one_robot_respawns_while_the_other_goes_on_stepping() -> None:
+    world, (a, b) = _standing(2)
+    q = JointCommand(0.0, standing_joint_angles(CONFIG))
+    with world:
+        b_stamps: list[float] = []
+
+        def other() -> None:
+            for _ in range(20):
+                b_stamps.append(b.step(q).stamp_s)
+
+        thread = threading.Thread(target=other)
+        thread.start()
+        for _ in range(5):
+            a.step(q)
+        frame = a.reset(standing_joint_angles(CONFIG))
+        assert frame.stamp_s == 0.0  # a's clock restarts; b's does not
+        for _ in range(15):
+            frame = a.step(q)
+        thread.join(timeout=30)
+        assert b_stamps == pytest.approx([CONFIG.gait.period_s * (k + 1) for k in range(20)])
+        assert world.left_behind == 0
+        assert frame.ground_truth is not None
+        assert frame.ground_truth.position_m[:2] == pytest.approx((0.0, 0.0), abs=0.02)
+
+
 def test_a_robot_with_other_rates_is_refused_by_name() -> None:
     other = dataclasses.replace(CONFIG, sim=dataclasses.replace(CONFIG.sim, physics_rate_hz=480.0))
     with SharedWorld(CONFIG, "empty") as world, pytest.raises(ConfigError, match="physics_rate"):
