@@ -31,6 +31,7 @@ from robot_core.kinematics.body import BodyKinematics
 from robot_core.messages import Command, RobotState, SceneInfo
 from server.console import Console, NoAnswer, RobotNotFound
 from server.follow_camera import FOLLOW_STEP_M, follow, framed
+from server.placement import Placement, placement
 from server.validation import BoxRequest, GoalRequest, InvalidRequest, box_command, goal_command
 from server.view3d_world import WorldDrawing, floor_hit, run_in_thread
 
@@ -124,8 +125,11 @@ class _RobotDrawing:
         self.standing_height_m = config.stance.body_height_m
         self.seq: int | None = None
 
-    def update(self, state: RobotState) -> None:
+    def update(self, state: RobotState, placed: Placement | None = None) -> None:
+        """Draw ``state``; ``placed``: its frame in the view's (a robot of a shared world)."""
         position, wxyz = body_pose(state, self.standing_height_m)
+        if placed is not None:
+            position, wxyz = placed.point(position), placed.orientation(wxyz)
         points, colors = leg_segments(self.kinematics, state)
         self.frame.position = position
         self.frame.wxyz = wxyz
@@ -304,6 +308,8 @@ class View3D:
         online = self._directory.online()
         scene_robot = next((r for r in online if self._directory.scene(r) is not None), None)
         self._draw_scene(self._directory.scene(scene_robot) if scene_robot else None)
+        # Robots of one shared world are drawn in the first one's frame (its map and scene).
+        reference = self._start_pose(online[0]) if online else None
         with self._lock:
             for robot_id, drawn in self._robots.items():
                 if robot_id not in online:
@@ -318,8 +324,9 @@ class View3D:
                         self.server, robot_id, self._config
                     )
                 if drawing.seq != sample.state.seq:
+                    placed = placement(reference, self._start_pose(robot_id))
                     with self.server.atomic():
-                        drawing.update(sample.state)
+                        drawing.update(sample.state, placed)
             if online:
                 sample = self._directory.latest(online[0])
                 pose = None
@@ -330,6 +337,10 @@ class View3D:
                 if self.follow and followed is not None and followed.frame.visible:
                     x, y, z = (float(v) for v in followed.frame.position)
                     self._follow_cameras((x, y, z - 0.05))
+
+    def _start_pose(self, robot_id: str) -> tuple[float, float, float] | None:
+        scene = self._directory.scene(robot_id)
+        return scene.start_pose_world if scene is not None else None
 
     def close(self) -> None:
         self._directory.remove_listener(self._on_change)

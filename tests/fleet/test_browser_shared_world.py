@@ -67,6 +67,18 @@ def test_the_api_places_each_robot_in_the_shared_world(demo: Demo) -> None:
     body = httpx.get(f"{demo.url}/api/fleet", timeout=2).json()
     assert body["frame"].startswith("shared world")
 
+    # The 3D view draws robot-2 where it is in robot-1's frame (robot-1: the first online),
+    # though both report their own origin as their pose.
+    def drawn(robot_id: str) -> list[float] | None:
+        reply = httpx.get(f"{demo.url}/api/robots/{robot_id}/view", timeout=2)
+        return reply.json()["position_m"] if reply.status_code == 200 else None
+
+    wait_for(lambda: drawn("robot-1") and drawn("robot-2"), 20.0, "both drawn in the 3D view")
+    one, two = drawn("robot-1"), drawn("robot-2")
+    assert one is not None and two is not None
+    assert two[1] - one[1] == pytest.approx(APART_M, abs=0.05)
+    assert two[0] - one[0] == pytest.approx(0.0, abs=0.05)
+
 
 @pytest.mark.skipif(shutil.which(CHROMIUM) is None, reason="Debian chromium is not installed")
 @pytest.mark.skipif(sys.platform != "linux", reason="Linux only")

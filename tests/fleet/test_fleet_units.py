@@ -85,3 +85,23 @@ def test_the_worlds_robot_ids_are_checked() -> None:
         parse_robot_ids("a,b,a")
     with pytest.raises(ValueError, match="non-empty"):
         parse_robot_ids("a,,b")
+
+
+def test_placement_of_a_robot_of_a_shared_world_in_the_reference_robots_frame() -> None:
+    import math
+
+    from server.placement import Placement, placement
+
+    # Each in its own world: nothing to place (the control).
+    assert placement(None, (0.0, 0.8, 0.0)) is None
+    assert placement((0.0, 0.0, 0.0), None) is None
+    # The reference itself: identity.
+    assert placement((1.0, 2.0, 0.5), (1.0, 2.0, 0.5)) == Placement(0.0, 0.0, 0.0)
+    # Reference at (1, 0) facing +y; the other at (1, 2) facing -x: 2 m ahead, turned +90°.
+    placed = placement((1.0, 0.0, math.pi / 2), (1.0, 2.0, math.pi))
+    assert placed is not None
+    assert (placed.x_m, placed.y_m, placed.yaw_rad) == pytest.approx((2.0, 0.0, math.pi / 2))
+    # A point 1 m ahead of the other robot is then 2 m ahead and 1 m left of the reference.
+    assert placed.point((1.0, 0.0, 0.1)) == pytest.approx((2.0, 1.0, 0.1))
+    w, x, y, z = placed.orientation((1.0, 0.0, 0.0, 0.0))
+    assert (w, x, y, z) == pytest.approx((math.cos(math.pi / 4), 0.0, 0.0, math.sin(math.pi / 4)))
