@@ -149,6 +149,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     robots: list[HostedRobot] = []
     session: zenoh.Session | None = None
+    loop_died = False
     try:
         for k, (config, start) in enumerate(zip(configs, starts, strict=True)):
             seed = None if args.seed is None else args.seed + k
@@ -176,6 +177,7 @@ def run(args: argparse.Namespace) -> int:
         while not stop.is_set():
             if any(r.thread is not None and not r.thread.is_alive() for r in robots):
                 log.error("a robot's control loop ended: stopping the shared world")
+                loop_died = True
                 stop.set()
             stop.wait(0.2)
     finally:
@@ -193,7 +195,7 @@ def run(args: argparse.Namespace) -> int:
         _close_all([robot.core for robot in robots])
         world.close()
         log.info("shared world stopped (%d ticks left a late robot behind)", world.left_behind)
-    return 0
+    return 1 if loop_died else 0
 
 
 def _close_all(cores: list[RobotCore]) -> None:
