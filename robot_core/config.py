@@ -724,7 +724,7 @@ class MapPolicy(StrEnum):
 
 
 @dataclass(frozen=True)
-class RecoveryConfig:
+class RespawnConfig:
     """Recovery by itself (issue 15, sim only): a fallen or stuck robot is respawned.
 
     It reads the simulator's ground truth, like a booth attendant who sees the robot; a real
@@ -800,7 +800,7 @@ class RobotConfig:
     dynamixel: DynamixelConfig = field(default_factory=DynamixelConfig)
     lease: LeaseConfig = field(default_factory=LeaseConfig)
     """The console's control lease (server side)."""
-    recovery: RecoveryConfig = field(default_factory=RecoveryConfig)
+    recovery: RespawnConfig = field(default_factory=RespawnConfig)
     """Respawning a fallen or stuck simulated robot by itself."""
     attract: AttractConfig = field(default_factory=AttractConfig)
     """The console's attract mode (server side)."""

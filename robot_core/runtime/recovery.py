@@ -22,7 +22,7 @@ import math
 from dataclasses import dataclass
 from enum import Enum
 
-from robot_core.config import RecoveryConfig
+from robot_core.config import RespawnConfig
 from robot_core.messages import RobotState
 from robot_core.rotations import tilt_rad
 
@@ -53,7 +53,7 @@ def _angle(a: float) -> float:
 
 
 class RecoveryMonitor:
-    def __init__(self, config: RecoveryConfig, fallen_tilt_rad: float) -> None:
+    def __init__(self, config: RespawnConfig, fallen_tilt_rad: float) -> None:
         self.config = config
         self.fallen_tilt_rad = fallen_tilt_rad
         self.reset()
