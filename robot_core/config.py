@@ -24,6 +24,7 @@ from typing import Any, TypeVar
 from robot_core.control.follower import FollowerConfig
 from robot_core.errors import ConfigError
 from robot_core.estimation.attitude import AttitudeConfig
+from robot_core.localisation.localiser import LocalisationConfig
 from robot_core.mapping.pipeline import PerceptionConfig
 from robot_core.model import LEG_NAMES, N_LEGS
 from robot_core.planning.grid import PlannerConfig
@@ -713,6 +714,8 @@ class RobotConfig:
     attitude: AttitudeConfig = field(default_factory=AttitudeConfig)
     """Robot-core's attitude filter (gyro + accelerometer; robot_core/estimation/attitude.py)."""
     perception: PerceptionConfig = field(default_factory=PerceptionConfig)
+    localisation: LocalisationConfig = field(default_factory=LocalisationConfig)
+    """Scan matching against the map fused with odometry (robot_core/localisation, issue 14)."""
     navigation: NavigationConfig = field(default_factory=NavigationConfig)
     obstacle_check: ObstacleCheckConfig = field(default_factory=ObstacleCheckConfig)
     balance: BalanceConfig = field(default_factory=BalanceConfig)

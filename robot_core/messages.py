@@ -187,6 +187,22 @@ class Pose2D(msgspec.Struct, frozen=True):
     yaw_rad: float
 
 
+class LocalisationState(msgspec.Struct, frozen=True):
+    """How the pose is known (issue 14): ``pose_odom`` of the state is the map pose — dead
+    reckoning carried by the newest scan match; ``odometry`` is the dead reckoning alone."""
+
+    matched: bool
+    """The newest depth frame was matched to the map (else the pose runs on odometry)."""
+    confident: bool
+    """The position is known within ``localisation.fusion.confident_sigma_xy_m``."""
+    confidence: float
+    """1 for a pose known to a centimetre, 0 when lost (from the filter's covariance)."""
+    sigma_xy_m: float
+    status: str
+    """In words: "matched to the map", "too little structure in view: odometry only", …"""
+    odometry: Pose2D
+
+
 class Pose3D(msgspec.Struct, frozen=True):
     x_m: float
     y_m: float
@@ -259,6 +275,8 @@ class RobotState(Message, frozen=True, kw_only=True):
     """Supply voltage measured by the servos (V); None where nothing measures it (sim)."""
     battery_low: bool = False
     """Below ``battery.low_v``: the robot sits down and refuses to walk (``mode_status`` says)."""
+    localisation: LocalisationState | None = None
+    """How ``pose_odom`` is known; None on a robot without a depth camera (odometry only)."""
 
 
 class Event(Message, frozen=True, kw_only=True):

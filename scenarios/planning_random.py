@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as p
 
+from robot_core.config import RobotConfig
 from robot_core.mapping import PLANNING_GRID
 from robot_core.messages import GoalCommand, ModeCommand
 from robot_core.navigation import NavState
@@ -184,7 +185,12 @@ def _truth_xy(core: RobotCore) -> tuple[float, float]:
 
 
 def run_goals(
-    scene: Scene, seed: int, n_goals: int, ideal_sensors: bool, name: str = "planning-random"
+    scene: Scene,
+    seed: int,
+    n_goals: int,
+    ideal_sensors: bool,
+    name: str = "planning-random",
+    config: RobotConfig | None = None,
 ) -> ScenarioResult:
     rng = np.random.default_rng(10_000 + seed)
     boxes = scene.boxes
@@ -192,7 +198,9 @@ def run_goals(
     runs: list[GoalRun] = []
     contacts: set[str] = set()
     rec = Recorder()
-    with simulated_robot(scene, seed, camera=True, ideal_sensors=ideal_sensors) as core:
+    with simulated_robot(
+        scene, seed, config=config, camera=True, ideal_sensors=ideal_sensors
+    ) as core:
         driver = Driver(core, rec)
         core.submit(ModeCommand(mode=5))
         for _ in range(8):

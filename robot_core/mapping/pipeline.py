@@ -55,6 +55,34 @@ class FrameReport:
         return isinstance(self.floor, PlaneFit)
 
 
+@dataclass(frozen=True, eq=False)
+class LevelFrame:
+    """One frame's points (N, 3) and camera centre (3,) in the level frame, and its floor."""
+
+    points: FloatArray
+    origin: FloatArray
+    fit: PlaneFit | NoFloor
+    plane_level: Plane
+
+    def obstacle_xy(self, band: MappingConfig) -> FloatArray:
+        """Level-frame xy (K, 2) of the points in the map's obstacle height band."""
+        with np.errstate(invalid="ignore"):
+            h = self.plane_level.signed_distance(self.points)
+        hit = (h >= band.min_obstacle_height_m) & (h <= band.max_obstacle_height_m)
+        return np.asarray(self.points[hit, :2])
+
+    def rotated(self, yaw_rad: float) -> LevelFrame:
+        """The same frame turned by ``yaw_rad`` about the level frame's z axis."""
+        c, s = math.cos(yaw_rad), math.sin(yaw_rad)
+        R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        return LevelFrame(
+            self.points @ R.T,
+            R @ self.origin,
+            self.fit,
+            self.plane_level.transformed(R, np.zeros(3)),
+        )
+
+
 _EMPTY_STATS = IntegrationStats(0, 0, 0, 0, 0)
 
 
@@ -93,13 +121,21 @@ class DepthMapper:
                 _EMPTY_STATS,
                 skipped="non-finite pose",
             )
+        return self.integrate_level(self.level_frame(depth_m, pose), pose)
+
+    def level_frame(self, depth_m: npt.ArrayLike, pose: BodyPose) -> LevelFrame:
+        """The first half of :meth:`process`: the frame's points in the level frame and its
+        floor (a localiser matches these before they go into the map)."""
         pts, origin = self.points_level(depth_m, pose)
         result = fit_floor(pts, self.floor.prior, self.cfg.floor, self.rng)
-        plane_level = self.floor.update(result)
+        return LevelFrame(pts, origin, result, self.floor.update(result))
+
+    def integrate_level(self, frame: LevelFrame, pose: BodyPose) -> FrameReport:
+        """The second half: integrate the level-frame points at ``pose``'s x, y."""
         shift = np.array([pose.x_m, pose.y_m, 0.0])
-        plane_world = self._floor_world(plane_level, pose)
-        stats = self.map.integrate(pts + shift, origin + shift, plane_world)
-        return FrameReport(result, plane_world, stats)
+        plane_world = self._floor_world(frame.plane_level, pose)
+        stats = self.map.integrate(frame.points + shift, frame.origin + shift, plane_world)
+        return FrameReport(frame.fit, plane_world, stats)
 
     def planning_map(self) -> npt.NDArray[np.uint8]:
         """The 200 × 200 uint8 planning map (``PlanCell`` codes, ``plan[ix, iy]``)."""

@@ -36,6 +36,7 @@ from robot_core.hardware import Hardware, JointCommand, SceneEditor, SensorFrame
 from robot_core.hardware.commands import checked_positions
 from robot_core.hardware.health import TorqueControl
 from robot_core.kinematics import NEUTRAL_POSTURE, BodyKinematics, BodyPosture
+from robot_core.localisation import LocalisationStatus
 from robot_core.mapping import PLANNING_GRID
 from robot_core.messages import (
     MODE_BUTTONS,
@@ -44,9 +45,11 @@ from robot_core.messages import (
     EStopCommand,
     Event,
     GoalCommand,
+    LocalisationState,
     Mode,
     ModeAvailability,
     ModeCommand,
+    Pose2D,
     ResetCommand,
     RobotState,
     SimBoxCommand,
@@ -105,6 +108,7 @@ class RobotCore:
                 body_height_m=config.stance.body_height_m,
                 use_ground_truth=config.map_pose_source == "ground_truth",
                 workers=WorkerMode(config.workers.mapping),
+                localisation=config.localisation,
             )
         self.navigator = Navigator(config.navigation, _plan_port(config))
         self.mission: Mission | None = None
@@ -117,6 +121,9 @@ class RobotCore:
         )
         self.gait: GaitState = initial_state(self.gait_params)
         self.pose = Pose2()
+        """The map pose: odometry carried by the newest scan match (``world.map_pose``)."""
+        self.odom = Pose2()
+        """Dead reckoning alone (feet + gyro, thesis 3.9)."""
         self.teleop: TeleopInput | None = None
         self.deadman_tripped = False
         self.guard = HealthGuard(config.battery)
@@ -148,6 +155,7 @@ class RobotCore:
         self._update_attitude(still=True)
         self._measured_feet = self.kinematics.fk(self.frame.joint_positions_rad, self.posture)
         self.pose = Pose2()
+        self.odom = Pose2()
         self.teleop = None
         self.deadman_tripped = False
         self.modes = ModeMachine(self.modes.behaviours)
@@ -396,9 +404,12 @@ class RobotCore:
             if still and abs(rate) < self.config.attitude.still_rate_rad_s:
                 rate = 0.0
             dyaw = rate * self.config.gait.period_s
-        self.pose = integrate(self.pose, dx, dy, dyaw)
+        self.odom = integrate(self.odom, dx, dy, dyaw)
         if self.world is not None:
-            self.world.integrate(self.frame, self.pose, attitude)
+            self.world.integrate(self.frame, self.odom, attitude)
+            self.pose = self.world.map_pose(self.odom)
+        else:
+            self.pose = self.odom
         self._state = self._publish_state()
         for listener in self.tick_listeners:
             listener(self)
@@ -561,6 +572,20 @@ class RobotCore:
             contacts=self._contacts(),
             fallen_tilt_rad=self.config.safety.fallen_tilt_rad,
             guard=self.guard.verdict,
+            localisation=self._localisation_state(),
+        )
+
+    def _localisation_state(self) -> LocalisationState | None:
+        if self.world is None:
+            return None
+        report = self.world.localisation_report
+        return LocalisationState(
+            matched=report.status is LocalisationStatus.MATCHED,
+            confident=report.confident,
+            confidence=round(report.confidence, 3),
+            sigma_xy_m=round(report.sigma_xy_m, 4),
+            status=report.status.value,
+            odometry=Pose2D(self.odom.x_m, self.odom.y_m, self.odom.yaw_rad),
         )
 
 

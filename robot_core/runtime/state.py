@@ -13,6 +13,7 @@ from robot_core.gait import GaitState, Twist
 from robot_core.hardware import SensorFrame
 from robot_core.messages import (
     ImuState,
+    LocalisationState,
     Mode,
     ModeAvailability,
     Pose2D,
@@ -52,6 +53,7 @@ def build_state(
     contacts: tuple[bool, ...],
     fallen_tilt_rad: float,
     guard: GuardVerdict | None = None,
+    localisation: LocalisationState | None = None,
 ) -> RobotState:
     # The IMU block reports robot-core's estimate; only pose_truth is the simulator's truth.
     roll, pitch, yaw = attitude.rpy_rad
@@ -103,4 +105,5 @@ def build_state(
         faults=guard.faults if guard is not None else (),
         battery_v=guard.battery_v if guard is not None else None,
         battery_low=guard.battery_low if guard is not None else False,
+        localisation=localisation,
     )

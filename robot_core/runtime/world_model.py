@@ -13,6 +13,7 @@ it never stops the loop.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 
@@ -21,6 +22,7 @@ import numpy.typing as npt
 
 from robot_core.estimation import AttitudeEstimate
 from robot_core.hardware import SensorFrame
+from robot_core.localisation import LocalisationConfig, LocalisationReport
 from robot_core.mapping import DepthMapper, PerceptionConfig
 from robot_core.mapping.pipeline import FrameReport
 from robot_core.modes.behaviours import CorridorConfig
@@ -62,14 +64,23 @@ class WorldModel:
         use_ground_truth: bool = False,
         seed: int = 0,
         workers: WorkerMode = WorkerMode.INLINE,
+        localisation: LocalisationConfig | None = None,
     ) -> None:
         self.config = perception or PerceptionConfig()
         self.body_height_m = body_height_m
         self.use_ground_truth = use_ground_truth
         self.workers = workers
+        loc = localisation or LocalisationConfig()
+        # Ground truth needs no correcting: localisation is for the pose robot-core estimates.
+        self.localisation = dataclasses.replace(loc, enabled=loc.enabled and not use_ground_truth)
         self.executor: Executor[FrameJob, MapSnapshot] = make_executor(
             workers,
-            MapperFactory(self.config, seed, compress=workers is not WorkerMode.INLINE),
+            MapperFactory(
+                self.config,
+                seed,
+                compress=workers is not WorkerMode.INLINE,
+                localisation=self.localisation,
+            ),
             "world-model",
         )
         self.version = 0
@@ -102,6 +113,16 @@ class WorldModel:
     @property
     def last_depth(self) -> npt.NDArray[np.float32] | None:
         return self.snapshot.depth_m
+
+    @property
+    def localisation_report(self) -> LocalisationReport:
+        """How the newest frame was placed (its correction ``T_map_odom``, confidence)."""
+        return self.snapshot.localisation
+
+    def map_pose(self, odom: Pose2) -> Pose2:
+        """The map pose of the current odometry pose: the newest frame's correction applied
+        (a frame older than the tick is fine: the correction, not the pose, is carried)."""
+        return self.snapshot.localisation.map_pose(odom)
 
     def reset(self) -> None:
         self.epoch += 1

@@ -14,11 +14,17 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
 
+from robot_core.localisation import (
+    LocalisationConfig,
+    LocalisationReport,
+    LocalisingMapper,
+    off_report,
+)
 from robot_core.mapping import OCCUPANCY_GRID, DepthMapper, PerceptionConfig
 from robot_core.mapping.pipeline import FrameReport
 from robot_core.messages import ArrayBlob
@@ -64,6 +70,8 @@ class MapSnapshot:
     """The two maps zlib-compressed for the bus, when the worker was asked to (a worker
     beside the tick compresses them so that publishing a ``MapUpdate`` costs the loop nothing;
     inline, the publisher compresses on demand instead)."""
+    localisation: LocalisationReport = field(default_factory=off_report)
+    """How this frame was placed: the correction ``T_map_odom`` after it, its confidence."""
 
     def __setstate__(self, state: dict[str, object]) -> None:
         # Unpickled in the parent (process worker): the arrays come back writeable; freeze them.
@@ -94,9 +102,14 @@ class MapperCore:
     """Holds the depth mapper; ``handle`` integrates one frame and snapshots the result."""
 
     def __init__(
-        self, perception: PerceptionConfig | None = None, seed: int = 0, compress: bool = False
+        self,
+        perception: PerceptionConfig | None = None,
+        seed: int = 0,
+        compress: bool = False,
+        localisation: LocalisationConfig | None = None,
     ) -> None:
         self.mapper = DepthMapper(perception or PerceptionConfig(), seed=seed)
+        self.localiser = LocalisingMapper(self.mapper, localisation or LocalisationConfig())
         self.compress = compress
         self.epoch = 0
         self.frames = 0
@@ -104,7 +117,7 @@ class MapperCore:
         self.last: MapSnapshot = empty_snapshot(self.mapper, 0)
 
     def reset(self, epoch: int) -> None:
-        self.mapper.reset()
+        self.localiser.reset()
         self.epoch = epoch
         self.frames = 0
         self.bad_frames = 0
@@ -116,7 +129,7 @@ class MapperCore:
             self.reset(job.epoch)
         self.frames += 1
         try:
-            report = self.mapper.process(job.depth_m, job.pose)
+            report = self.localiser.process(job.depth_m, job.pose)
         except ValueError as exc:
             self.bad_frames += 1
             log.warning("depth frame skipped: %s", exc)
@@ -135,6 +148,7 @@ class MapperCore:
                 compute_s=time.perf_counter() - started,
                 occupancy_blob=last.occupancy_blob,
                 planning_blob=last.planning_blob,
+                localisation=last.localisation,
             )
             return self.last
         if report.skipped:
@@ -159,6 +173,7 @@ class MapperCore:
             if self.compress
             else None,
             planning_blob=ArrayBlob.from_array(planning, compress=True) if self.compress else None,
+            localisation=self.localiser.last,
         )
         return self.last
 
@@ -170,9 +185,10 @@ class MapperFactory:
     perception: PerceptionConfig
     seed: int = 0
     compress: bool = False
+    localisation: LocalisationConfig | None = None
 
     def __call__(self) -> MapperCore:
-        return MapperCore(self.perception, self.seed, self.compress)
+        return MapperCore(self.perception, self.seed, self.compress, self.localisation)
 
 
 __all__ = ["FrameJob", "MapSnapshot", "MapperCore", "MapperFactory", "empty_snapshot"]

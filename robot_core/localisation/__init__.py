@@ -1,0 +1,50 @@
+"""Localisation against the map (issue 14): scan matching fused with odometry and the gyro.
+
+:mod:`~robot_core.localisation.matcher` matches one frame's obstacle points to the occupancy
+map (a correlative search with a covariance), :mod:`~robot_core.localisation.fusion` fuses
+the match with odometry (a Kalman filter on ``T_map_odom``), and
+:mod:`~robot_core.localisation.localiser` runs both on each depth frame before the frame is
+integrated into the map on the corrected pose (in the perception worker).
+"""
+
+from robot_core.localisation.fusion import FusionConfig, PoseFilter, Update, compose, inverse
+from robot_core.localisation.localiser import (
+    LocalisationConfig,
+    LocalisationReport,
+    LocalisationStatus,
+    LocalisingMapper,
+    off_report,
+)
+from robot_core.localisation.matcher import (
+    LikelihoodField,
+    MatcherConfig,
+    MatchResult,
+    NoMatch,
+    NoMatchReason,
+    likelihood_field,
+    match_scan,
+    scan_radius_m,
+    thin_points,
+)
+
+__all__ = [
+    "FusionConfig",
+    "LikelihoodField",
+    "LocalisationConfig",
+    "LocalisationReport",
+    "LocalisationStatus",
+    "LocalisingMapper",
+    "MatchResult",
+    "MatcherConfig",
+    "NoMatch",
+    "NoMatchReason",
+    "PoseFilter",
+    "Update",
+    "compose",
+    "inverse",
+    "likelihood_field",
+    "match_scan",
+    "off_report",
+    "scan_radius_m",
+    "thin_points",
+]

@@ -1,0 +1,188 @@
+"""Depth frame + odometry → corrected map pose, and the map built on it.
+
+:class:`LocalisingMapper` wraps the pure :class:`~robot_core.mapping.DepthMapper`: each frame's
+points are put in the level frame at the predicted map pose (odometry carried by the last
+correction), its obstacle points are matched to the map built so far
+(:mod:`robot_core.localisation.matcher`), the match is fused with the prediction
+(:mod:`robot_core.localisation.fusion`), and only then is the frame integrated — on the
+corrected pose. A frame with too little structure (open floor, the first frames of an empty
+map) leaves the pose on odometry and says so in its :class:`LocalisationReport`.
+
+It runs where the depth mapper runs (the perception worker), never in the 40 Hz tick.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+import numpy.typing as npt
+
+from robot_core.localisation.fusion import FusionConfig, PoseFilter, Update, compose
+from robot_core.localisation.matcher import (
+    MatcherConfig,
+    MatchResult,
+    NoMatch,
+    NoMatchReason,
+    likelihood_field,
+    match_scan,
+    scan_radius_m,
+    thin_points,
+)
+from robot_core.mapping import DepthMapper, FrameReport
+from robot_core.odometry import Pose2
+from robot_core.perception import BodyPose
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class LocalisationConfig:
+    """Localisation against the map (issue 14): on by default; off builds the map on odometry."""
+
+    enabled: bool = True
+    matcher: MatcherConfig = field(default_factory=MatcherConfig)
+    fusion: FusionConfig = field(default_factory=FusionConfig)
+
+
+class LocalisationStatus(Enum):
+    """The pose source of the newest frame, for the state and the console."""
+
+    OFF = "localisation off: odometry only"
+    MATCHED = "matched to the map"
+    NO_STRUCTURE = "too little structure in view: odometry only"
+    NO_MAP = "too little map yet: odometry only"
+    POOR_FIT = "scan does not fit the map: odometry only"
+    REFUSED = "match refused (too far from odometry): odometry only"
+
+
+@dataclass(frozen=True)
+class LocalisationReport:
+    """What localisation did with one frame; ``correction`` is ``T_map_odom`` after it."""
+
+    status: LocalisationStatus
+    correction: Pose2
+    sigma_xy_m: float
+    sigma_yaw_rad: float
+    confidence: float
+    confident: bool
+    points: int
+    inlier_ratio: float = 0.0
+    match_s: float = 0.0
+    """Wall time of the match (field + search + fusion) for this frame."""
+
+    def map_pose(self, odom: Pose2) -> Pose2:
+        """The map pose of an odometry pose (this frame's correction applied to it)."""
+        return compose(self.correction, odom)
+
+
+def off_report() -> LocalisationReport:
+    return LocalisationReport(LocalisationStatus.OFF, Pose2(), 0.0, 0.0, 0.0, False, 0)
+
+
+_NO_MATCH_STATUS = {
+    NoMatchReason.FEW_POINTS: LocalisationStatus.NO_STRUCTURE,
+    NoMatchReason.FEW_MAP_CELLS: LocalisationStatus.NO_MAP,
+    NoMatchReason.POOR_FIT: LocalisationStatus.POOR_FIT,
+}
+
+
+class LocalisingMapper:
+    """A :class:`DepthMapper` whose frames are placed on the matched pose."""
+
+    def __init__(self, mapper: DepthMapper, cfg: LocalisationConfig | None = None) -> None:
+        self.mapper = mapper
+        self.cfg = cfg if cfg is not None else LocalisationConfig()
+        self.filter = PoseFilter(self.cfg.fusion)
+        self.last: LocalisationReport = off_report()
+
+    def reset(self) -> None:
+        self.mapper.reset()
+        self.filter.reset()
+        self.last = off_report()
+
+    def process(self, depth_m: npt.ArrayLike, odom: BodyPose) -> FrameReport:
+        """Integrate one frame taken at the odometry pose ``odom`` (its x, y, yaw; roll,
+        pitch and height as measured) on the corrected pose; :attr:`last` says how."""
+        if not self.cfg.enabled:
+            self.last = off_report()
+            return self.mapper.process(depth_m, odom)
+        started = time.perf_counter()
+        odom2 = Pose2(odom.x_m, odom.y_m, odom.yaw_rad)
+        if not all(math.isfinite(v) for v in (odom.x_m, odom.y_m, odom.yaw_rad)):
+            return self.mapper.process(depth_m, odom)  # the mapper refuses and says why
+        pred = self.filter.predict(odom2)
+        pose = BodyPose(pred.x_m, pred.y_m, pred.yaw_rad, odom.z_m, odom.roll_rad, odom.pitch_rad)
+        level = self.mapper.level_frame(depth_m, pose)
+        cfg = self.cfg.matcher
+        grid = self.mapper.map.grid
+        obstacles = level.obstacle_xy(self.mapper.cfg.mapping)
+        scan_world = thin_points(obstacles + np.array([pred.x_m, pred.y_m]), grid, cfg.max_points)
+        scan_body = _to_body(scan_world - np.array([pred.x_m, pred.y_m]), pred.yaw_rad)
+        match: MatchResult | NoMatch
+        if scan_body.shape[0] < cfg.min_points:
+            match = NoMatch(NoMatchReason.FEW_POINTS, int(scan_body.shape[0]))
+        else:
+            field_ = likelihood_field(
+                self.mapper.map.occupied(),
+                grid,
+                cfg,
+                (pred.x_m, pred.y_m),
+                scan_radius_m(scan_body, cfg),
+            )
+            match = match_scan(field_, scan_body, pred, cfg)
+        outcome = self.filter.update(odom2, match)
+        fused = self.filter.map_pose(odom2)
+        turn = math.remainder(fused.yaw_rad - pred.yaw_rad, 2 * math.pi)
+        placed = level.rotated(turn) if turn != 0.0 else level
+        report = self.mapper.integrate_level(
+            placed,
+            BodyPose(fused.x_m, fused.y_m, fused.yaw_rad, odom.z_m, odom.roll_rad, odom.pitch_rad),
+        )
+        self.last = self._report(match, outcome, time.perf_counter() - started)
+        return report
+
+    def _report(
+        self, match: MatchResult | NoMatch, outcome: Update, match_s: float
+    ) -> LocalisationReport:
+        if isinstance(match, NoMatch):
+            status = _NO_MATCH_STATUS[match.reason]
+            inliers = 0.0
+        else:
+            status = (
+                LocalisationStatus.MATCHED
+                if outcome is Update.MATCHED
+                else LocalisationStatus.REFUSED
+            )
+            inliers = match.inlier_ratio
+        f = self.filter
+        sigma = f.sigma_xy_m
+        return LocalisationReport(
+            status=status,
+            correction=f.correction,
+            sigma_xy_m=sigma,
+            sigma_yaw_rad=f.sigma_yaw_rad,
+            confidence=f.confidence,
+            confident=sigma <= f.cfg.confident_sigma_xy_m,
+            points=match.points,
+            inlier_ratio=inliers,
+            match_s=match_s,
+        )
+
+
+def _to_body(points_level_xy: FloatArray, yaw_rad: float) -> FloatArray:
+    """Level-frame xy → body-frame xy (undo the yaw)."""
+    c, s = math.cos(yaw_rad), math.sin(yaw_rad)
+    return np.asarray(points_level_xy @ np.array([[c, -s], [s, c]]))
+
+
+__all__ = [
+    "LocalisationConfig",
+    "LocalisationReport",
+    "LocalisationStatus",
+    "LocalisingMapper",
+    "off_report",
+]

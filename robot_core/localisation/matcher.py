@@ -1,0 +1,289 @@
+"""Correlative scan matching of one frame's obstacle points against the occupancy map.
+
+The map's occupied cells become a *likelihood field* (Thrun's beam-end model): each cell holds
+``log(ε + (1 − ε) exp(−d² / 2σ²))`` with ``d`` its distance to the nearest occupied cell. A
+scan's score at a candidate pose is the sum of the field under its points. The search is
+Olson's correlative matcher (ICRA 2009) over a small window around the odometry prediction:
+every yaw step × every whole-cell shift, then a finer search (bilinear field) around the best.
+The covariance comes from the scores of the whole window (each candidate weighted by its
+likelihood), so a scan of one straight wall is certain across the wall and uncertain along
+it — the fusion then keeps odometry along the wall.
+
+Pure: plain arrays in, a typed :class:`MatchResult` (or :class:`NoMatch` with its reason) out.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import Enum
+
+import cv2
+import numpy as np
+import numpy.typing as npt
+
+from robot_core.errors import ConfigError
+from robot_core.mapping.grid import GridSpec
+from robot_core.odometry import Pose2
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class MatcherConfig:
+    """Search window, steps and the likelihood model of the correlative matcher."""
+
+    window_xy_m: float = 0.20
+    """Half width of the translation window around the prediction (m)."""
+    window_yaw_rad: float = math.radians(5.0)
+    """Half width of the yaw window (rad)."""
+    yaw_step_rad: float = math.radians(1.0)
+    """Coarse yaw step; the translation's coarse step is one map cell."""
+    fine_steps: int = 2
+    """The fine search tries ``2 · fine_steps + 1`` values per axis at a quarter coarse step."""
+    sigma_m: float = 0.05
+    """Standard deviation of the likelihood field (a point's distance to an occupied cell)."""
+    outlier_weight: float = 0.1
+    """ε: the likelihood floor of a point far from every occupied cell (a new obstacle)."""
+    max_points: int = 300
+    """Points kept per frame (one per map cell, then evenly thinned)."""
+    min_points: int = 40
+    """Fewer obstacle points than this: too little structure to match."""
+    min_map_cells: int = 40
+    """Fewer occupied map cells within reach of the scan: too little map to match against."""
+    effective_points: float = 25.0
+    """How many of a scan's points count as independent for the covariance (neighbouring
+    points of one wall are correlated; using all of them would make the match overconfident)."""
+    min_inlier_ratio: float = 0.35
+    """A best match with fewer points within 2σ of an occupied cell is refused."""
+
+    def __post_init__(self) -> None:
+        if self.window_xy_m <= 0 or self.window_yaw_rad < 0 or self.yaw_step_rad <= 0:
+            raise ConfigError("localisation.matcher: windows and yaw step must be positive")
+        if self.fine_steps < 0 or self.sigma_m <= 0 or not 0 < self.outlier_weight < 1:
+            raise ConfigError(
+                "localisation.matcher: need fine_steps >= 0, sigma_m > 0, 0 < outlier_weight < 1"
+            )
+        if not 0 < self.min_points <= self.max_points or self.min_map_cells < 1:
+            raise ConfigError("localisation.matcher: need 0 < min_points <= max_points")
+        if self.effective_points <= 0 or not 0 <= self.min_inlier_ratio <= 1:
+            raise ConfigError("localisation.matcher: bad effective_points or min_inlier_ratio")
+
+
+class NoMatchReason(Enum):
+    """Why a frame was not matched (the pose then stays on odometry)."""
+
+    FEW_POINTS = "too little structure in view"
+    FEW_MAP_CELLS = "too little map near the robot yet"
+    POOR_FIT = "the scan does not fit the map"
+
+
+@dataclass(frozen=True)
+class NoMatch:
+    reason: NoMatchReason
+    points: int
+
+
+@dataclass(frozen=True, eq=False)
+class MatchResult:
+    """The best pose of the scan in the map, its covariance (x, y, yaw) and its fit."""
+
+    pose: Pose2
+    covariance: FloatArray
+    points: int
+    inlier_ratio: float
+    """Share of the points within 2σ of an occupied cell at the best pose."""
+
+
+@dataclass(frozen=True, eq=False)
+class LikelihoodField:
+    """The field on a square crop of the map: ``log_likelihood[i, j]`` is map cell
+    ``(i0 + i, j0 + j)``; ``distance_m`` is the plain distance to the nearest occupied cell."""
+
+    resolution_m: float
+    min_xy_m: tuple[float, float]
+    """World coordinates of the crop's lower corner."""
+    log_likelihood: npt.NDArray[np.float32]
+    distance_m: npt.NDArray[np.float32]
+    occupied_cells: int
+    """Occupied cells inside the crop."""
+
+    def to_cells(self, xy_m: FloatArray) -> FloatArray:
+        """Continuous crop cell coordinates of world points (..., 2)."""
+        return np.asarray((xy_m - np.asarray(self.min_xy_m)) * (1.0 / self.resolution_m))
+
+
+def likelihood_field(
+    occupied: npt.NDArray[np.bool_],
+    grid: GridSpec,
+    cfg: MatcherConfig,
+    centre_xy_m: tuple[float, float] = (0.0, 0.0),
+    radius_m: float | None = None,
+) -> LikelihoodField:
+    """The field of an occupancy grid's occupied mask (``occupied[ix, iy]``) on the square of
+    half width ``radius_m`` around ``centre_xy_m`` (the whole grid when None). Cells of the
+    square outside the grid count as free."""
+    n = grid.size_cells
+    res = grid.resolution_m
+    if radius_m is None:
+        i0 = j0 = 0
+        size = n
+    else:
+        (c,), _ = grid.world_to_cell([centre_xy_m])
+        r = math.ceil(radius_m / res) + 2
+        i0, j0, size = int(c[0]) - r, int(c[1]) - r, 2 * r + 1
+    crop = np.zeros((size, size), dtype=bool)
+    a0, a1 = max(i0, 0), min(i0 + size, n)
+    b0, b1 = max(j0, 0), min(j0 + size, n)
+    if a0 < a1 and b0 < b1:
+        crop[a0 - i0 : a1 - i0, b0 - j0 : b1 - j0] = occupied[a0:a1, b0:b1]
+    count = int(crop.sum())
+    if count == 0:
+        dist = np.full(crop.shape, np.inf, dtype=np.float32)
+    else:
+        free = np.ascontiguousarray((~crop).astype(np.uint8))
+        dist = cv2.distanceTransform(free, cv2.DIST_L2, cv2.DIST_MASK_5) * np.float32(res)
+    eps = np.float32(cfg.outlier_weight)
+    inv_two_var = np.float32(1.0 / (2.0 * cfg.sigma_m**2))
+    with np.errstate(over="ignore"):
+        like = np.exp(-np.square(dist) * inv_two_var)
+    log_like = np.log(eps + (np.float32(1.0) - eps) * like).astype(np.float32)
+    corner = (grid.min_m + i0 * res, grid.min_m + j0 * res)
+    return LikelihoodField(res, corner, log_like, dist.astype(np.float32), count)
+
+
+def thin_points(points_xy: FloatArray, grid: GridSpec, max_points: int) -> FloatArray:
+    """One point per map cell (the first), then evenly thinned to at most ``max_points``."""
+    pts = np.asarray(points_xy, dtype=np.float64).reshape(-1, 2)
+    pts = pts[np.isfinite(pts).all(axis=1)]
+    if pts.shape[0] == 0:
+        return pts
+    keys = np.floor(pts / grid.resolution_m).astype(np.int64)
+    _, first = np.unique(keys[:, 0] * 1_000_003 + keys[:, 1], return_index=True)
+    pts = pts[np.sort(first)]
+    if pts.shape[0] > max_points:
+        pts = pts[np.linspace(0, pts.shape[0] - 1, max_points).astype(np.intp)]
+    return pts
+
+
+def _rotate(points: FloatArray, yaw: float) -> FloatArray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.asarray(points @ np.array([[c, s], [-s, c]]))
+
+
+def _bilinear(values: npt.NDArray[np.float32], cells: FloatArray) -> FloatArray:
+    """``values`` sampled at continuous cell coordinates (..., 2) (centres at i + 0.5)."""
+    n0, n1 = values.shape
+    u = cells[..., 0] - 0.5
+    v = cells[..., 1] - 0.5
+    i = np.clip(np.floor(u).astype(np.intp), 0, n0 - 2)
+    j = np.clip(np.floor(v).astype(np.intp), 0, n1 - 2)
+    fu = np.clip(u - i, 0.0, 1.0)
+    fv = np.clip(v - j, 0.0, 1.0)
+    a = values[i, j]
+    b = values[i + 1, j]
+    c = values[i, j + 1]
+    d = values[i + 1, j + 1]
+    return np.asarray((a * (1 - fu) + b * fu) * (1 - fv) + (c * (1 - fu) + d * fu) * fv)
+
+
+def scan_radius_m(points_body_xy: FloatArray, cfg: MatcherConfig) -> float:
+    """The half width of the field crop a scan needs: its reach plus the search window."""
+    pts = np.asarray(points_body_xy, dtype=np.float64).reshape(-1, 2)
+    reach = float(np.max(np.linalg.norm(pts, axis=1))) if pts.shape[0] else 0.0
+    return reach + cfg.window_xy_m + 2.0 * cfg.sigma_m
+
+
+def match_scan(
+    field: LikelihoodField, points_body_xy: FloatArray, prior: Pose2, cfg: MatcherConfig
+) -> MatchResult | NoMatch:
+    """The pose near ``prior`` that puts the scan's points (body frame, level, metres) on the
+    map's occupied cells best. ``field`` must cover the scan around ``prior``
+    (:func:`likelihood_field` with :func:`scan_radius_m`)."""
+    pts = np.asarray(points_body_xy, dtype=np.float64).reshape(-1, 2)
+    if pts.shape[0] < cfg.min_points:
+        return NoMatch(NoMatchReason.FEW_POINTS, int(pts.shape[0]))
+    if field.occupied_cells < cfg.min_map_cells:
+        return NoMatch(NoMatchReason.FEW_MAP_CELLS, int(pts.shape[0]))
+    res = field.resolution_m
+    lf = field.log_likelihood
+    size = lf.shape[0]
+    # --- coarse: every yaw step × every whole-cell shift (nearest-cell lookups) -------------
+    k = max(1, round(cfg.window_xy_m / res))
+    offsets = np.arange(-k, k + 1)
+    m = max(0, round(cfg.window_yaw_rad / cfg.yaw_step_rad))
+    yaws = prior.yaw_rad + cfg.yaw_step_rad * np.arange(-m, m + 1)
+    gx, gy = np.meshgrid(offsets, offsets, indexing="ij")
+    ox, oy = gx.ravel(), gy.ravel()
+    origin = np.array([prior.x_m, prior.y_m])
+    c, s = np.cos(yaws), np.sin(yaws)
+    rotated = np.stack(
+        [
+            c[:, None] * pts[None, :, 0] - s[:, None] * pts[None, :, 1],
+            s[:, None] * pts[None, :, 0] + c[:, None] * pts[None, :, 1],
+        ],
+        axis=-1,
+    )  # (yaws, N, 2)
+    base = np.floor(field.to_cells(rotated + origin)).astype(np.intp)
+    # Points beyond the crop (none when it was made for this scan) read its edge.
+    np.clip(base, k, size - 1 - k, out=base)
+    index = (base[..., 0] * size + base[..., 1])[:, None, :] + (ox * size + oy)[None, :, None]
+    scores = lf.ravel()[index].sum(axis=2)  # (yaws, shifts)
+    best_a, best_o = np.unravel_index(int(np.argmax(scores)), scores.shape)
+    # --- covariance of the window's likelihood (Olson, eq. 15–17) ---------------------------
+    temperature = pts.shape[0] / cfg.effective_points
+    w = np.exp((scores - scores.max()) / temperature).ravel()
+    w /= w.sum()
+    cand = np.stack(
+        [
+            np.broadcast_to(prior.x_m + ox[None, :] * res, scores.shape).ravel(),
+            np.broadcast_to(prior.y_m + oy[None, :] * res, scores.shape).ravel(),
+            np.broadcast_to(yaws[:, None], scores.shape).ravel(),
+        ],
+        axis=1,
+    )
+    mean = w @ cand
+    centred = cand - mean
+    cov = (centred * w[:, None]).T @ centred
+    # The search's own resolution is a floor of what it can know (uniform over a step).
+    cov += np.diag([res**2 / 12.0, res**2 / 12.0, cfg.yaw_step_rad**2 / 12.0])
+    # --- fine: a quarter step around the best, bilinear field -------------------------------
+    bx = prior.x_m + float(ox[best_o]) * res
+    by = prior.y_m + float(oy[best_o]) * res
+    byaw = float(yaws[best_a])
+    steps = np.arange(-cfg.fine_steps, cfg.fine_steps + 1) / 4.0
+    fine_yaws = byaw + steps * cfg.yaw_step_rad
+    c, s = np.cos(fine_yaws), np.sin(fine_yaws)
+    rotated = np.stack(
+        [
+            c[:, None] * pts[None, :, 0] - s[:, None] * pts[None, :, 1],
+            s[:, None] * pts[None, :, 0] + c[:, None] * pts[None, :, 1],
+        ],
+        axis=-1,
+    )  # (yaws, N, 2)
+    fx, fy = np.meshgrid(bx + steps * res, by + steps * res, indexing="ij")
+    shifts = np.stack([fx.ravel(), fy.ravel()], axis=1)  # (shifts, 2)
+    cells = field.to_cells(rotated[:, None, :, :] + shifts[None, :, None, :])
+    fine = _bilinear(lf, cells).sum(axis=2)  # (yaws, shifts)
+    ia, io = np.unravel_index(int(np.argmax(fine)), fine.shape)
+    x, y, yaw = float(shifts[io, 0]), float(shifts[io, 1]), float(fine_yaws[ia])
+    world = _rotate(pts, yaw) + np.array([x, y])
+    dist = _bilinear(field.distance_m, field.to_cells(world))
+    inliers = float(np.mean(dist <= 2.0 * cfg.sigma_m))
+    if inliers < cfg.min_inlier_ratio:
+        return NoMatch(NoMatchReason.POOR_FIT, int(pts.shape[0]))
+    yaw = math.atan2(math.sin(yaw), math.cos(yaw))
+    return MatchResult(Pose2(x, y, yaw), cov, int(pts.shape[0]), inliers)
+
+
+__all__ = [
+    "LikelihoodField",
+    "MatchResult",
+    "MatcherConfig",
+    "NoMatch",
+    "NoMatchReason",
+    "likelihood_field",
+    "match_scan",
+    "scan_radius_m",
+    "thin_points",
+]

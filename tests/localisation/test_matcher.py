@@ -1,0 +1,136 @@
+"""The correlative matcher on a synthetic map: finds a shifted, turned scan; says when it cannot."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from robot_core.localisation import (
+    MatcherConfig,
+    MatchResult,
+    NoMatch,
+    NoMatchReason,
+    likelihood_field,
+    match_scan,
+    scan_radius_m,
+    thin_points,
+)
+from robot_core.mapping import OCCUPANCY_GRID as GRID
+from robot_core.odometry import Pose2
+
+CFG = MatcherConfig()
+
+
+def _wall(a: tuple[float, float], b: tuple[float, float], step: float = 0.02) -> np.ndarray:
+    n = max(2, int(math.dist(a, b) / step))
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    return np.asarray(a) * (1 - t) + np.asarray(b) * t
+
+
+def _room() -> np.ndarray:
+    """A 4 m × 3 m room with a box in it (world xy of its outline)."""
+    return np.concatenate(
+        [
+            _wall((-2.0, -1.5), (2.0, -1.5)),
+            _wall((2.0, -1.5), (2.0, 1.5)),
+            _wall((2.0, 1.5), (-2.0, 1.5)),
+            _wall((-2.0, 1.5), (-2.0, -1.5)),
+            _wall((1.0, 0.6), (1.3, 0.6)),
+            _wall((1.3, 0.6), (1.3, 0.9)),
+        ]
+    )
+
+
+def _occupied(points: np.ndarray) -> np.ndarray:
+    occ = np.zeros(GRID.shape, dtype=bool)
+    cells, inside = GRID.world_to_cell(points)
+    occ[cells[inside, 0], cells[inside, 1]] = True
+    return occ
+
+
+def _scan(points: np.ndarray, pose: Pose2, seed: int = 0, fov_rad: float = 1.0) -> np.ndarray:
+    """Body-frame points of ``points`` a camera at ``pose`` sees (0.8–3.5 m, ±fov/2)."""
+    rel = points - np.array([pose.x_m, pose.y_m])
+    c, s = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
+    body = rel @ np.array([[c, -s], [s, c]])
+    r = np.linalg.norm(body, axis=1)
+    keep = (r > 0.8) & (r < 3.5) & (np.abs(np.arctan2(body[:, 1], body[:, 0])) < fov_rad / 2)
+    rng = np.random.default_rng(seed)
+    return thin_points(body[keep] + rng.normal(0.0, 0.01, (int(keep.sum()), 2)), GRID, 300)
+
+
+def _match(occ: np.ndarray, scan: np.ndarray, prior: Pose2, cfg: MatcherConfig = CFG):
+    field = likelihood_field(occ, GRID, cfg, (prior.x_m, prior.y_m), scan_radius_m(scan, cfg))
+    return match_scan(field, scan, prior, cfg)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_finds_the_true_pose_from_an_offset_prediction(seed: int) -> None:
+    rng = np.random.default_rng(100 + seed)
+    truth = Pose2(float(rng.uniform(-0.5, 0.5)), float(rng.uniform(-0.5, 0.5)), 0.3)
+    scan = _scan(_room(), truth, seed, fov_rad=1.6)  # a corner in view: x, y and yaw known
+    prior = Pose2(truth.x_m + 0.12, truth.y_m - 0.09, truth.yaw_rad + math.radians(3.5))
+    result = _match(_occupied(_room()), scan, prior)
+    assert isinstance(result, MatchResult)
+    # Within half a map cell's diagonal (the map knows a wall only to its 5 cm cell) + noise.
+    assert math.hypot(result.pose.x_m - truth.x_m, result.pose.y_m - truth.y_m) < 0.045
+    assert abs(result.pose.yaw_rad - truth.yaw_rad) < math.radians(1.0)
+    assert result.inlier_ratio > 0.8
+    # Control: the prediction itself is 15 cm off, which the match removed.
+    assert math.hypot(prior.x_m - truth.x_m, prior.y_m - truth.y_m) > 0.14
+
+
+def test_control_a_window_too_small_cannot_recover_the_offset() -> None:
+    truth = Pose2(0.0, 0.0, 0.3)
+    scan = _scan(_room(), truth, fov_rad=1.6)
+    prior = Pose2(0.15, -0.12, 0.3)
+    tiny = MatcherConfig(window_xy_m=0.05, window_yaw_rad=0.0, min_inlier_ratio=0.0)
+    result = _match(_occupied(_room()), scan, prior, tiny)
+    assert isinstance(result, MatchResult)
+    assert math.hypot(result.pose.x_m - truth.x_m, result.pose.y_m - truth.y_m) > 0.08
+
+
+def test_one_wall_is_certain_across_it_and_uncertain_along_it() -> None:
+    wall = _wall((2.0, -3.0), (2.0, 3.0))
+    truth = Pose2(0.0, 0.0, 0.0)
+    result = _match(_occupied(wall), _scan(wall, truth), Pose2(0.05, 0.05, 0.0))
+    assert isinstance(result, MatchResult)
+    sx, sy = math.sqrt(result.covariance[0, 0]), math.sqrt(result.covariance[1, 1])
+    assert abs(result.pose.x_m - truth.x_m) <= 0.03  # across the wall: found (to its cell)
+    assert sy > 4 * sx  # along it: the match does not know, and says so
+    assert sy > 0.08
+
+
+def test_too_few_points_or_too_little_map_is_no_match() -> None:
+    occ = _occupied(_room())
+    few = _scan(_room(), Pose2(0.0, 0.0, 0.0))[:10]
+    result = _match(occ, few, Pose2())
+    assert isinstance(result, NoMatch) and result.reason is NoMatchReason.FEW_POINTS
+    scan = _scan(_room(), Pose2(0.0, 0.0, 0.0))
+    empty = np.zeros(GRID.shape, dtype=bool)
+    result = _match(empty, scan, Pose2())
+    assert isinstance(result, NoMatch) and result.reason is NoMatchReason.FEW_MAP_CELLS
+
+
+def test_a_scan_of_something_else_is_a_poor_fit() -> None:
+    occ = _occupied(_room())
+    # A scan of a diagonal wall the map does not have.
+    other = _scan(_wall((1.5, -1.0), (3.0, 1.0)), Pose2())
+    result = _match(occ, other, Pose2())
+    assert isinstance(result, NoMatch) and result.reason is NoMatchReason.POOR_FIT
+
+
+def test_field_crop_matches_the_whole_grid_field() -> None:
+    occ = _occupied(_room())
+    whole = likelihood_field(occ, GRID, CFG)
+    crop = likelihood_field(occ, GRID, CFG, (0.3, -0.2), 2.0)
+    pts = np.array([[0.312, -0.207], [1.912, 0.412], [-1.213, -1.462]])
+    a = whole.log_likelihood.ravel()[
+        np.ravel_multi_index(np.floor(whole.to_cells(pts)).astype(int).T, whole.log_likelihood.shape)
+    ]
+    b = crop.log_likelihood.ravel()[
+        np.ravel_multi_index(np.floor(crop.to_cells(pts)).astype(int).T, crop.log_likelihood.shape)
+    ]
+    np.testing.assert_allclose(a, b, atol=0.05)
