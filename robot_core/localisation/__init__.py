@@ -26,8 +26,17 @@ from robot_core.localisation.matcher import (
     scan_radius_m,
     thin_points,
 )
+from robot_core.localisation.stuck import (
+    Bump,
+    BumpCause,
+    StuckConfig,
+    StuckDetector,
+    obstacle_ahead_xy,
+)
 
 __all__ = [
+    "Bump",
+    "BumpCause",
     "FusionConfig",
     "LikelihoodField",
     "LocalisationConfig",
@@ -39,11 +48,14 @@ __all__ = [
     "NoMatch",
     "NoMatchReason",
     "PoseFilter",
+    "StuckConfig",
+    "StuckDetector",
     "Update",
     "compose",
     "inverse",
     "likelihood_field",
     "match_scan",
+    "obstacle_ahead_xy",
     "off_report",
     "scan_radius_m",
     "thin_points",

@@ -32,6 +32,7 @@ from robot_core.localisation.matcher import (
     scan_radius_m,
     thin_points,
 )
+from robot_core.localisation.stuck import StuckConfig
 from robot_core.mapping import DepthMapper, FrameReport
 from robot_core.odometry import Pose2
 from robot_core.perception import BodyPose
@@ -46,6 +47,8 @@ class LocalisationConfig:
     enabled: bool = True
     matcher: MatcherConfig = field(default_factory=MatcherConfig)
     fusion: FusionConfig = field(default_factory=FusionConfig)
+    stuck: StuckConfig = field(default_factory=StuckConfig)
+    """Bump detection in the tick (needs matched frames: off with localisation off)."""
 
 
 class LocalisationStatus(Enum):
@@ -72,7 +75,8 @@ class LocalisationReport:
     points: int
     inlier_ratio: float = 0.0
     match_s: float = 0.0
-    """Wall time of the match (field + search + fusion) for this frame."""
+    """Wall time of the localisation step for this frame: thinning the scan, the likelihood
+    field, the search and the fusion (not the point cloud and floor fit the map needs anyway)."""
 
     def map_pose(self, odom: Pose2) -> Pose2:
         """The map pose of an odometry pose (this frame's correction applied to it)."""
@@ -104,19 +108,28 @@ class LocalisingMapper:
         self.filter.reset()
         self.last = off_report()
 
+    def mark_obstacles(self, points_xy_m: npt.ArrayLike) -> None:
+        """Put obstacle hits at map points the camera cannot see (a bump in its blind zone);
+        no ray is traced, so nothing is cleared; a later ray that sees floor there clears
+        them as it would any hit."""
+        pts = np.asarray(points_xy_m, dtype=np.float64).reshape(-1, 2)
+        if pts.shape[0]:
+            empty = np.zeros((0, 2))
+            self.mapper.map.integrate_xy(pts, empty, pts.mean(axis=0), empty)
+
     def process(self, depth_m: npt.ArrayLike, odom: BodyPose) -> FrameReport:
         """Integrate one frame taken at the odometry pose ``odom`` (its x, y, yaw; roll,
         pitch and height as measured) on the corrected pose; :attr:`last` says how."""
         if not self.cfg.enabled:
             self.last = off_report()
             return self.mapper.process(depth_m, odom)
-        started = time.perf_counter()
         odom2 = Pose2(odom.x_m, odom.y_m, odom.yaw_rad)
         if not all(math.isfinite(v) for v in (odom.x_m, odom.y_m, odom.yaw_rad)):
             return self.mapper.process(depth_m, odom)  # the mapper refuses and says why
         pred = self.filter.predict(odom2)
         pose = BodyPose(pred.x_m, pred.y_m, pred.yaw_rad, odom.z_m, odom.roll_rad, odom.pitch_rad)
         level = self.mapper.level_frame(depth_m, pose)
+        started = time.perf_counter()
         cfg = self.cfg.matcher
         grid = self.mapper.map.grid
         obstacles = level.obstacle_xy(self.mapper.cfg.mapping)
@@ -136,13 +149,14 @@ class LocalisingMapper:
             match = match_scan(field_, scan_body, pred, cfg)
         outcome = self.filter.update(odom2, match)
         fused = self.filter.map_pose(odom2)
+        match_s = time.perf_counter() - started
         turn = math.remainder(fused.yaw_rad - pred.yaw_rad, 2 * math.pi)
         placed = level.rotated(turn) if turn != 0.0 else level
         report = self.mapper.integrate_level(
             placed,
             BodyPose(fused.x_m, fused.y_m, fused.yaw_rad, odom.z_m, odom.roll_rad, odom.pitch_rad),
         )
-        self.last = self._report(match, outcome, time.perf_counter() - started)
+        self.last = self._report(match, outcome, match_s)
         return report
 
     def _report(

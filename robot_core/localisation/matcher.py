@@ -47,11 +47,11 @@ class MatcherConfig:
     """ε: the likelihood floor of a point far from every occupied cell (a new obstacle)."""
     max_points: int = 300
     """Points kept per frame (one per map cell, then evenly thinned)."""
-    min_points: int = 40
-    """Fewer obstacle points than this: too little structure to match."""
+    min_points: int = 15
+    """Fewer obstacle points (one per map cell) than this: too little structure to match."""
     min_map_cells: int = 40
     """Fewer occupied map cells within reach of the scan: too little map to match against."""
-    effective_points: float = 25.0
+    effective_points: float = 10.0
     """How many of a scan's points count as independent for the covariance (neighbouring
     points of one wall are correlated; using all of them would make the match overconfident)."""
     min_inlier_ratio: float = 0.35
@@ -272,8 +272,31 @@ def match_scan(
     inliers = float(np.mean(dist <= 2.0 * cfg.sigma_m))
     if inliers < cfg.min_inlier_ratio:
         return NoMatch(NoMatchReason.POOR_FIT, int(pts.shape[0]))
+    x, y, yaw = _towards_mean(np.array([x, y, yaw]), mean, cov, cfg)
     yaw = math.atan2(math.sin(yaw), math.cos(yaw))
     return MatchResult(Pose2(x, y, yaw), cov, int(pts.shape[0]), inliers)
+
+
+def _towards_mean(
+    best: FloatArray, mean: FloatArray, cov: FloatArray, cfg: MatcherConfig
+) -> tuple[float, float, float]:
+    """The best pose where the window's likelihood is peaked, its mean where it is flat.
+
+    Along a direction the scan does not constrain (a corridor's axis) the best score is
+    wherever noise puts it, often the window's edge; fused frame after frame, that would walk
+    the pose along the wall. The mean of a flat likelihood is the prediction, which is what
+    the fusion should keep there. Each principal direction of the xy covariance blends from
+    the best (variance within a map cell's) to the mean (variance much larger)."""
+    sharp_xy = cfg.sigma_m**2 / 4.0
+    values, vectors = np.linalg.eigh(cov[:2, :2])
+    d = best[:2] - mean[:2]
+    xy = mean[:2].copy()
+    for lam, e in zip(values, vectors.T, strict=True):
+        xy += min(1.0, sharp_xy / max(float(lam), 1e-12)) * float(e @ d) * e
+    sharp_yaw = cfg.yaw_step_rad**2
+    w_yaw = min(1.0, sharp_yaw / max(float(cov[2, 2]), 1e-12))
+    yaw = float(mean[2] + w_yaw * math.remainder(float(best[2] - mean[2]), 2 * math.pi))
+    return float(xy[0]), float(xy[1]), yaw
 
 
 __all__ = [

@@ -90,6 +90,11 @@ class Navigator:
         self.events: deque[str] = deque(maxlen=32)
         """Recovery steps for the console's event log (the runtime drains it)."""
         self._no_path_detail = ""
+        self._recovering_because = ""
+        """What started the recovery under way, in words (a missing path or a bump)."""
+        self.pose_note = ""
+        """Set by robot-core each tick: empty while the pose is confidently localised, else
+        why not ("low pose confidence (σ 0.12 m)"); a goal reached then says so."""
         self._pose = Pose2()
 
     # --- goal -----------------------------------------------------------------------------
@@ -221,10 +226,11 @@ class Navigator:
 
     def _reached_detail(self, pose: Pose2, distance_to_target_m: float) -> str:
         assert self.goal_xy is not None
+        note = f" ({self.pose_note})" if self.pose_note else ""
         if not self.target_reason:
-            return f"within {distance_to_target_m:.2f} m"
+            return f"within {distance_to_target_m:.2f} m{note}"
         d = math.dist((pose.x_m, pose.y_m), self.goal_xy)
-        return f"stopped {d:.2f} m from the goal: the goal is {self.target_reason}"
+        return f"stopped {d:.2f} m from the goal: the goal is {self.target_reason}{note}"
 
     def _target(self, plan: npt.NDArray[np.uint8]) -> tuple[Cell, str] | str:
         """The cell to plan to and why it is not the goal's ("" when it is), or, when the goal
@@ -326,12 +332,29 @@ class Navigator:
         if self.recoveries < self.config.recovery.max_attempts:
             self.recoveries += 1
             self._no_path_detail = detail
+            self._recovering_because = f"no path: {detail}"
             step = self.recovery.start(self._pose)
             self.events.append(f"no path ({detail}): recovery {self.recoveries}: {step.value}")
             self._set_state(NavState.RECOVERING, f"no path: {detail}; {step.value}")
             return
         tried = " (after turning to look and backing off)" if self.recoveries else ""
         self._set_state(NavState.NO_PATH, f"{detail}{tried}")
+
+    def bumped(self, detail: str) -> bool:
+        """The robot ran into something it did not see (robot-core's stuck detector): drop
+        the path, back off a step, then replan on the map that now has the obstacle marked.
+        Returns whether a goal was being pursued (else nothing is done)."""
+        if self.goal_xy is None or self.state in (NavState.PAUSED, NavState.GOAL_REACHED):
+            return False
+        self.path_xy = ()
+        self.path_length_m = 0.0
+        self.follower.reset()
+        self._recovering_because = detail
+        step = self.recovery.start_back_off(self._pose)
+        self.events.append(f"{detail}: {step.value}, then replan")
+        self._set_state(NavState.RECOVERING, f"{detail}; {step.value}")
+        self._command = (0.0, 0.0)
+        return True
 
     def _recover(self, pose: Pose2) -> NavOutput:
         before = self.recovery.step_now
@@ -345,7 +368,7 @@ class Navigator:
             self._set_state(NavState.PLANNING, "replanning after recovery")
             self._command = (0.0, 0.0)
             return NavOutput(0.0, 0.0, self.state, self.detail)
-        self._set_state(NavState.RECOVERING, f"no path: {self._no_path_detail}; {out.step.value}")
+        self._set_state(NavState.RECOVERING, f"{self._recovering_because}; {out.step.value}")
         self._command = (out.forward_m_s, out.yaw_rate_rad_s)
         return NavOutput(out.forward_m_s, out.yaw_rate_rad_s, self.state, self.detail)
 

@@ -49,6 +49,12 @@ class Recovery:
         self._last_yaw = pose.yaw_rad
         return self.step_now
 
+    def start_back_off(self, pose: Pose2) -> RecoveryStep:
+        """Straight to backing off (a bump: looking around first would push on the obstacle)."""
+        self.step_now = RecoveryStep.BACK_OFF
+        self._from_xy = (pose.x_m, pose.y_m)
+        return self.step_now
+
     def stop(self) -> None:
         self.step_now = None
 

@@ -36,7 +36,7 @@ from robot_core.hardware import Hardware, JointCommand, SceneEditor, SensorFrame
 from robot_core.hardware.commands import checked_positions
 from robot_core.hardware.health import TorqueControl
 from robot_core.kinematics import NEUTRAL_POSTURE, BodyKinematics, BodyPosture
-from robot_core.localisation import LocalisationStatus
+from robot_core.localisation import LocalisationStatus, StuckDetector, obstacle_ahead_xy
 from robot_core.mapping import PLANNING_GRID
 from robot_core.messages import (
     MODE_BUTTONS,
@@ -111,6 +111,8 @@ class RobotCore:
                 localisation=config.localisation,
             )
         self.navigator = Navigator(config.navigation, _plan_port(config))
+        self.stuck = StuckDetector(config.localisation.stuck)
+        """Bump detection: the feet walk, the matched pose does not follow (issue 14)."""
         self.mission: Mission | None = None
         """The waypoints mode 5 walks one after the other (a goal command with waypoints)."""
         self.modes = ModeMachine(
@@ -156,6 +158,7 @@ class RobotCore:
         self._measured_feet = self.kinematics.fk(self.frame.joint_positions_rad, self.posture)
         self.pose = Pose2()
         self.odom = Pose2()
+        self.stuck.reset()
         self.teleop = None
         self.deadman_tripped = False
         self.modes = ModeMachine(self.modes.behaviours)
@@ -408,12 +411,40 @@ class RobotCore:
         if self.world is not None:
             self.world.integrate(self.frame, self.odom, attitude)
             self.pose = self.world.map_pose(self.odom)
+            self._check_bump()
         else:
             self.pose = self.odom
         self._state = self._publish_state()
         for listener in self.tick_listeners:
             listener(self)
         return self._state
+
+    def _check_bump(self) -> None:
+        """Stuck/bump detection on the map pose (issue 14): mark the obstacle ahead, tell the
+        console, and in mode 5 back off and replan. Also tells the navigator how sure the
+        pose is (a goal reached on an unsure pose says so)."""
+        assert self.world is not None
+        report = self.world.localisation_report
+        if report.status is LocalisationStatus.OFF:
+            self.navigator.pose_note = "pose from odometry alone"
+        elif not report.confident:
+            self.navigator.pose_note = f"low pose confidence (σ {report.sigma_xy_m:.2f} m)"
+        else:
+            self.navigator.pose_note = ""
+        twist = self.gait.twist
+        walking = not self.modes.estop and math.hypot(twist.forward_m_s, twist.sideways_m_s) > 1e-3
+        matched = report.status is LocalisationStatus.MATCHED
+        bump = self.stuck.update(self.now_s, walking, self.odom, self.pose, matched)
+        if bump is None:
+            return
+        text = bump.describe()
+        log.warning("%s", text)
+        self.world.mark_obstacle(
+            obstacle_ahead_xy(self.pose, bump.heading_rad, self.config.localisation.stuck)
+        )
+        self.record_event("bump", text)
+        if self.modes.mode is Mode.PLANNING:
+            self.navigator.bumped(text)
 
     def _check_health(self) -> None:
         """Apply the stop rules to the newest frame's health (robot_core.runtime.guard)."""

@@ -89,6 +89,8 @@ class WorldModel:
         self._adopted: Done[MapSnapshot] | None = None
         self.snapshot: MapSnapshot = empty_snapshot(DepthMapper(self.config), 0)
         self.frames_submitted = 0
+        self._marks: list[tuple[float, float]] = []
+        self._marks_left = 0
 
     @property
     def mapper(self) -> DepthMapper:
@@ -124,7 +126,14 @@ class WorldModel:
         (a frame older than the tick is fine: the correction, not the pose, is carried)."""
         return self.snapshot.localisation.map_pose(odom)
 
+    def mark_obstacle(self, points_xy_m: list[tuple[float, float]]) -> None:
+        """Obstacle points (map frame) to go into the map with the next depth frame."""
+        self._marks.extend(points_xy_m)
+        self._marks_left = 1 if isinstance(self.executor, InlineExecutor) else 4
+
     def reset(self) -> None:
+        self._marks = []
+        self._marks_left = 0
         self.epoch += 1
         self.version += 1
         self.snapshot = empty_snapshot(DepthMapper(self.config), self.epoch)
@@ -155,7 +164,13 @@ class WorldModel:
             return
         self.frames_submitted += 1
         pose = self.pose_for(frame, odom, attitude)
-        self.executor.submit(FrameJob(self.epoch, depth, pose, frame.stamp_s))
+        # A worker drops a job it has not started when a newer one comes: the marks ride on
+        # the next few jobs so that one of them surely gets integrated (hits saturate).
+        marks = tuple(self._marks)
+        self._marks_left -= 1
+        if self._marks_left <= 0:
+            self._marks = []
+        self.executor.submit(FrameJob(self.epoch, depth, pose, frame.stamp_s, marks))
         self.refresh()
 
     def refresh(self) -> bool:

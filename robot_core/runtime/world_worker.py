@@ -44,6 +44,8 @@ class FrameJob:
     depth_m: npt.NDArray[np.float32]
     pose: BodyPose
     stamp_s: float
+    marks_xy_m: tuple[tuple[float, float], ...] = ()
+    """Obstacle points to put in the map before the frame (a bump in the blind zone)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -128,6 +130,8 @@ class MapperCore:
         if job.epoch != self.epoch:
             self.reset(job.epoch)
         self.frames += 1
+        if job.marks_xy_m:
+            self.localiser.mark_obstacles(job.marks_xy_m)
         try:
             report = self.localiser.process(job.depth_m, job.pose)
         except ValueError as exc:

@@ -128,7 +128,9 @@ def test_field_crop_matches_the_whole_grid_field() -> None:
     crop = likelihood_field(occ, GRID, CFG, (0.3, -0.2), 2.0)
     pts = np.array([[0.312, -0.207], [1.912, 0.412], [-1.213, -1.462]])
     a = whole.log_likelihood.ravel()[
-        np.ravel_multi_index(np.floor(whole.to_cells(pts)).astype(int).T, whole.log_likelihood.shape)
+        np.ravel_multi_index(
+            np.floor(whole.to_cells(pts)).astype(int).T, whole.log_likelihood.shape
+        )
     ]
     b = crop.log_likelihood.ravel()[
         np.ravel_multi_index(np.floor(crop.to_cells(pts)).astype(int).T, crop.log_likelihood.shape)

@@ -1,0 +1,149 @@
+"""Stuck and bump detection: the feet walk, the matched pose does not follow (issue 14).
+
+Odometry integrates what the feet were commanded to do; against a box in the camera's blind
+zone the feet keep stepping while the body stays (or slides). The scan match sees the walls
+beyond stand still, so the *map pose* stops while odometry walks on. :class:`StuckDetector`
+keeps the last ``window_s`` of both and reports a bump when, over that window, the gait was
+commanded to translate, odometry moved at least ``min_odom_m`` and the map pose moved less
+than ``follow_ratio`` of it — only while frames are being matched (without matches the map
+pose *is* odometry and cannot tell). A horizontal IMU jolt above ``jolt_m_s2`` (off by
+default: the walking gait's own accelerations reach it on the noisy sim IMU) also counts.
+
+The contract's ``SensorFrame`` carries joint positions and velocities but no servo load, so
+the servo position-error/load cue of the issue is not used (docs/localisation.md says so).
+Pure: samples in, a typed :class:`Bump` or None out; no clock of its own.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+from enum import Enum
+
+from robot_core.errors import ConfigError
+from robot_core.odometry import Pose2
+
+
+@dataclass(frozen=True)
+class StuckConfig:
+    enabled: bool = True
+    window_s: float = 0.8
+    """How far back the motions are compared (the stop comes within this plus a frame)."""
+    min_odom_m: float = 0.04
+    """Odometry must have walked at least this far in the window."""
+    follow_ratio: float = 0.3
+    """The map pose moved less than this share of odometry's motion: stuck."""
+    min_matched_share: float = 0.5
+    """Share of the window's samples that must be matched frames."""
+    jolt_m_s2: float = math.inf
+    """Horizontal acceleration spike that counts as a bump (inf: not used)."""
+    mark_ahead_m: float = 0.22
+    """Where the obstacle is marked, ahead of the body centre (the front feet's reach)."""
+    mark_width_m: float = 0.3
+    """Width of the marked obstacle across the direction of travel."""
+
+    def __post_init__(self) -> None:
+        if self.window_s <= 0 or self.min_odom_m <= 0 or not 0 < self.follow_ratio < 1:
+            raise ConfigError("localisation.stuck: need window_s, min_odom_m > 0, 0 < ratio < 1")
+        if not 0 <= self.min_matched_share <= 1 or self.jolt_m_s2 <= 0:
+            raise ConfigError("localisation.stuck: bad min_matched_share or jolt_m_s2")
+        if self.mark_ahead_m < 0 or self.mark_width_m <= 0:
+            raise ConfigError("localisation.stuck: need mark_ahead_m >= 0, mark_width_m > 0")
+
+
+class BumpCause(Enum):
+    NOT_FOLLOWING = "the feet walked but the matched pose stayed"
+    JOLT = "an IMU jolt"
+
+
+@dataclass(frozen=True)
+class Bump:
+    cause: BumpCause
+    odom_moved_m: float
+    map_moved_m: float
+    heading_rad: float
+    """Direction of the commanded motion in the map frame (where the obstacle is)."""
+
+    def describe(self) -> str:
+        return (
+            f"bumped into something: {self.cause.value} "
+            f"(odometry {self.odom_moved_m:.2f} m, matched pose {self.map_moved_m:.2f} m)"
+        )
+
+
+@dataclass(frozen=True)
+class _Sample:
+    t_s: float
+    odom: Pose2
+    pose: Pose2
+    matched: bool
+
+
+@dataclass
+class StuckDetector:
+    cfg: StuckConfig = field(default_factory=StuckConfig)
+    _samples: deque[_Sample] = field(default_factory=deque)
+
+    def reset(self) -> None:
+        self._samples.clear()
+
+    def update(
+        self,
+        now_s: float,
+        walking: bool,
+        odom: Pose2,
+        pose: Pose2,
+        matched: bool,
+        accel_xy_m_s2: float = 0.0,
+    ) -> Bump | None:
+        """One tick: ``walking`` when the gait is commanded to translate; ``pose`` the map
+        pose, ``matched`` whether the newest frame was matched. Returns a bump once, then
+        starts over (the caller stops and backs off)."""
+        cfg = self.cfg
+        if not cfg.enabled:
+            return None
+        if not walking:
+            self._samples.clear()
+            return None
+        if accel_xy_m_s2 > cfg.jolt_m_s2:
+            self._samples.clear()
+            return Bump(BumpCause.JOLT, 0.0, 0.0, pose.yaw_rad)
+        self._samples.append(_Sample(now_s, odom, pose, matched))
+        while self._samples and now_s - self._samples[0].t_s > cfg.window_s:
+            self._samples.popleft()
+        first = self._samples[0]
+        if now_s - first.t_s < 0.9 * cfg.window_s:
+            return None
+        odom_moved = math.hypot(odom.x_m - first.odom.x_m, odom.y_m - first.odom.y_m)
+        map_moved = math.hypot(pose.x_m - first.pose.x_m, pose.y_m - first.pose.y_m)
+        share = sum(s.matched for s in self._samples) / len(self._samples)
+        if odom_moved < cfg.min_odom_m or share < cfg.min_matched_share:
+            return None
+        if map_moved >= cfg.follow_ratio * odom_moved:
+            return None
+        # The direction the feet pushed, turned into the map frame.
+        dx, dy = odom.x_m - first.odom.x_m, odom.y_m - first.odom.y_m
+        heading = math.atan2(dy, dx) + (pose.yaw_rad - odom.yaw_rad)
+        self._samples.clear()
+        return Bump(BumpCause.NOT_FOLLOWING, odom_moved, map_moved, heading)
+
+
+def obstacle_ahead_xy(
+    pose: Pose2, heading_rad: float, cfg: StuckConfig
+) -> list[tuple[float, float]]:
+    """Points of a short wall ``mark_ahead_m`` ahead of ``pose`` across ``heading_rad``."""
+    c, s = math.cos(heading_rad), math.sin(heading_rad)
+    cx, cy = pose.x_m + c * cfg.mark_ahead_m, pose.y_m + s * cfg.mark_ahead_m
+    n = max(2, round(cfg.mark_width_m / 0.025) + 1)
+    half = cfg.mark_width_m / 2
+    return [
+        (
+            cx - s * (-half + k * cfg.mark_width_m / (n - 1)),
+            cy + c * (-half + k * cfg.mark_width_m / (n - 1)),
+        )
+        for k in range(n)
+    ]
+
+
+__all__ = ["Bump", "BumpCause", "StuckConfig", "StuckDetector", "obstacle_ahead_xy"]
