@@ -13,6 +13,7 @@ BENCHMARKS: dict[str, str] = {
     "control": "benchmarks.control",
     "planning": "benchmarks.planning",
     "mapping": "benchmarks.mapping",
+    "localisation": "benchmarks.localisation",
     "latency": "benchmarks.latency",
     "servo-bus": "benchmarks.servo_bus",
     "recording": "benchmarks.recording",

@@ -28,6 +28,7 @@ SCENARIO_MODULES: tuple[str, ...] = (
     "scenarios.mapping",
     "scenarios.terrain",
     "scenarios.ransac",
+    "scenarios.blind_zone",
 )
 
 

@@ -77,6 +77,11 @@ class LocalisationReport:
     match_s: float = 0.0
     """Wall time of the localisation step for this frame: thinning the scan, the likelihood
     field, the search and the fusion (not the point cloud and floor fit the map needs anyway)."""
+    match_cpu_s: float = 0.0
+    """The same step's CPU time (``time.process_time``: every thread of the process, so
+    OpenCV's helpers count, and so does any other thread's work meanwhile — an upper bound):
+    what it costs on a machine shared with other work, where wall time also counts the waits
+    for a core."""
 
     def map_pose(self, odom: Pose2) -> Pose2:
         """The map pose of an odometry pose (this frame's correction applied to it)."""
@@ -130,6 +135,7 @@ class LocalisingMapper:
         pose = BodyPose(pred.x_m, pred.y_m, pred.yaw_rad, odom.z_m, odom.roll_rad, odom.pitch_rad)
         level = self.mapper.level_frame(depth_m, pose)
         started = time.perf_counter()
+        started_cpu = time.process_time()
         cfg = self.cfg.matcher
         grid = self.mapper.map.grid
         obstacles = level.obstacle_xy(self.mapper.cfg.mapping)
@@ -150,17 +156,18 @@ class LocalisingMapper:
         outcome = self.filter.update(odom2, match)
         fused = self.filter.map_pose(odom2)
         match_s = time.perf_counter() - started
+        match_cpu_s = time.process_time() - started_cpu
         turn = math.remainder(fused.yaw_rad - pred.yaw_rad, 2 * math.pi)
         placed = level.rotated(turn) if turn != 0.0 else level
         report = self.mapper.integrate_level(
             placed,
             BodyPose(fused.x_m, fused.y_m, fused.yaw_rad, odom.z_m, odom.roll_rad, odom.pitch_rad),
         )
-        self.last = self._report(match, outcome, match_s)
+        self.last = self._report(match, outcome, match_s, match_cpu_s)
         return report
 
     def _report(
-        self, match: MatchResult | NoMatch, outcome: Update, match_s: float
+        self, match: MatchResult | NoMatch, outcome: Update, match_s: float, match_cpu_s: float
     ) -> LocalisationReport:
         if isinstance(match, NoMatch):
             status = _NO_MATCH_STATUS[match.reason]
@@ -184,6 +191,7 @@ class LocalisingMapper:
             points=match.points,
             inlier_ratio=inliers,
             match_s=match_s,
+            match_cpu_s=match_cpu_s,
         )
 
 

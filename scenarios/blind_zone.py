@@ -1,0 +1,188 @@
+"""``blind-zone`` (issue 14): a box dropped 0.5 m ahead of the walking robot, inside the
+camera's 0.8 m near limit, in mode 5; scored on the simulator's truth.
+
+The room scene (its walls give the scan matcher structure); the goal is 1.6 m away across
+open floor. Once the robot has walked ``DROP_AFTER_M`` (truth) a box is dropped
+``DROP_AHEAD_M`` ahead of it, on its way: the camera never sees it before the legs touch it.
+The criteria, all on truth:
+
+* the robot stops pushing within ``STOP_WITHIN_S`` of the first contact (a "bump" event)
+  and its body moved at most ``STOP_WITHIN_M`` from where the contact began;
+* it backs off (the body ``BACK_OFF_MIN_M`` from where it stopped, within 6 s);
+* it goes round and reaches the goal (truth within ``REACH_M``) within the timeout;
+* "goal reached" is never reported while the truth is more than ``REACH_M`` from the goal.
+
+Control: the same run with localisation off (odometry alone): nothing notices the body
+standing still while the feet walk, and the estimate walks on to the goal. It must fail.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import pybullet as p
+
+from robot_core.config import RobotConfig
+from robot_core.messages import GoalCommand, ModeCommand, SimBoxCommand
+from robot_core.navigation import NavState
+from robot_core.runtime.core import RobotCore
+from scenarios.harness import Driver, Recorder, base_config, simulated_robot
+from scenarios.registry import (
+    ControlRun,
+    Criterion,
+    ScenarioOptions,
+    ScenarioResult,
+    at_most,
+    scenario,
+)
+from sim.scenes import block
+
+GOAL_XY_M = (1.6, -0.6)
+DROP_AFTER_M = 0.35
+DROP_AHEAD_M = 0.5
+BOX_SIZE_M = (0.3, 0.3, 0.2)
+STOP_WITHIN_S = 1.0
+STOP_WITHIN_M = 0.05
+BACK_OFF_MIN_M = 0.05
+REACH_M = 0.15
+TIMEOUT_S = 75.0
+
+
+@dataclass
+class BlindRun:
+    """What one run did, in truth."""
+
+    contact_s: float | None = None
+    contact_xy: tuple[float, float] | None = None
+    bump_s: float | None = None
+    bump_xy: tuple[float, float] | None = None
+    max_back_off_m: float = 0.0
+    reached_s: float | None = None
+    end_error_m: float = math.inf
+    false_reached: list[float] = field(default_factory=list)
+    """Truth distances to the goal at ticks the navigator said "goal reached" beyond REACH_M."""
+    box_xy: tuple[float, float] | None = None
+    events: list[str] = field(default_factory=list)
+
+
+def _truth(core: RobotCore) -> tuple[float, float, float]:
+    t = core.state.pose_truth
+    assert t is not None
+    return (t.x_m, t.y_m, t.yaw_rad)
+
+
+def _touching(core: RobotCore, name: str) -> bool:
+    hw = core.hardware
+    world = getattr(hw, "world", None)
+    if world is None or name not in world.box_names():
+        return False
+    cid, robot = hw.client_id, hw.robot_id  # type: ignore[attr-defined]
+    return bool(p.getContactPoints(bodyA=robot, bodyB=world.body_id(name), physicsClientId=cid))
+
+
+def run_blind_zone(config: RobotConfig, seed: int) -> BlindRun:
+    run = BlindRun()
+    rec = Recorder()
+    with simulated_robot("room", seed, config=config, camera=True) as core:
+        driver = Driver(core, rec)
+        core.submit(ModeCommand(mode=5))
+        for _ in range(8):
+            driver.idle()
+        core.submit(GoalCommand(x_m=GOAL_XY_M[0], y_m=GOAL_XY_M[1]))
+        x0, y0, _ = _truth(core)
+        for _ in range(round(TIMEOUT_S / core.config.gait.period_s)):
+            driver.idle()
+            now = core.now_s
+            x, y, yaw = _truth(core)
+            for event in core.drain_events():
+                run.events.append(f"{event.stamp_s:.2f} {event.kind}: {event.text}")
+                if event.kind == "bump" and run.bump_s is None and run.contact_s is not None:
+                    run.bump_s, run.bump_xy = now, (x, y)
+            if run.box_xy is None and math.hypot(x - x0, y - y0) >= DROP_AFTER_M:
+                bx, by = x + DROP_AHEAD_M * math.cos(yaw), y + DROP_AHEAD_M * math.sin(yaw)
+                box = block("blind", bx, by, BOX_SIZE_M, yaw)
+                core.submit(
+                    SimBoxCommand(
+                        action="add", name=box.name, center_m=box.center_m, size_m=box.size_m
+                    )
+                )
+                run.box_xy = (bx, by)
+            if run.contact_s is None and run.box_xy is not None and _touching(core, "blind"):
+                run.contact_s, run.contact_xy = now, (x, y)
+            if run.bump_xy is not None:
+                run.max_back_off_m = max(
+                    run.max_back_off_m, math.hypot(x - run.bump_xy[0], y - run.bump_xy[1])
+                )
+            error = math.hypot(x - GOAL_XY_M[0], y - GOAL_XY_M[1])
+            if core.navigator.state is NavState.GOAL_REACHED:
+                if error > REACH_M:
+                    run.false_reached.append(error)
+                run.reached_s = now
+                run.end_error_m = error
+                break
+        run.end_error_m = math.hypot(x - GOAL_XY_M[0], y - GOAL_XY_M[1])
+    return run
+
+
+def score(run: BlindRun) -> tuple[dict[str, object], tuple[Criterion, ...]]:
+    delay = (
+        run.bump_s - run.contact_s
+        if run.bump_s is not None and run.contact_s is not None
+        else math.inf
+    )
+    pushed = (
+        math.dist(run.bump_xy, run.contact_xy)
+        if run.bump_xy is not None and run.contact_xy is not None
+        else math.inf
+    )
+    metrics: dict[str, object] = {
+        "box_xy_m": run.box_xy,
+        "contact_s": run.contact_s,
+        "bump_s": run.bump_s,
+        "stop_delay_s": round(delay, 3) if math.isfinite(delay) else None,
+        "pushed_after_contact_m": round(pushed, 3) if math.isfinite(pushed) else None,
+        "backed_off_m": round(run.max_back_off_m, 3),
+        "reached_s": run.reached_s,
+        "end_truth_error_m": round(run.end_error_m, 3),
+        "false_goal_reached_truth_m": [round(e, 3) for e in run.false_reached[:3]],
+        "events": run.events[-12:],
+    }
+    criteria = (
+        Criterion("the box touched the robot", run.contact_s is not None, f"{run.contact_s}"),
+        at_most("stopped within 1 s of contact (bump event)", delay, STOP_WITHIN_S, "s"),
+        at_most("body moved ≤ 5 cm after contact before stopping", pushed, STOP_WITHIN_M, "m"),
+        Criterion(
+            "backed off",
+            run.max_back_off_m >= BACK_OFF_MIN_M,
+            f"{run.max_back_off_m:.3f} m (limit ≥ {BACK_OFF_MIN_M} m)",
+        ),
+        at_most("reached the goal (truth)", run.end_error_m, REACH_M, "m"),
+        Criterion(
+            '"goal reached" never said with the truth > 0.15 m away',
+            not run.false_reached,
+            f"said at truth {[round(e, 2) for e in run.false_reached[:3]]} m",
+        ),
+    )
+    return metrics, criteria
+
+
+@scenario(
+    "blind-zone",
+    "mode 5: a box dropped 0.5 m ahead (inside the camera's blind zone): stop, back off, "
+    "go round, reach the goal; control: localisation off",
+)
+def blind_zone(options: ScenarioOptions) -> ScenarioResult:
+    config = base_config(options)
+    metrics, criteria = score(run_blind_zone(config, options.seed))
+    off = dataclasses.replace(
+        config, localisation=dataclasses.replace(config.localisation, enabled=False)
+    )
+    c_metrics, c_criteria = score(run_blind_zone(off, options.seed))
+    return ScenarioResult(
+        "blind-zone",
+        metrics,
+        criteria,
+        (ControlRun("localisation off (odometry alone)", c_metrics, c_criteria),),
+    )

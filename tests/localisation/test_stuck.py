@@ -1,0 +1,59 @@
+"""Stuck detection: walking odometry with a matched pose that stays is a bump; following is not."""
+
+from __future__ import annotations
+
+import math
+
+from robot_core.localisation import BumpCause, StuckConfig, StuckDetector, obstacle_ahead_xy
+from robot_core.odometry import Pose2
+
+DT = 0.025
+
+
+def _run(det: StuckDetector, seconds: float, follows: float, matched: bool = True):
+    """Walk +x at 0.1 m/s on odometry; the map pose moves ``follows`` × as far."""
+    for k in range(round(seconds / DT)):
+        t = k * DT
+        odom = Pose2(0.1 * t, 0.0, 0.0)
+        pose = Pose2(0.1 * t * follows, 0.0, 0.0)
+        bump = det.update(t, True, odom, pose, matched)
+        if bump is not None:
+            return t, bump
+    return None
+
+
+def test_blocked_robot_is_detected_within_a_second() -> None:
+    found = _run(StuckDetector(), 3.0, follows=0.0)
+    assert found is not None
+    t, bump = found
+    assert t <= 1.0
+    assert bump.cause is BumpCause.NOT_FOLLOWING
+    assert abs(bump.heading_rad) < 1e-9  # the push was along +x
+    assert "bumped into something" in bump.describe()
+
+
+def test_control_a_robot_that_follows_is_not_stuck() -> None:
+    assert _run(StuckDetector(), 5.0, follows=0.9) is None
+
+
+def test_without_matched_frames_it_cannot_tell_and_does_not_guess() -> None:
+    assert _run(StuckDetector(), 5.0, follows=0.0, matched=False) is None
+
+
+def test_standing_still_is_never_stuck() -> None:
+    det = StuckDetector()
+    for k in range(200):
+        assert det.update(k * DT, False, Pose2(), Pose2(), True) is None
+
+
+def test_off_switch() -> None:
+    assert _run(StuckDetector(StuckConfig(enabled=False)), 3.0, follows=0.0) is None
+
+
+def test_the_obstacle_is_marked_across_the_way_ahead() -> None:
+    cfg = StuckConfig()
+    pts = obstacle_ahead_xy(Pose2(1.0, 2.0, 0.0), math.pi / 2, cfg)  # pushing towards +y
+    ys = {round(y, 6) for _, y in pts}
+    assert ys == {round(2.0 + cfg.mark_ahead_m, 6)}
+    xs = [x for x, _ in pts]
+    assert math.isclose(max(xs) - min(xs), cfg.mark_width_m)
