@@ -44,7 +44,9 @@ def _case(
     cfg = PerceptionConfig(camera=cam)
     truth = _poses(10)
     depths = [render_depth(cam, p.T_world_body() @ cam.T_body_camera(), ROOM) for p in truth]
-    loc = LocalisingMapper(DepthMapper(cfg, seed=0), LocalisationConfig(enabled=enabled))
+    loc = LocalisingMapper(
+        DepthMapper(cfg, seed=0), LocalisationConfig(enabled=enabled, matching=True)
+    )
     for pose, depth in zip(truth, depths, strict=True):  # the map, from the true poses
         loc.process(depth, pose)
     match_ms: list[float] = []

@@ -6,14 +6,19 @@ open floor. Once the robot has walked ``DROP_AFTER_M`` (truth) a box is dropped
 ``DROP_AHEAD_M`` ahead of it, on its way: the camera never sees it before the legs touch it.
 The criteria, all on truth:
 
-* the robot stops pushing within ``STOP_WITHIN_S`` of the first contact (a "bump" event)
-  and its body moved at most ``STOP_WITHIN_M`` from where the contact began;
+* no bump is reported before the box is there;
+* the robot stops (a "bump" event) within ``STOP_WITHIN_S`` of the first contact and its body
+  moved at most ``STOP_WITHIN_M`` from where the contact began — or stops before touching
+  it (robot-core notices the blanked view ahead: docs/localisation.md);
 * it backs off (the body ``BACK_OFF_MIN_M`` from where it stopped, within 6 s);
 * it goes round and reaches the goal (truth within ``REACH_M``) within the timeout;
 * "goal reached" is never reported while the truth is more than ``REACH_M`` from the goal.
 
-Control: the same run with localisation off (odometry alone): nothing notices the body
-standing still while the feet walk, and the estimate walks on to the goal. It must fail.
+The own run uses the default configuration (bump detection on, scan matching off: see
+docs/localisation.md). Control: the same run with ``localisation.enabled = false`` — issue 14
+off as a whole: no scan matching and no bump detection, the pose is odometry alone. Nothing
+notices the body standing still while the feet walk, and the estimate walks on to the goal.
+It must fail.
 """
 
 from __future__ import annotations
@@ -64,6 +69,8 @@ class BlindRun:
     false_reached: list[float] = field(default_factory=list)
     """Truth distances to the goal at ticks the navigator said "goal reached" beyond REACH_M."""
     box_xy: tuple[float, float] | None = None
+    drop_s: float | None = None
+    bumps_before_drop: int = 0
     events: list[str] = field(default_factory=list)
 
 
@@ -98,7 +105,11 @@ def run_blind_zone(config: RobotConfig, seed: int) -> BlindRun:
             x, y, yaw = _truth(core)
             for event in core.drain_events():
                 run.events.append(f"{event.stamp_s:.2f} {event.kind}: {event.text}")
-                if event.kind == "bump" and run.bump_s is None and run.contact_s is not None:
+                if event.kind != "bump":
+                    continue
+                if run.box_xy is None:
+                    run.bumps_before_drop += 1
+                elif run.bump_s is None:
                     run.bump_s, run.bump_xy = now, (x, y)
             if run.box_xy is None and math.hypot(x - x0, y - y0) >= DROP_AFTER_M:
                 bx, by = x + DROP_AHEAD_M * math.cos(yaw), y + DROP_AHEAD_M * math.sin(yaw)
@@ -109,6 +120,7 @@ def run_blind_zone(config: RobotConfig, seed: int) -> BlindRun:
                     )
                 )
                 run.box_xy = (bx, by)
+                run.drop_s = now
             if run.contact_s is None and run.box_xy is not None and _touching(core, "blind"):
                 run.contact_s, run.contact_xy = now, (x, y)
             if run.bump_xy is not None:
@@ -127,19 +139,20 @@ def run_blind_zone(config: RobotConfig, seed: int) -> BlindRun:
 
 
 def score(run: BlindRun) -> tuple[dict[str, object], tuple[Criterion, ...]]:
-    delay = (
-        run.bump_s - run.contact_s
-        if run.bump_s is not None and run.contact_s is not None
-        else math.inf
-    )
-    pushed = (
-        math.dist(run.bump_xy, run.contact_xy)
-        if run.bump_xy is not None and run.contact_xy is not None
-        else math.inf
-    )
+    """Stopping *before* the touch (the blanked view) counts as a stop 0 s and 0 m after it."""
+    delay = pushed = math.inf
+    if run.bump_s is not None and run.bump_xy is not None:
+        touched_first = run.contact_s is not None and run.contact_s <= run.bump_s
+        if touched_first and run.contact_s is not None and run.contact_xy is not None:
+            delay = run.bump_s - run.contact_s
+            pushed = math.dist(run.bump_xy, run.contact_xy)
+        else:
+            delay = pushed = 0.0
     metrics: dict[str, object] = {
         "box_xy_m": run.box_xy,
+        "drop_s": run.drop_s,
         "contact_s": run.contact_s,
+        "bumps_before_drop": run.bumps_before_drop,
         "bump_s": run.bump_s,
         "stop_delay_s": round(delay, 3) if math.isfinite(delay) else None,
         "pushed_after_contact_m": round(pushed, 3) if math.isfinite(pushed) else None,
@@ -150,8 +163,14 @@ def score(run: BlindRun) -> tuple[dict[str, object], tuple[Criterion, ...]]:
         "events": run.events[-12:],
     }
     criteria = (
-        Criterion("the box touched the robot", run.contact_s is not None, f"{run.contact_s}"),
-        at_most("stopped within 1 s of contact (bump event)", delay, STOP_WITHIN_S, "s"),
+        Criterion(
+            "no bump reported before the box was there",
+            run.bumps_before_drop == 0,
+            f"{run.bumps_before_drop} bump(s) before the drop",
+        ),
+        at_most(
+            "stopped (bump event) within 1 s of contact, or before it", delay, STOP_WITHIN_S, "s"
+        ),
         at_most("body moved ≤ 5 cm after contact before stopping", pushed, STOP_WITHIN_M, "m"),
         Criterion(
             "backed off",

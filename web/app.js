@@ -246,6 +246,10 @@ function render(state) {
   $("t-pose").textContent = `x ${fmt(o.x_m)} m  y ${fmt(o.y_m)} m  yaw ${deg(o.yaw_rad)}`;
   const t = state.pose_truth;
   $("t-truth").textContent = t ? `x ${fmt(t.x_m)} m  y ${fmt(t.y_m)} m  z ${fmt(t.z_m, 3)} m` : "–";
+  const loc = state.localisation;
+  const tl = $("t-loc");
+  tl.textContent = loc ? `${loc.status} · ±${fmt(loc.sigma_xy_m, 2)} m (${Math.round(loc.confidence * 100)} %)` : "odometry only (no depth camera)";
+  tl.className = loc && loc.confident ? "good" : "bad";
   $("t-imu").textContent = `roll ${deg(state.imu.roll_rad)}  pitch ${deg(state.imu.pitch_rad)}`;
   const dm = $("t-deadman");
   dm.textContent = state.deadman_tripped ? "tripped: teleop went stale" : `ok · send ${teleop.sendPeriodMs} ms, ttl ${teleop.ttlS} s`;
@@ -313,7 +317,7 @@ function addEvent(event, live = true) {
   if (!live) return;  // history from GET /events: listed, not toasted
   const shown = performance.now() - lastToast.at < 3000 && lastToast.text.includes(event.text);
   if (event.kind === "refused" && !shown) toast(event.text);
-  if (event.kind === "no_ground" || event.kind === "obstacle") alertBanner(event);
+  if (event.kind === "no_ground" || event.kind === "obstacle" || event.kind === "bump") alertBanner(event);
   if (event.kind === "deadman" && teleop.active()) {
     // A stale stop while a key is held: the link is slower than the time-to-live.
     const worst = sendGapsMs.length ? Math.max(...sendGapsMs) : null;

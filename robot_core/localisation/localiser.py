@@ -13,6 +13,7 @@ It runs where the depth mapper runs (the perception worker), never in the 40 Hz 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -32,6 +33,7 @@ from robot_core.localisation.matcher import (
     scan_radius_m,
     thin_points,
 )
+from robot_core.localisation.near_field import blocked_share, expected_floor_mask
 from robot_core.localisation.stuck import StuckConfig
 from robot_core.mapping import DepthMapper, FrameReport
 from robot_core.odometry import Pose2
@@ -42,9 +44,15 @@ FloatArray = npt.NDArray[np.float64]
 
 @dataclass(frozen=True)
 class LocalisationConfig:
-    """Localisation against the map (issue 14): on by default; off builds the map on odometry."""
+    """Issue 14's machinery: ``enabled`` gates all of it (off: the robot as before — map and
+    pose on odometry, no bump detection); ``matching`` gates the scan matching.
+
+    Matching is off by default: measured in the simulated room it made the pose *worse* than
+    this sim's odometry (docs/localisation.md, "Measured"); the blocked-view and bump cues do
+    not need it."""
 
     enabled: bool = True
+    matching: bool = False
     matcher: MatcherConfig = field(default_factory=MatcherConfig)
     fusion: FusionConfig = field(default_factory=FusionConfig)
     stuck: StuckConfig = field(default_factory=StuckConfig)
@@ -55,6 +63,7 @@ class LocalisationStatus(Enum):
     """The pose source of the newest frame, for the state and the console."""
 
     OFF = "localisation off: odometry only"
+    UNMATCHED = "scan matching off: odometry only"
     MATCHED = "matched to the map"
     NO_STRUCTURE = "too little structure in view: odometry only"
     NO_MAP = "too little map yet: odometry only"
@@ -74,6 +83,9 @@ class LocalisationReport:
     confident: bool
     points: int
     inlier_ratio: float = 0.0
+    view_blocked_share: float = 0.0
+    """Share of the floor the camera always sees ahead that returned no depth in this frame
+    (:mod:`robot_core.localisation.near_field`): near 1 with a box in the blind zone."""
     match_s: float = 0.0
     """Wall time of the localisation step for this frame: thinning the scan, the likelihood
     field, the search and the fusion (not the point cloud and floor fit the map needs anyway)."""
@@ -107,11 +119,36 @@ class LocalisingMapper:
         self.cfg = cfg if cfg is not None else LocalisationConfig()
         self.filter = PoseFilter(self.cfg.fusion)
         self.last: LocalisationReport = off_report()
+        self._floor_mask: npt.NDArray[np.bool_] | None = None
+        n = mapper.map.grid.size_cells
+        self._hit_sum = np.zeros((n * n, 2))
+        self._hit_count = np.zeros(n * n)
+        """Sum and count of the obstacle hits that fell in each map cell (on the corrected
+        pose): their centroid places a wall within its cell for the matcher."""
 
     def reset(self) -> None:
         self.mapper.reset()
         self.filter.reset()
         self.last = off_report()
+        self._hit_sum[:] = 0.0
+        self._hit_count[:] = 0.0
+
+    def centroids(self) -> FloatArray:
+        """(N, N, 2) world centroid of each cell's hits; NaN where none fell."""
+        n = self.mapper.map.grid.size_cells
+        with np.errstate(invalid="ignore", divide="ignore"):
+            c = self._hit_sum / self._hit_count[:, None]
+        return c.reshape(n, n, 2)
+
+    def _add_hits(self, hits_world_xy: FloatArray) -> None:
+        grid = self.mapper.map.grid
+        cells, inside = grid.world_to_cell(hits_world_xy)
+        flat = grid.flat_index(cells[inside])
+        pts = hits_world_xy[inside]
+        size = self._hit_count.size
+        self._hit_count += np.bincount(flat, minlength=size)
+        self._hit_sum[:, 0] += np.bincount(flat, weights=pts[:, 0], minlength=size)
+        self._hit_sum[:, 1] += np.bincount(flat, weights=pts[:, 1], minlength=size)
 
     def mark_obstacles(self, points_xy_m: npt.ArrayLike) -> None:
         """Put obstacle hits at map points the camera cannot see (a bump in its blind zone);
@@ -131,9 +168,23 @@ class LocalisingMapper:
         odom2 = Pose2(odom.x_m, odom.y_m, odom.yaw_rad)
         if not all(math.isfinite(v) for v in (odom.x_m, odom.y_m, odom.yaw_rad)):
             return self.mapper.process(depth_m, odom)  # the mapper refuses and says why
+        if not self.cfg.matching:
+            level = self.mapper.level_frame(depth_m, odom)
+            if self._floor_mask is None:
+                self._floor_mask = expected_floor_mask(self.mapper.cfg.camera, odom.z_m)
+            report = self.mapper.integrate_level(level, odom)
+            self.last = dataclasses.replace(
+                off_report(),
+                status=LocalisationStatus.UNMATCHED,
+                view_blocked_share=blocked_share(depth_m, self._floor_mask),
+            )
+            return report
         pred = self.filter.predict(odom2)
         pose = BodyPose(pred.x_m, pred.y_m, pred.yaw_rad, odom.z_m, odom.roll_rad, odom.pitch_rad)
         level = self.mapper.level_frame(depth_m, pose)
+        if self._floor_mask is None:
+            self._floor_mask = expected_floor_mask(self.mapper.cfg.camera, odom.z_m)
+        blocked = blocked_share(depth_m, self._floor_mask)
         started = time.perf_counter()
         started_cpu = time.process_time()
         cfg = self.cfg.matcher
@@ -151,6 +202,7 @@ class LocalisingMapper:
                 cfg,
                 (pred.x_m, pred.y_m),
                 scan_radius_m(scan_body, cfg),
+                self.centroids(),
             )
             match = match_scan(field_, scan_body, pred, cfg)
         outcome = self.filter.update(odom2, match)
@@ -159,11 +211,16 @@ class LocalisingMapper:
         match_cpu_s = time.process_time() - started_cpu
         turn = math.remainder(fused.yaw_rad - pred.yaw_rad, 2 * math.pi)
         placed = level.rotated(turn) if turn != 0.0 else level
+        self._add_hits(
+            placed.obstacle_xy(self.mapper.cfg.mapping) + np.array([fused.x_m, fused.y_m])
+        )
         report = self.mapper.integrate_level(
             placed,
             BodyPose(fused.x_m, fused.y_m, fused.yaw_rad, odom.z_m, odom.roll_rad, odom.pitch_rad),
         )
-        self.last = self._report(match, outcome, match_s, match_cpu_s)
+        self.last = dataclasses.replace(
+            self._report(match, outcome, match_s, match_cpu_s), view_blocked_share=blocked
+        )
         return report
 
     def _report(

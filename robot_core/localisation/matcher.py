@@ -35,8 +35,11 @@ class MatcherConfig:
 
     window_xy_m: float = 0.20
     """Half width of the translation window around the prediction (m)."""
-    window_yaw_rad: float = math.radians(5.0)
-    """Half width of the yaw window (rad)."""
+    window_yaw_rad: float = 0.0
+    """Half width of the yaw window (rad). 0 (the default): the heading is not matched and
+    stays the gyro's — in the simulated room the matched heading lagged the true turn by
+    ≈ 2 % of the angle turned (cause not found), while the gyro's heading stayed within 0.5°;
+    a match then corrects x and y only and says nothing about the heading."""
     yaw_step_rad: float = math.radians(1.0)
     """Coarse yaw step; the translation's coarse step is one map cell."""
     fine_steps: int = 2
@@ -54,6 +57,11 @@ class MatcherConfig:
     effective_points: float = 10.0
     """How many of a scan's points count as independent for the covariance (neighbouring
     points of one wall are correlated; using all of them would make the match overconfident)."""
+    floor_sigma_xy_m: float = 0.04
+    """Added (in quadrature) to every match's position standard deviation: matched to the
+    map it built itself, in the simulated room the matcher's position wandered ≈ 2–5 cm from
+    the truth while the robot turned in place, where odometry stayed within 3 mm; so a
+    match moves the pose much only where odometry is far off (a slip, a bump)."""
     min_inlier_ratio: float = 0.35
     """A best match with fewer points within 2σ of an occupied cell is refused."""
 
@@ -66,8 +74,14 @@ class MatcherConfig:
             )
         if not 0 < self.min_points <= self.max_points or self.min_map_cells < 1:
             raise ConfigError("localisation.matcher: need 0 < min_points <= max_points")
+        if self.floor_sigma_xy_m < 0:
+            raise ConfigError("localisation.matcher.floor_sigma_xy_m must be >= 0")
         if self.effective_points <= 0 or not 0 <= self.min_inlier_ratio <= 1:
             raise ConfigError("localisation.matcher: bad effective_points or min_inlier_ratio")
+
+
+NO_INFORMATION_VAR = 1e6
+"""The variance a match reports for what it did not measure (the heading, unsearched)."""
 
 
 class NoMatchReason(Enum):
@@ -107,10 +121,35 @@ class LikelihoodField:
     distance_m: npt.NDArray[np.float32]
     occupied_cells: int
     """Occupied cells inside the crop."""
+    nearest_xy_m: npt.NDArray[np.float64] | None = None
+    """Per crop cell (S, S, 2): where the hits of its nearest occupied cell lie on average
+    (their centroid, not the cell centre), when the map's hit centroids were given. The map
+    knows a wall to its 5 cm cell; the centroid knows it to the hits' noise."""
+    sigma_m: float = 0.05
+    outlier_weight: float = 0.1
 
     def to_cells(self, xy_m: FloatArray) -> FloatArray:
         """Continuous crop cell coordinates of world points (..., 2)."""
         return np.asarray((xy_m - np.asarray(self.min_xy_m)) * (1.0 / self.resolution_m))
+
+    def distance_at(self, xy_m: FloatArray) -> FloatArray:
+        """Distance (m) of world points (..., 2) to the nearest occupied cell (its hits'
+        centroid when known; else bilinear between cell centres)."""
+        if self.nearest_xy_m is None:
+            return _bilinear(self.distance_m, self.to_cells(xy_m))
+        size = self.nearest_xy_m.shape[0]
+        cells = np.floor(self.to_cells(xy_m)).astype(np.intp)
+        np.clip(cells, 0, size - 1, out=cells)
+        q = self.nearest_xy_m[cells[..., 0], cells[..., 1]]
+        return np.asarray(np.sqrt(np.square(xy_m - q).sum(axis=-1)))
+
+    def score_at(self, xy_m: FloatArray) -> FloatArray:
+        """Log-likelihood of world points (..., 2)."""
+        if self.nearest_xy_m is None:
+            return _bilinear(self.log_likelihood, self.to_cells(xy_m))
+        d = self.distance_at(xy_m)
+        eps = self.outlier_weight
+        return np.asarray(np.log(eps + (1.0 - eps) * np.exp(-np.square(d) / (2 * self.sigma_m**2))))
 
 
 def likelihood_field(
@@ -119,10 +158,12 @@ def likelihood_field(
     cfg: MatcherConfig,
     centre_xy_m: tuple[float, float] = (0.0, 0.0),
     radius_m: float | None = None,
+    centroids_xy_m: npt.NDArray[np.float64] | None = None,
 ) -> LikelihoodField:
     """The field of an occupancy grid's occupied mask (``occupied[ix, iy]``) on the square of
     half width ``radius_m`` around ``centre_xy_m`` (the whole grid when None). Cells of the
-    square outside the grid count as free."""
+    square outside the grid count as free. ``centroids_xy_m`` (N, N, 2), NaN where unknown:
+    the mean of each cell's hits, used instead of the cell centre."""
     n = grid.size_cells
     res = grid.resolution_m
     if radius_m is None:
@@ -138,18 +179,41 @@ def likelihood_field(
     if a0 < a1 and b0 < b1:
         crop[a0 - i0 : a1 - i0, b0 - j0 : b1 - j0] = occupied[a0:a1, b0:b1]
     count = int(crop.sum())
+    nearest: npt.NDArray[np.float64] | None = None
     if count == 0:
         dist = np.full(crop.shape, np.inf, dtype=np.float32)
-    else:
+    elif centroids_xy_m is None:
         free = np.ascontiguousarray((~crop).astype(np.uint8))
         dist = cv2.distanceTransform(free, cv2.DIST_L2, cv2.DIST_MASK_5) * np.float32(res)
+    else:
+        free = np.ascontiguousarray((~crop).astype(np.uint8))
+        raw, labels = cv2.distanceTransformWithLabels(
+            free, cv2.DIST_L2, cv2.DIST_MASK_5, labelType=cv2.DIST_LABEL_PIXEL
+        )
+        dist = np.asarray(raw, dtype=np.float32) * np.float32(res)
+        # Labels number the occupied pixels in raster order, from 1.
+        occ_cells = np.argwhere(crop)
+        grid_cells = occ_cells + np.array([i0, j0])
+        where = centroids_xy_m[grid_cells[:, 0], grid_cells[:, 1]]
+        centres = grid.min_m + (grid_cells + 0.5) * res
+        where = np.where(np.isfinite(where), where, centres)
+        nearest = where[np.clip(labels, 1, None) - 1]
     eps = np.float32(cfg.outlier_weight)
     inv_two_var = np.float32(1.0 / (2.0 * cfg.sigma_m**2))
     with np.errstate(over="ignore"):
         like = np.exp(-np.square(dist) * inv_two_var)
     log_like = np.log(eps + (np.float32(1.0) - eps) * like).astype(np.float32)
     corner = (grid.min_m + i0 * res, grid.min_m + j0 * res)
-    return LikelihoodField(res, corner, log_like, dist.astype(np.float32), count)
+    return LikelihoodField(
+        res,
+        corner,
+        log_like,
+        dist.astype(np.float32),
+        count,
+        nearest,
+        cfg.sigma_m,
+        cfg.outlier_weight,
+    )
 
 
 def thin_points(points_xy: FloatArray, grid: GridSpec, max_points: int) -> FloatArray:
@@ -224,11 +288,16 @@ def match_scan(
         ],
         axis=-1,
     )  # (yaws, N, 2)
-    base = np.floor(field.to_cells(rotated + origin)).astype(np.intp)
-    # Points beyond the crop (none when it was made for this scan) read its edge.
-    np.clip(base, k, size - 1 - k, out=base)
-    index = (base[..., 0] * size + base[..., 1])[:, None, :] + (ox * size + oy)[None, :, None]
-    scores = lf.ravel()[index].sum(axis=2)  # (yaws, shifts)
+    if field.nearest_xy_m is not None:
+        shift_xy = np.stack([ox, oy], axis=1) * res  # (shifts, 2)
+        placed = (rotated + origin)[:, None, :, :] + shift_xy[None, :, None, :]
+        scores = field.score_at(placed).sum(axis=2)  # (yaws, shifts)
+    else:
+        base = np.floor(field.to_cells(rotated + origin)).astype(np.intp)
+        # Points beyond the crop (none when it was made for this scan) read its edge.
+        np.clip(base, k, size - 1 - k, out=base)
+        index = (base[..., 0] * size + base[..., 1])[:, None, :] + (ox * size + oy)[None, :, None]
+        scores = lf.ravel()[index].sum(axis=2)  # (yaws, shifts)
     best_a, best_o = np.unravel_index(int(np.argmax(scores)), scores.shape)
     # --- covariance of the window's likelihood (Olson, eq. 15–17) ---------------------------
     temperature = pts.shape[0] / cfg.effective_points
@@ -247,12 +316,16 @@ def match_scan(
     cov = (centred * w[:, None]).T @ centred
     # The search's own resolution is a floor of what it can know (uniform over a step).
     cov += np.diag([res**2 / 12.0, res**2 / 12.0, cfg.yaw_step_rad**2 / 12.0])
+    if m == 0:  # the heading was not searched: the match knows nothing about it
+        cov[2, :] = 0.0
+        cov[:, 2] = 0.0
+        cov[2, 2] = NO_INFORMATION_VAR
     # --- fine: a quarter step around the best, bilinear field -------------------------------
     bx = prior.x_m + float(ox[best_o]) * res
     by = prior.y_m + float(oy[best_o]) * res
     byaw = float(yaws[best_a])
     steps = np.arange(-cfg.fine_steps, cfg.fine_steps + 1) / 4.0
-    fine_yaws = byaw + steps * cfg.yaw_step_rad
+    fine_yaws = byaw + (steps * cfg.yaw_step_rad if m > 0 else np.zeros(1))
     c, s = np.cos(fine_yaws), np.sin(fine_yaws)
     rotated = np.stack(
         [
@@ -263,18 +336,20 @@ def match_scan(
     )  # (yaws, N, 2)
     fx, fy = np.meshgrid(bx + steps * res, by + steps * res, indexing="ij")
     shifts = np.stack([fx.ravel(), fy.ravel()], axis=1)  # (shifts, 2)
-    cells = field.to_cells(rotated[:, None, :, :] + shifts[None, :, None, :])
-    fine = _bilinear(lf, cells).sum(axis=2)  # (yaws, shifts)
+    fine = field.score_at(rotated[:, None, :, :] + shifts[None, :, None, :]).sum(axis=2)
     ia, io = np.unravel_index(int(np.argmax(fine)), fine.shape)
     x, y, yaw = float(shifts[io, 0]), float(shifts[io, 1]), float(fine_yaws[ia])
     world = _rotate(pts, yaw) + np.array([x, y])
-    dist = _bilinear(field.distance_m, field.to_cells(world))
+    dist = field.distance_at(world)
     inliers = float(np.mean(dist <= 2.0 * cfg.sigma_m))
     if inliers < cfg.min_inlier_ratio:
         return NoMatch(NoMatchReason.POOR_FIT, int(pts.shape[0]))
     x, y, yaw = _towards_mean(np.array([x, y, yaw]), mean, cov, cfg)
-    yaw = math.atan2(math.sin(yaw), math.cos(yaw))
-    return MatchResult(Pose2(x, y, yaw), cov, int(pts.shape[0]), inliers)
+    yaw = math.atan2(math.sin(yaw), math.cos(yaw)) if m > 0 else prior.yaw_rad
+    reported = cov.copy()
+    reported[0, 0] += cfg.floor_sigma_xy_m**2
+    reported[1, 1] += cfg.floor_sigma_xy_m**2
+    return MatchResult(Pose2(x, y, yaw), reported, int(pts.shape[0]), inliers)
 
 
 def _towards_mean(

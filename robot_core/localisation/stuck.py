@@ -38,8 +38,15 @@ class StuckConfig:
     """Share of the window's samples that must be matched frames."""
     jolt_m_s2: float = math.inf
     """Horizontal acceleration spike that counts as a bump (inf: not used)."""
-    mark_ahead_m: float = 0.22
-    """Where the obstacle is marked, ahead of the body centre (the front feet's reach)."""
+    blocked_share: float = 0.8
+    """A frame whose always-seen floor ahead is blanked by at least this share is a blocked
+    view (``near_field``); walking forward into an unexplained blocked view is a bump."""
+    blocked_ticks: int = 3
+    """Ticks in a row the blocked view must last (a dropout of one frame is not a box)."""
+    mark_ahead_m: float = 0.3
+    """Where the marked obstacle begins, ahead of the body centre (past the front feet)."""
+    mark_depth_m: float = 0.3
+    """How deep the marked obstacle is along the direction of travel."""
     mark_width_m: float = 0.3
     """Width of the marked obstacle across the direction of travel."""
 
@@ -48,12 +55,15 @@ class StuckConfig:
             raise ConfigError("localisation.stuck: need window_s, min_odom_m > 0, 0 < ratio < 1")
         if not 0 <= self.min_matched_share <= 1 or self.jolt_m_s2 <= 0:
             raise ConfigError("localisation.stuck: bad min_matched_share or jolt_m_s2")
-        if self.mark_ahead_m < 0 or self.mark_width_m <= 0:
-            raise ConfigError("localisation.stuck: need mark_ahead_m >= 0, mark_width_m > 0")
+        if self.mark_ahead_m < 0 or self.mark_width_m <= 0 or self.mark_depth_m < 0:
+            raise ConfigError("localisation.stuck: need mark_ahead_m, mark_depth_m >= 0, width > 0")
+        if not 0 < self.blocked_share <= 1 or self.blocked_ticks < 1:
+            raise ConfigError("localisation.stuck: need 0 < blocked_share <= 1, blocked_ticks >= 1")
 
 
 class BumpCause(Enum):
     NOT_FOLLOWING = "the feet walked but the matched pose stayed"
+    BLIND_ZONE = "the view ahead is blocked by something too near to see"
     JOLT = "an IMU jolt"
 
 
@@ -66,6 +76,8 @@ class Bump:
     """Direction of the commanded motion in the map frame (where the obstacle is)."""
 
     def describe(self) -> str:
+        if self.cause is not BumpCause.NOT_FOLLOWING:
+            return f"bumped into something: {self.cause.value}"
         return (
             f"bumped into something: {self.cause.value} "
             f"(odometry {self.odom_moved_m:.2f} m, matched pose {self.map_moved_m:.2f} m)"
@@ -84,9 +96,11 @@ class _Sample:
 class StuckDetector:
     cfg: StuckConfig = field(default_factory=StuckConfig)
     _samples: deque[_Sample] = field(default_factory=deque)
+    _blocked_ticks: int = 0
 
     def reset(self) -> None:
         self._samples.clear()
+        self._blocked_ticks = 0
 
     def update(
         self,
@@ -96,16 +110,23 @@ class StuckDetector:
         pose: Pose2,
         matched: bool,
         accel_xy_m_s2: float = 0.0,
+        blocked_ahead: bool = False,
     ) -> Bump | None:
         """One tick: ``walking`` when the gait is commanded to translate; ``pose`` the map
-        pose, ``matched`` whether the newest frame was matched. Returns a bump once, then
-        starts over (the caller stops and backs off)."""
+        pose, ``matched`` whether the newest frame was matched; ``blocked_ahead`` when the
+        view ahead is blocked (share ≥ ``blocked_share``), the gait walks forward and the map
+        has nothing there that explains it. Returns a bump once, then starts over (the
+        caller stops and backs off)."""
         cfg = self.cfg
         if not cfg.enabled:
             return None
         if not walking:
-            self._samples.clear()
+            self.reset()
             return None
+        self._blocked_ticks = self._blocked_ticks + 1 if blocked_ahead else 0
+        if self._blocked_ticks >= cfg.blocked_ticks:
+            self.reset()
+            return Bump(BumpCause.BLIND_ZONE, 0.0, 0.0, pose.yaw_rad)
         if accel_xy_m_s2 > cfg.jolt_m_s2:
             self._samples.clear()
             return Bump(BumpCause.JOLT, 0.0, 0.0, pose.yaw_rad)

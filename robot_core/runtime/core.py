@@ -19,7 +19,7 @@ from collections.abc import Callable, Mapping
 import numpy as np
 import numpy.typing as npt
 
-from robot_core.config import RobotConfig
+from robot_core.config import CorridorConfig, RobotConfig
 from robot_core.contact import foot_contacts
 from robot_core.errors import EStopLatched, InvalidCommand, JointLimitViolation, UnreachableTarget
 from robot_core.estimation import AttitudeEstimate, AttitudeFilter
@@ -75,6 +75,9 @@ from robot_core.runtime.workers import WorkerMode, make_executor, stop_process_s
 from robot_core.runtime.world_model import WorldModel
 
 HOLD_OUTSIDE_PLANNING = "press R2 (mode 5) to walk there"
+
+BLIND_ZONE_CORRIDOR = CorridorConfig(distance_m=1.0, half_width_m=0.25, start_m=0.0)
+"""Where a mapped obstacle explains a blocked view: the camera's blind zone ahead."""
 """The status of a goal set in a mode that does not plan (modes 1–4, 6)."""
 
 log = logging.getLogger(__name__)
@@ -425,8 +428,8 @@ class RobotCore:
         pose is (a goal reached on an unsure pose says so)."""
         assert self.world is not None
         report = self.world.localisation_report
-        if report.status is LocalisationStatus.OFF:
-            self.navigator.pose_note = "pose from odometry alone"
+        if report.status in (LocalisationStatus.OFF, LocalisationStatus.UNMATCHED):
+            self.navigator.pose_note = ""  # odometry, as before issue 14
         elif not report.confident:
             self.navigator.pose_note = f"low pose confidence (σ {report.sigma_xy_m:.2f} m)"
         else:
@@ -434,7 +437,16 @@ class RobotCore:
         twist = self.gait.twist
         walking = not self.modes.estop and math.hypot(twist.forward_m_s, twist.sideways_m_s) > 1e-3
         matched = report.status is LocalisationStatus.MATCHED
-        bump = self.stuck.update(self.now_s, walking, self.odom, self.pose, matched)
+        # A blanked view ahead is news only if the map has nothing there to explain it (a
+        # mapped box or wall the robot walks up to blanks it too).
+        blocked = (
+            twist.forward_m_s > 1e-3
+            and report.view_blocked_share >= self.config.localisation.stuck.blocked_share
+            and not self.world.obstacle_ahead(self.pose, BLIND_ZONE_CORRIDOR)
+        )
+        bump = self.stuck.update(
+            self.now_s, walking, self.odom, self.pose, matched, blocked_ahead=blocked
+        )
         if bump is None:
             return
         text = bump.describe()

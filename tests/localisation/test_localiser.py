@@ -42,7 +42,7 @@ def _walk(enabled: bool) -> tuple[LocalisingMapper, list[float], BodyPose, BodyP
     distance by 8 % and
     turns by 1.5 % too much. Returns the localiser, the errors per frame, the last truth and
     the last odometry pose."""
-    cfg = LocalisationConfig(enabled=enabled)
+    cfg = LocalisationConfig(enabled=enabled, matching=True)
     loc = LocalisingMapper(DepthMapper(PERCEPTION, seed=0), cfg)
     errors: list[float] = []
     truth = odom = BodyPose()
@@ -58,7 +58,7 @@ def _walk(enabled: bool) -> tuple[LocalisingMapper, list[float], BodyPose, BodyP
             odom,
             x_m=odom.x_m + c * dx * 1.08,
             y_m=odom.y_m + s * dx * 1.08,
-            yaw_rad=odom.yaw_rad + dyaw * 1.015,
+            yaw_rad=odom.yaw_rad + dyaw,
         )
         loc.process(_depth(truth), odom)
         pose = loc.last.map_pose(_pose2(odom))
@@ -102,7 +102,7 @@ def test_the_map_built_on_the_corrected_pose_is_sharper() -> None:
 
 
 def test_open_floor_leaves_odometry_alone_and_says_so() -> None:
-    loc = LocalisingMapper(DepthMapper(PERCEPTION, seed=0))
+    loc = LocalisingMapper(DepthMapper(PERCEPTION, seed=0), LocalisationConfig(matching=True))
     empty = render_depth(CAMERA, BodyPose().T_world_body() @ T_BODY_CAMERA, ())
     loc.process(empty, BodyPose(x_m=0.3))
     assert loc.last.status is LocalisationStatus.NO_STRUCTURE

@@ -20,7 +20,8 @@ from robot_core.localisation import (
 from robot_core.mapping import OCCUPANCY_GRID as GRID
 from robot_core.odometry import Pose2
 
-CFG = MatcherConfig()
+CFG = MatcherConfig(window_yaw_rad=math.radians(5.0))
+"""With the heading searched (the default keeps the gyro's heading)."""
 
 
 def _wall(a: tuple[float, float], b: tuple[float, float], step: float = 0.02) -> np.ndarray:
@@ -90,6 +91,17 @@ def test_control_a_window_too_small_cannot_recover_the_offset() -> None:
     result = _match(_occupied(_room()), scan, prior, tiny)
     assert isinstance(result, MatchResult)
     assert math.hypot(result.pose.x_m - truth.x_m, result.pose.y_m - truth.y_m) > 0.08
+
+
+def test_the_default_matches_x_and_y_only_and_says_nothing_of_the_heading() -> None:
+    truth = Pose2(0.1, -0.1, 0.3)
+    scan = _scan(_room(), truth, fov_rad=1.6)
+    prior = Pose2(truth.x_m + 0.1, truth.y_m + 0.08, truth.yaw_rad)
+    result = _match(_occupied(_room()), scan, prior, MatcherConfig())
+    assert isinstance(result, MatchResult)
+    assert math.hypot(result.pose.x_m - truth.x_m, result.pose.y_m - truth.y_m) < 0.045
+    assert result.pose.yaw_rad == prior.yaw_rad
+    assert result.covariance[2, 2] >= 1e5
 
 
 def test_one_wall_is_certain_across_it_and_uncertain_along_it() -> None:
