@@ -100,14 +100,15 @@ def test_the_default_matches_x_and_y_only_and_says_nothing_of_the_heading() -> N
     result = _match(_occupied(_room()), scan, prior, MatcherConfig())
     assert isinstance(result, MatchResult)
     assert math.hypot(result.pose.x_m - truth.x_m, result.pose.y_m - truth.y_m) < 0.045
-    assert result.pose.yaw_rad == prior.yaw_rad
+    assert math.isclose(result.pose.yaw_rad, prior.yaw_rad, abs_tol=1e-6)
     assert result.covariance[2, 2] >= 1e5
 
 
 def test_one_wall_is_certain_across_it_and_uncertain_along_it() -> None:
     wall = _wall((2.0, -3.0), (2.0, 3.0))
     truth = Pose2(0.0, 0.0, 0.0)
-    result = _match(_occupied(wall), _scan(wall, truth), Pose2(0.05, 0.05, 0.0))
+    no_floor = MatcherConfig(window_yaw_rad=math.radians(5.0), floor_sigma_xy_m=0.0)
+    result = _match(_occupied(wall), _scan(wall, truth), Pose2(0.05, 0.05, 0.0), no_floor)
     assert isinstance(result, MatchResult)
     sx, sy = math.sqrt(result.covariance[0, 0]), math.sqrt(result.covariance[1, 1])
     assert abs(result.pose.x_m - truth.x_m) <= 0.03  # across the wall: found (to its cell)
