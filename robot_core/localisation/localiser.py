@@ -24,6 +24,7 @@ import numpy.typing as npt
 
 from robot_core.localisation.fusion import FusionConfig, PoseFilter, Update, compose
 from robot_core.localisation.matcher import (
+    HitCentroids,
     MatcherConfig,
     MatchResult,
     NoMatch,
@@ -133,12 +134,9 @@ class LocalisingMapper:
         self._hit_sum[:] = 0.0
         self._hit_count[:] = 0.0
 
-    def centroids(self) -> FloatArray:
-        """(N, N, 2) world centroid of each cell's hits; NaN where none fell."""
-        n = self.mapper.map.grid.size_cells
-        with np.errstate(invalid="ignore", divide="ignore"):
-            c = self._hit_sum / self._hit_count[:, None]
-        return c.reshape(n, n, 2)
+    def centroids(self) -> HitCentroids:
+        """Where each map cell's hits lie on average (for the matcher)."""
+        return HitCentroids(self.mapper.map.grid.size_cells, self._hit_sum, self._hit_count)
 
     def _add_hits(self, hits_world_xy: FloatArray) -> None:
         grid = self.mapper.map.grid

@@ -152,18 +152,33 @@ class LikelihoodField:
         return np.asarray(np.log(eps + (1.0 - eps) * np.exp(-np.square(d) / (2 * self.sigma_m**2))))
 
 
+@dataclass(frozen=True, eq=False)
+class HitCentroids:
+    """Per map cell the sum (N·N, 2) and count (N·N,) of the obstacle hits that fell in it."""
+
+    size_cells: int
+    hit_sum: FloatArray
+    hit_count: FloatArray
+
+    def at(self, cells: npt.NDArray[np.intp]) -> FloatArray:
+        """Centroids (K, 2) of cells (K, 2) as (ix, iy); NaN where no hit fell."""
+        flat = cells[:, 0] * self.size_cells + cells[:, 1]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.asarray(self.hit_sum[flat] / self.hit_count[flat, None])
+
+
 def likelihood_field(
     occupied: npt.NDArray[np.bool_],
     grid: GridSpec,
     cfg: MatcherConfig,
     centre_xy_m: tuple[float, float] = (0.0, 0.0),
     radius_m: float | None = None,
-    centroids_xy_m: npt.NDArray[np.float64] | None = None,
+    centroids: HitCentroids | None = None,
 ) -> LikelihoodField:
     """The field of an occupancy grid's occupied mask (``occupied[ix, iy]``) on the square of
     half width ``radius_m`` around ``centre_xy_m`` (the whole grid when None). Cells of the
-    square outside the grid count as free. ``centroids_xy_m`` (N, N, 2), NaN where unknown:
-    the mean of each cell's hits, used instead of the cell centre."""
+    square outside the grid count as free. ``centroids``: the mean of each cell's hits, used
+    instead of the cell centre where known."""
     n = grid.size_cells
     res = grid.resolution_m
     if radius_m is None:
@@ -182,7 +197,7 @@ def likelihood_field(
     nearest: npt.NDArray[np.float64] | None = None
     if count == 0:
         dist = np.full(crop.shape, np.inf, dtype=np.float32)
-    elif centroids_xy_m is None:
+    elif centroids is None:
         free = np.ascontiguousarray((~crop).astype(np.uint8))
         dist = cv2.distanceTransform(free, cv2.DIST_L2, cv2.DIST_MASK_5) * np.float32(res)
     else:
@@ -194,7 +209,7 @@ def likelihood_field(
         # Labels number the occupied pixels in raster order, from 1.
         occ_cells = np.argwhere(crop)
         grid_cells = occ_cells + np.array([i0, j0])
-        where = centroids_xy_m[grid_cells[:, 0], grid_cells[:, 1]]
+        where = centroids.at(grid_cells)
         centres = grid.min_m + (grid_cells + 0.5) * res
         where = np.where(np.isfinite(where), where, centres)
         nearest = where[np.clip(labels, 1, None) - 1]
@@ -375,6 +390,7 @@ def _towards_mean(
 
 
 __all__ = [
+    "HitCentroids",
     "LikelihoodField",
     "MatchResult",
     "MatcherConfig",
