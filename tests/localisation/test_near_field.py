@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numpy as np
+import numpy.typing as npt
 import pytest
 
 from robot_core.localisation.near_field import blocked_share, expected_floor_mask
@@ -13,7 +15,7 @@ BODY_HEIGHT_M = 0.09
 MASK = expected_floor_mask(CAMERA, BODY_HEIGHT_M)
 
 
-def _depth(*boxes: Box):  # noqa: ANN202
+def _depth(*boxes: Box) -> npt.NDArray[np.float32]:
     pose = BodyPose(z_m=BODY_HEIGHT_M)
     return render_depth(CAMERA, pose.T_world_body() @ CAMERA.T_body_camera(), boxes)
 
