@@ -41,6 +41,8 @@ class StuckConfig:
     blocked_share: float = 0.8
     """A frame whose always-seen floor ahead is blanked by at least this share is a blocked
     view (``near_field``); walking forward into an unexplained blocked view is a bump."""
+    refractory_s: float = 2.0
+    """After a bump no other is reported for this long (the robot is stopping, backing off)."""
     blocked_ticks: int = 3
     """Ticks in a row the blocked view must last (a dropout of one frame is not a box)."""
     mark_ahead_m: float = 0.3
@@ -57,6 +59,8 @@ class StuckConfig:
             raise ConfigError("localisation.stuck: bad min_matched_share or jolt_m_s2")
         if self.mark_ahead_m < 0 or self.mark_width_m <= 0 or self.mark_depth_m < 0:
             raise ConfigError("localisation.stuck: need mark_ahead_m, mark_depth_m >= 0, width > 0")
+        if self.refractory_s < 0:
+            raise ConfigError("localisation.stuck.refractory_s must be >= 0")
         if not 0 < self.blocked_share <= 1 or self.blocked_ticks < 1:
             raise ConfigError("localisation.stuck: need 0 < blocked_share <= 1, blocked_ticks >= 1")
 
@@ -97,10 +101,18 @@ class StuckDetector:
     cfg: StuckConfig = field(default_factory=StuckConfig)
     _samples: deque[_Sample] = field(default_factory=deque)
     _blocked_ticks: int = 0
+    _quiet_until_s: float = -math.inf
 
     def reset(self) -> None:
         self._samples.clear()
         self._blocked_ticks = 0
+        self._quiet_until_s = -math.inf
+
+    def _bump(self, now_s: float, bump: Bump) -> Bump:
+        self._samples.clear()
+        self._blocked_ticks = 0
+        self._quiet_until_s = now_s + self.cfg.refractory_s
+        return bump
 
     def update(
         self,
@@ -120,16 +132,15 @@ class StuckDetector:
         cfg = self.cfg
         if not cfg.enabled:
             return None
-        if not walking:
-            self.reset()
+        if not walking or now_s < self._quiet_until_s:
+            self._samples.clear()
+            self._blocked_ticks = 0
             return None
         self._blocked_ticks = self._blocked_ticks + 1 if blocked_ahead else 0
         if self._blocked_ticks >= cfg.blocked_ticks:
-            self.reset()
-            return Bump(BumpCause.BLIND_ZONE, 0.0, 0.0, pose.yaw_rad)
+            return self._bump(now_s, Bump(BumpCause.BLIND_ZONE, 0.0, 0.0, pose.yaw_rad))
         if accel_xy_m_s2 > cfg.jolt_m_s2:
-            self._samples.clear()
-            return Bump(BumpCause.JOLT, 0.0, 0.0, pose.yaw_rad)
+            return self._bump(now_s, Bump(BumpCause.JOLT, 0.0, 0.0, pose.yaw_rad))
         self._samples.append(_Sample(now_s, odom, pose, matched))
         while self._samples and now_s - self._samples[0].t_s > cfg.window_s:
             self._samples.popleft()
@@ -146,8 +157,7 @@ class StuckDetector:
         # The direction the feet pushed, turned into the map frame.
         dx, dy = odom.x_m - first.odom.x_m, odom.y_m - first.odom.y_m
         heading = math.atan2(dy, dx) + (pose.yaw_rad - odom.yaw_rad)
-        self._samples.clear()
-        return Bump(BumpCause.NOT_FOLLOWING, odom_moved, map_moved, heading)
+        return self._bump(now_s, Bump(BumpCause.NOT_FOLLOWING, odom_moved, map_moved, heading))
 
 
 def obstacle_ahead_xy(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 from robot_core.localisation import BumpCause, StuckConfig, StuckDetector, obstacle_ahead_xy
@@ -57,3 +58,18 @@ def test_the_obstacle_is_marked_across_the_way_ahead() -> None:
     assert ys == {round(2.0 + cfg.mark_ahead_m, 6)}
     xs = [x for x, _ in pts]
     assert math.isclose(max(xs) - min(xs), cfg.mark_width_m)
+
+
+def test_one_bump_then_quiet_for_the_refractory_time() -> None:
+    det = StuckDetector()
+    bumps = []
+    for k in range(200):  # 5 s walking into a blocked view
+        t = k * DT
+        bump = det.update(t, True, Pose2(0.1 * t, 0, 0), Pose2(), True, blocked_ahead=True)
+        if bump is not None:
+            bumps.append(t)
+    assert bumps[0] < 0.1
+    assert len(bumps) >= 2  # a view that stays blocked bumps again after the quiet time
+    gaps = [b - a for a, b in itertools.pairwise(bumps)]
+    assert all(g >= StuckConfig().refractory_s - 1e-9 for g in gaps)
+    assert bumps[0] == 2 * DT  # the third blocked tick (a one-frame dropout is not a box)
