@@ -64,7 +64,7 @@ class LocalisationStatus(Enum):
     """The pose source of the newest frame, for the state and the console."""
 
     OFF = "localisation off: odometry only"
-    UNMATCHED = "scan matching off: odometry only"
+    UNMATCHED = "scan matching not fused (off): odometry only"
     MATCHED = "matched to the map"
     NO_STRUCTURE = "too little structure in view: odometry only"
     NO_MAP = "too little map yet: odometry only"
@@ -84,6 +84,11 @@ class LocalisationReport:
     confident: bool
     points: int
     inlier_ratio: float = 0.0
+    frame_odom: Pose2 | None = None
+    """The odometry pose this frame was taken at."""
+    match_pose: Pose2 | None = None
+    """The frame's raw scan match (map frame), before any fusion — also when ``matching``
+    is off: the stuck cue compares how far it moved with how far odometry did."""
     view_blocked_share: float = 0.0
     """Share of the floor the camera always sees ahead that returned no depth in this frame
     (:mod:`robot_core.localisation.near_field`): near 1 with a box in the blind zone."""
@@ -166,17 +171,6 @@ class LocalisingMapper:
         odom2 = Pose2(odom.x_m, odom.y_m, odom.yaw_rad)
         if not all(math.isfinite(v) for v in (odom.x_m, odom.y_m, odom.yaw_rad)):
             return self.mapper.process(depth_m, odom)  # the mapper refuses and says why
-        if not self.cfg.matching:
-            level = self.mapper.level_frame(depth_m, odom)
-            if self._floor_mask is None:
-                self._floor_mask = expected_floor_mask(self.mapper.cfg.camera, odom.z_m)
-            report = self.mapper.integrate_level(level, odom)
-            self.last = dataclasses.replace(
-                off_report(),
-                status=LocalisationStatus.UNMATCHED,
-                view_blocked_share=blocked_share(depth_m, self._floor_mask),
-            )
-            return report
         pred = self.filter.predict(odom2)
         pose = BodyPose(pred.x_m, pred.y_m, pred.yaw_rad, odom.z_m, odom.roll_rad, odom.pitch_rad)
         level = self.mapper.level_frame(depth_m, pose)
@@ -203,7 +197,8 @@ class LocalisingMapper:
                 self.centroids(),
             )
             match = match_scan(field_, scan_body, pred, cfg)
-        outcome = self.filter.update(odom2, match)
+        # Without ``matching`` the match is only observed (the stuck cue), never fused.
+        outcome = self.filter.update(odom2, match) if self.cfg.matching else Update.PREDICTED
         fused = self.filter.map_pose(odom2)
         match_s = time.perf_counter() - started
         match_cpu_s = time.process_time() - started_cpu
@@ -216,8 +211,15 @@ class LocalisingMapper:
             placed,
             BodyPose(fused.x_m, fused.y_m, fused.yaw_rad, odom.z_m, odom.roll_rad, odom.pitch_rad),
         )
+        if not self.cfg.matching:
+            self.filter.reset()  # nothing fused: the pose is odometry, its σ not the filter's
+        report_ = self._report(match, outcome, match_s, match_cpu_s)
         self.last = dataclasses.replace(
-            self._report(match, outcome, match_s, match_cpu_s), view_blocked_share=blocked
+            report_,
+            status=report_.status if self.cfg.matching else LocalisationStatus.UNMATCHED,
+            view_blocked_share=blocked,
+            frame_odom=odom2,
+            match_pose=match.pose if isinstance(match, MatchResult) else None,
         )
         return report
 

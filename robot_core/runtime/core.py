@@ -436,7 +436,12 @@ class RobotCore:
             self.navigator.pose_note = ""
         twist = self.gait.twist
         walking = not self.modes.estop and math.hypot(twist.forward_m_s, twist.sideways_m_s) > 1e-3
-        matched = report.status is LocalisationStatus.MATCHED
+        # The stuck cue compares odometry with the raw scan matches of the same frames (also
+        # with matching not fused into the pose: the match still sees the walls stand still).
+        if report.match_pose is not None and report.frame_odom is not None:
+            cue_odom, cue_pose, matched = report.frame_odom, report.match_pose, True
+        else:
+            cue_odom, cue_pose, matched = self.odom, self.pose, False
         # A blanked view ahead is news only if the map has nothing there to explain it (a
         # mapped box or wall the robot walks up to blanks it too).
         blocked = (
@@ -445,7 +450,7 @@ class RobotCore:
             and not self.world.obstacle_ahead(self.pose, BLIND_ZONE_CORRIDOR)
         )
         bump = self.stuck.update(
-            self.now_s, walking, self.odom, self.pose, matched, blocked_ahead=blocked
+            self.now_s, walking, cue_odom, cue_pose, matched, blocked_ahead=blocked
         )
         if bump is None:
             return
