@@ -29,8 +29,9 @@ pytestmark = pytest.mark.timeout(1500)
 #: sensors 4e628c6; docs/scenarios.md has the numbers).
 KNOWN_FAILURES: dict[str, str] = {
     "blind-zone": "seed 0: stops 0.15 s after the drop, before the touch, and backs off, but its "
-    "legs catch the box going round it (t = 22 s): unnoticed without scan matching, and "
-    "odometry walks on to 'goal reached' with the truth 0.80 m away (issue 14)",
+    "legs catch the box going round it (t = 19-26 s in three runs): the stuck cue misses it (the "
+    "map is built on the walking odometry, so the match follows it) and odometry walks on to "
+    "'goal reached' with the truth 0.60-0.80 m away (issue 14)",
     "fsr-step-down": "on the flat floor mode 3 extends legs for 14 leg-ticks (moving state 1), "
     "which it should never do there",
     "fsr-table-edge": "approaching diagonally front-left a probing foot dips 6.0 cm below the "
