@@ -19,7 +19,7 @@ from collections.abc import Callable, Mapping
 import numpy as np
 import numpy.typing as npt
 
-from robot_core.config import RobotConfig
+from robot_core.config import CorridorConfig, RobotConfig
 from robot_core.contact import foot_contacts
 from robot_core.errors import EStopLatched, InvalidCommand, JointLimitViolation, UnreachableTarget
 from robot_core.estimation import AttitudeEstimate, AttitudeFilter
@@ -36,6 +36,7 @@ from robot_core.hardware import Hardware, JointCommand, SceneEditor, SensorFrame
 from robot_core.hardware.commands import checked_positions
 from robot_core.hardware.health import TorqueControl
 from robot_core.kinematics import NEUTRAL_POSTURE, BodyKinematics, BodyPosture
+from robot_core.localisation import LocalisationStatus, StuckDetector, obstacle_ahead_xy
 from robot_core.mapping import PLANNING_GRID
 from robot_core.messages import (
     MODE_BUTTONS,
@@ -44,9 +45,11 @@ from robot_core.messages import (
     EStopCommand,
     Event,
     GoalCommand,
+    LocalisationState,
     Mode,
     ModeAvailability,
     ModeCommand,
+    Pose2D,
     ResetCommand,
     RobotState,
     SimBoxCommand,
@@ -72,6 +75,9 @@ from robot_core.runtime.workers import WorkerMode, make_executor, stop_process_s
 from robot_core.runtime.world_model import WorldModel
 
 HOLD_OUTSIDE_PLANNING = "press R2 (mode 5) to walk there"
+
+BLIND_ZONE_CORRIDOR = CorridorConfig(distance_m=1.0, half_width_m=0.25, start_m=0.0)
+"""Where a mapped obstacle explains a blocked view: the camera's blind zone ahead."""
 """The status of a goal set in a mode that does not plan (modes 1–4, 6)."""
 
 log = logging.getLogger(__name__)
@@ -105,8 +111,11 @@ class RobotCore:
                 body_height_m=config.stance.body_height_m,
                 use_ground_truth=config.map_pose_source == "ground_truth",
                 workers=WorkerMode(config.workers.mapping),
+                localisation=config.localisation,
             )
         self.navigator = Navigator(config.navigation, _plan_port(config))
+        self.stuck = StuckDetector(config.localisation.stuck)
+        """Bump detection: the feet walk, the matched pose does not follow (issue 14)."""
         self.mission: Mission | None = None
         """The waypoints mode 5 walks one after the other (a goal command with waypoints)."""
         self.modes = ModeMachine(
@@ -117,6 +126,9 @@ class RobotCore:
         )
         self.gait: GaitState = initial_state(self.gait_params)
         self.pose = Pose2()
+        """The map pose: odometry carried by the newest scan match (``world.map_pose``)."""
+        self.odom = Pose2()
+        """Dead reckoning alone (feet + gyro, thesis 3.9)."""
         self.teleop: TeleopInput | None = None
         self.deadman_tripped = False
         self.guard = HealthGuard(config.battery)
@@ -149,6 +161,8 @@ class RobotCore:
         self._update_attitude(still=True)
         self._measured_feet = self.kinematics.fk(self.frame.joint_positions_rad, self.posture)
         self.pose = Pose2()
+        self.odom = Pose2()
+        self.stuck.reset()
         self.teleop = None
         self.deadman_tripped = False
         self.modes = ModeMachine(self.modes.behaviours)
@@ -398,13 +412,58 @@ class RobotCore:
             if still and abs(rate) < self.config.attitude.still_rate_rad_s:
                 rate = 0.0
             dyaw = rate * self.config.gait.period_s
-        self.pose = integrate(self.pose, dx, dy, dyaw)
+        self.odom = integrate(self.odom, dx, dy, dyaw)
         if self.world is not None:
-            self.world.integrate(self.frame, self.pose, attitude)
+            self.world.integrate(self.frame, self.odom, attitude)
+            self.pose = self.world.map_pose(self.odom)
+            self._check_bump()
+        else:
+            self.pose = self.odom
         self._state = self._publish_state()
         for listener in self.tick_listeners:
             listener(self)
         return self._state
+
+    def _check_bump(self) -> None:
+        """Stuck/bump detection on the map pose (issue 14): mark the obstacle ahead, tell the
+        console, and in mode 5 back off and replan. Also tells the navigator how sure the
+        pose is (a goal reached on an unsure pose says so)."""
+        assert self.world is not None
+        report = self.world.localisation_report
+        if report.status in (LocalisationStatus.OFF, LocalisationStatus.UNMATCHED):
+            self.navigator.pose_note = ""  # odometry, as before issue 14
+        elif not report.confident:
+            self.navigator.pose_note = f"low pose confidence (σ {report.sigma_xy_m:.2f} m)"
+        else:
+            self.navigator.pose_note = ""
+        twist = self.gait.twist
+        walking = not self.modes.estop and math.hypot(twist.forward_m_s, twist.sideways_m_s) > 1e-3
+        # The stuck cue compares odometry with the raw scan matches of the same frames (also
+        # with matching not fused into the pose: the match still sees the walls stand still).
+        if report.match_pose is not None and report.frame_odom is not None:
+            cue_odom, cue_pose, matched = report.frame_odom, report.match_pose, True
+        else:
+            cue_odom, cue_pose, matched = self.odom, self.pose, False
+        # A blanked view ahead is news only if the map has nothing there to explain it (a
+        # mapped box or wall the robot walks up to blanks it too).
+        blocked = (
+            twist.forward_m_s > 1e-3
+            and report.view_blocked_share >= self.config.localisation.stuck.blocked_share
+            and not self.world.obstacle_ahead(self.pose, BLIND_ZONE_CORRIDOR)
+        )
+        bump = self.stuck.update(
+            self.now_s, walking, cue_odom, cue_pose, matched, blocked_ahead=blocked
+        )
+        if bump is None:
+            return
+        text = bump.describe()
+        log.warning("%s", text)
+        self.world.mark_obstacle(
+            obstacle_ahead_xy(self.pose, bump.heading_rad, self.config.localisation.stuck)
+        )
+        self.record_event("bump", text)
+        if self.modes.mode is Mode.PLANNING:
+            self.navigator.bumped(text)
 
     def _check_health(self) -> None:
         """Apply the stop rules to the newest frame's health (robot_core.runtime.guard)."""
@@ -563,6 +622,20 @@ class RobotCore:
             contacts=self._contacts(),
             fallen_tilt_rad=self.config.safety.fallen_tilt_rad,
             guard=self.guard.verdict,
+            localisation=self._localisation_state(),
+        )
+
+    def _localisation_state(self) -> LocalisationState | None:
+        if self.world is None:
+            return None
+        report = self.world.localisation_report
+        return LocalisationState(
+            matched=report.status is LocalisationStatus.MATCHED,
+            confident=report.confident,
+            confidence=round(report.confidence, 3),
+            sigma_xy_m=round(report.sigma_xy_m, 4),
+            status=report.status.value,
+            odometry=Pose2D(self.odom.x_m, self.odom.y_m, self.odom.yaw_rad),
         )
 
 

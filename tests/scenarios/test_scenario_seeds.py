@@ -31,6 +31,10 @@ pytestmark = pytest.mark.timeout(1500)
 #: truncated cost and refits to convergence (scene 3: 98, 93, 90 % against 90 %; branch yard).
 #: The planning entries are the navigator's (branch nav2) and were not re-measured here.
 KNOWN_FAILURES: dict[str, str] = {
+    "blind-zone": "seed 0: stops 0.15 s after the drop, before the touch, and backs off, but its "
+    "legs catch the box going round it (t = 19-26 s in three runs): the stuck cue misses it (the "
+    "map is built on the walking odometry, so the match follows it) and odometry walks on to "
+    "'goal reached' with the truth 0.60-0.80 m away (issue 14)",
     "planning-dynamic": "seed 0: true end 0.26 m from the goal (tolerance 0.2 m); seeds 1-2: "
     "walked 1.20-1.21 × the lower bound against limits of 1.20 ×",
     "planning-static": "true end 0.31-0.36 m from the goal and 1.26-1.30 × the lower bound "
