@@ -68,6 +68,14 @@ class Done(Generic[R]):
         return self.done_s - self.submitted_s
 
 
+class JobFailed(Exception):
+    """A job failed where it ran (the child process): its message says how."""
+
+
+class WorkerGone(Exception):
+    """The worker can answer no more jobs (its process ended or the pipe closed)."""
+
+
 @dataclass
 class ExecutorStats:
     submitted: int = 0
@@ -120,6 +128,37 @@ class Executor(Generic[J, R]):
                 self._wake.wait(timeout_s)
             job, self._pending = self._pending, None
             return job
+
+    def _serve(self, name: str) -> None:
+        """The worker thread's loop (thread and process executors): take the newest job, answer
+        it with :meth:`_answer`, publish the result; until closed or the worker is gone."""
+        while True:
+            taken = self._take()
+            if taken is None:
+                if self._closed:
+                    return
+                continue
+            seq, job, submitted_s = taken
+            try:
+                result = self._answer(job)
+            except WorkerGone:
+                if not self._closed:
+                    log.error("%s: worker process ended", name)
+                return
+            except JobFailed as exc:
+                self.stats.failed += 1
+                log.error("%s: job %d failed: %s", name, seq, exc)
+                continue
+            except Exception:
+                self.stats.failed += 1
+                log.exception("%s: job %d failed", name, seq)
+                continue
+            self._publish(seq, result, submitted_s)
+
+    def _answer(self, job: J) -> R:
+        """The result of ``job`` (run on the worker thread); raises :class:`JobFailed` for a
+        job that failed elsewhere, :class:`WorkerGone` when no more jobs can be answered."""
+        raise NotImplementedError
 
     def _publish(self, seq: int, result: R, submitted_s: float) -> None:
         done = Done(seq, result, submitted_s, time.monotonic())
@@ -179,20 +218,10 @@ class ThreadExecutor(Executor[J, R]):
         self._thread.start()
 
     def _run(self) -> None:
-        while True:
-            taken = self._take()
-            if taken is None:
-                if self._closed:
-                    return
-                continue
-            seq, job, submitted_s = taken
-            try:
-                result = self.core.handle(job)
-            except Exception:
-                self.stats.failed += 1
-                log.exception("%s: job %d failed", self._thread.name, seq)
-                continue
-            self._publish(seq, result, submitted_s)
+        self._serve(self._thread.name)
+
+    def _answer(self, job: J) -> R:
+        return self.core.handle(job)
 
     def close(self) -> None:
         super().close()
@@ -243,25 +272,17 @@ class ProcessExecutor(Executor[J, R]):
         self._thread.start()
 
     def _run(self) -> None:
-        while True:
-            taken = self._take()
-            if taken is None:
-                if self._closed:
-                    return
-                continue
-            seq, job, submitted_s = taken
-            try:
-                self._conn.send(job)
-                result = self._conn.recv()
-            except (EOFError, OSError):
-                if not self._closed:
-                    log.error("%s: worker process ended", self._process.name)
-                return
-            if isinstance(result, _Failed):
-                self.stats.failed += 1
-                log.error("%s: job %d failed: %s", self._process.name, seq, result.detail)
-                continue
-            self._publish(seq, result, submitted_s)
+        self._serve(self._process.name)
+
+    def _answer(self, job: J) -> R:
+        try:
+            self._conn.send(job)
+            result = self._conn.recv()
+        except (EOFError, OSError) as exc:
+            raise WorkerGone(str(exc)) from exc
+        if isinstance(result, _Failed):
+            raise JobFailed(result.detail)
+        return result
 
     def close(self) -> None:
         """Stop at once: a job in flight is abandoned (its answer would come too late), the

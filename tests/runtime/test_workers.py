@@ -117,6 +117,41 @@ def test_closing_a_process_worker_with_a_job_in_flight_is_quick() -> None:
     assert not ex._process.is_alive()
 
 
+@dataclass(frozen=True)
+class Picky:
+    """Fails on negative jobs (a bad input), answers the others."""
+
+    def handle(self, job: int) -> int:
+        if job < 0:
+            raise ValueError(f"negative job {job}")
+        return job + 1
+
+
+@dataclass(frozen=True)
+class PickyFactory:
+    def __call__(self) -> Picky:
+        return Picky()
+
+
+@pytest.mark.parametrize("mode", [WorkerMode.THREAD, WorkerMode.PROCESS])
+def test_a_failed_job_is_counted_and_the_worker_keeps_serving(mode: WorkerMode) -> None:
+    ex = make_executor(mode, PickyFactory(), f"test-picky-{mode.value}")
+    try:
+        ex.submit(1)
+        assert ex.wait_idle(30.0)
+        ex.submit(-1)
+        deadline = time.monotonic() + 10.0
+        while ex.stats.failed == 0 and time.monotonic() < deadline:
+            time.sleep(0.001)
+        assert ex.stats.failed == 1
+        ex.submit(5)
+        assert ex.wait_idle(10.0)  # the failure did not end the worker
+        done = ex.latest()
+        assert done is not None and done.result == 6 and ex.stats.handled == 2
+    finally:
+        ex.close()
+
+
 def _plan_job(plan: np.ndarray, epoch: int = 1) -> PlanJob:
     start, goal = (100, 100), (130, 112)
     xy = PLANNING_GRID.cell_to_world(np.array([start, goal]))
