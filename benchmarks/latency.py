@@ -25,6 +25,7 @@ import sys
 import tempfile
 import time
 from contextlib import AbstractContextManager
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +33,7 @@ from benchmarks.load import busy_core
 from hexapod.stack import Stack, StackOptions, running_stack, wait_for
 from robot_core.bus.remote import RobotDirectory
 from robot_core.bus.session import Endpoints, open_session
+from robot_core.runtime.command_timing import CommandTiming, read_timings
 
 try:
     import websockets
@@ -49,10 +51,27 @@ def _summary(name: str, values_s: list[float]) -> str:
     )
 
 
-def rest_to_joint_targets(stack: Stack, samples: int) -> list[float]:
+@dataclass(frozen=True)
+class TeleopSample:
+    """One REST teleop → first changed joint target measurement (wall clock, seconds)."""
+
+    sent_wall_s: float
+    """Just before the POST."""
+    command_seq: int
+    """The command's seq (from the 202 answer), to find robot-core's timing of it."""
+    changed_wall_s: float
+    """robot-core's publish stamp of the first state with changed joint targets."""
+    changed_state_seq: int
+
+    @property
+    def latency_s(self) -> float:
+        return self.changed_wall_s - self.sent_wall_s
+
+
+def rest_to_joint_targets(stack: Stack, samples: int) -> list[TeleopSample]:
     session = open_session(Endpoints(connect=(stack.endpoint,)))
     directory = RobotDirectory(session)
-    results: list[float] = []
+    results: list[TeleopSample] = []
     try:
         wait_for(lambda: directory.latest(stack.robot_id), 10.0, "state")
 
@@ -73,26 +92,58 @@ def rest_to_joint_targets(stack: Stack, samples: int) -> list[float]:
             _teleop(stack, {"forward_m_s": 0.0, "ttl_s": 0.2})
             baseline = wait_for(settled, 20.0, "the robot to stand still", poll_s=0.0)
             t0 = time.time()
-            _teleop(stack, {"forward_m_s": 0.12, "ttl_s": 0.3})
+            seq = _teleop(stack, {"forward_m_s": 0.12, "ttl_s": 0.3})
 
-            def changed(t0: float = t0, baseline: tuple[float, ...] = baseline) -> float | None:
+            def changed(
+                t0: float = t0, baseline: tuple[float, ...] = baseline
+            ) -> tuple[float, int] | None:
                 sample = directory.latest(stack.robot_id)
                 stamp = sample.published_wall_s if sample else None
                 if sample and stamp and stamp > t0 and sample.state.joint_targets_rad != baseline:
-                    return stamp
+                    return stamp, sample.state.seq
                 return None
 
-            results.append(wait_for(changed, 5.0, "joint targets to change", poll_s=0.001) - t0)
+            stamp, state_seq = wait_for(changed, 5.0, "joint targets to change", poll_s=0.001)
+            results.append(TeleopSample(t0, seq, stamp, state_seq))
     finally:
         directory.close()
         session.close()
     return results
 
 
-def _teleop(stack: Stack, body: dict[str, float]) -> None:
+def _teleop(stack: Stack, body: dict[str, float]) -> int:
+    """POST a teleop command; its seq."""
     status, payload = stack.request("POST", f"/api/robots/{stack.robot_id}/teleop", body)
     if status != 202:
         raise RuntimeError(f"teleop refused with {status}: {payload}")
+    return int(payload["command"]["seq"])
+
+
+def breakdown(samples: list[TeleopSample], timings: list[CommandTiming]) -> dict[str, Any]:
+    """Where each sample's time went, from robot-core's command timings (joined by seq):
+    HTTP + server + Zenoh up to robot-core's enqueue, the wait for the tick that applied it,
+    that tick (mode, gait, IK, the hardware step), its end to the publish of the first
+    changed state; and how many ticks after the applying one the targets changed."""
+    by_seq = {t.seq: t for t in timings if t.command == "TeleopCommand"}
+    parts: dict[str, list[float]] = {"to_robot_core": [], "wait_for_tick": [], "tick": []}
+    parts["tick_end_to_changed_state_published"] = []
+    later: list[int] = []
+    for sample in samples:
+        t = by_seq.get(sample.command_seq)
+        if t is None:
+            continue
+        parts["to_robot_core"].append(t.received_wall_s - sample.sent_wall_s)
+        parts["wait_for_tick"].append(t.wait_s)
+        parts["tick"].append(t.tick_s)
+        parts["tick_end_to_changed_state_published"].append(
+            sample.changed_wall_s - t.tick_done_wall_s
+        )
+        later.append(sample.changed_state_seq - t.state_seq)
+    out: dict[str, Any] = {name: _stats(values) for name, values in parts.items()}
+    out["joined"] = len(later)
+    out["changed_in_the_applying_tick"] = sum(1 for n in later if n == 0)
+    out["changed_ticks_later_max"] = max(later, default=0)
+    return out
 
 
 async def publish_to_websocket(stack: Stack, count: int) -> list[float]:
@@ -127,10 +178,12 @@ def run(quick: bool = False) -> dict[str, Any]:
     results: dict[str, Any] = {}
     for loaded in (False, True):
         suffix = "_loaded" if loaded else "_idle"
-        with _stack("sim") as stack, busy_core(loaded, max_s=600.0):
+        trace = _trace_path()
+        with _stack("sim", trace) as stack, busy_core(loaded, max_s=600.0):
             rest = rest_to_joint_targets(stack, 15 if quick else 30)
             ws = _websocket(stack, 200 if quick else 400)
-        results["rest_teleop_to_joint_target" + suffix] = _stats(rest)
+        results["rest_teleop_to_joint_target" + suffix] = _stats([r.latency_s for r in rest])
+        results["rest_teleop_breakdown" + suffix] = _breakdown(rest, trace)
         results["publish_to_websocket" + suffix] = _stats(ws) if ws is not None else NO_WEBSOCKETS
     results["target_rest_p95_ms"] = 30.0
     results["target_websocket_p95_ms"] = 50.0
@@ -140,9 +193,20 @@ def run(quick: bool = False) -> dict[str, Any]:
 NO_WEBSOCKETS = "skipped: needs the websockets client (pip install websockets)"
 
 
-def _stack(hardware: str) -> AbstractContextManager[Stack]:
+def _trace_path() -> Path:
+    return Path(tempfile.mkdtemp(prefix="latency-trace-")) / "commands.jsonl"
+
+
+def _breakdown(samples: list[TeleopSample], trace: Path) -> dict[str, Any] | str:
+    """The breakdown from robot-core's trace (written when the stack stopped)."""
+    if not trace.is_file():
+        return f"no command trace: robot-core did not write {trace}"
+    return breakdown(samples, read_timings(trace))
+
+
+def _stack(hardware: str, trace: Path | None = None) -> AbstractContextManager[Stack]:
     log_dir = Path(tempfile.mkdtemp(prefix="latency-"))
-    return running_stack(log_dir, StackOptions(hardware=hardware))
+    return running_stack(log_dir, StackOptions(hardware=hardware, trace_commands=trace))
 
 
 def _websocket(stack: Stack, count: int) -> list[float] | None:
@@ -159,10 +223,26 @@ def main() -> int:
     parser.add_argument("--load", action="store_true", help="load one core with a busy process")
     args = parser.parse_args()
     logging.basicConfig(level=logging.INFO, format="%(message)s")
-    with _stack(args.hardware) as stack, busy_core(args.load, max_s=600.0):
+    trace = _trace_path()
+    with _stack(args.hardware, trace) as stack, busy_core(args.load, max_s=600.0):
         rest = rest_to_joint_targets(stack, args.samples)
         ws = _websocket(stack, 400)
-    log.info(_summary("REST teleop -> first joint-target change", rest))
+    log.info(_summary("REST teleop -> first joint-target change", [r.latency_s for r in rest]))
+    parts = _breakdown(rest, trace)
+    if isinstance(parts, str):
+        log.warning("%s", parts)
+    else:
+        for name, value in parts.items():
+            if isinstance(value, dict):
+                log.info(
+                    "  %s: median %.1f ms, p95 %.1f ms, max %.1f ms",
+                    name,
+                    value["median_ms"],
+                    value["p95_ms"],
+                    value["max_ms"],
+                )
+            else:
+                log.info("  %s: %s", name, value)
     if ws is not None:
         log.info(_summary("robot-core publish -> WebSocket receive", ws))
     return 0

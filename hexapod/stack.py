@@ -233,6 +233,8 @@ class StackOptions:
     python: str = sys.executable
     token: str | None = None
     """The server's access token (``--token``); sent as a bearer token by :meth:`Stack.request`."""
+    trace_commands: Path | None = None
+    """robot-core writes its command timings there when it stops (``--trace-commands``)."""
 
 
 @dataclass(frozen=True)
@@ -318,6 +320,7 @@ class Stack:
             *([] if o.camera else ["--no-camera"]),
             *(["--seed", str(o.seed)] if o.seed is not None else []),
             *(["--config", str(o.config)] if o.config is not None else []),
+            *(["--trace-commands", str(o.trace_commands)] if o.trace_commands else []),
         ]  # fmt: skip
         self.core = spawn("core", args, self.log_dir, o.cwd, o.python)
         return self.core

@@ -48,7 +48,8 @@ def _online(request: Request, robot_id: str) -> None:
         raise HTTPException(status_code=404, detail=str(exc)) from None
 
 
-def get_leases(request: Request) -> LeaseBook:
+async def get_leases(request: Request) -> LeaseBook:
+    # async: a sync dependency sends every request that uses it through the thread pool
     leases: LeaseBook = request.app.state.leases
     return leases
 

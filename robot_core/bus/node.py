@@ -23,6 +23,7 @@ import threading
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future
+from pathlib import Path
 from types import FrameType
 from typing import TYPE_CHECKING, Protocol
 
@@ -311,6 +312,13 @@ def add_core_arguments(parser: argparse.ArgumentParser) -> None:
         default=REALTIME_WORKERS.planning,
         help=f"where mode 5's D* Lite runs (default {REALTIME_WORKERS.planning})",
     )
+    parser.add_argument(
+        "--trace-commands",
+        default=None,
+        metavar="FILE.jsonl",
+        help="when stopping, write when each command arrived, was applied and had its tick "
+        "done (JSON lines, robot_core/runtime/command_timing.py)",
+    )
     add_endpoint_arguments(parser)
 
 
@@ -318,6 +326,7 @@ def run(args: argparse.Namespace) -> int:
     """Run robot-core until SIGINT/SIGTERM; returns the exit code."""
     # Imported here so that importing this module (e.g. for its parser) stays light.
     from robot_core.hardware import create_hardware
+    from robot_core.runtime.command_timing import write_timings
     from robot_core.runtime.core import RobotCore
     from robot_core.runtime.loop import ControlLoop
 
@@ -356,6 +365,10 @@ def run(args: argparse.Namespace) -> int:
         log.info("robot-core %s running on %s hardware", robot_id, args.hardware)
         loop.run(stop, node.on_tick)
         log_timing(loop, node)
+        trace = getattr(args, "trace_commands", None)
+        if trace:
+            count = write_timings(Path(trace), loop.command_timings)
+            log.info("wrote %d command timings to %s", count, trace)
     finally:
         if node is not None:
             node.close()

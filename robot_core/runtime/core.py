@@ -116,6 +116,10 @@ class RobotCore:
         self.guard = HealthGuard(config.battery)
         self.posture: BodyPosture = NEUTRAL_POSTURE
         self.joint_targets: FloatArray = self.kinematics.ik(self.gait.feet)
+        self.holding = True
+        """The last tick sent the same joint targets as the one before (the servos hold): a
+        tick sooner than the 25 ms grid then moves nothing faster (the loop runs one at once
+        for a command that arrives meanwhile, docs/bus.md "Loop pacing")."""
         self.frame: SensorFrame | None = None
         self._measured_feet: FloatArray | None = None
         """Body-frame feet of the last frame's joint readback (for measured-feet odometry)."""
@@ -136,6 +140,7 @@ class RobotCore:
         """Stand the robot up at the origin, in mode 1, e-stop released."""
         self.gait = initial_state(self.gait_params)
         self.joint_targets = self.kinematics.ik(self.gait.feet)
+        self.holding = True
         self.frame = self.hardware.reset(self.joint_targets.copy(), seed=seed)
         self.guard.reset()
         self.attitude_filter.reset()
@@ -314,6 +319,7 @@ class RobotCore:
             targets = self._solve_ik(previous)
             dx, dy, dyaw = body_motion_from_feet(previous.feet, self.gait.feet, previous.stance)
             stance_before = previous.stance
+        self.holding = bool(np.array_equal(targets, self.joint_targets))
         self.joint_targets = targets
         self.frame = self.hardware.step(JointCommand(now, targets.copy()))
         self._check_health()

@@ -20,12 +20,21 @@ import math
 import queue
 import threading
 import time
+from collections import deque
 from collections.abc import Callable
 from concurrent.futures import Future
 from concurrent.futures import TimeoutError as FutureTimeout
 
 from robot_core.errors import EStopLatched, InvalidCommand
-from robot_core.messages import Command, CommandReply, Event, Refusal, RobotState
+from robot_core.messages import (
+    Command,
+    CommandReply,
+    EStopCommand,
+    Event,
+    Refusal,
+    RobotState,
+)
+from robot_core.runtime.command_timing import MAX_TIMINGS, CommandTiming
 from robot_core.runtime.core import RobotCore
 
 log = logging.getLogger(__name__)
@@ -37,9 +46,18 @@ class ControlLoop:
     def __init__(self, core: RobotCore, realtime: bool = True) -> None:
         self.core = core
         self.realtime = realtime
-        self._commands: queue.SimpleQueue[tuple[Command, Future[CommandReply] | None]] = (
+        self._commands: queue.SimpleQueue[tuple[Command, Future[CommandReply] | None, float]] = (
             queue.SimpleQueue()
         )
+        self._wake = threading.Event()
+        """Set by every submit: the loop waiting for its next deadline looks at the command."""
+        self._urgent = False
+        """An engaging e-stop is waiting (it acts at once, whatever the robot does)."""
+        self.early_ticks = 0
+        """Ticks run before their deadline for a command (the grid then restarts there)."""
+        self.command_timings: deque[CommandTiming] = deque(maxlen=MAX_TIMINGS)
+        """When the newest commands arrived, were applied and had their tick done."""
+        self._applied: list[tuple[Command, float]] = []
         self.overruns = 0
         """Ticks that ended after the next deadline."""
         self.skipped = 0
@@ -50,14 +68,21 @@ class ControlLoop:
 
     def submit(self, command: Command) -> None:
         """Queue a command for the next tick (thread-safe, never blocks)."""
-        self._commands.put((command, None))
+        self._commands.put((command, None, time.time()))
+        self._woken_by(command)
 
     def submit_future(self, command: Command) -> Future[CommandReply]:
         """Queue a command; the future resolves on the loop thread once it was applied or
         refused (thread-safe, never blocks). Its done-callbacks run on the loop thread."""
         future: Future[CommandReply] = Future()
-        self._commands.put((command, future))
+        self._commands.put((command, future, time.time()))
+        self._woken_by(command)
         return future
+
+    def _woken_by(self, command: Command) -> None:
+        if isinstance(command, EStopCommand) and command.engaged:
+            self._urgent = True
+        self._wake.set()
 
     def submit_and_wait(self, command: Command, timeout_s: float) -> CommandReply:
         """Queue a command and wait for robot-core's answer; ``ok=False`` with a reason when
@@ -70,11 +95,13 @@ class ControlLoop:
             return CommandReply(ok=False, reason=f"robot-core did not apply it in {timeout_s} s")
 
     def _apply_commands(self) -> None:
+        self._urgent = False
         while True:
             try:
-                command, future = self._commands.get_nowait()
+                command, future, received_wall_s = self._commands.get_nowait()
             except queue.Empty:
                 return
+            self._applied.append((command, received_wall_s))
             if future is not None and not future.set_running_or_notify_cancel():
                 continue  # the caller gave up: do not apply it late
             try:
@@ -98,9 +125,12 @@ class ControlLoop:
         next_deadline = time.monotonic()
         while not stop.is_set():
             started = time.monotonic()
+            started_wall = time.time()
             self._apply_commands()
             state = self.core.tick()
             self.ticks += 1
+            if self._applied:
+                self._record_commands(started_wall, state)
             if on_tick is not None:
                 on_tick(state, self.core.drain_events())
             self._record(time.monotonic() - started)
@@ -110,13 +140,48 @@ class ControlLoop:
             now = time.monotonic()
             delay = next_deadline - now
             if delay > 0:
-                stop.wait(delay)
+                if self._wait_for(next_deadline, stop):
+                    next_deadline = time.monotonic()  # ticked early: the grid starts here
                 continue
             self.overruns += 1
             if -delay >= period:  # a whole period behind: skip the missed deadlines
                 missed = math.floor(-delay / period)
                 self.skipped += missed
                 next_deadline += missed * period
+
+    def _wait_for(self, deadline_s: float, stop: threading.Event) -> bool:
+        """Sleep until ``deadline_s`` (monotonic), or less: True when a command that should
+        act at once arrived first — the robot holds still (a tick sooner moves no servo
+        faster) or it is an e-stop (which freezes the gait)."""
+        while not stop.is_set():
+            if (self._urgent or (self.core.holding and not self._commands.empty())) and (
+                time.monotonic() < deadline_s
+            ):
+                self.early_ticks += 1
+                return True
+            remaining = deadline_s - time.monotonic()
+            if remaining <= 0:
+                return False
+            # Woken by submit, by the deadline, or after one period at most (to see ``stop``).
+            self._wake.wait(min(remaining, self.core.config.gait.period_s))
+            self._wake.clear()
+        return False
+
+    def _record_commands(self, started_wall_s: float, state: RobotState | None) -> None:
+        done = time.time()
+        state_seq = state.seq if state is not None else -1
+        for command, received in self._applied:
+            self.command_timings.append(
+                CommandTiming(
+                    type(command).__name__,
+                    command.seq,
+                    received,
+                    started_wall_s,
+                    done,
+                    state_seq,
+                )
+            )
+        self._applied.clear()
 
     def _record(self, duration_s: float) -> None:
         self.tick_durations_s.append(duration_s)

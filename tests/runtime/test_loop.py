@@ -7,7 +7,14 @@ import time
 from types import SimpleNamespace
 
 from robot_core.errors import InvalidCommand
-from robot_core.messages import Command, CommandReply, GoalCommand, ModeCommand
+from robot_core.messages import (
+    Command,
+    CommandReply,
+    EStopCommand,
+    GoalCommand,
+    ModeCommand,
+    TeleopCommand,
+)
 from robot_core.runtime.loop import ControlLoop
 
 
@@ -21,6 +28,8 @@ class StubCore:
         self.applied: list[Command] = []
         self.events: list[str] = []
         self.now_s = 0.0
+        self.holding = False
+        """Whether the last tick left the joint targets unchanged (RobotCore.holding)."""
 
     def submit(self, command: Command) -> None:
         if isinstance(command, GoalCommand) and command.x_m > 5:
@@ -93,3 +102,54 @@ def test_a_slow_tick_is_not_caught_up_in_a_burst() -> None:
     back_to_back = sum(1 for g in gaps[:8] if g < 0.01)
     assert back_to_back <= 1, [round(g * 1000, 1) for g in gaps[:8]]
     assert loop.skipped >= 2
+
+
+def _first_tick_after_a_command(core: StubCore, command: Command) -> tuple[float, ControlLoop, int]:
+    """Run the loop on a 0.2 s grid, submit ``command`` 20 ms after a tick; how long it then
+    waited for the tick that applied it."""
+    loop = ControlLoop(core, realtime=True)  # type: ignore[arg-type]
+    stop = threading.Event()
+    thread = threading.Thread(target=loop.run, args=(stop,))
+    thread.start()
+    try:
+        deadline = time.monotonic() + 10
+        while loop.ticks < 2 and time.monotonic() < deadline:
+            time.sleep(0.001)
+        time.sleep(0.02)
+        ticks = len(core.tick_times)
+        sent = time.monotonic()
+        loop.submit(command)
+        while not core.applied and time.monotonic() < deadline:
+            time.sleep(0.001)
+        assert len(core.tick_times) > ticks, "the command was not applied"
+        while len(core.tick_times) < ticks + 2 and time.monotonic() < deadline:
+            time.sleep(0.001)  # and the tick after it
+        return core.tick_times[ticks] - sent, loop, ticks
+    finally:
+        stop.set()
+        thread.join(5)
+
+
+def test_a_command_to_a_robot_holding_still_acts_at_once() -> None:
+    core = StubCore(period_s=0.2)
+    core.holding = True
+    waited_s, loop, early = _first_tick_after_a_command(core, TeleopCommand(forward_m_s=0.1))
+    assert waited_s < 0.1, f"waited {waited_s * 1e3:.0f} ms for the 0.2 s grid"
+    assert loop.early_ticks == 1
+    # The grid restarts at the early tick: the next tick comes a whole period after it.
+    assert core.tick_times[early + 1] - core.tick_times[early] >= 0.19
+
+
+def test_while_the_legs_move_a_command_waits_for_the_grid() -> None:
+    core = StubCore(period_s=0.2)  # holding False: a tick sooner would speed the servos up
+    _, loop, applying = _first_tick_after_a_command(core, TeleopCommand(forward_m_s=0.1))
+    gap_s = core.tick_times[applying] - core.tick_times[applying - 1]
+    assert gap_s >= 0.19, f"ticked {gap_s * 1e3:.0f} ms after the last tick, off the 0.2 s grid"
+    assert loop.early_ticks == 0
+
+
+def test_an_estop_acts_at_once_even_while_the_legs_move() -> None:
+    core = StubCore(period_s=0.2)
+    waited_s, loop, _ = _first_tick_after_a_command(core, EStopCommand(engaged=True))
+    assert waited_s < 0.1, f"the e-stop waited {waited_s * 1e3:.0f} ms"
+    assert loop.early_ticks == 1
