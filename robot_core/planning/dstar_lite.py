@@ -26,6 +26,12 @@ changed (its edges changed, or a neighbour's ``g`` was changed by this replan's 
 rest is the previous path's tail. A join that would revisit a cell of the new prefix or exceed
 ``max_path_cells`` is not taken, so failures are reported exactly as a full walk reports them.
 ``_extract`` is the full walk and the reference for the tests.
+
+Compiled hot loop: where ``pip install`` could build ``robot_core/planning/_dstar_core.c`` (a C
+extension, optional in setup.py), the planner runs the same search and a full greedy walk in
+C (``compiled=True``, the default then; :data:`COMPILED_AVAILABLE` says whether it was built).
+This module's Python search is the reference and the fallback: both give the same paths,
+costs and expansion counts on the same inputs (tests/planning/test_dstar_compiled.py).
 """
 
 from __future__ import annotations
@@ -37,7 +43,16 @@ from robot_core.planning.base import GraphPlannerBase
 from robot_core.planning.grid import DIAGONAL_COST, INF, ORTHOGONAL_COST, Cell, PlannerConfig
 from robot_core.planning.types import NoPath, NoPathReason, PathFound, PlanResult
 
+try:
+    from robot_core.planning import _dstar_core  # type: ignore[attr-defined]
+except ImportError:  # not built (no compiler at install time): the pure-Python search
+    _dstar_core = None
+
+COMPILED_AVAILABLE: bool = _dstar_core is not None
+"""Whether the C hot loop was built and imports (else every planner runs pure Python)."""
+
 _SHIFT = 42
+_EXTRACT_OK, _EXTRACT_TOO_LONG, _EXTRACT_STUCK = 0, 1, 2
 _DIAG_EXTRA = DIAGONAL_COST - ORTHOGONAL_COST
 
 
@@ -58,8 +73,20 @@ class _Path:
 class DStarLitePlanner(GraphPlannerBase):
     """Incremental D* Lite planner; call :meth:`plan` again after every move or map change."""
 
-    def __init__(self, config: PlannerConfig | None = None) -> None:
+    def __init__(
+        self, config: PlannerConfig | None = None, *, compiled: bool | None = None
+    ) -> None:
+        """``compiled``: run the C hot loop (``None``: when it was built; ``True`` where it was
+        not raises ``RuntimeError``; ``False``: the pure-Python reference)."""
         super().__init__(config)
+        if compiled and not COMPILED_AVAILABLE:
+            raise RuntimeError(
+                "the compiled D* Lite (robot_core.planning._dstar_core) was not built: "
+                "reinstall with a C compiler and Python headers, or pass compiled=False"
+            )
+        self.compiled = COMPILED_AVAILABLE if compiled is None else compiled
+        self._engine: object | None = None
+        self._trav_stale = True
         self._initialised = False
         self._goal = -1
         self._s_last = -1
@@ -78,8 +105,11 @@ class DStarLitePlanner(GraphPlannerBase):
         self._initialised = False
         self._pending.clear()
         self._path = None
+        self._engine = None
+        self._trav_stale = True
 
     def _edges_changed(self, touched: set[int]) -> None:
+        self._trav_stale = True
         if self._initialised:
             self._pending |= touched
 
@@ -88,6 +118,8 @@ class DStarLitePlanner(GraphPlannerBase):
     @property
     def km(self) -> int:
         """The key modifier ``k_m`` (cost units); grows as the start moves."""
+        if self.compiled:
+            return int(self._engine.km) if self._engine is not None else 0  # type: ignore[attr-defined]
         return self._km
 
     def plan(self, start: Cell, goal: Cell) -> PlanResult:
@@ -100,6 +132,8 @@ class DStarLitePlanner(GraphPlannerBase):
         graph = self._require_graph()
         s = graph.index(start)
         t = graph.index(goal)
+        if self.compiled:
+            return self._plan_compiled(s, t, start, goal)
         if not self._initialised or t != self._goal:
             self._initialise(s, t)
         elif s != self._s_last:
@@ -121,6 +155,44 @@ class DStarLitePlanner(GraphPlannerBase):
         return result
 
     # -- internals --------------------------------------------------------------------------
+
+    def _plan_compiled(self, s: int, t: int, start: Cell, goal: Cell) -> PlanResult:
+        """:meth:`plan` with the search and the walk in C (same steps as the Python ones)."""
+        assert _dstar_core is not None
+        graph = self._require_graph()
+        engine = self._engine
+        if engine is None:
+            engine = self._engine = _dstar_core.Engine(graph.height, graph.width)
+        if self._trav_stale:
+            engine.set_trav(graph.mask)
+            self._trav_stale = False
+        if not self._initialised or t != self._goal:
+            engine.initialise(s, t)
+            self._goal, self._s_last = t, s
+            self._pending.clear()
+            self._initialised = True
+            self.stats.reinitialisations += 1
+        elif s != self._s_last:
+            engine.move_start(self._s_last, s)
+            self._s_last = s
+        if self._pending:
+            engine.apply_pending(self._pending, s)
+            self._pending = set()
+        expansions = int(engine.compute(s))
+        self.stats.last_expansions = expansions
+        self.stats.expansions += expansions
+        if engine.rhs(s) >= INF and engine.g(s) >= INF:
+            return NoPath(NoPathReason.UNREACHABLE, f"no path from {start} to {goal}")
+        cap = self.config.max_path_cells or graph.size
+        status, cells, cost, stuck_at = engine.extract(s, t, cap)
+        if status == _EXTRACT_TOO_LONG:
+            return NoPath(NoPathReason.EXTRACTION_FAILED, f"path longer than {cap} cells")
+        if status == _EXTRACT_STUCK:
+            return NoPath(
+                NoPathReason.EXTRACTION_FAILED,
+                f"path extraction stuck at {graph.cell(stuck_at)} (inconsistent search state)",
+            )
+        return PathFound(tuple(cells), int(cost))
 
     def _h(self, a: int, b: int) -> int:
         w = self._require_graph().width

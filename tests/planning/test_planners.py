@@ -22,7 +22,15 @@ from robot_core.planning import (
 from robot_core.planning.grid import INF
 from tests.planning.oracle import check_path, reference_cost
 
-PLANNERS = [DStarLitePlanner, AStarPlanner]
+
+def PythonDStarLite(config: PlannerConfig | None = None) -> DStarLitePlanner:
+    """The pure-Python D* Lite (the reference; its internals are what some tests inspect)."""
+    return DStarLitePlanner(config, compiled=False)
+
+
+# DStarLitePlanner runs the compiled hot loop where it was built (tests/planning/
+# test_dstar_compiled.py checks it against the Python one), so both are run here.
+PLANNERS = [DStarLitePlanner, PythonDStarLite, AStarPlanner]
 
 
 @st.composite
@@ -108,7 +116,7 @@ def test_incremental_extraction_equals_full_walk(data: st.DataObject) -> None:
     grid = data.draw(grids(max_side=16))
     start, goal = _cell(data.draw, grid), _cell(data.draw, grid)
     cap = data.draw(st.sampled_from([0, 4, 9, 20]))
-    dstar = DStarLitePlanner(PlannerConfig(max_path_cells=cap))
+    dstar = PythonDStarLite(PlannerConfig(max_path_cells=cap))
     dstar.set_map(grid)
     for _ in range(data.draw(st.integers(1, 10))):
         result = dstar.plan(start, goal)
@@ -135,7 +143,7 @@ def test_incremental_extraction_equals_full_walk(data: st.DataObject) -> None:
 
 def test_join_refused_when_the_spliced_path_would_exceed_the_cap() -> None:
     grid = np.zeros((1, 12), np.uint8)
-    dstar = DStarLitePlanner(PlannerConfig(max_path_cells=10))
+    dstar = PythonDStarLite(PlannerConfig(max_path_cells=10))
     dstar.set_map(grid)
     first = dstar.plan((0, 2), (0, 11))
     assert isinstance(first, PathFound) and len(first.cells) == 10
@@ -148,7 +156,7 @@ def test_join_refused_when_the_tail_revisits_the_prefix() -> None:
     from robot_core.planning.dstar_lite import _Path
 
     grid = np.zeros((1, 8), np.uint8)
-    dstar = DStarLitePlanner()
+    dstar = PythonDStarLite()
     dstar.set_map(grid)
     assert isinstance(dstar.plan((0, 1), (0, 7)), PathFound)
     # A previous path whose tail after (0, 3) holds (0, 1), already in the new prefix.
@@ -168,7 +176,7 @@ def test_incremental_extraction_on_the_benchmark_scenario() -> None:
     start, goal = (5, 5), (194, 194)
     for cell in _disc(start, 4, 200) + _disc(goal, 4, 200):
         grid[cell] = FREE
-    dstar = DStarLitePlanner()
+    dstar = PythonDStarLite()
     dstar.set_map(grid)
     replans = 0
     for _ in range(25):
@@ -403,7 +411,7 @@ def test_extraction_refuses_two_cell_oscillation() -> None:
     The cap is set out of reach, so only the revisit guard can stop the oscillation.
     """
     grid = np.zeros((1, 6), np.uint8)
-    dstar = DStarLitePlanner(PlannerConfig(max_path_cells=10**9))
+    dstar = PythonDStarLite(PlannerConfig(max_path_cells=10**9))
     dstar.set_map(grid)
     assert isinstance(dstar.plan((0, 0), (0, 5)), PathFound)
     # cells 1 and 2 each look best to the other; cell 3 looks worse than both.
