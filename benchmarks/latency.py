@@ -24,6 +24,7 @@ import statistics
 import sys
 import tempfile
 import time
+from collections import deque
 from contextlib import AbstractContextManager
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,7 +32,7 @@ from typing import Any
 
 from benchmarks.load import busy_core
 from hexapod.stack import Stack, StackOptions, running_stack, wait_for
-from robot_core.bus.remote import RobotDirectory
+from robot_core.bus.remote import RobotDirectory, StateSample
 from robot_core.bus.session import Endpoints, open_session
 from robot_core.runtime.command_timing import CommandTiming, read_timings
 
@@ -72,6 +73,17 @@ def rest_to_joint_targets(stack: Stack, samples: int) -> list[TeleopSample]:
     session = open_session(Endpoints(connect=(stack.endpoint,)))
     directory = RobotDirectory(session)
     results: list[TeleopSample] = []
+    # Every state as it arrives (on the Zenoh thread): polling ``latest`` alone would see a
+    # later state whenever this process is not scheduled for a while (a loaded machine) and
+    # count that state's stamp instead of the first changed one's.
+    seen: deque[StateSample] = deque(maxlen=400)
+
+    def keep(robot_id: str, what: str) -> None:
+        sample = directory.latest(robot_id) if what == "state" else None
+        if sample is not None:
+            seen.append(sample)
+
+    directory.add_listener(keep)
     try:
         wait_for(lambda: directory.latest(stack.robot_id), 10.0, "state")
 
@@ -97,10 +109,10 @@ def rest_to_joint_targets(stack: Stack, samples: int) -> list[TeleopSample]:
             def changed(
                 t0: float = t0, baseline: tuple[float, ...] = baseline
             ) -> tuple[float, int] | None:
-                sample = directory.latest(stack.robot_id)
-                stamp = sample.published_wall_s if sample else None
-                if sample and stamp and stamp > t0 and sample.state.joint_targets_rad != baseline:
-                    return stamp, sample.state.seq
+                for sample in list(seen):
+                    stamp = sample.published_wall_s
+                    if stamp and stamp > t0 and sample.state.joint_targets_rad != baseline:
+                        return stamp, sample.state.seq
                 return None
 
             stamp, state_seq = wait_for(changed, 5.0, "joint targets to change", poll_s=0.001)

@@ -6,7 +6,8 @@ while the planning scenarios run (``planning-dynamic``: a box dropped in front o
 ``planning-static``: around a box; each for a few seeds), then replays the same requests through
 
 - D* Lite: ``update_map`` (finds the changed cells) + ``plan``, incremental across the run —
-  what mode 5 pays per replan;
+  what mode 5 pays per replan; with its compiled hot loop where it was built (what the robot
+  runs) and as the pure-Python reference;
 - our A* from scratch: ``plan`` per request (its graph rebuilt from the map untimed);
 - pyastar2d (C++), if installed: weights from the map + ``astar_path`` per request (its own
   diagonal rule, so not the same paths).
@@ -33,6 +34,7 @@ from robot_core.navigation import navigator as navigator_module
 from robot_core.navigation.path_planner import InlinePlanPort, PlanJob
 from robot_core.planning import AStarPlanner, DStarLitePlanner, PlannerConfig
 from robot_core.planning.cells import traversable_mask
+from robot_core.planning.dstar_lite import COMPILED_AVAILABLE
 
 log = logging.getLogger(__name__)
 
@@ -75,8 +77,10 @@ def _timed(fn: Callable[[], object]) -> float:
     return time.perf_counter() - t0
 
 
-def _replay_dstar(run: list[PlanJob], config: PlannerConfig) -> list[float]:
-    planner = DStarLitePlanner(config)
+def _replay_dstar(
+    run: list[PlanJob], config: PlannerConfig, compiled: bool | None = None
+) -> list[float]:
+    planner = DStarLitePlanner(config, compiled=compiled)
     times = []
     for i, job in enumerate(run):
 
@@ -149,9 +153,13 @@ def run(quick: bool = False, repeats: int | None = None) -> dict[str, Any]:
     config = PlannerConfig()
     runs = [record(name, seed) for name in SCENARIOS for seed in seeds]
     times: dict[str, list[float]] = {"dstar_lite": [], "astar": [], "pyastar2d": []}
+    times["dstar_lite_python"] = []
     changed_cells: list[int] = []
     for jobs in runs:
         times["dstar_lite"] += _min_over([_replay_dstar(jobs, config) for _ in range(repeats)])
+        times["dstar_lite_python"] += _min_over(
+            [_replay_dstar(jobs, config, compiled=False) for _ in range(repeats)]
+        )
         times["astar"] += _min_over([_replay_astar(jobs, config) for _ in range(repeats)])
         if pyastar2d is not None:
             passes = [_replay_pyastar(jobs, config, pyastar2d) for _ in range(repeats)]
@@ -165,7 +173,9 @@ def run(quick: bool = False, repeats: int | None = None) -> dict[str, Any]:
         "changed_cells_per_request_median": statistics.median(changed_cells)
         if changed_cells
         else 0,
+        "dstar_lite_compiled": COMPILED_AVAILABLE,
         "dstar_lite_update_map_plus_plan": _summary_ms(times["dstar_lite"]),
+        "dstar_lite_python_update_map_plus_plan": _summary_ms(times["dstar_lite_python"]),
         "astar_search_from_scratch": _summary_ms(times["astar"]),
         "pyastar2d_from_scratch": _summary_ms(times["pyastar2d"])
         if pyastar2d is not None

@@ -57,6 +57,8 @@ CONFIGURATIONS: dict[str, WorkersConfig] = {
     "on: process map + process plan": WorkersConfig(mapping="process", planning="process"),
 }
 QUICK_CONFIGURATIONS = ("off (in-tick)", "on: thread map + process plan")
+CONFIGURATIONS_OFF = "off (in-tick)"
+"""The configuration the others are compared with (the old in-tick path)."""
 
 
 @dataclass
@@ -233,6 +235,39 @@ def table(results: dict[str, Any]) -> str:
             f"{r['frames_mapped']} / {r['frames_dropped_stale']} | {r['replans_per_s']}, "
             f"{r['replans_per_sim_s']} |"
         )
+    return "\n".join(rows) + "\n\n" + ratio_table(results)
+
+
+#: The figures compared between workers on and off in :func:`ratio_table`.
+RATIO_FIGURES = (
+    ("robot-core CPU p99", "robot_core_cpu_ms_p99"),
+    ("robot-core CPU max", "robot_core_cpu_ms_max"),
+    ("robot-core wall p99", "robot_core_ms_p99"),
+    ("sim step p50", "sim_step_ms_p50"),
+    ("ticks run", "ticks"),
+)
+
+
+def ratio_table(results: dict[str, Any]) -> str:
+    """Each workers-on run ÷ the workers-off run at the same load, from the same bench run
+    (the shared machine's load drifts between runs; the ratios say more than the ms)."""
+    off = CONFIGURATIONS_OFF
+    rows = [
+        "| workers on ÷ off, same load | " + " | ".join(name for name, _ in RATIO_FIGURES) + " |",
+        "|---|" + "---|" * len(RATIO_FIGURES),
+    ]
+    for key, r in results.items():
+        if not isinstance(r, dict) or "ticks" not in r or key.startswith(off):
+            continue
+        load = key.rsplit(" / ", 1)[1]
+        base = results.get(f"{off} / {load}")
+        if not isinstance(base, dict):
+            continue
+        cells = []
+        for _, figure in RATIO_FIGURES:
+            a, b = float(r[figure]), float(base[figure])
+            cells.append(f"{a / b:.2f}" if b > 0 and math.isfinite(a / b) else "—")
+        rows.append(f"| {key} | " + " | ".join(cells) + " |")
     return "\n".join(rows)
 
 

@@ -222,6 +222,14 @@ def smoke_wheel(work: Path) -> None:
         cwd=outside,
     ).stdout.strip()  # fmt: skip
     print(f"   test-only packages absent: {absent}", flush=True)
+    compiled = run(
+        [str(python), "-c", "from robot_core.planning.dstar_lite import COMPILED_AVAILABLE as c; "
+         "print(c)"],
+        cwd=outside,
+    ).stdout.strip()  # fmt: skip
+    print(f"   D* Lite's compiled hot loop built: {compiled}", flush=True)
+    if compiled != "True" and shutil.which("cc"):
+        raise SmokeFailure("a C compiler is here but the wheel has no compiled D* Lite")
     hexapod = str(venv / "bin" / "hexapod")
     print("   " + run([hexapod, "--version"], cwd=outside).stdout.strip(), flush=True)
     step("wheel: hexapod demo from the installed wheel")

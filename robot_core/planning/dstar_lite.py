@@ -37,7 +37,9 @@ costs and expansion counts on the same inputs (tests/planning/test_dstar_compile
 from __future__ import annotations
 
 import heapq
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Protocol
 
 from robot_core.planning.base import GraphPlannerBase
 from robot_core.planning.grid import DIAGONAL_COST, INF, ORTHOGONAL_COST, Cell, PlannerConfig
@@ -50,6 +52,22 @@ except ImportError:  # not built (no compiler at install time): the pure-Python 
 
 COMPILED_AVAILABLE: bool = _dstar_core is not None
 """Whether the C hot loop was built and imports (else every planner runs pure Python)."""
+
+
+class _Engine(Protocol):
+    """The C engine's interface (robot_core/planning/_dstar_core.c); cells are flat indices."""
+
+    km: int
+
+    def set_trav(self, mask: object, /) -> None: ...
+    def initialise(self, s: int, t: int, /) -> None: ...
+    def move_start(self, last: int, s: int, /) -> None: ...
+    def apply_pending(self, cells: Iterable[int], s: int, /) -> None: ...
+    def compute(self, s: int, /) -> int: ...
+    def extract(self, s: int, t: int, cap: int, /) -> tuple[int, list[Cell], int, int]: ...
+    def g(self, i: int, /) -> int: ...
+    def rhs(self, i: int, /) -> int: ...
+
 
 _SHIFT = 42
 _EXTRACT_OK, _EXTRACT_TOO_LONG, _EXTRACT_STUCK = 0, 1, 2
@@ -85,7 +103,7 @@ class DStarLitePlanner(GraphPlannerBase):
                 "reinstall with a C compiler and Python headers, or pass compiled=False"
             )
         self.compiled = COMPILED_AVAILABLE if compiled is None else compiled
-        self._engine: object | None = None
+        self._engine: _Engine | None = None
         self._trav_stale = True
         self._initialised = False
         self._goal = -1
@@ -119,7 +137,7 @@ class DStarLitePlanner(GraphPlannerBase):
     def km(self) -> int:
         """The key modifier ``k_m`` (cost units); grows as the start moves."""
         if self.compiled:
-            return int(self._engine.km) if self._engine is not None else 0  # type: ignore[attr-defined]
+            return self._engine.km if self._engine is not None else 0
         return self._km
 
     def plan(self, start: Cell, goal: Cell) -> PlanResult:
@@ -163,6 +181,7 @@ class DStarLitePlanner(GraphPlannerBase):
         engine = self._engine
         if engine is None:
             engine = self._engine = _dstar_core.Engine(graph.height, graph.width)
+            assert engine is not None
         if self._trav_stale:
             engine.set_trav(graph.mask)
             self._trav_stale = False

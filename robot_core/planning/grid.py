@@ -93,7 +93,9 @@ class GridGraph:
     ``adj[i]`` lists ``(j, cost)`` for every edge out of flat cell ``i`` under the
     corner-cutting rule above; it is empty for a lethal cell. A change of one cell changes the
     edges of that cell and of its 8 neighbours only (diagonals between two neighbours pass its
-    corner), so :meth:`apply_changes` rebuilds at most 9 lists per changed cell.
+    corner), so :meth:`apply_changes` rebuilds at most 9 lists per changed cell. The lists are
+    built on first use of :attr:`adj` (the compiled D* Lite generates edges itself and never
+    pays for them); until then only ``trav`` and ``mask`` are kept.
     """
 
     def __init__(self, grid: npt.NDArray[np.generic], config: PlannerConfig) -> None:
@@ -103,12 +105,20 @@ class GridGraph:
         self.size = self.height * self.width
         self.mask = mask.copy()
         self.trav: list[bool] = mask.ravel().tolist()
-        self.adj: list[list[tuple[int, int]]] = [[] for _ in range(self.size)]
-        self._rebuild(range(self.size))
+        self._adj: list[list[tuple[int, int]]] | None = None
+
+    @property
+    def adj(self) -> list[list[tuple[int, int]]]:
+        """``adj[i]``: the ``(j, cost)`` edges out of flat cell ``i`` (built on first use)."""
+        if self._adj is None:
+            self._adj = [[] for _ in range(self.size)]
+            self._rebuild(range(self.size))
+        return self._adj
 
     def _rebuild(self, cells: Iterable[int]) -> None:
         """Recompute ``adj`` of the flat ``cells`` from ``trav``."""
-        trav, adj = self.trav, self.adj
+        trav, adj = self.trav, self._adj
+        assert adj is not None
         w, h = self.width, self.height
         orth, diag = ORTHOGONAL_COST, DIAGONAL_COST
         last_r, last_c = h - 1, w - 1
@@ -209,7 +219,8 @@ class GridGraph:
                         touched.add(rr * w + cc)
         if final:
             self.mask.reshape(-1)[list(final)] = list(final.values())
-            self._rebuild(touched)
+            if self._adj is not None:
+                self._rebuild(touched)
         return touched
 
     def path_cost(self, cells: list[Cell]) -> int:
