@@ -88,15 +88,14 @@ def rest_to_joint_targets(stack: Stack, samples: int) -> list[TeleopSample]:
         wait_for(lambda: directory.latest(stack.robot_id), 10.0, "state")
 
         def settled() -> tuple[float, ...] | None:
+            """The joint targets, once 4 ticks in a row left them unchanged (a loaded machine
+            may tick far below 40 Hz: wait for the ticks, not for a fixed time)."""
             first = directory.latest(stack.robot_id)
-            time.sleep(0.15)
-            second = directory.latest(stack.robot_id)
-            if (
-                first
-                and second
-                and second.state.seq > first.state.seq + 3
-                and first.state.joint_targets_rad == second.state.joint_targets_rad
-            ):
+            if first is None:
+                return None
+            seq = first.state.seq
+            second = wait_for(lambda: _later(directory, stack.robot_id, seq + 3), 5.0, "4 ticks")
+            if first.state.joint_targets_rad == second.state.joint_targets_rad:
                 return second.state.joint_targets_rad
             return None
 
@@ -121,6 +120,11 @@ def rest_to_joint_targets(stack: Stack, samples: int) -> list[TeleopSample]:
         directory.close()
         session.close()
     return results
+
+
+def _later(directory: RobotDirectory, robot_id: str, after_seq: int) -> StateSample | None:
+    sample = directory.latest(robot_id)
+    return sample if sample is not None and sample.state.seq > after_seq else None
 
 
 def _teleop(stack: Stack, body: dict[str, float]) -> int:
