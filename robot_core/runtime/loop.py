@@ -54,6 +54,7 @@ class ControlLoop:
         self._urgent = False
         """An engaging e-stop is waiting (it acts at once, whatever the robot does)."""
         self.early_ticks = 0
+        self._last_was_early = False
         """Ticks run before their deadline for a command (the grid then restarts there)."""
         self.command_timings: deque[CommandTiming] = deque(maxlen=MAX_TIMINGS)
         """When the newest commands arrived, were applied and had their tick done."""
@@ -101,9 +102,9 @@ class ControlLoop:
                 command, future, received_wall_s = self._commands.get_nowait()
             except queue.Empty:
                 return
-            self._applied.append((command, received_wall_s))
             if future is not None and not future.set_running_or_notify_cancel():
                 continue  # the caller gave up: do not apply it late
+            self._applied.append((command, received_wall_s))
             try:
                 self.core.submit(command)
             except InvalidCommand as exc:
@@ -140,9 +141,12 @@ class ControlLoop:
             now = time.monotonic()
             delay = next_deadline - now
             if delay > 0:
-                if self._wait_for(next_deadline, stop):
+                early = self._wait_for(next_deadline, stop)
+                if early:
                     next_deadline = time.monotonic()  # ticked early: the grid starts here
+                self._last_was_early = early
                 continue
+            self._last_was_early = False
             self.overruns += 1
             if -delay >= period:  # a whole period behind: skip the missed deadlines
                 missed = math.floor(-delay / period)
@@ -152,9 +156,12 @@ class ControlLoop:
     def _wait_for(self, deadline_s: float, stop: threading.Event) -> bool:
         """Sleep until ``deadline_s`` (monotonic), or less: True when a command that should
         act at once arrived first — the robot holds still (a tick sooner moves no servo
-        faster) or it is an e-stop (which freezes the gait)."""
+        faster) or it is an e-stop (which freezes the gait). Never two early ticks in a row
+        but for e-stops: a stream of commands to a standing robot cannot run the loop (and
+        robot-core's clock, the sim's physics) faster than twice the tick rate."""
         while not stop.is_set():
-            if (self._urgent or (self.core.holding and not self._commands.empty())) and (
+            holding = self.core.holding and not self._last_was_early
+            if (self._urgent or (holding and not self._commands.empty())) and (
                 time.monotonic() < deadline_s
             ):
                 self.early_ticks += 1

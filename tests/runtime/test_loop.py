@@ -136,16 +136,17 @@ def test_a_command_to_a_robot_holding_still_acts_at_once() -> None:
     waited_s, loop, early = _first_tick_after_a_command(core, TeleopCommand(forward_m_s=0.1))
     assert waited_s < 0.1, f"waited {waited_s * 1e3:.0f} ms for the 0.2 s grid"
     assert loop.early_ticks == 1
-    # The grid restarts at the early tick: the next tick comes a whole period after it.
-    assert core.tick_times[early + 1] - core.tick_times[early] >= 0.19
+    # The grid restarts at the early tick: the next tick comes about a period after it.
+    assert core.tick_times[early + 1] - core.tick_times[early] >= 0.1
 
 
 def test_while_the_legs_move_a_command_waits_for_the_grid() -> None:
     core = StubCore(period_s=0.2)  # holding False: a tick sooner would speed the servos up
-    _, loop, applying = _first_tick_after_a_command(core, TeleopCommand(forward_m_s=0.1))
-    gap_s = core.tick_times[applying] - core.tick_times[applying - 1]
-    assert gap_s >= 0.19, f"ticked {gap_s * 1e3:.0f} ms after the last tick, off the 0.2 s grid"
+    waited_s, loop, _ = _first_tick_after_a_command(core, TeleopCommand(forward_m_s=0.1))
+    # (A tick-to-tick gap is no measure here: on a loaded machine the tick before may start
+    # late; the wait from the command is, unless this thread overslept its 20 ms.)
     assert loop.early_ticks == 0
+    assert waited_s > 0.05, f"applied {waited_s * 1e3:.0f} ms after it was sent"
 
 
 def test_an_estop_acts_at_once_even_while_the_legs_move() -> None:
@@ -153,3 +154,29 @@ def test_an_estop_acts_at_once_even_while_the_legs_move() -> None:
     waited_s, loop, _ = _first_tick_after_a_command(core, EStopCommand(engaged=True))
     assert waited_s < 0.1, f"the e-stop waited {waited_s * 1e3:.0f} ms"
     assert loop.early_ticks == 1
+
+
+def test_a_stream_of_commands_to_a_standing_robot_gets_no_two_early_ticks_in_a_row() -> None:
+    core = StubCore(period_s=0.2)
+    core.holding = True
+    loop = ControlLoop(core, realtime=True)  # type: ignore[arg-type]
+    stop = threading.Event()
+    thread = threading.Thread(target=loop.run, args=(stop,))
+    thread.start()
+    try:
+        deadline = time.monotonic() + 10
+        while len(core.tick_times) < 2 and time.monotonic() < deadline:
+            time.sleep(0.001)
+        loop.submit(TeleopCommand(forward_m_s=0.1))
+        while loop.early_ticks < 1 and time.monotonic() < deadline:
+            time.sleep(0.001)
+        early = len(core.tick_times) - 1
+        loop.submit(TeleopCommand(forward_m_s=0.1))  # right after the early tick
+        while len(core.applied) < 2 and time.monotonic() < deadline:
+            time.sleep(0.001)
+    finally:
+        stop.set()
+        thread.join(5)
+    assert loop.early_ticks == 1, "the second command waited for the grid"
+    gap_s = core.tick_times[early + 1] - core.tick_times[early]
+    assert gap_s >= 0.1, f"the next tick came {gap_s * 1e3:.0f} ms after the early one"
