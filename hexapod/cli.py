@@ -13,7 +13,7 @@ from scenarios.registry import ScenarioOptions, run_scenario, scenario_names
 
 def _cmd_scenario(args: argparse.Namespace) -> int:
     names = scenario_names()
-    if args.seeds is not None or args.name == "all":
+    if args.seeds is not None or args.name == "all" or "," in args.name:
         from hexapod.scenario_seeds import run_seed_table
 
         return run_seed_table(args, names)
@@ -24,6 +24,7 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
         seed=args.seed,
         plot_path=Path(args.plot) if args.plot else None,
         ideal_sensors=args.ideal_sensors,
+        extra={"goals": args.goals} if getattr(args, "goals", None) is not None else {},
     )
     if args.record or args.foxglove is not None:
         from hexapod.recording.scenario import run_recorded
@@ -85,6 +86,14 @@ def _add_bus_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) 
     launcher.add_server_arguments(p)
     p.set_defaults(func=launcher.run_server)
 
+    from hexapod.shared_world import add_world_arguments
+
+    p = sub.add_parser(
+        "world", help="several robot-cores in ONE shared sim world, each its own robot on the bus"
+    )
+    add_world_arguments(p)
+    p.set_defaults(func=launcher.run_world)
+
     p = sub.add_parser(
         "router", help="a Zenoh router relaying between robots and consoles (docs/deploy.md)"
     )
@@ -133,7 +142,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("scenario", help="run a headless, scored scenario")
-    p.add_argument("name", help="scenario name (hexapod scenarios lists them), or all")
+    p.add_argument(
+        "name", help="scenario name (hexapod scenarios lists them), several as a,b, or all"
+    )
     p.add_argument("--json", action="store_true", help="print metrics as JSON")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument(
@@ -146,7 +157,15 @@ def build_parser() -> argparse.ArgumentParser:
         "--markdown", action="store_true", help="with --seeds: print the docs/scenarios.md table"
     )
     p.add_argument("--jsonl", metavar="FILE", help="with --seeds: append each run's JSON")
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="with --jsonl: keep the runs the file holds and run only the missing ones",
+    )
     p.add_argument("--plot", metavar="FILE.png", help="write a figure of the run")
+    p.add_argument(
+        "--goals", type=int, default=None, help="planning-random: goals in a row (default 25)"
+    )
     p.add_argument(
         "--ideal-sensors",
         action="store_true",
@@ -181,6 +200,10 @@ def build_parser() -> argparse.ArgumentParser:
     from drivers.dynamixel.cli import add_servo_commands
 
     add_servo_commands(p)
+
+    from hexapod.soak.options import add_soak_command
+
+    add_soak_command(sub)
 
     p = sub.add_parser("scenarios", help="list the scenarios")
     p.set_defaults(

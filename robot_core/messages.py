@@ -125,6 +125,12 @@ class GoalCommand(Message, frozen=True, kw_only=True):
     cancel: bool = False
     source: str = "api"
     sender: str = ""
+    tolerance_m: float | None = None
+    """Nearest free cell this near when the goal's cell proves lethal (None: the config's)."""
+    waypoints_xy_m: tuple[tuple[float, float], ...] = ()
+    """A mission: these goals one after the other (``x_m``/``y_m`` are then ignored)."""
+    loop: bool = False
+    """A mission that starts over after its last waypoint (a patrol)."""
 
 
 class SimBoxCommand(Message, frozen=True, kw_only=True):
@@ -141,10 +147,12 @@ class SimBoxCommand(Message, frozen=True, kw_only=True):
 
 class ResetCommand(Message, frozen=True, kw_only=True):
     """Respawn the robot at a safe pose (the start, standing, mode 1); simulated backends only:
-    robot-core refuses it on real hardware with the reason. The map starts afresh."""
+    robot-core refuses it on real hardware with the reason. The map starts afresh unless
+    ``keep_map`` (an automatic recovery under ``recovery.map_policy = "keep"``)."""
 
     reason: str = "operator"
     sender: str = ""
+    keep_map: bool = False
 
 
 #: robot-core's reason for refusing a command while the e-stop is latched (one text for all).
@@ -288,6 +296,10 @@ class SceneInfo(Message, frozen=True, kw_only=True):
     scene: str
     floor_size_m: tuple[float, float] = (8.0, 8.0)
     boxes: tuple[SceneBox, ...] = ()
+    start_pose_world: tuple[float, float, float] | None = None
+    """In a world shared with other robots: this robot's start frame — the frame of its pose,
+    map, paths and of these boxes — in the shared world, (x m, y m, yaw rad); ``None`` when
+    the robot is alone in its world."""
 
 
 # --- world model (robot → console) ----------------------------------------------------------
@@ -323,6 +335,14 @@ class NavStatus(Message, frozen=True, kw_only=True):
     replans: int = 0
     route_changes: int = 0
     trail_xy_m: tuple[tuple[float, float], ...] = ()
+    mission_waypoints_xy_m: tuple[tuple[float, float], ...] = ()
+    """The mission's waypoints (empty without a mission)."""
+    mission_index: int = -1
+    """The waypoint being walked to; ``len(waypoints)`` once a mission is complete."""
+    mission_loop: bool = False
+    mission_laps: int = 0
+    mission_visited: tuple[int, ...] = ()
+    """Waypoint indices in the order they were reached (the last 100)."""
 
 
 class DepthPreview(Message, frozen=True, kw_only=True):

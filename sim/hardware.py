@@ -22,6 +22,8 @@ Sensors, in the frames of :mod:`robot_core.hardware.interface`:
   frame, with the base acceleration ``a`` finite-differenced over the control period
   (≈ (0, 0, +9.81) m/s² at rest);
 - feet: normal force (N) on each foot sphere, averaged over the substeps of the period;
+  ``extras[FOOT_SOLE_FORCE_KEY]`` the part of them the FSR under the sole feels (contacts
+  within 45° of the foot's axis, along it): a push on the foot's side presses no sensor;
 - ground truth: body pose and linear velocity (world), and ``non_foot_contacts``: every robot
   link other than a foot that touched anything (floor, box, platform) during the period; in a
   scene with a platform, ``extras["platform_rpy_rad"]`` is the plate's true (roll, pitch, yaw);
@@ -64,7 +66,13 @@ from robot_core.model import N_JOINTS, N_LEGS
 from sim.imu import ImuNoise
 from sim.model import RobotHandles, load_robot, robot_urdf
 from sim.scenes import Box, Scene, get_scene
-from sim.sensors import JOINT_TORQUE_KEY, PLATFORM_RPY_KEY, Reading, SimSensor
+from sim.sensors import (
+    FOOT_SOLE_FORCE_KEY,
+    JOINT_TORQUE_KEY,
+    PLATFORM_RPY_KEY,
+    Reading,
+    SimSensor,
+)
 from sim.servo import ServoModel
 from sim.world import SimWorld
 
@@ -76,6 +84,13 @@ log = logging.getLogger(__name__)
 GRAVITY_M_S2 = 9.81
 SPAWN_CLEARANCE_M = 1e-4
 """Gap (m) between the lowest foot sphere and the floor when the robot is placed."""
+
+
+_SOLE_CONE_COS = math.cos(math.radians(45.0))
+"""A contact presses the FSR under the sole when its normal is within 45° of the foot's axis
+(on flat ground the tibia leans 15–20°, on the 10° balance plates up to ≈ 30°); a contact on
+the foot's side (a table's edge, a wall) misses the sensor. Inside the cone the sensor reads the
+normal force's component along its axis."""
 
 
 class SimHardware:
@@ -113,12 +128,8 @@ class SimHardware:
         self._tmpdir = tempfile.TemporaryDirectory(prefix="hexapod_sim_")
         self._urdf_path = Path(self._tmpdir.name) / "hexapod.urdf"
         self._urdf_path.write_text(robot_urdf(config))
-        self.client_id: int = p.connect(p.DIRECT)
-        if self.client_id < 0:
-            raise HardwareError("cannot start a PyBullet DIRECT client")
         self._closed = False
-        scene_data = get_scene(scene) if isinstance(scene, str) else scene
-        self.world = SimWorld(self.client_id, scene_data, config.sim.floor_friction)
+        self.client_id, self.world = self._open_world(scene)
         n = N_JOINTS
         self._forces = [config.servo.stall_torque_nm] * n
         self._kp = [config.sim.position_gain] * n
@@ -128,11 +139,23 @@ class SimHardware:
         self.rng = np.random.default_rng(seed)
         self._step_count = 0
         self._prev_velocity = np.zeros(3)
+        self._sole_force_n: FloatArray = np.zeros(N_LEGS)
+        self._sole_sum_n = [0.0] * N_LEGS
+        self._foot_axes: list[FloatArray] = []
         self._prev_R: FloatArray | None = None
         noise = None if config.sim.ideal_sensors else config.sim.noise
         self.imu_noise = ImuNoise(noise, self.period_s)
         self.servos = ServoModel(noise)
         self.reset(standing_joint_angles(config), seed)
+
+    def _open_world(self, scene: str | Scene) -> tuple[int, SimWorld]:
+        """This robot's own PyBullet DIRECT client and world (:mod:`sim.shared` overrides it:
+        a robot in a shared world joins that world's client)."""
+        client_id = p.connect(p.DIRECT)
+        if client_id < 0:
+            raise HardwareError("cannot start a PyBullet DIRECT client")
+        scene_data = get_scene(scene) if isinstance(scene, str) else scene
+        return client_id, SimWorld(client_id, scene_data, self.config.sim.floor_friction)
 
     # -- Hardware protocol -----------------------------------------------------------------
 
@@ -157,17 +180,9 @@ class SimHardware:
         q = checked_positions(self.config.leg, joint_positions_rad)
         cid = self.client_id
         self.rng = np.random.default_rng(seed)
-        p.resetSimulation(physicsClientId=cid)
-        p.setPhysicsEngineParameter(
-            fixedTimeStep=self.physics_dt_s,
-            deterministicOverlappingPairs=1,
-            numSolverIterations=self.config.sim.solver_iterations,
-            physicsClientId=cid,
-        )
-        p.setGravity(0.0, 0.0, -GRAVITY_M_S2, physicsClientId=cid)
-        self.world.build()
-        spawn_z = self.world.start_height_m + self.spawn_height_m(q)
-        self.robot = load_robot(cid, self._urdf_path, (0.0, 0.0, spawn_z))
+        self._rebuild_world()
+        position_m, quaternion_xyzw = self._spawn_pose(q)
+        self.robot = load_robot(cid, self._urdf_path, position_m, quaternion_xyzw=quaternion_xyzw)
         self._configure_dynamics()
         for joint, angle in zip(self.robot.joint_indices, q, strict=True):
             p.resetJointState(self.robot_id, joint, float(angle), 0.0, physicsClientId=cid)
@@ -185,6 +200,26 @@ class SimHardware:
         for sensor in self.sensors:
             sensor.reset(self)
         return self._read(forces, contacts)
+
+    def _rebuild_world(self) -> None:
+        """Rebuild the whole simulation for a reset (a shared world removes only this robot)."""
+        cid = self.client_id
+        p.resetSimulation(physicsClientId=cid)
+        p.setPhysicsEngineParameter(
+            fixedTimeStep=self.physics_dt_s,
+            deterministicOverlappingPairs=1,
+            numSolverIterations=self.config.sim.solver_iterations,
+            physicsClientId=cid,
+        )
+        p.setGravity(0.0, 0.0, -GRAVITY_M_S2, physicsClientId=cid)
+        self.world.build()
+
+    def _spawn_pose(
+        self, q: FloatArray
+    ) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+        """World position (m) and orientation (x, y, z, w) of the body at a reset: the origin,
+        facing +x, at the height where the pose ``q`` stands on the start surface."""
+        return (0.0, 0.0, self.world.start_height_m + self.spawn_height_m(q)), (0.0, 0.0, 0.0, 1.0)
 
     def step(self, command: JointCommand) -> SensorFrame:
         """Hold ``command``'s targets for one control period and read every sensor."""
@@ -338,22 +373,50 @@ class SimHardware:
     def _advance(self, start_s: float | None) -> tuple[FloatArray, tuple[str, ...]]:
         """Run one control period of physics from sim time ``start_s`` (``None``: settling,
         the platform stays level); mean foot forces (N) and non-foot contacts."""
-        cid, body = self.client_id, self.robot_id
-        slot = {link: i for i, link in enumerate(self.robot.foot_links)}
         forces = [0.0] * N_LEGS
         touched: set[int] = set()
+        self._start_contacts()
         for k in range(self.substeps):
             t_s = 0.0 if start_s is None else start_s + (k + 1) * self.physics_dt_s
             self.world.drive(t_s)
-            p.stepSimulation(physicsClientId=cid)
-            for contact in p.getContactPoints(bodyA=body, physicsClientId=cid):
-                link = contact[3]
-                i = slot.get(link)
-                if i is None:
-                    touched.add(link)
-                else:
-                    forces[i] += contact[9]
+            p.stepSimulation(physicsClientId=self.client_id)
+            self._collect_contacts(forces, touched)
+        return self._contact_result(forces, touched)
+
+    def _start_contacts(self) -> None:
+        """Begin a control period's contacts: each foot's axis (its link's +z, up the tibia)
+        at the start of the period, and no force under the soles yet."""
+        feet = p.getLinkStates(
+            self.robot_id, list(self.robot.foot_links), physicsClientId=self.client_id
+        )
+        self._foot_axes = [
+            np.array(p.getMatrixFromQuaternion(s[5])).reshape(3, 3)[:, 2] for s in feet
+        ]
+        self._sole_sum_n = [0.0] * N_LEGS
+
+    def _collect_contacts(self, forces: list[float], touched: set[int]) -> None:
+        """Add this substep's contacts: normal force per foot into ``forces`` (leg order) and
+        the part under its sole (within 45° of the foot's axis), the other touching links into
+        ``touched``."""
+        slot = self.robot.foot_slot
+        for contact in p.getContactPoints(bodyA=self.robot_id, physicsClientId=self.client_id):
+            link = contact[3]
+            i = slot.get(link)
+            if i is None:
+                touched.add(link)
+            else:
+                forces[i] += contact[9]
+                # contact[7]: the normal on the other body, pointing at the foot.
+                along = float(np.dot(contact[7], self._foot_axes[i]))
+                if along >= _SOLE_CONE_COS:
+                    self._sole_sum_n[i] += contact[9] * along
+
+    def _contact_result(
+        self, forces: list[float], touched: set[int]
+    ) -> tuple[FloatArray, tuple[str, ...]]:
+        """Mean foot forces (N) over a period's substeps and the names of the touching links."""
         names = tuple(sorted(self.robot.link_names[link] for link in touched))
+        self._sole_force_n = np.asarray(self._sole_sum_n) / self.substeps
         return np.asarray(forces) / self.substeps, names
 
     def _remember_motion(self) -> None:
@@ -403,7 +466,7 @@ class SimHardware:
                 linear_velocity_m_s=(float(linear[0]), float(linear[1]), float(linear[2])),
                 non_foot_contacts=contacts,
             ),
-            extras={JOINT_TORQUE_KEY: torque},
+            extras={JOINT_TORQUE_KEY: torque, FOOT_SOLE_FORCE_KEY: self._sole_force_n.copy()},
         )
         if self.world.platform is not None:
             frame.extras[PLATFORM_RPY_KEY] = np.array(self.world.platform.rpy_rad())

@@ -44,6 +44,8 @@ from robot_core.bus.world import WorldPublisher
 from robot_core.config import (
     REALTIME_WORKERS,
     WORKER_MODES,
+    MapPolicy,
+    RobotConfig,
     WorkersConfig,
     load_config,
     with_ideal_sensors,
@@ -62,10 +64,11 @@ from robot_core.messages import (
     SimBoxCommand,
     TeleopCommand,
 )
+from robot_core.runtime.loop_stats import LOOP_STATS_PERIOD_S, format_line, summarise
 
 if TYPE_CHECKING:
     from robot_core.runtime.core import RobotCore
-    from robot_core.runtime.loop import ControlLoop
+    from robot_core.runtime.loop import ControlLoop, TickCallback
 
 log = logging.getLogger(__name__)
 
@@ -264,6 +267,53 @@ def log_timing(loop: ControlLoop, node: RobotNode) -> None:
                          ms[len(ms) // 2], ms[-1])  # fmt: skip
 
 
+def with_recovery(
+    loop: ControlLoop, on_tick: TickCallback, config: RobotConfig, is_real: bool
+) -> TickCallback:
+    """``on_tick``, then the recovery monitor (:mod:`robot_core.runtime.recovery`): a fallen or
+    stuck simulated robot is respawned (an event names why). ``on_tick`` itself when recovery
+    is off or the robot is real (nobody can respawn it)."""
+    from robot_core.runtime.recovery import RecoveryMonitor
+
+    if not config.recovery.enabled or is_real:
+        return on_tick
+    monitor = RecoveryMonitor(config.recovery, config.safety.fallen_tilt_rad)
+    keep_map = config.recovery.policy is MapPolicy.KEEP
+
+    def tick(state: RobotState, events: list[Event]) -> None:
+        on_tick(state, events)
+        found = monitor.update(state)
+        if found is not None:
+            log.warning("recovery: %s: respawning the robot", found.detail)
+            loop.core.record_event(found.trouble.value, f"{found.detail}: respawning")
+            loop.submit(
+                ResetCommand(reason=f"recovery, {found.detail}", keep_map=keep_map,
+                             sender="recovery")
+            )  # fmt: skip
+
+    return tick
+
+
+def periodic_loop_stats(
+    loop: ControlLoop, on_tick: TickCallback, period_s: float = LOOP_STATS_PERIOD_S
+) -> TickCallback:
+    """``on_tick``, then once every ``period_s`` a ``loop stats:`` log line of the ticks
+    since the last one (:mod:`robot_core.runtime.loop_stats`; ``hexapod soak`` reads it)."""
+    due_s = time.monotonic() + period_s
+
+    def tick(state: RobotState, events: list[Event]) -> None:
+        nonlocal due_s
+        on_tick(state, events)
+        now_s = time.monotonic()
+        if now_s >= due_s:
+            due_s = now_s + period_s
+            stats = summarise(*loop.take_window())
+            if stats is not None:
+                log.info("%s", format_line(stats))
+
+    return tick
+
+
 def install_stop_signals(stop: threading.Event) -> None:
     """Set ``stop`` on SIGINT and SIGTERM (call from the main thread)."""
 
@@ -363,7 +413,8 @@ def run(args: argparse.Namespace) -> int:
         source = (lambda: scene_info(hardware, robot_id)) if scene is not None else None
         node = RobotNode(session, robot_id, loop, source, core=core)
         log.info("robot-core %s running on %s hardware", robot_id, args.hardware)
-        loop.run(stop, node.on_tick)
+        on_tick = with_recovery(loop, node.on_tick, config, hardware.info.is_real)
+        loop.run(stop, periodic_loop_stats(loop, on_tick))
         log_timing(loop, node)
         trace = getattr(args, "trace_commands", None)
         if trace:

@@ -20,6 +20,7 @@
 #define DIAG 1414
 #define DIAG_EXTRA (DIAG - ORTH)
 #define INF_COST ((int64_t)1 << 40)
+#define COST_DEN 504 /* 2 * (MARGIN - 1): grid.py's _COST_DEN */
 
 typedef struct {
     int64_t k1;
@@ -31,6 +32,8 @@ typedef struct {
     PyObject_HEAD
     int32_t h, w, n;
     uint8_t *trav;
+    int64_t *pen; /* per cell its cost penalty 0..252 (grid.py cell_penalties) */
+    int64_t weight; /* PlannerConfig.cost_weight */
     int64_t *g;
     int64_t *rhs;
     int64_t *qk1; /* the key a cell is queued under; qk1 = -1: not queued */
@@ -93,6 +96,13 @@ static inline int64_t octile(int32_t w, int32_t a, int32_t b) {
     return dr > dc ? ORTH * dr + DIAG_EXTRA * dc : ORTH * dc + DIAG_EXTRA * dr;
 }
 
+/* grid.py edge_cost: base + base * weight * (pen_a + pen_b) // 504 (all non-negative). */
+#define EDGE(v, base)                                                                     \
+    do {                                                                                  \
+        out_v[k] = (v);                                                                   \
+        out_c[k++] = (base) + ((base) * e->weight * (pu + e->pen[(v)])) / COST_DEN;       \
+    } while (0)
+
 /* The edges out of u in grid.py's order; returns how many (0 for a lethal cell). */
 static inline int edges(const Engine *e, int32_t u, int32_t *out_v, int64_t *out_c) {
     const uint8_t *t = e->trav;
@@ -100,19 +110,20 @@ static inline int edges(const Engine *e, int32_t u, int32_t *out_v, int64_t *out
     if (!t[u]) return 0;
     int32_t r = u / w, c = u % w;
     int k = 0;
+    int64_t pu = e->pen[u];
     int hn = r > 0, hs = r < h - 1, hw = c > 0, he = c < w - 1;
     int tn = hn && t[u - w], ts = hs && t[u + w], tw = hw && t[u - 1], te = he && t[u + 1];
-    if (tn) { out_v[k] = u - w; out_c[k++] = ORTH; }
-    if (ts) { out_v[k] = u + w; out_c[k++] = ORTH; }
-    if (tw) { out_v[k] = u - 1; out_c[k++] = ORTH; }
-    if (te) { out_v[k] = u + 1; out_c[k++] = ORTH; }
+    if (tn) EDGE(u - w, ORTH);
+    if (ts) EDGE(u + w, ORTH);
+    if (tw) EDGE(u - 1, ORTH);
+    if (te) EDGE(u + 1, ORTH);
     if (tn) {
-        if (tw && t[u - w - 1]) { out_v[k] = u - w - 1; out_c[k++] = DIAG; }
-        if (te && t[u - w + 1]) { out_v[k] = u - w + 1; out_c[k++] = DIAG; }
+        if (tw && t[u - w - 1]) EDGE(u - w - 1, DIAG);
+        if (te && t[u - w + 1]) EDGE(u - w + 1, DIAG);
     }
     if (ts) {
-        if (tw && t[u + w - 1]) { out_v[k] = u + w - 1; out_c[k++] = DIAG; }
-        if (te && t[u + w + 1]) { out_v[k] = u + w + 1; out_c[k++] = DIAG; }
+        if (tw && t[u + w - 1]) EDGE(u + w - 1, DIAG);
+        if (te && t[u + w + 1]) EDGE(u + w + 1, DIAG);
     }
     return k;
 }
@@ -149,6 +160,8 @@ static int64_t best_successor(const Engine *e, int32_t u) {
 
 static void engine_free_arrays(Engine *e) {
     free(e->trav);
+    free(e->pen);
+    e->pen = NULL;
     free(e->g);
     free(e->rhs);
     free(e->qk1);
@@ -168,9 +181,14 @@ static void Engine_dealloc(Engine *e) {
 }
 
 static int Engine_init(Engine *e, PyObject *args, PyObject *kwds) {
-    static char *kwlist[] = {"height", "width", NULL};
+    static char *kwlist[] = {"height", "width", "cost_weight", NULL};
     int h, w;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "ii", kwlist, &h, &w)) return -1;
+    long long weight = 0;
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "ii|L", kwlist, &h, &w, &weight)) return -1;
+    if (weight < 0 || weight > 1000000) {
+        PyErr_Format(PyExc_ValueError, "cost_weight %lld is not in 0..1000000", weight);
+        return -1;
+    }
     if (h <= 0 || w <= 0 || (int64_t)h * w > INT32_MAX / 2) {
         PyErr_Format(PyExc_ValueError, "map of %d x %d cells is not supported", h, w);
         return -1;
@@ -181,12 +199,14 @@ static int Engine_init(Engine *e, PyObject *args, PyObject *kwds) {
     e->n = h * w;
     size_t n = (size_t)e->n;
     e->trav = (uint8_t *)calloc(n, 1);
+    e->pen = (int64_t *)calloc(n, sizeof(int64_t));
+    e->weight = weight;
     e->g = (int64_t *)malloc(n * sizeof(int64_t));
     e->rhs = (int64_t *)malloc(n * sizeof(int64_t));
     e->qk1 = (int64_t *)malloc(n * sizeof(int64_t));
     e->qk2 = (int64_t *)malloc(n * sizeof(int64_t));
     e->seen = (uint32_t *)calloc(n, sizeof(uint32_t));
-    if (!e->trav || !e->g || !e->rhs || !e->qk1 || !e->qk2 || !e->seen) {
+    if (!e->trav || !e->pen || !e->g || !e->rhs || !e->qk1 || !e->qk2 || !e->seen) {
         engine_free_arrays(e);
         PyErr_NoMemory();
         return -1;
@@ -217,6 +237,30 @@ static PyObject *Engine_set_trav(Engine *e, PyObject *arg) {
     }
     const uint8_t *src = (const uint8_t *)view.buf;
     for (int32_t i = 0; i < e->n; i++) e->trav[i] = src[i] != 0;
+    PyBuffer_Release(&view);
+    Py_RETURN_NONE;
+}
+
+/* set_pen(penalties): copy the cost penalties (a C-contiguous int64 buffer of n cells). */
+static PyObject *Engine_set_pen(Engine *e, PyObject *arg) {
+    Py_buffer view;
+    if (PyObject_GetBuffer(arg, &view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0) return NULL;
+    if (view.len != (Py_ssize_t)e->n * 8 || view.itemsize != 8 || view.format == NULL ||
+        (strcmp(view.format, "l") != 0 && strcmp(view.format, "q") != 0)) {
+        PyErr_Format(PyExc_ValueError, "penalties need %d int64 cells", e->n);
+        PyBuffer_Release(&view);
+        return NULL;
+    }
+    const int64_t *src = (const int64_t *)view.buf;
+    for (int32_t i = 0; i < e->n; i++) {
+        if (src[i] < 0 || src[i] > 252) {
+            PyBuffer_Release(&view);
+            PyErr_Format(PyExc_ValueError, "cell %d: penalty %lld is not in 0..252", i,
+                         (long long)src[i]);
+            return NULL;
+        }
+        e->pen[i] = src[i];
+    }
     PyBuffer_Release(&view);
     Py_RETURN_NONE;
 }
@@ -450,6 +494,7 @@ static PyObject *Engine_get_km(Engine *e, void *closure) {
 
 static PyMethodDef Engine_methods[] = {
     {"set_trav", (PyCFunction)Engine_set_trav, METH_O, "Copy the traversability mask."},
+    {"set_pen", (PyCFunction)Engine_set_pen, METH_O, "Copy the cells' cost penalties."},
     {"initialise", (PyCFunction)Engine_initialise, METH_VARARGS, "New search (start, goal)."},
     {"move_start", (PyCFunction)Engine_move_start, METH_VARARGS, "k_m += h(last, start)."},
     {"apply_pending", (PyCFunction)Engine_apply_pending, METH_VARARGS,
@@ -471,7 +516,7 @@ static PyTypeObject EngineType = {
     PyVarObject_HEAD_INIT(NULL, 0).tp_name = "robot_core.planning._dstar_core.Engine",
     .tp_basicsize = sizeof(Engine),
     .tp_flags = Py_TPFLAGS_DEFAULT,
-    .tp_doc = "D* Lite search state on one planning map (height, width).",
+    .tp_doc = "D* Lite search state on one planning map (height, width, cost_weight).",
     .tp_new = PyType_GenericNew,
     .tp_init = (initproc)Engine_init,
     .tp_dealloc = (destructor)Engine_dealloc,

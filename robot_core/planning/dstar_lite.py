@@ -60,6 +60,7 @@ class _Engine(Protocol):
     km: int
 
     def set_trav(self, mask: object, /) -> None: ...
+    def set_pen(self, penalties: object, /) -> None: ...
     def initialise(self, s: int, t: int, /) -> None: ...
     def move_start(self, last: int, s: int, /) -> None: ...
     def apply_pending(self, cells: Iterable[int], s: int, /) -> None: ...
@@ -180,10 +181,13 @@ class DStarLitePlanner(GraphPlannerBase):
         graph = self._require_graph()
         engine = self._engine
         if engine is None:
-            engine = self._engine = _dstar_core.Engine(graph.height, graph.width)
+            engine = self._engine = _dstar_core.Engine(
+                graph.height, graph.width, self.config.cost_weight
+            )
             assert engine is not None
         if self._trav_stale:
             engine.set_trav(graph.mask)
+            engine.set_pen(graph.penalty)
             self._trav_stale = False
         if not self._initialised or t != self._goal:
             engine.initialise(s, t)

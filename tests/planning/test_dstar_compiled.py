@@ -54,6 +54,11 @@ def grids(draw: st.DrawFn, max_side: int = 16) -> np.ndarray:
     rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
     values = rng.choice(np.array([FREE, LETHAL, UNKNOWN], np.uint8), size=(h, w),
                         p=[1 - density, density * 0.8, density * 0.2])  # fmt: skip
+    if draw(st.booleans()):  # costly cells (1..252, the costmap's inflation)
+        costly = rng.random((h, w)) < 0.3
+        values[costly & (values == FREE)] = rng.integers(1, 253, size=(h, w))[
+            costly & (values == FREE)
+        ].astype(np.uint8)
     return values
 
 
@@ -68,13 +73,19 @@ def test_same_answers_as_python_on_random_change_sequences(data: st.DataObject) 
     grid = data.draw(grids())
     cap = data.draw(st.sampled_from([0, 5, 12]))
     unknown_ok = data.draw(st.booleans())
-    pair = Pair(PlannerConfig(unknown_is_traversable=unknown_ok, max_path_cells=cap))
+    weight = data.draw(st.sampled_from([0, 3, 7]))
+    config = PlannerConfig(
+        unknown_is_traversable=unknown_ok, max_path_cells=cap, cost_weight=weight
+    )
+    pair = Pair(config)
     pair.set_map(grid)
     start, goal = _cell(data.draw, grid), _cell(data.draw, grid)
     for _ in range(data.draw(st.integers(1, 10))):
         result = pair.plan(start, goal)
         for _ in range(data.draw(st.integers(0, 6))):
-            grid[_cell(data.draw, grid)] = data.draw(st.sampled_from([FREE, LETHAL, UNKNOWN]))
+            grid[_cell(data.draw, grid)] = data.draw(
+                st.sampled_from([FREE, 40, 200, LETHAL, UNKNOWN])
+            )
         if data.draw(st.booleans()):
             pair.update_map(grid)  # whole frame, as the navigator hands it
         else:
