@@ -13,6 +13,9 @@ looks first in an installed wheel; in a checkout (editable install, tests) the s
     package-dirs = { "hexapod.sim" = "sim" }      # shipped as hexapod.sim from the sim/ folder
 
 so a folder at the top of the checkout ships under the project's one namespace without moving.
+It also builds D* Lite's hot loop, ``robot_core/planning/_dstar_core.c``, as an *optional* C
+extension: without a C compiler or Python's headers the build goes on without it and the
+planner runs its pure-Python search (``robot_core.planning.dstar_lite.COMPILED_AVAILABLE``).
 Everything else about the build is in pyproject.toml.
 """
 
@@ -23,7 +26,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from setuptools import find_packages, setup
+from setuptools import Extension, find_packages, setup
 from setuptools.command.build_py import build_py
 
 ROOT = Path(__file__).resolve().parent
@@ -76,7 +79,19 @@ class BuildPyWithWeb(build_py):
         shutil.copytree(WEB_SOURCE, server / "web", dirs_exist_ok=True)
 
 
+DSTAR_CORE = Extension(
+    "robot_core.planning._dstar_core",
+    sources=["robot_core/planning/_dstar_core.c"],
+    extra_compile_args=["-O2"],
+    optional=True,  # no compiler: the pure-Python D* Lite (same paths, slower)
+)
+
 if TABLE:
-    setup(cmdclass={"build_py": BuildPyWithWeb}, packages=PACKAGES, package_dir=PACKAGE_DIRS)
+    setup(
+        cmdclass={"build_py": BuildPyWithWeb},
+        packages=PACKAGES,
+        package_dir=PACKAGE_DIRS,
+        ext_modules=[DSTAR_CORE],
+    )
 else:
-    setup(cmdclass={"build_py": BuildPyWithWeb})
+    setup(cmdclass={"build_py": BuildPyWithWeb}, ext_modules=[DSTAR_CORE])

@@ -129,7 +129,9 @@ class GridGraph:
     ``adj[i]`` lists ``(j, cost)`` for every edge out of flat cell ``i`` under the
     corner-cutting rule above; it is empty for a lethal cell. A change of one cell changes the
     edges of that cell and of its 8 neighbours only (diagonals between two neighbours pass its
-    corner), so :meth:`apply_changes` rebuilds at most 9 lists per changed cell.
+    corner), so :meth:`apply_changes` rebuilds at most 9 lists per changed cell. The lists are
+    built on first use of :attr:`adj` (the compiled D* Lite generates edges itself and never
+    pays for them); until then only ``trav``, ``pen`` and the arrays are kept.
     """
 
     def __init__(self, grid: npt.NDArray[np.generic], config: PlannerConfig) -> None:
@@ -141,12 +143,20 @@ class GridGraph:
         self.trav: list[bool] = mask.ravel().tolist()
         self.penalty = cell_penalties(grid)
         self.pen: list[int] = self.penalty.ravel().tolist()
-        self.adj: list[list[tuple[int, int]]] = [[] for _ in range(self.size)]
-        self._rebuild(range(self.size))
+        self._adj: list[list[tuple[int, int]]] | None = None
+
+    @property
+    def adj(self) -> list[list[tuple[int, int]]]:
+        """``adj[i]``: the ``(j, cost)`` edges out of flat cell ``i`` (built on first use)."""
+        if self._adj is None:
+            self._adj = [[] for _ in range(self.size)]
+            self._rebuild(range(self.size))
+        return self._adj
 
     def _rebuild(self, cells: Iterable[int]) -> None:
         """Recompute ``adj`` of the flat ``cells`` from ``trav``."""
-        trav, adj, pen = self.trav, self.adj, self.pen
+        trav, adj, pen = self.trav, self._adj, self.pen
+        assert adj is not None
         w, h = self.width, self.height
         orth, diag = ORTHOGONAL_COST, DIAGONAL_COST
         weight = self.config.cost_weight
@@ -260,7 +270,8 @@ class GridGraph:
             idx = list(final)
             self.mask.reshape(-1)[idx] = [v for v, _ in final.values()]
             self.penalty.reshape(-1)[idx] = [p for _, p in final.values()]
-            self._rebuild(touched)
+            if self._adj is not None:
+                self._rebuild(touched)
         return touched
 
     def path_cost(self, cells: list[Cell]) -> int:
