@@ -37,7 +37,7 @@ CRATES: tuple[tuple[str, Xy, tuple[float, float, float]], ...] = (
 )
 """Name, footprint centre and full size of the crates standing on the stage."""
 
-PATROL_XY_M: tuple[Xy, ...] = ((1.0, 0.0), (0.0, 0.8), (-0.9, 0.2), (0.0, -0.25))
+PATROL_XY_M: tuple[Xy, ...] = ((1.0, 0.0), (0.0, 0.8), (-0.7, 0.3), (0.0, -0.25))
 """The attract patrol's loop of goals, clear of the crates, the platform and the edge."""
 EDGE_APPROACH_XY_M: Xy = (1.0, 0.0)
 """Where mode 3's walk to the table edge starts (facing +x, 0.8 m from the edge)."""

@@ -49,9 +49,10 @@ def test_the_acts_walk_the_scene_the_sim_builds() -> None:
     assert stage_x_max == pytest.approx(fair_layout.TABLE_EDGE_X_M)
     crates = [b for b in scene.boxes if b.name.startswith("crate")]
     for x, y in (*fair_layout.PATROL_XY_M, fair_layout.EDGE_APPROACH_XY_M):
-        # every goal on the stage, clear of the crates (0.45 m: the robot's half-footprint),
+        # every goal on the stage, clear of the crates by 0.6 m (the robot's half-footprint and
+        # the planning margin: (-0.9, 0.2), 0.46 m from crate_c, was refused as in the margin),
         # the platform's hole and the table edge
-        assert all(b.distance_xy_m(x, y) > 0.45 for b in crates), (x, y)
+        assert all(b.distance_xy_m(x, y) > 0.6 for b in crates), (x, y)
         assert math.dist((x, y), fair_layout.PLATFORM_CENTER_XY_M) > 0.6, (x, y)
         assert fair_layout.TABLE_EDGE_X_M - x >= 0.7, (x, y)
     assert [a.name for a in ACTS] == ["patrol", "replanning", "table edge", "balancing"]
