@@ -161,6 +161,15 @@ class GaitConfig:
     """Mode 3: how far below the swing's end a foot feels for the ground (thesis 3.15: 3 cm)."""
     probe_duration_s: float = 0.25
     """Mode 3: duration of the extended trajectory down (moving state 1)."""
+    contact_wait_s: float = 0.075
+    """Mode 3: how long a foot at the end of its swing waits for its sensor to read contact
+    before it feels lower (moving state 1): the servos lag the command, so a foot commanded onto
+    flat ground loads one or two readings later (measured in the sim, seeds 0-2: 1 reading in
+    84 % of swings, 2 in the rest; never more); three readings at 40 Hz."""
+    contact_confirm_s: float = 0.05
+    """Mode 3: a swing ends on contact only when the sensor reads it on this many consecutive
+    ticks (two at 40 Hz); the foot holds where it first touched meanwhile. A foot that brushes
+    a table's edge (a reading, then none) goes on feeling for the ground."""
     double_support_s: float = 0.05
     """Tripod: all six feet stay down this long between two swings (load transfer)."""
     max_stroke_m: float = 0.06
@@ -179,6 +188,8 @@ class GaitConfig:
         _require(self.double_support_s >= 0, "gait.double_support_s must be ≥ 0")
         _require(0 < self.probe_depth_m <= 0.06, "gait.probe_depth_m must be in (0, 0.06]")
         _require(self.probe_duration_s * self.rate_hz >= 2, "gait.probe_duration_s too short")
+        _require(self.contact_wait_s >= 0, "gait.contact_wait_s must be ≥ 0")
+        _require(self.contact_confirm_s >= 0, "gait.contact_confirm_s must be ≥ 0")
         for name in (
             "max_forward_m_s",
             "max_sideways_m_s",
@@ -201,6 +212,16 @@ class GaitConfig:
     @property
     def probe_ticks(self) -> int:
         return max(2, round(self.probe_duration_s * self.rate_hz))
+
+    @property
+    def contact_wait_ticks(self) -> int:
+        """Readings a foot at its swing's end waits for contact (at least one)."""
+        return max(1, round(self.contact_wait_s * self.rate_hz))
+
+    @property
+    def contact_confirm_ticks(self) -> int:
+        """Consecutive contact readings that end a swing (at least one)."""
+        return max(1, round(self.contact_confirm_s * self.rate_hz))
 
 
 @dataclass(frozen=True)
@@ -488,6 +509,22 @@ class ObstacleCheckConfig:
 
 
 @dataclass(frozen=True)
+class RecoveryConfig:
+    turn_angle_rad: float = 2.0 * math.pi
+    turn_rate_rad_s: float = 0.5
+    back_off_m: float = 0.15
+    back_off_speed_m_s: float = 0.05
+    max_attempts: int = 1
+    """Recoveries (turn in place to look, back off, replan) per goal before "no path" stands."""
+
+    def __post_init__(self) -> None:
+        if not (self.turn_angle_rad >= 0 and self.turn_rate_rad_s > 0):
+            raise ConfigError("recovery: need turn_angle_rad >= 0 and turn_rate_rad_s > 0")
+        if not (self.back_off_m >= 0 and self.back_off_speed_m_s > 0 and self.max_attempts >= 0):
+            raise ConfigError("recovery: need back_off_m >= 0, speed > 0, max_attempts >= 0")
+
+
+@dataclass(frozen=True)
 class NavigationConfig:
     replan_rate_hz: float = 5.0
     """Planning runs on every map update, at most this often (the thesis: 1 Hz)."""
@@ -499,12 +536,17 @@ class NavigationConfig:
     trail_max_points: int = 4000
     route_change_m: float = 0.3
     """A new path counts as a changed route when it leaves the old one by more than this."""
+    recovery: RecoveryConfig = field(default_factory=RecoveryConfig)
+    goal_tolerance_m: float = 0.3
+    """A goal whose cell proves lethal is replaced by the nearest free cell this near (Nav2's
+    goal tolerance); a goal request's ``tolerance_m`` overrides it."""
 
     def __post_init__(self) -> None:
         _require(
             self.replan_rate_hz > 0 and self.start_search_cells >= 0,
             "navigation.replan_rate_hz must be > 0, start_search_cells ≥ 0",
         )
+        _require(self.goal_tolerance_m >= 0, "navigation.goal_tolerance_m must be ≥ 0")
 
 
 @dataclass(frozen=True)
