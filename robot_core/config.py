@@ -724,7 +724,7 @@ class MapPolicy(StrEnum):
 
 
 @dataclass(frozen=True)
-class RecoveryConfig:
+class RespawnConfig:
     """Recovery by itself (issue 15, sim only): a fallen or stuck robot is respawned.
 
     It reads the simulator's ground truth, like a booth attendant who sees the robot; a real
@@ -744,15 +744,15 @@ class RecoveryConfig:
     """``keep`` or ``clear`` (:class:`MapPolicy`)."""
 
     def __post_init__(self) -> None:
-        _require(self.stuck_s > 0, "recovery.stuck_s must be > 0")
-        _require(self.progress_m > 0, "recovery.progress_m must be > 0")
-        _require(self.progress_rad > 0, "recovery.progress_rad must be > 0")
-        _require(self.fallen_hold_s >= 0, "recovery.fallen_hold_s must be >= 0")
-        _require(self.cooldown_s >= 0, "recovery.cooldown_s must be >= 0")
+        _require(self.stuck_s > 0, "respawn.stuck_s must be > 0")
+        _require(self.progress_m > 0, "respawn.progress_m must be > 0")
+        _require(self.progress_rad > 0, "respawn.progress_rad must be > 0")
+        _require(self.fallen_hold_s >= 0, "respawn.fallen_hold_s must be >= 0")
+        _require(self.cooldown_s >= 0, "respawn.cooldown_s must be >= 0")
         policies = ", ".join(p.value for p in MapPolicy)
         _require(
             self.map_policy in {p.value for p in MapPolicy},
-            f"recovery.map_policy must be one of {policies}, not {self.map_policy!r}",
+            f"respawn.map_policy must be one of {policies}, not {self.map_policy!r}",
         )
 
     @property
@@ -800,8 +800,8 @@ class RobotConfig:
     dynamixel: DynamixelConfig = field(default_factory=DynamixelConfig)
     lease: LeaseConfig = field(default_factory=LeaseConfig)
     """The console's control lease (server side)."""
-    recovery: RecoveryConfig = field(default_factory=RecoveryConfig)
-    """Respawning a fallen or stuck simulated robot by itself."""
+    respawn: RespawnConfig = field(default_factory=RespawnConfig)
+    """Recovery by itself: respawning a fallen or stuck simulated robot."""
     attract: AttractConfig = field(default_factory=AttractConfig)
     """The console's attract mode (server side)."""
     map_pose_source: str = "odometry"

@@ -274,10 +274,10 @@ def with_recovery(
     is off or the robot is real (nobody can respawn it)."""
     from robot_core.runtime.recovery import RecoveryMonitor
 
-    if not config.recovery.enabled or is_real:
+    if not config.respawn.enabled or is_real:
         return on_tick
-    monitor = RecoveryMonitor(config.recovery, config.safety.fallen_tilt_rad)
-    keep_map = config.recovery.policy is MapPolicy.KEEP
+    monitor = RecoveryMonitor(config.respawn, config.safety.fallen_tilt_rad)
+    keep_map = config.respawn.policy is MapPolicy.KEEP
 
     def tick(state: RobotState, events: list[Event]) -> None:
         on_tick(state, events)

@@ -4,10 +4,10 @@
 answers a :class:`Recovery` when the robot
 
 - has **fallen**: the *true* body tilt (the simulator's ground truth) beyond
-  ``safety.fallen_tilt_rad`` (45°) for ``recovery.fallen_hold_s``; or
-- is **stuck**: walking (a non-zero gait command) for ``recovery.stuck_s`` (30 s, stops
-  excluded) while its true position moved less than ``recovery.progress_m`` and its heading
-  turned less than ``recovery.progress_rad``.
+  ``safety.fallen_tilt_rad`` (45°) for ``respawn.fallen_hold_s``; or
+- is **stuck**: walking (a non-zero gait command) for ``respawn.stuck_s`` (30 s, stops
+  excluded) while its true position moved less than ``respawn.progress_m`` and its heading
+  turned less than ``respawn.progress_rad``.
 
 It reads ground truth the way a booth attendant looks at the robot, so it only ever acts in
 the simulator: a state without ``pose_truth`` (a real robot) is never judged, and robot-core
@@ -22,7 +22,7 @@ import math
 from dataclasses import dataclass
 from enum import Enum
 
-from robot_core.config import RecoveryConfig
+from robot_core.config import RespawnConfig
 from robot_core.messages import RobotState
 from robot_core.rotations import tilt_rad
 
@@ -53,7 +53,7 @@ def _angle(a: float) -> float:
 
 
 class RecoveryMonitor:
-    def __init__(self, config: RecoveryConfig, fallen_tilt_rad: float) -> None:
+    def __init__(self, config: RespawnConfig, fallen_tilt_rad: float) -> None:
         self.config = config
         self.fallen_tilt_rad = fallen_tilt_rad
         self.reset()

@@ -8,7 +8,7 @@ import math
 import msgspec
 import pytest
 
-from robot_core.config import RecoveryConfig, RobotConfig
+from robot_core.config import RespawnConfig, RobotConfig
 from robot_core.messages import Pose3D, RobotState, Twist2D
 from robot_core.runtime.recovery import RecoveryMonitor, Trouble
 from tests.bus.fakes import make_state
@@ -53,7 +53,7 @@ def _first(monitor: RecoveryMonitor, states: list[RobotState]) -> tuple[float, T
 
 
 def _monitor(**kw: float) -> RecoveryMonitor:
-    return RecoveryMonitor(RecoveryConfig(**kw), math.radians(45.0))  # type: ignore[arg-type]
+    return RecoveryMonitor(RespawnConfig(**kw), math.radians(45.0))  # type: ignore[arg-type]
 
 
 def test_fallen_after_the_hold_time_and_not_below_the_threshold() -> None:
@@ -98,8 +98,8 @@ def test_config_refuses_a_bad_map_policy() -> None:
     from robot_core.errors import ConfigError
 
     with pytest.raises(ConfigError, match="map_policy"):
-        RecoveryConfig(map_policy="shred")
-    assert RobotConfig().recovery.stuck_s == 30.0
+        RespawnConfig(map_policy="shred")
+    assert RobotConfig().respawn.stuck_s == 30.0
 
 
 def _run_tipped(recovery: bool) -> list[str]:
@@ -116,7 +116,7 @@ def _run_tipped(recovery: bool) -> list[str]:
 
     config = RobotConfig()
     config = dataclasses.replace(
-        config, recovery=dataclasses.replace(config.recovery, enabled=recovery)
+        config, respawn=dataclasses.replace(config.respawn, enabled=recovery)
     )
     hardware = create_hardware("sim", config, scene="empty", camera=False)
     core = RobotCore(config, hardware)
