@@ -744,15 +744,15 @@ class RespawnConfig:
     """``keep`` or ``clear`` (:class:`MapPolicy`)."""
 
     def __post_init__(self) -> None:
-        _require(self.stuck_s > 0, "respawn.stuck_s must be > 0")
-        _require(self.progress_m > 0, "respawn.progress_m must be > 0")
-        _require(self.progress_rad > 0, "respawn.progress_rad must be > 0")
-        _require(self.fallen_hold_s >= 0, "respawn.fallen_hold_s must be >= 0")
-        _require(self.cooldown_s >= 0, "respawn.cooldown_s must be >= 0")
+        _require(self.stuck_s > 0, "recovery.stuck_s must be > 0")
+        _require(self.progress_m > 0, "recovery.progress_m must be > 0")
+        _require(self.progress_rad > 0, "recovery.progress_rad must be > 0")
+        _require(self.fallen_hold_s >= 0, "recovery.fallen_hold_s must be >= 0")
+        _require(self.cooldown_s >= 0, "recovery.cooldown_s must be >= 0")
         policies = ", ".join(p.value for p in MapPolicy)
         _require(
             self.map_policy in {p.value for p in MapPolicy},
-            f"respawn.map_policy must be one of {policies}, not {self.map_policy!r}",
+            f"recovery.map_policy must be one of {policies}, not {self.map_policy!r}",
         )
 
     @property
@@ -800,8 +800,8 @@ class RobotConfig:
     dynamixel: DynamixelConfig = field(default_factory=DynamixelConfig)
     lease: LeaseConfig = field(default_factory=LeaseConfig)
     """The console's control lease (server side)."""
-    respawn: RespawnConfig = field(default_factory=RespawnConfig)
-    """Recovery by itself: respawning a fallen or stuck simulated robot."""
+    recovery: RespawnConfig = field(default_factory=RespawnConfig)
+    """Respawning a fallen or stuck simulated robot by itself."""
     attract: AttractConfig = field(default_factory=AttractConfig)
     """The console's attract mode (server side)."""
     map_pose_source: str = "odometry"

@@ -4,10 +4,10 @@
 answers a :class:`Recovery` when the robot
 
 - has **fallen**: the *true* body tilt (the simulator's ground truth) beyond
-  ``safety.fallen_tilt_rad`` (45°) for ``respawn.fallen_hold_s``; or
-- is **stuck**: walking (a non-zero gait command) for ``respawn.stuck_s`` (30 s, stops
-  excluded) while its true position moved less than ``respawn.progress_m`` and its heading
-  turned less than ``respawn.progress_rad``.
+  ``safety.fallen_tilt_rad`` (45°) for ``recovery.fallen_hold_s``; or
+- is **stuck**: walking (a non-zero gait command) for ``recovery.stuck_s`` (30 s, stops
+  excluded) while its true position moved less than ``recovery.progress_m`` and its heading
+  turned less than ``recovery.progress_rad``.
 
 It reads ground truth the way a booth attendant looks at the robot, so it only ever acts in
 the simulator: a state without ``pose_truth`` (a real robot) is never judged, and robot-core

@@ -99,7 +99,7 @@ def test_config_refuses_a_bad_map_policy() -> None:
 
     with pytest.raises(ConfigError, match="map_policy"):
         RespawnConfig(map_policy="shred")
-    assert RobotConfig().respawn.stuck_s == 30.0
+    assert RobotConfig().recovery.stuck_s == 30.0
 
 
 def _run_tipped(recovery: bool) -> list[str]:
@@ -116,7 +116,7 @@ def _run_tipped(recovery: bool) -> list[str]:
 
     config = RobotConfig()
     config = dataclasses.replace(
-        config, respawn=dataclasses.replace(config.respawn, enabled=recovery)
+        config, recovery=dataclasses.replace(config.recovery, enabled=recovery)
     )
     hardware = create_hardware("sim", config, scene="empty", camera=False)
     core = RobotCore(config, hardware)
