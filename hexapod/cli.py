@@ -24,6 +24,7 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
         seed=args.seed,
         plot_path=Path(args.plot) if args.plot else None,
         ideal_sensors=args.ideal_sensors,
+        extra={"goals": args.goals} if getattr(args, "goals", None) is not None else {},
     )
     if args.record or args.foxglove is not None:
         from hexapod.recording.scenario import run_recorded
@@ -84,6 +85,14 @@ def _add_bus_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) 
     )
     launcher.add_server_arguments(p)
     p.set_defaults(func=launcher.run_server)
+
+    from hexapod.shared_world import add_world_arguments
+
+    p = sub.add_parser(
+        "world", help="several robot-cores in ONE shared sim world, each its own robot on the bus"
+    )
+    add_world_arguments(p)
+    p.set_defaults(func=launcher.run_world)
 
     p = sub.add_parser(
         "router", help="a Zenoh router relaying between robots and consoles (docs/deploy.md)"
@@ -155,6 +164,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--plot", metavar="FILE.png", help="write a figure of the run")
     p.add_argument(
+        "--goals", type=int, default=None, help="planning-random: goals in a row (default 25)"
+    )
+    p.add_argument(
         "--ideal-sensors",
         action="store_true",
         help="exact sensors (default: IMU, depth, FSR noise and servo quantisation)",
@@ -188,6 +200,10 @@ def build_parser() -> argparse.ArgumentParser:
     from drivers.dynamixel.cli import add_servo_commands
 
     add_servo_commands(p)
+
+    from hexapod.soak.options import add_soak_command
+
+    add_soak_command(sub)
 
     p = sub.add_parser("scenarios", help="list the scenarios")
     p.set_defaults(

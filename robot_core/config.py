@@ -509,6 +509,22 @@ class ObstacleCheckConfig:
 
 
 @dataclass(frozen=True)
+class RecoveryConfig:
+    turn_angle_rad: float = 2.0 * math.pi
+    turn_rate_rad_s: float = 0.5
+    back_off_m: float = 0.15
+    back_off_speed_m_s: float = 0.05
+    max_attempts: int = 1
+    """Recoveries (turn in place to look, back off, replan) per goal before "no path" stands."""
+
+    def __post_init__(self) -> None:
+        if not (self.turn_angle_rad >= 0 and self.turn_rate_rad_s > 0):
+            raise ConfigError("recovery: need turn_angle_rad >= 0 and turn_rate_rad_s > 0")
+        if not (self.back_off_m >= 0 and self.back_off_speed_m_s > 0 and self.max_attempts >= 0):
+            raise ConfigError("recovery: need back_off_m >= 0, speed > 0, max_attempts >= 0")
+
+
+@dataclass(frozen=True)
 class NavigationConfig:
     replan_rate_hz: float = 5.0
     """Planning runs on every map update, at most this often (the thesis: 1 Hz)."""
@@ -520,12 +536,17 @@ class NavigationConfig:
     trail_max_points: int = 4000
     route_change_m: float = 0.3
     """A new path counts as a changed route when it leaves the old one by more than this."""
+    recovery: RecoveryConfig = field(default_factory=RecoveryConfig)
+    goal_tolerance_m: float = 0.3
+    """A goal whose cell proves lethal is replaced by the nearest free cell this near (Nav2's
+    goal tolerance); a goal request's ``tolerance_m`` overrides it."""
 
     def __post_init__(self) -> None:
         _require(
             self.replan_rate_hz > 0 and self.start_search_cells >= 0,
             "navigation.replan_rate_hz must be > 0, start_search_cells ≥ 0",
         )
+        _require(self.goal_tolerance_m >= 0, "navigation.goal_tolerance_m must be ≥ 0")
 
 
 @dataclass(frozen=True)
@@ -694,6 +715,64 @@ class LeaseConfig:
         return TakePolicy(self.take_policy)
 
 
+class MapPolicy(StrEnum):
+    """What an automatic recovery does with the map: keep it (the robot is respawned at the
+    start the map is centred on) or start afresh."""
+
+    KEEP = "keep"
+    CLEAR = "clear"
+
+
+@dataclass(frozen=True)
+class RespawnConfig:
+    """Recovery by itself (issue 15, sim only): a fallen or stuck robot is respawned.
+
+    It reads the simulator's ground truth, like a booth attendant who sees the robot; a real
+    robot gives none (and refuses a reset), so it never acts there."""
+
+    enabled: bool = True
+    stuck_s: float = 30.0
+    """Stuck: walking (a non-zero gait command) this long without progress."""
+    progress_m: float = 0.10
+    """Progress: the true position moved this far (or the heading turned ``progress_rad``)."""
+    progress_rad: float = 0.5
+    fallen_hold_s: float = 1.0
+    """Fallen: the true tilt beyond ``safety.fallen_tilt_rad`` for this long."""
+    cooldown_s: float = 10.0
+    """No second recovery this soon after one (the respawned robot settles)."""
+    map_policy: str = "keep"
+    """``keep`` or ``clear`` (:class:`MapPolicy`)."""
+
+    def __post_init__(self) -> None:
+        _require(self.stuck_s > 0, "recovery.stuck_s must be > 0")
+        _require(self.progress_m > 0, "recovery.progress_m must be > 0")
+        _require(self.progress_rad > 0, "recovery.progress_rad must be > 0")
+        _require(self.fallen_hold_s >= 0, "recovery.fallen_hold_s must be >= 0")
+        _require(self.cooldown_s >= 0, "recovery.cooldown_s must be >= 0")
+        policies = ", ".join(p.value for p in MapPolicy)
+        _require(
+            self.map_policy in {p.value for p in MapPolicy},
+            f"recovery.map_policy must be one of {policies}, not {self.map_policy!r}",
+        )
+
+    @property
+    def policy(self) -> MapPolicy:
+        return MapPolicy(self.map_policy)
+
+
+@dataclass(frozen=True)
+class AttractConfig:
+    """Attract mode (issue 15, server side): with no operator for ``idle_s`` the robot
+    performs on its own; an operator taking control ends it at once."""
+
+    enabled: bool = True
+    idle_s: float = 60.0
+    """Seconds with nobody holding the lease and no command before it starts."""
+
+    def __post_init__(self) -> None:
+        _require(self.idle_s > 0, "attract.idle_s must be > 0")
+
+
 @dataclass(frozen=True)
 class RobotConfig:
     """Everything robot-core and the simulator need to know about the robot."""
@@ -721,6 +800,10 @@ class RobotConfig:
     dynamixel: DynamixelConfig = field(default_factory=DynamixelConfig)
     lease: LeaseConfig = field(default_factory=LeaseConfig)
     """The console's control lease (server side)."""
+    recovery: RespawnConfig = field(default_factory=RespawnConfig)
+    """Respawning a fallen or stuck simulated robot by itself."""
+    attract: AttractConfig = field(default_factory=AttractConfig)
+    """The console's attract mode (server side)."""
     map_pose_source: str = "odometry"
     """Pose the map is built with: ``odometry`` (as on the real robot) or ``ground_truth`` (sim)."""
 

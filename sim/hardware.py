@@ -128,12 +128,8 @@ class SimHardware:
         self._tmpdir = tempfile.TemporaryDirectory(prefix="hexapod_sim_")
         self._urdf_path = Path(self._tmpdir.name) / "hexapod.urdf"
         self._urdf_path.write_text(robot_urdf(config))
-        self.client_id: int = p.connect(p.DIRECT)
-        if self.client_id < 0:
-            raise HardwareError("cannot start a PyBullet DIRECT client")
         self._closed = False
-        scene_data = get_scene(scene) if isinstance(scene, str) else scene
-        self.world = SimWorld(self.client_id, scene_data, config.sim.floor_friction)
+        self.client_id, self.world = self._open_world(scene)
         n = N_JOINTS
         self._forces = [config.servo.stall_torque_nm] * n
         self._kp = [config.sim.position_gain] * n
@@ -144,11 +140,22 @@ class SimHardware:
         self._step_count = 0
         self._prev_velocity = np.zeros(3)
         self._sole_force_n: FloatArray = np.zeros(N_LEGS)
+        self._sole_sum_n = [0.0] * N_LEGS
+        self._foot_axes: list[FloatArray] = []
         self._prev_R: FloatArray | None = None
         noise = None if config.sim.ideal_sensors else config.sim.noise
         self.imu_noise = ImuNoise(noise, self.period_s)
         self.servos = ServoModel(noise)
         self.reset(standing_joint_angles(config), seed)
+
+    def _open_world(self, scene: str | Scene) -> tuple[int, SimWorld]:
+        """This robot's own PyBullet DIRECT client and world (:mod:`sim.shared` overrides it:
+        a robot in a shared world joins that world's client)."""
+        client_id = p.connect(p.DIRECT)
+        if client_id < 0:
+            raise HardwareError("cannot start a PyBullet DIRECT client")
+        scene_data = get_scene(scene) if isinstance(scene, str) else scene
+        return client_id, SimWorld(client_id, scene_data, self.config.sim.floor_friction)
 
     # -- Hardware protocol -----------------------------------------------------------------
 
@@ -173,17 +180,9 @@ class SimHardware:
         q = checked_positions(self.config.leg, joint_positions_rad)
         cid = self.client_id
         self.rng = np.random.default_rng(seed)
-        p.resetSimulation(physicsClientId=cid)
-        p.setPhysicsEngineParameter(
-            fixedTimeStep=self.physics_dt_s,
-            deterministicOverlappingPairs=1,
-            numSolverIterations=self.config.sim.solver_iterations,
-            physicsClientId=cid,
-        )
-        p.setGravity(0.0, 0.0, -GRAVITY_M_S2, physicsClientId=cid)
-        self.world.build()
-        spawn_z = self.world.start_height_m + self.spawn_height_m(q)
-        self.robot = load_robot(cid, self._urdf_path, (0.0, 0.0, spawn_z))
+        self._rebuild_world()
+        position_m, quaternion_xyzw = self._spawn_pose(q)
+        self.robot = load_robot(cid, self._urdf_path, position_m, quaternion_xyzw=quaternion_xyzw)
         self._configure_dynamics()
         for joint, angle in zip(self.robot.joint_indices, q, strict=True):
             p.resetJointState(self.robot_id, joint, float(angle), 0.0, physicsClientId=cid)
@@ -201,6 +200,26 @@ class SimHardware:
         for sensor in self.sensors:
             sensor.reset(self)
         return self._read(forces, contacts)
+
+    def _rebuild_world(self) -> None:
+        """Rebuild the whole simulation for a reset (a shared world removes only this robot)."""
+        cid = self.client_id
+        p.resetSimulation(physicsClientId=cid)
+        p.setPhysicsEngineParameter(
+            fixedTimeStep=self.physics_dt_s,
+            deterministicOverlappingPairs=1,
+            numSolverIterations=self.config.sim.solver_iterations,
+            physicsClientId=cid,
+        )
+        p.setGravity(0.0, 0.0, -GRAVITY_M_S2, physicsClientId=cid)
+        self.world.build()
+
+    def _spawn_pose(
+        self, q: FloatArray
+    ) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+        """World position (m) and orientation (x, y, z, w) of the body at a reset: the origin,
+        facing +x, at the height where the pose ``q`` stands on the start surface."""
+        return (0.0, 0.0, self.world.start_height_m + self.spawn_height_m(q)), (0.0, 0.0, 0.0, 1.0)
 
     def step(self, command: JointCommand) -> SensorFrame:
         """Hold ``command``'s targets for one control period and read every sensor."""
@@ -354,31 +373,50 @@ class SimHardware:
     def _advance(self, start_s: float | None) -> tuple[FloatArray, tuple[str, ...]]:
         """Run one control period of physics from sim time ``start_s`` (``None``: settling,
         the platform stays level); mean foot forces (N) and non-foot contacts."""
-        cid, body = self.client_id, self.robot_id
-        slot = {link: i for i, link in enumerate(self.robot.foot_links)}
         forces = [0.0] * N_LEGS
-        sole = [0.0] * N_LEGS
-        # Each foot's axis (its link's +z, up the tibia) at the start of the period.
-        feet = p.getLinkStates(body, list(self.robot.foot_links), physicsClientId=cid)
-        axes = [np.array(p.getMatrixFromQuaternion(s[5])).reshape(3, 3)[:, 2] for s in feet]
         touched: set[int] = set()
+        self._start_contacts()
         for k in range(self.substeps):
             t_s = 0.0 if start_s is None else start_s + (k + 1) * self.physics_dt_s
             self.world.drive(t_s)
-            p.stepSimulation(physicsClientId=cid)
-            for contact in p.getContactPoints(bodyA=body, physicsClientId=cid):
-                link = contact[3]
-                i = slot.get(link)
-                if i is None:
-                    touched.add(link)
-                else:
-                    forces[i] += contact[9]
-                    # contact[7]: the normal on the other body, pointing at the foot.
-                    along = float(np.dot(contact[7], axes[i]))
-                    if along >= _SOLE_CONE_COS:
-                        sole[i] += contact[9] * along
+            p.stepSimulation(physicsClientId=self.client_id)
+            self._collect_contacts(forces, touched)
+        return self._contact_result(forces, touched)
+
+    def _start_contacts(self) -> None:
+        """Begin a control period's contacts: each foot's axis (its link's +z, up the tibia)
+        at the start of the period, and no force under the soles yet."""
+        feet = p.getLinkStates(
+            self.robot_id, list(self.robot.foot_links), physicsClientId=self.client_id
+        )
+        self._foot_axes = [
+            np.array(p.getMatrixFromQuaternion(s[5])).reshape(3, 3)[:, 2] for s in feet
+        ]
+        self._sole_sum_n = [0.0] * N_LEGS
+
+    def _collect_contacts(self, forces: list[float], touched: set[int]) -> None:
+        """Add this substep's contacts: normal force per foot into ``forces`` (leg order) and
+        the part under its sole (within 45° of the foot's axis), the other touching links into
+        ``touched``."""
+        slot = self.robot.foot_slot
+        for contact in p.getContactPoints(bodyA=self.robot_id, physicsClientId=self.client_id):
+            link = contact[3]
+            i = slot.get(link)
+            if i is None:
+                touched.add(link)
+            else:
+                forces[i] += contact[9]
+                # contact[7]: the normal on the other body, pointing at the foot.
+                along = float(np.dot(contact[7], self._foot_axes[i]))
+                if along >= _SOLE_CONE_COS:
+                    self._sole_sum_n[i] += contact[9] * along
+
+    def _contact_result(
+        self, forces: list[float], touched: set[int]
+    ) -> tuple[FloatArray, tuple[str, ...]]:
+        """Mean foot forces (N) over a period's substeps and the names of the touching links."""
         names = tuple(sorted(self.robot.link_names[link] for link in touched))
-        self._sole_force_n = np.asarray(sole) / self.substeps
+        self._sole_force_n = np.asarray(self._sole_sum_n) / self.substeps
         return np.asarray(forces) / self.substeps, names
 
     def _remember_motion(self) -> None:
