@@ -262,6 +262,8 @@ def format_text(summary: SeedSummary) -> str:
 
 
 def _seed_text(seeds: Sequence[int]) -> str:
+    if len(seeds) == 1:
+        return str(seeds[0])
     if seeds and list(seeds) == list(range(seeds[0], seeds[-1] + 1)):
         return f"{seeds[0]}-{seeds[-1]}"
     return ",".join(str(s) for s in seeds)
