@@ -78,6 +78,16 @@ SPAWN_CLEARANCE_M = 1e-4
 """Gap (m) between the lowest foot sphere and the floor when the robot is placed."""
 
 
+@dataclasses.dataclass
+class PeriodContacts:
+    """One control period's contacts, summed over its physics substeps."""
+
+    forces: list[float]
+    """Normal force (N) on each foot, leg order, summed over the substeps."""
+    touched: set[int]
+    """Link indices other than the feet that touched anything."""
+
+
 class SimHardware:
     """A simulated PhantomX in its own PyBullet DIRECT client.
 
@@ -355,33 +365,37 @@ class SimHardware:
     def _advance(self, start_s: float | None) -> tuple[FloatArray, tuple[str, ...]]:
         """Run one control period of physics from sim time ``start_s`` (``None``: settling,
         the platform stays level); mean foot forces (N) and non-foot contacts."""
-        forces = [0.0] * N_LEGS
-        touched: set[int] = set()
+        period = self._begin_contacts()
         for k in range(self.substeps):
             t_s = 0.0 if start_s is None else start_s + (k + 1) * self.physics_dt_s
             self.world.drive(t_s)
             p.stepSimulation(physicsClientId=self.client_id)
-            self._collect_contacts(forces, touched)
-        return self._contact_result(forces, touched)
+            self._collect_contacts(period)
+        return self._end_contacts(period)
 
-    def _collect_contacts(self, forces: list[float], touched: set[int]) -> None:
-        """Add this substep's contacts: normal force per foot into ``forces`` (leg order), the
-        other touching links into ``touched``."""
+    # The contact sum of one period in three steps, so that a world stepping several robots
+    # (sim.shared) sums each robot's contacts over the same substeps.
+
+    def _begin_contacts(self) -> PeriodContacts:
+        """An empty contact sum for the period about to be stepped."""
+        return PeriodContacts(forces=[0.0] * N_LEGS, touched=set())
+
+    def _collect_contacts(self, period: PeriodContacts) -> None:
+        """Add this substep's contacts: the normal force on each foot (leg order) and the other
+        links touching anything."""
         slot = self.robot.foot_slot
         for contact in p.getContactPoints(bodyA=self.robot_id, physicsClientId=self.client_id):
             link = contact[3]
             i = slot.get(link)
             if i is None:
-                touched.add(link)
+                period.touched.add(link)
             else:
-                forces[i] += contact[9]
+                period.forces[i] += contact[9]
 
-    def _contact_result(
-        self, forces: list[float], touched: set[int]
-    ) -> tuple[FloatArray, tuple[str, ...]]:
-        """Mean foot forces (N) over a period's substeps and the names of the touching links."""
-        names = tuple(sorted(self.robot.link_names[link] for link in touched))
-        return np.asarray(forces) / self.substeps, names
+    def _end_contacts(self, period: PeriodContacts) -> tuple[FloatArray, tuple[str, ...]]:
+        """Mean foot forces (N) over the period's substeps and the names of the touching links."""
+        names = tuple(sorted(self.robot.link_names[link] for link in period.touched))
+        return np.asarray(period.forces) / self.substeps, names
 
     def _remember_motion(self) -> None:
         """Base velocity and attitude at the start of a period, for the IMU's averages."""

@@ -193,16 +193,15 @@ class SharedWorld:
 
     def _step_physics(self, robots: list[SharedSimRobot]) -> None:
         """One control period of physics for the whole world; contacts for ``robots``."""
-        forces = {id(r): [0.0] * N_LEGS for r in robots}
-        touched: dict[int, set[int]] = {id(r): set() for r in robots}
+        sums = [r._begin_contacts() for r in robots]
         for _ in range(self.substeps):
             self._physics_steps += 1
             self.world.drive(self.time_s)
             p.stepSimulation(physicsClientId=self.client_id)
-            for r in robots:
-                r._collect_contacts(forces[id(r)], touched[id(r)])
-        for r in robots:
-            r._tick_contacts = r._contact_result(forces[id(r)], touched[id(r)])
+            for r, period in zip(robots, sums, strict=True):
+                r._collect_contacts(period)
+        for r, period in zip(robots, sums, strict=True):
+            r._tick_contacts = r._end_contacts(period)
 
     # -- lifecycle --------------------------------------------------------------------------
 
