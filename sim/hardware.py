@@ -22,6 +22,8 @@ Sensors, in the frames of :mod:`robot_core.hardware.interface`:
   frame, with the base acceleration ``a`` finite-differenced over the control period
   (≈ (0, 0, +9.81) m/s² at rest);
 - feet: normal force (N) on each foot sphere, averaged over the substeps of the period;
+  ``extras[FOOT_SOLE_FORCE_KEY]`` the part of them the FSR under the sole feels (contacts
+  within 45° of the foot's axis, along it): a push on the foot's side presses no sensor;
 - ground truth: body pose and linear velocity (world), and ``non_foot_contacts``: every robot
   link other than a foot that touched anything (floor, box, platform) during the period; in a
   scene with a platform, ``extras["platform_rpy_rad"]`` is the plate's true (roll, pitch, yaw);
@@ -64,7 +66,13 @@ from robot_core.model import N_JOINTS, N_LEGS
 from sim.imu import ImuNoise
 from sim.model import RobotHandles, load_robot, robot_urdf
 from sim.scenes import Box, Scene, get_scene
-from sim.sensors import JOINT_TORQUE_KEY, PLATFORM_RPY_KEY, Reading, SimSensor
+from sim.sensors import (
+    FOOT_SOLE_FORCE_KEY,
+    JOINT_TORQUE_KEY,
+    PLATFORM_RPY_KEY,
+    Reading,
+    SimSensor,
+)
 from sim.servo import ServoModel
 from sim.world import SimWorld
 
@@ -78,14 +86,11 @@ SPAWN_CLEARANCE_M = 1e-4
 """Gap (m) between the lowest foot sphere and the floor when the robot is placed."""
 
 
-@dataclasses.dataclass
-class PeriodContacts:
-    """One control period's contacts, summed over its physics substeps."""
-
-    forces: list[float]
-    """Normal force (N) on each foot, leg order, summed over the substeps."""
-    touched: set[int]
-    """Link indices other than the feet that touched anything."""
+_SOLE_CONE_COS = math.cos(math.radians(45.0))
+"""A contact presses the FSR under the sole when its normal is within 45° of the foot's axis
+(on flat ground the tibia leans 15–20°, on the 10° balance plates up to ≈ 30°); a contact on
+the foot's side (a table's edge, a wall) misses the sensor. Inside the cone the sensor reads the
+normal force's component along its axis."""
 
 
 class SimHardware:
@@ -134,6 +139,9 @@ class SimHardware:
         self.rng = np.random.default_rng(seed)
         self._step_count = 0
         self._prev_velocity = np.zeros(3)
+        self._sole_force_n: FloatArray = np.zeros(N_LEGS)
+        self._sole_sum_n = [0.0] * N_LEGS
+        self._foot_axes: list[FloatArray] = []
         self._prev_R: FloatArray | None = None
         noise = None if config.sim.ideal_sensors else config.sim.noise
         self.imu_noise = ImuNoise(noise, self.period_s)
@@ -365,37 +373,51 @@ class SimHardware:
     def _advance(self, start_s: float | None) -> tuple[FloatArray, tuple[str, ...]]:
         """Run one control period of physics from sim time ``start_s`` (``None``: settling,
         the platform stays level); mean foot forces (N) and non-foot contacts."""
-        period = self._begin_contacts()
+        forces = [0.0] * N_LEGS
+        touched: set[int] = set()
+        self._start_contacts()
         for k in range(self.substeps):
             t_s = 0.0 if start_s is None else start_s + (k + 1) * self.physics_dt_s
             self.world.drive(t_s)
             p.stepSimulation(physicsClientId=self.client_id)
-            self._collect_contacts(period)
-        return self._end_contacts(period)
+            self._collect_contacts(forces, touched)
+        return self._contact_result(forces, touched)
 
-    # The contact sum of one period in three steps, so that a world stepping several robots
-    # (sim.shared) sums each robot's contacts over the same substeps.
+    def _start_contacts(self) -> None:
+        """Begin a control period's contacts: each foot's axis (its link's +z, up the tibia)
+        at the start of the period, and no force under the soles yet."""
+        feet = p.getLinkStates(
+            self.robot_id, list(self.robot.foot_links), physicsClientId=self.client_id
+        )
+        self._foot_axes = [
+            np.array(p.getMatrixFromQuaternion(s[5])).reshape(3, 3)[:, 2] for s in feet
+        ]
+        self._sole_sum_n = [0.0] * N_LEGS
 
-    def _begin_contacts(self) -> PeriodContacts:
-        """An empty contact sum for the period about to be stepped."""
-        return PeriodContacts(forces=[0.0] * N_LEGS, touched=set())
-
-    def _collect_contacts(self, period: PeriodContacts) -> None:
-        """Add this substep's contacts: the normal force on each foot (leg order) and the other
-        links touching anything."""
+    def _collect_contacts(self, forces: list[float], touched: set[int]) -> None:
+        """Add this substep's contacts: normal force per foot into ``forces`` (leg order) and
+        the part under its sole (within 45° of the foot's axis), the other touching links into
+        ``touched``."""
         slot = self.robot.foot_slot
         for contact in p.getContactPoints(bodyA=self.robot_id, physicsClientId=self.client_id):
             link = contact[3]
             i = slot.get(link)
             if i is None:
-                period.touched.add(link)
+                touched.add(link)
             else:
-                period.forces[i] += contact[9]
+                forces[i] += contact[9]
+                # contact[7]: the normal on the other body, pointing at the foot.
+                along = float(np.dot(contact[7], self._foot_axes[i]))
+                if along >= _SOLE_CONE_COS:
+                    self._sole_sum_n[i] += contact[9] * along
 
-    def _end_contacts(self, period: PeriodContacts) -> tuple[FloatArray, tuple[str, ...]]:
-        """Mean foot forces (N) over the period's substeps and the names of the touching links."""
-        names = tuple(sorted(self.robot.link_names[link] for link in period.touched))
-        return np.asarray(period.forces) / self.substeps, names
+    def _contact_result(
+        self, forces: list[float], touched: set[int]
+    ) -> tuple[FloatArray, tuple[str, ...]]:
+        """Mean foot forces (N) over a period's substeps and the names of the touching links."""
+        names = tuple(sorted(self.robot.link_names[link] for link in touched))
+        self._sole_force_n = np.asarray(self._sole_sum_n) / self.substeps
+        return np.asarray(forces) / self.substeps, names
 
     def _remember_motion(self) -> None:
         """Base velocity and attitude at the start of a period, for the IMU's averages."""
@@ -444,7 +466,7 @@ class SimHardware:
                 linear_velocity_m_s=(float(linear[0]), float(linear[1]), float(linear[2])),
                 non_foot_contacts=contacts,
             ),
-            extras={JOINT_TORQUE_KEY: torque},
+            extras={JOINT_TORQUE_KEY: torque, FOOT_SOLE_FORCE_KEY: self._sole_force_n.copy()},
         )
         if self.world.platform is not None:
             frame.extras[PLATFORM_RPY_KEY] = np.array(self.world.platform.rpy_rad())
