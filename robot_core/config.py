@@ -161,6 +161,15 @@ class GaitConfig:
     """Mode 3: how far below the swing's end a foot feels for the ground (thesis 3.15: 3 cm)."""
     probe_duration_s: float = 0.25
     """Mode 3: duration of the extended trajectory down (moving state 1)."""
+    contact_wait_s: float = 0.075
+    """Mode 3: how long a foot at the end of its swing waits for its sensor to read contact
+    before it feels lower (moving state 1): the servos lag the command, so a foot commanded onto
+    flat ground loads one or two readings later (measured in the sim, seeds 0-2: 1 reading in
+    84 % of swings, 2 in the rest; never more); three readings at 40 Hz."""
+    contact_confirm_s: float = 0.05
+    """Mode 3: a swing ends on contact only when the sensor reads it on this many consecutive
+    ticks (two at 40 Hz); the foot holds where it first touched meanwhile. A foot that brushes
+    a table's edge (a reading, then none) goes on feeling for the ground."""
     double_support_s: float = 0.05
     """Tripod: all six feet stay down this long between two swings (load transfer)."""
     max_stroke_m: float = 0.06
@@ -179,6 +188,8 @@ class GaitConfig:
         _require(self.double_support_s >= 0, "gait.double_support_s must be ≥ 0")
         _require(0 < self.probe_depth_m <= 0.06, "gait.probe_depth_m must be in (0, 0.06]")
         _require(self.probe_duration_s * self.rate_hz >= 2, "gait.probe_duration_s too short")
+        _require(self.contact_wait_s >= 0, "gait.contact_wait_s must be ≥ 0")
+        _require(self.contact_confirm_s >= 0, "gait.contact_confirm_s must be ≥ 0")
         for name in (
             "max_forward_m_s",
             "max_sideways_m_s",
@@ -201,6 +212,16 @@ class GaitConfig:
     @property
     def probe_ticks(self) -> int:
         return max(2, round(self.probe_duration_s * self.rate_hz))
+
+    @property
+    def contact_wait_ticks(self) -> int:
+        """Readings a foot at its swing's end waits for contact (at least one)."""
+        return max(1, round(self.contact_wait_s * self.rate_hz))
+
+    @property
+    def contact_confirm_ticks(self) -> int:
+        """Consecutive contact readings that end a swing (at least one)."""
+        return max(1, round(self.contact_confirm_s * self.rate_hz))
 
 
 @dataclass(frozen=True)
@@ -694,6 +715,64 @@ class LeaseConfig:
         return TakePolicy(self.take_policy)
 
 
+class MapPolicy(StrEnum):
+    """What an automatic recovery does with the map: keep it (the robot is respawned at the
+    start the map is centred on) or start afresh."""
+
+    KEEP = "keep"
+    CLEAR = "clear"
+
+
+@dataclass(frozen=True)
+class RecoveryConfig:
+    """Recovery by itself (issue 15, sim only): a fallen or stuck robot is respawned.
+
+    It reads the simulator's ground truth, like a booth attendant who sees the robot; a real
+    robot gives none (and refuses a reset), so it never acts there."""
+
+    enabled: bool = True
+    stuck_s: float = 30.0
+    """Stuck: walking (a non-zero gait command) this long without progress."""
+    progress_m: float = 0.10
+    """Progress: the true position moved this far (or the heading turned ``progress_rad``)."""
+    progress_rad: float = 0.5
+    fallen_hold_s: float = 1.0
+    """Fallen: the true tilt beyond ``safety.fallen_tilt_rad`` for this long."""
+    cooldown_s: float = 10.0
+    """No second recovery this soon after one (the respawned robot settles)."""
+    map_policy: str = "keep"
+    """``keep`` or ``clear`` (:class:`MapPolicy`)."""
+
+    def __post_init__(self) -> None:
+        _require(self.stuck_s > 0, "recovery.stuck_s must be > 0")
+        _require(self.progress_m > 0, "recovery.progress_m must be > 0")
+        _require(self.progress_rad > 0, "recovery.progress_rad must be > 0")
+        _require(self.fallen_hold_s >= 0, "recovery.fallen_hold_s must be >= 0")
+        _require(self.cooldown_s >= 0, "recovery.cooldown_s must be >= 0")
+        policies = ", ".join(p.value for p in MapPolicy)
+        _require(
+            self.map_policy in {p.value for p in MapPolicy},
+            f"recovery.map_policy must be one of {policies}, not {self.map_policy!r}",
+        )
+
+    @property
+    def policy(self) -> MapPolicy:
+        return MapPolicy(self.map_policy)
+
+
+@dataclass(frozen=True)
+class AttractConfig:
+    """Attract mode (issue 15, server side): with no operator for ``idle_s`` the robot
+    performs on its own; an operator taking control ends it at once."""
+
+    enabled: bool = True
+    idle_s: float = 60.0
+    """Seconds with nobody holding the lease and no command before it starts."""
+
+    def __post_init__(self) -> None:
+        _require(self.idle_s > 0, "attract.idle_s must be > 0")
+
+
 @dataclass(frozen=True)
 class RobotConfig:
     """Everything robot-core and the simulator need to know about the robot."""
@@ -721,6 +800,10 @@ class RobotConfig:
     dynamixel: DynamixelConfig = field(default_factory=DynamixelConfig)
     lease: LeaseConfig = field(default_factory=LeaseConfig)
     """The console's control lease (server side)."""
+    recovery: RecoveryConfig = field(default_factory=RecoveryConfig)
+    """Respawning a fallen or stuck simulated robot by itself."""
+    attract: AttractConfig = field(default_factory=AttractConfig)
+    """The console's attract mode (server side)."""
     map_pose_source: str = "odometry"
     """Pose the map is built with: ``odometry`` (as on the real robot) or ``ground_truth`` (sim)."""
 
