@@ -29,14 +29,22 @@ pytestmark = pytest.mark.timeout(1500)
 #: has the numbers). fsr-step-down and fsr-table-edge pass on seeds 0-2 since mode 3 waits for
 #: and confirms contact and the FSR reads the sole's force, ransac since RANSAC ranks by
 #: truncated cost and refits to convergence (scene 3: 98, 93, 90 % against 90 %; branch yard).
-#: The planning entries are the navigator's (branch nav2) and were not re-measured here.
+#: The planning entries were measured on branch nav2 (the seeds named; the machine was too
+#: loaded for three seeds of each in the time): see docs/scenarios.md.
 KNOWN_FAILURES: dict[str, str] = {
-    "planning-dynamic": "seed 0: true end 0.26 m from the goal (tolerance 0.2 m); seeds 1-2: "
-    "walked 1.20-1.21 × the lower bound against limits of 1.20 ×",
-    "planning-static": "true end 0.31-0.36 m from the goal and 1.26-1.30 × the lower bound "
-    "(limit 1.20-1.24 ×) with sensors e147435; not re-measured after the merge",
-    "planning-unreachable": "true end 0.22-0.30 m from the goal and 1.08 × the lower bound "
-    "(limit 1.05 ×) with sensors e147435; not re-measured after the merge",
+    "planning-dynamic": "not re-measured with the nav work (the navigator's inflation, shadows, "
+    "tolerance and recovery); before it: seed 0 true end 0.26 m from the goal (tolerance "
+    "0.2 m), seeds 1-2 walked 1.20-1.21 × the lower bound against limits of 1.20 ×",
+    "planning-static": "goal reached (true end 0.11 m) without contacts, but walked 1.26-1.27 × "
+    "the true lower bound against a limit of 1.12 × (1.05 × the ideal at the planner's 0.28 m "
+    "margin), seeds 0-1 with inflation costs at 5 /m: the costs swung the route out to "
+    "|y| = 1.05 m; at 20 /m the route on the true map is 1.15 ×, still above the limit (a "
+    "cost-free grid planner gets 1.14 ×: the lethal distance is measured from cell centres)",
+    "planning-unreachable": "seed 0: 'no path' in 0.025 s and 1.2 mm of true displacement over "
+    "the 5 s after it (recovery turns in place, no step back), goal reached 0.12 m off after "
+    "the gate opens, but walked 1.125 × the lower bound against 1.05 × (the walked length "
+    "sums every 25-ms truth step, so the two turns in place, the look-around and the "
+    "recovery's, add the body's sway to it)",
 }
 
 #: The documented regressions (docs/architecture.md, issue 9): the scenario, the control that
