@@ -42,9 +42,9 @@ KNOWN_FAILURES: dict[str, str] = {
     "cost-free grid planner gets 1.14 ×: the lethal distance is measured from cell centres)",
     "planning-unreachable": "seed 0: 'no path' in 0.025 s and 1.2 mm of true displacement over "
     "the 5 s after it (recovery turns in place, no step back), goal reached 0.12 m off after "
-    "the gate opens, but walked 1.125 × the lower bound against 1.05 × (the walked length "
-    "sums every 25-ms truth step, so the two turns in place, the look-around and the "
-    "recovery's, add the body's sway to it)",
+    "the gate opens, but walked 1.125 × the lower bound against 1.05 × (not yet taken apart: "
+    "the walked length sums every truth sample, the two full turns in place included, the "
+    "look-around's and the recovery's)",
 }
 
 #: The documented regressions (docs/architecture.md, issue 9): the scenario, the control that
