@@ -509,7 +509,10 @@ class ObstacleCheckConfig:
 
 
 @dataclass(frozen=True)
-class RecoveryConfig:
+class NavRecoveryConfig:
+    """Mode 5's recovery before "no path" (robot_core.navigation.recovery); not the runtime's
+    fall/stuck :class:`RecoveryConfig`."""
+
     turn_angle_rad: float = 2.0 * math.pi
     turn_rate_rad_s: float = 0.5
     back_off_m: float = 0.15
@@ -536,7 +539,7 @@ class NavigationConfig:
     trail_max_points: int = 4000
     route_change_m: float = 0.3
     """A new path counts as a changed route when it leaves the old one by more than this."""
-    recovery: RecoveryConfig = field(default_factory=RecoveryConfig)
+    recovery: NavRecoveryConfig = field(default_factory=NavRecoveryConfig)
     goal_tolerance_m: float = 0.3
     """A goal whose cell proves lethal is replaced by the nearest free cell this near (Nav2's
     goal tolerance); a goal request's ``tolerance_m`` overrides it."""

@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass
 from enum import Enum
 
-from robot_core.config import RecoveryConfig
+from robot_core.config import NavRecoveryConfig
 from robot_core.odometry import Pose2
 
 
@@ -34,8 +34,8 @@ class RecoveryOutput:
 
 
 class Recovery:
-    def __init__(self, config: RecoveryConfig | None = None) -> None:
-        self.config = config or RecoveryConfig()
+    def __init__(self, config: NavRecoveryConfig | None = None) -> None:
+        self.config = config or NavRecoveryConfig()
         self.step_now: RecoveryStep | None = None
         self._turned = 0.0
         self._last_yaw = 0.0
