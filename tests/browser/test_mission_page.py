@@ -13,7 +13,8 @@ import pytest
 from tests.browser.test_remote import ARGS, CHROMIUM, POLL_MS
 from tests.processes import Stack, running_stack, wait_for
 
-pytestmark = [pytest.mark.browser, pytest.mark.processes]
+# The walk of the three waypoints alone may take 240 s on a loaded machine.
+pytestmark = [pytest.mark.browser, pytest.mark.processes, pytest.mark.timeout(600)]
 
 SHIFT_CLICK_AT_JS = """([x, y]) => {
   const c = document.getElementById('map');
