@@ -37,14 +37,8 @@ class MappingConfig:
     mount is 0.28 m (``BodyGeometry`` + ``StanceConfig``; a test checks the two agree)."""
     inflation_radius_m: float = 0.6
     """Beyond the inscribed radius a cost decays with distance up to this radius (Nav2's)."""
-    cost_scaling_per_m: float = 20.0
-    """Decay rate of that cost (Nav2's ``cost_scaling_factor``): 20 /m brings 252 down to
-    ≈ 1 at the inflation radius (252·e^(−20·0.27) ≈ 1.1), so the cost fades out instead of
-    dropping from 65 to 0 there, as it did at 5 /m. Measured on planning-static's true map
-    with the navigator's planner and shortening (tests/navigation/test_route_length.py): at 5 /m the route swung out to
-    |y| = 1.05 m and was 3.67 m long (1.23 × the true lower bound of 2.97 m; walked 3.63 m in
-    the sim, 1.26 ×); at 20 /m it keeps |y| ≤ 0.85 m and is 3.42 m (1.15 ×), within 1 % of
-    a planner with no costs at all (3.38 m)."""
+    cost_scaling_per_m: float = 5.0
+    """Decay rate of that cost (Nav2's ``cost_scaling_factor``)."""
     shadow_depth_m: float = 0.5
     """How far behind a seen obstacle, along the camera's ray through it, unknown cells count
     as its unseen far side (lethal) until a ray sees them."""
