@@ -32,14 +32,14 @@ pytestmark = pytest.mark.timeout(1500)
 #: The planning entries were measured on branch nav2 (the seeds named; the machine was too
 #: loaded for three seeds of each in the time): see docs/scenarios.md.
 KNOWN_FAILURES: dict[str, str] = {
-    "planning-dynamic": "seed 0 (inflation cost 20 /m): the right middle tibia touched the box "
-    "dropped 1.3 m ahead, the true end 0.445 m from the goal (tolerance 0.2 m), walked 1.267 × "
-    "the lower bound against 1.11 ×; seeds 1-2 not re-measured with the nav work",
-    "planning-static": "goal reached (true end 0.11 m) without contacts, but the length: "
-    "seed 0 with inflation cost 20 /m walked 3.23 m = 1.125 × the true lower bound against "
-    "1.118 × (1.05 × the ideal at the planner's 0.28 m margin; a cost-free grid planner's "
-    "route is already 1.14 ×: the lethal distance is taken from cell centres); seeds 0-1 at "
-    "5 /m walked 1.263-1.266 × (the costs swung the route out to |y| = 1.05 m)",
+    "planning-dynamic": "seed 0: goal reached (true end 0.111 m), no contacts, one route "
+    "change, but walked 1.18 × the true lower bound against 1.116 ×; seeds 1-2 not "
+    "re-measured with the nav work",
+    "planning-static": "seeds 0-1: goal reached (true end 0.114 m), no contacts, but walked "
+    "1.263-1.266 × the true lower bound against 1.117-1.119 × (1.05 × the ideal at the "
+    "planner's 0.28 m margin): the inflation cost (5 /m, ≥ 65 out to 0.6 m) swings the route "
+    "out to |y| = 1.05 m (3.67 m on the true map); 20 /m walked 1.125 × but a tibia then "
+    "touched planning-dynamic's box, so 5 /m stays",
     "planning-unreachable": "seed 0: 'no path' in 0.025 s and 1.2 mm of true displacement over "
     "the 5 s after it (recovery turns in place, no step back), goal reached 0.12 m off after "
     "the gate opens, but walked 1.125 × the lower bound against 1.05 × (not yet taken apart: "
