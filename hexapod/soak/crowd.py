@@ -20,6 +20,7 @@ import contextlib
 import json
 import logging
 import random
+import re
 import time
 from collections import Counter
 from collections.abc import Awaitable, Callable
@@ -368,7 +369,10 @@ class Crowd:
                 context = await browser.new_context(viewport={"width": 1280, "height": 800})
                 if not self.o.browser_3d:
                     port = self.o.base_url.rsplit(":", 1)[-1]
-                    await context.route(lambda u: f":{port}/" not in u, lambda route: route.abort())
+                    # A regex (matched in Playwright's driver), not a Python predicate that
+                    # every request of the page would wait on.
+                    other_ports = re.compile(rf"^(?!https?://[^/]*:{port}/)")
+                    await context.route(other_ports, lambda route: route.abort())
                 page = await context.new_page()
                 page.on("pageerror", lambda exc: self.tally.error(f"page exception: {exc}"))
                 await page.goto(url)

@@ -12,6 +12,7 @@ from typing import Any
 
 import pytest
 
+from tests.browser.blocking import block_other_ports
 from tests.browser.test_remote import ARGS, CHROMIUM, POLL_MS
 from tests.processes import Stack, running_stack, wait_for
 
@@ -54,7 +55,7 @@ def test_attract_starts_when_idle_and_ends_when_someone_takes_control(stack: Sta
         try:
             context = browser.new_context(viewport={"width": 1280, "height": 800})
             # the 3D view (another port) is not under test here: blocked to spare the CPU
-            context.route(lambda u: f":{stack.http_port}/" not in u, lambda r: r.abort())
+            block_other_ports(context, stack.http_port)
             kiosk = context.new_page()
             kiosk.goto(stack.url + "/view")
             kiosk.wait_for_function(

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 
 import pytest
 
+from tests.browser.blocking import block_other_ports
 from tests.browser.test_remote import ARGS, CHROMIUM, POLL_MS
 from tests.processes import Stack, running_stack, wait_for
 
@@ -46,10 +47,7 @@ def browser() -> Iterator[Browser]:
 def _open(browser: Browser, stack: Stack, name: str) -> Page:
     context = browser.new_context(viewport={"width": 1280, "height": 800})
     # The embedded 3D view (another port) is not under test: blocked to spare the CPU.
-    context.route(
-        lambda url: f":{stack.http_port}/" not in url,
-        lambda route: route.abort(),
-    )
+    block_other_ports(context, stack.http_port)
     context.add_init_script(f"localStorage.setItem('hexapod.clientName', {name!r})")
     page = context.new_page()
     page.goto(stack.url + "/")

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from tests.browser.blocking import block_other_ports
 from tests.browser.test_remote import ARGS, CHROMIUM
 from tests.processes import Stack, running_stack
 
@@ -33,7 +34,7 @@ def test_the_page_asks_for_the_token_and_works_with_it(stack: Stack) -> None:
         browser = playwright.chromium.launch(executable_path=CHROMIUM, args=ARGS)
         try:
             context = browser.new_context()
-            context.route(lambda url: f":{stack.http_port}/" not in url, lambda r: r.abort())
+            block_other_ports(context, stack.http_port)
             page = context.new_page()
             asked: list[str] = []
 
