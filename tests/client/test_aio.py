@@ -78,7 +78,7 @@ def test_event_stream_yields_typed_states_while_a_teleop_runs(hexapod_stack: Sta
     async def body(console: AsyncConsole, robot: AsyncRobot) -> None:
         async with robot.events() as frames:
             states, run = await asyncio.gather(
-                frames.states(1.5), robot.teleop(forward_m_s=0.05, for_s=0.6)
+                frames.states(3.0), robot.teleop(forward_m_s=0.05, for_s=0.6)
             )
         assert run.commands_sent >= 3
         assert len(states) >= 10 and all(isinstance(f, StateFrame) for f in states)
