@@ -38,6 +38,26 @@ from server.view3d_world import WorldDrawing, floor_hit, run_in_thread
 
 log = logging.getLogger(__name__)
 
+
+class _DroppedHandshake(logging.Filter):
+    """The 3D view's WebSocket server (viser's, on ``websockets``) logs a client that connects
+    and goes away before its handshake (a page reloaded or closed at that moment) at ERROR
+    with three tracebacks; it is a warning, in one line."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if record.levelno >= logging.ERROR and record.getMessage() == "opening handshake failed":
+            cause = record.exc_info[1] if record.exc_info else None
+            record.levelno, record.levelname = logging.WARNING, "WARNING"
+            record.msg, record.args = (
+                "3D view: a client went away before its handshake (%s)",
+                (cause,),
+            )
+            record.exc_info, record.exc_text = None, None
+        return True
+
+
+logging.getLogger("websockets.server").addFilter(_DroppedHandshake())
+
 UPDATE_HZ = 30.0
 LEG_THICKNESS_M = 0.018
 FLOOR_RGB = (200, 206, 216)
