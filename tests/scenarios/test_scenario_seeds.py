@@ -29,26 +29,33 @@ pytestmark = pytest.mark.timeout(1500)
 #: has the numbers). fsr-step-down and fsr-table-edge pass on seeds 0-2 since mode 3 waits for
 #: and confirms contact and the FSR reads the sole's force, ransac since RANSAC ranks by
 #: truncated cost and refits to convergence (scene 3: 98, 93, 90 % against 90 %; branch yard).
-#: The planning entries were measured on branch nav2 (the seeds named; the machine was too
-#: loaded for three seeds of each in the time): see docs/scenarios.md.
+#: Every entry below was re-measured on seeds 0-2 on main after the merges of 2026-12-15
+#: (nav2, localise, yard, rt, fair, world), the figures given per seed range.
 KNOWN_FAILURES: dict[str, str] = {
-    "blind-zone": "seed 0: stops 0.15 s after the drop, before the touch, and backs off, but its "
-    "legs catch the box going round it (t = 19-26 s in three runs): the stuck cue misses it (the "
-    "map is built on the walking odometry, so the match follows it) and odometry walks on to "
-    "'goal reached' with the truth 0.60-0.80 m away (issue 14)",
-    "planning-dynamic": "seed 0: goal reached (true end 0.111 m), no contacts, one route "
-    "change, but walked 1.18 × the true lower bound against 1.116 ×; seeds 1-2 not "
-    "re-measured with the nav work",
-    "planning-static": "seeds 0-1: goal reached (true end 0.114 m), no contacts, but walked "
-    "1.263-1.266 × the true lower bound against 1.117-1.119 × (1.05 × the ideal at the "
-    "planner's 0.28 m margin): the inflation cost (5 /m, ≥ 65 out to 0.6 m) swings the route "
-    "out to |y| = 1.05 m (3.67 m on the true map); 20 /m walked 1.125 × but a tibia then "
-    "touched planning-dynamic's box, so 5 /m stays",
-    "planning-unreachable": "seed 0: 'no path' in 0.025 s and 1.2 mm of true displacement over "
-    "the 5 s after it (recovery turns in place, no step back), goal reached 0.12 m off after "
-    "the gate opens, but walked 1.125 × the lower bound against 1.05 × (not yet taken apart: "
-    "the walked length sums every truth sample, the two full turns in place included, the "
-    "look-around's and the recovery's)",
+    "blind-zone": (
+        "seeds 0-2: stops 0.15 s after the drop, before the touch, and backs off, but its legs "
+        "catch the box going round it (t = 19-26 s in three runs): the stuck cue misses it (the "
+        "map is built on the walking odometry, so the match follows it) and odometry walks on "
+        "to 'goal reached' with the truth 0.71-0.76 m away (issue 14)"
+    ),
+    "planning-dynamic": (
+        "seeds 0-2: goal reached (seed 0: true end 0.111 m), no contacts, one route change, but "
+        "walked 1.169-1.18 × the true lower bound against 1.116-1.119 ×"
+    ),
+    "planning-static": (
+        "seeds 0-2: goal reached (true end 0.114 m), no contacts, but walked 1.263-1.266 × the "
+        "true lower bound against 1.117-1.121 × (1.05 × the ideal at the planner's 0.28 m "
+        "margin): the inflation cost (5 /m, ≥ 65 out to 0.6 m) swings the route out to "
+        "|y| = 1.05 m (3.67 m on the true map); 20 /m walked 1.125 × but a tibia then touched "
+        "planning-dynamic's box, so 5 /m stays"
+    ),
+    "planning-unreachable": (
+        "seeds 0-2 (figures of seed 0): 'no path' in 0.025 s and 1.2 mm of true displacement "
+        "over the 5 s after it (recovery turns in place, no step back), goal reached 0.12 m off "
+        "after the gate opens, but walked 1.124-1.125 × the lower bound against 1.05 × (not yet "
+        "taken apart: the walked length sums every truth sample, the two full turns in place "
+        "included, the look-around's and the recovery's)"
+    ),
 }
 
 #: The documented regressions (docs/architecture.md, issue 9): the scenario, the control that
