@@ -27,12 +27,14 @@ BOX = (1.2, 0.45)
 ROBOT_TIMEOUT_S = 40.0
 
 
-def _occupied_at(robot: Robot, x: float, y: float, radius_m: float = 0.2) -> bool:
-    """Whether the map has an occupied cell within ``radius_m`` of (x, y)."""
+def _occupied_near(
+    robot: Robot, x: float, y: float, radius_m: float = 0.2
+) -> tuple[float, float] | None:
+    """The centre of the map's occupied cell nearest (x, y) if it lies within ``radius_m``."""
     try:
         body = robot.transport.get(robot.path("map"))
     except ServerError:  # 503 before the first map
-        return False
+        return None
     occ = body["occupancy"]
     raw = base64.b64decode(occ["data_b64"])
     if occ["compression"] == "zlib":
@@ -41,9 +43,11 @@ def _occupied_at(robot: Robot, x: float, y: float, radius_m: float = 0.2) -> boo
     res, lo = occ["resolution_m"], body["grid_min_m"]
     ix, iy = np.nonzero(grid == 1)  # CellState.OCCUPIED
     if ix.size == 0:
-        return False
-    d = np.hypot(lo + (ix + 0.5) * res - x, lo + (iy + 0.5) * res - y)
-    return bool(d.min() <= radius_m)
+        return None
+    cx, cy = lo + (ix + 0.5) * res, lo + (iy + 0.5) * res
+    d = np.hypot(cx - x, cy - y)
+    k = int(np.argmin(d))
+    return (float(cx[k]), float(cy[k])) if d[k] <= radius_m else None
 
 
 def _box_names(robot: Robot) -> set[str]:
@@ -57,13 +61,15 @@ def test_mode5_goal_refusals_walk_and_boxes(robot: Robot) -> None:
     wait_for(lambda: "probe" in _box_names(robot), 5.0, "the box in the scene")
     with pytest.raises(Refused, match="probe"):
         robot.sim.drop_box(0.0, 1.5, height_m=0.2, name="probe")
-    wait_for(lambda: _occupied_at(robot, *BOX), 20.0, "the box in the map", poll_s=0.3)
+    seen = wait_for(lambda: _occupied_near(robot, *BOX), 20.0, "the box in the map", poll_s=0.3)
 
     goal = robot.goal(*GOAL)
     with pytest.raises(Refused, match="outside the map"):
         robot.goal(50.0, 0.0)
-    with pytest.raises(Refused, match="inside an obstacle"):
-        robot.goal(*BOX)
+    # Refused only inside what the map has seen occupied (the box's seen face), not in its
+    # margin or its unseen far side (issue 13): a cell the camera saw on the box.
+    with pytest.raises(Refused, match="inside an obstacle the map has seen"):
+        robot.goal(*seen)
 
     result = goal.wait(timeout_s=ROBOT_TIMEOUT_S)  # the refused goals kept the goal
     assert result.outcome is GoalOutcome.REACHED, result.reason
