@@ -40,7 +40,15 @@ from hexapod.client.missions import (
     wait_mission,
 )
 from hexapod.client.plans import TELEOP_TTL_S, WALL_FACTOR, SimBook, TeleopRun
-from hexapod.client.protocol import Plan, Sleep, auth_headers, check_url, decode_answer, ws_url
+from hexapod.client.protocol import (
+    KEEPALIVE_EXPIRY_S,
+    Plan,
+    Sleep,
+    auth_headers,
+    check_url,
+    decode_answer,
+    ws_url,
+)
 from hexapod.client.robot import DEFAULT_GOAL_TOLERANCE_M
 from hexapod.client.transport import DEFAULT_TIMEOUT_S
 from robot_core.messages import Mode, NavStatus, RobotState, SceneInfo
@@ -67,7 +75,11 @@ class AsyncTransport:
         self.url = check_url(url)
         self.token = token
         self.headers: dict[str, str] = {}
-        self._http = httpx.AsyncClient(base_url=self.url, timeout=timeout_s)
+        self._http = httpx.AsyncClient(
+            base_url=self.url,
+            timeout=timeout_s,
+            limits=httpx.Limits(keepalive_expiry=KEEPALIVE_EXPIRY_S),
+        )
 
     async def request(self, method: str, path: str, body: object = None) -> Any:
         headers = auth_headers(self.headers, self.token)

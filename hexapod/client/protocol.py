@@ -22,6 +22,7 @@ import httpx
 from hexapod.client.errors import ClientError, error_for
 
 __all__ = [
+    "KEEPALIVE_EXPIRY_S",
     "Call",
     "Plan",
     "Sleep",
@@ -33,6 +34,12 @@ __all__ = [
     "run_plan",
     "ws_url",
 ]
+
+#: Idle HTTP connections are dropped after this (s): below uvicorn's keep-alive timeout (5 s),
+#: so a request never goes out on a connection the server is closing at that moment (httpx's
+#: default is the same 5 s: a race that answers "server disconnected" or a read error).
+KEEPALIVE_EXPIRY_S = 2.0
+
 
 T = TypeVar("T")
 

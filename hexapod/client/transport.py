@@ -7,7 +7,14 @@ from typing import Any, TypeVar
 import httpx
 
 from hexapod.client.errors import Unreachable
-from hexapod.client.protocol import Plan, auth_headers, check_url, decode_answer, run_plan
+from hexapod.client.protocol import (
+    KEEPALIVE_EXPIRY_S,
+    Plan,
+    auth_headers,
+    check_url,
+    decode_answer,
+    run_plan,
+)
 
 __all__ = ["DEFAULT_TIMEOUT_S", "Transport"]
 
@@ -27,7 +34,11 @@ class Transport:
         self.url = check_url(url)
         self.token = token
         self.headers: dict[str, str] = {}
-        self._http = httpx.Client(base_url=self.url, timeout=timeout_s)
+        self._http = httpx.Client(
+            base_url=self.url,
+            timeout=timeout_s,
+            limits=httpx.Limits(keepalive_expiry=KEEPALIVE_EXPIRY_S),
+        )
 
     def request(self, method: str, path: str, body: object = None) -> Any:
         headers = auth_headers(self.headers, self.token)

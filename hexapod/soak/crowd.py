@@ -30,6 +30,8 @@ from typing import Any
 import httpx
 import websockets
 
+from hexapod.client.protocol import KEEPALIVE_EXPIRY_S
+
 log = logging.getLogger(__name__)
 
 __all__ = ["Crowd", "CrowdOptions", "Tally"]
@@ -179,7 +181,9 @@ class Crowd:
     # -- running ----------------------------------------------------------------------------
 
     async def run(self) -> None:
-        async with httpx.AsyncClient(base_url=self.o.base_url) as http:
+        async with httpx.AsyncClient(
+            base_url=self.o.base_url, limits=httpx.Limits(keepalive_expiry=KEEPALIVE_EXPIRY_S)
+        ) as http:
             info = await self._call(http, "GET", "/api/info")
             if info is not None and info.status_code == 200:
                 self._limits = dict(info.json().get("limits", {}))

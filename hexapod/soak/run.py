@@ -24,6 +24,7 @@ from pathlib import Path
 
 import httpx
 
+from hexapod.client.protocol import KEEPALIVE_EXPIRY_S
 from hexapod.soak.crowd import Crowd, CrowdOptions, Tally
 from hexapod.soak.procstats import ProcessNotFound, find_demo_processes, sample
 from hexapod.soak.record import (
@@ -98,7 +99,12 @@ async def _wait_ready(
     """The robot id once the console answers and shows its state; RuntimeError on timeout."""
     headers = {"Authorization": f"Bearer {token}"} if token else {}
     deadline = time.monotonic() + READY_TIMEOUT_S
-    async with httpx.AsyncClient(base_url=url, headers=headers, timeout=2.0) as http:
+    async with httpx.AsyncClient(
+        base_url=url,
+        headers=headers,
+        timeout=2.0,
+        limits=httpx.Limits(keepalive_expiry=KEEPALIVE_EXPIRY_S),
+    ) as http:
         while time.monotonic() < deadline:
             if demo is not None and not demo.alive():
                 raise RuntimeError(f"the demo exited with {demo.popen.returncode}:\n{demo.log()}")
