@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import logging
 import sys
@@ -59,7 +60,9 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     results = {}
     for name in names:
         minutes = args.minutes if name == "realtime" else None
-        results[name] = benchmarks.run(name, quick=args.quick, minutes=minutes)
+        # With --json stdout is the JSON document alone: a benchmark's own report goes to stderr.
+        with contextlib.redirect_stdout(sys.stderr if args.json else sys.stdout):
+            results[name] = benchmarks.run(name, quick=args.quick, minutes=minutes)
         if not args.json:
             print(f"[{name}]")
             for key, value in results[name].items():
