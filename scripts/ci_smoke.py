@@ -247,8 +247,8 @@ def smoke_wheel(work: Path) -> None:
         f"   {sorted(results)} in {time.monotonic() - started:.0f} s; D* Lite replan median "
         f"{planning['ms']['dstar_lite']['median']:.2f} ms; networkx: "
         f"{planning.get('networkx', 'compared')}; REST→joint target p95 "
-        f"{latency['rest_teleop_to_joint_target']['p95_ms']} ms; publish→WebSocket: "
-        f"{latency['publish_to_websocket']}",
+        f"{latency['rest_teleop_to_joint_target_idle']['p95_ms']} ms idle; publish→WebSocket: "
+        f"{latency['publish_to_websocket_idle']}",
         flush=True,
     )
 
