@@ -31,13 +31,12 @@ from typing import TYPE_CHECKING
 
 from robot_core.bus.session import add_endpoint_arguments
 from robot_core.config import (
-    REALTIME_WORKERS,
-    WORKER_MODES,
     RobotConfig,
     WorkersConfig,
     load_config,
     with_ideal_sensors,
 )
+from robot_core.options import add_sensor_and_worker_arguments
 
 if TYPE_CHECKING:  # the simulator and the runtime are imported only when the world runs
     import zenoh
@@ -72,26 +71,7 @@ def add_world_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"sideways gap between the robots' starts (default {DEFAULT_SPACING_M} m; the "
         "first at the origin, the others alternately left and right, all facing +x)",
     )
-    parser.add_argument(
-        "--no-camera", action="store_true", help="robots without the depth camera (no map)"
-    )
-    parser.add_argument(
-        "--ideal-sensors",
-        action="store_true",
-        help="exact sensors (no IMU/depth/FSR noise, no servo quantisation)",
-    )
-    parser.add_argument(
-        "--mapping-worker",
-        choices=WORKER_MODES,
-        default=REALTIME_WORKERS.mapping,
-        help=f"where each robot's depth → map runs (default {REALTIME_WORKERS.mapping})",
-    )
-    parser.add_argument(
-        "--planning-worker",
-        choices=WORKER_MODES,
-        default=REALTIME_WORKERS.planning,
-        help=f"where each robot's D* Lite runs (default {REALTIME_WORKERS.planning})",
-    )
+    add_sensor_and_worker_arguments(parser)
     add_endpoint_arguments(parser)
 
 

@@ -43,7 +43,6 @@ from robot_core.bus.session import (
 from robot_core.bus.world import WorldPublisher
 from robot_core.config import (
     REALTIME_WORKERS,
-    WORKER_MODES,
     MapPolicy,
     RobotConfig,
     WorkersConfig,
@@ -64,6 +63,7 @@ from robot_core.messages import (
     SimBoxCommand,
     TeleopCommand,
 )
+from robot_core.options import add_sensor_and_worker_arguments
 from robot_core.runtime.loop_stats import LOOP_STATS_PERIOD_S, format_line, summarise
 
 if TYPE_CHECKING:
@@ -342,26 +342,7 @@ def add_core_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--scene", default="room", help="sim scene (sim backend only)")
     parser.add_argument("--seed", type=int, default=None, help="sim seed")
-    parser.add_argument(
-        "--no-camera", action="store_true", help="sim without the depth camera (no map, no mode 5)"
-    )
-    parser.add_argument(
-        "--ideal-sensors",
-        action="store_true",
-        help="sim with exact sensors (no IMU/depth/FSR noise, no servo quantisation)",
-    )
-    parser.add_argument(
-        "--mapping-worker",
-        choices=WORKER_MODES,
-        default=REALTIME_WORKERS.mapping,
-        help=f"where depth → map runs (default {REALTIME_WORKERS.mapping}; inline = in the tick)",
-    )
-    parser.add_argument(
-        "--planning-worker",
-        choices=WORKER_MODES,
-        default=REALTIME_WORKERS.planning,
-        help=f"where mode 5's D* Lite runs (default {REALTIME_WORKERS.planning})",
-    )
+    add_sensor_and_worker_arguments(parser)
     parser.add_argument(
         "--trace-commands",
         default=None,
