@@ -202,10 +202,11 @@ def likelihood_field(
         dist = cv2.distanceTransform(free, cv2.DIST_L2, cv2.DIST_MASK_5) * np.float32(res)
     else:
         free = np.ascontiguousarray((~crop).astype(np.uint8))
-        raw, labels = cv2.distanceTransformWithLabels(
+        raw, raw_labels = cv2.distanceTransformWithLabels(
             free, cv2.DIST_L2, cv2.DIST_MASK_5, labelType=cv2.DIST_LABEL_PIXEL
         )
         dist = np.asarray(raw, dtype=np.float32) * np.float32(res)
+        labels = np.asarray(raw_labels, dtype=np.intp)
         # Labels number the occupied pixels in raster order, from 1.
         occ_cells = np.argwhere(crop)
         grid_cells = occ_cells + np.array([i0, j0])
