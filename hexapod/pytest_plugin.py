@@ -5,9 +5,10 @@ Fixtures:
 
 - ``hexapod_stack`` — robot-core (with the sim) and the console server started on free
   loopback ports by :mod:`hexapod.stack`. Stacks are shared by every test of the session that
-  asks for the same options; ``@pytest.mark.hexapod(fresh=True)`` gives a test its own. At the
-  end every stack is stopped and checked gone (no process, no grandchild): a stack that had to
-  be killed or left a process behind fails the session's last teardown.
+  asks for the same options; ``@pytest.mark.hexapod(fresh=True)`` gives a test its own. A shared
+  stack is stopped after the last test of the run that asks for it (an idle simulator would
+  otherwise take a core from every later test) and checked gone (no process, no grandchild):
+  a stack that had to be killed or left a process behind fails that test's teardown.
 - ``robot`` — a :class:`hexapod.client.Robot` on that stack, or on ``--hexapod-url``.
 - ``hexapod_console`` — the :class:`hexapod.client.Console` the robot came from.
 
@@ -50,6 +51,8 @@ LOG_SECTION_CHARS = 20_000
 """At most this much of each part's log is attached to a failing test's report."""
 
 _OFFSETS = pytest.StashKey[tuple[Stack, dict[str, int]]]()
+_LAST_USE = pytest.StashKey[dict[StackOptions, str]]()
+"""Per shared stack's options, the node id of the last test of the run that uses it."""
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:
@@ -70,6 +73,21 @@ def pytest_configure(config: pytest.Config) -> None:
         f"{MARKER}(scene='room', config=None, seed=None, camera=True, hardware='sim', "
         "fresh=False): the stack the hexapod_stack / robot fixtures start for this test",
     )
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_collection_modifyitems(
+    session: pytest.Session, config: pytest.Config, items: list[pytest.Item]
+) -> None:
+    """Note the last test of the run that uses each shared stack (its teardown stops it)."""
+    last: dict[StackOptions, str] = {}
+    for item in items:
+        if "hexapod_stack" not in getattr(item, "fixturenames", ()):
+            continue
+        options, fresh = stack_options(item)
+        if not fresh:
+            last[options] = item.nodeid
+    config.stash[_LAST_USE] = last
 
 
 def stack_options(node: pytest.Item) -> tuple[StackOptions, bool]:
@@ -128,6 +146,11 @@ class StackPool:
             return None
         return f"stack at {stack.url} did not stop cleanly: {report}\n{stack.logs()}"
 
+    def release(self, options: StackOptions) -> str | None:
+        """Stop the shared stack of ``options`` (no later test needs it); as :meth:`stop`."""
+        stack = self.shared.pop(options, None)
+        return None if stack is None else self.stop(stack)
+
     def close(self) -> list[str]:
         problems = [p for s in self.shared.values() if (p := self.stop(s)) is not None]
         self.shared.clear()
@@ -152,13 +175,18 @@ def hexapod_stack(request: pytest.FixtureRequest, hexapod_stacks: StackPool) -> 
     options, fresh = stack_options(request.node)
     stack = hexapod_stacks.start(options) if fresh else hexapod_stacks.get(options)
     request.node.stash[_OFFSETS] = (stack, _log_sizes(stack))
+    last_use = request.config.stash.get(_LAST_USE, {})
     try:
         yield stack
     finally:
         if fresh:
             problem = hexapod_stacks.stop(stack)
-            if problem is not None:
-                pytest.fail(problem, pytrace=False)
+        elif last_use.get(options) == request.node.nodeid:
+            problem = hexapod_stacks.release(options)
+        else:
+            problem = None
+        if problem is not None:
+            pytest.fail(problem, pytrace=False)
 
 
 @pytest.fixture
@@ -174,8 +202,8 @@ def hexapod_console(request: pytest.FixtureRequest) -> Iterator[Console]:
 def robot(request: pytest.FixtureRequest, hexapod_console: Console) -> Iterator[Robot]:
     """The robot under test. On a stack the plugin started and shares, teardown leaves it as
     the next test expects: no goal, the boxes this test dropped removed, the e-stop released,
-    mode 1. On ``--hexapod-url`` teardown only stops it (zero teleop, goal cancelled) and never
-    releases an e-stop."""
+    respawned at its start (facing +x, the map afresh), mode 1. On ``--hexapod-url`` teardown
+    only stops it (zero teleop, goal cancelled) and never releases an e-stop."""
     url_given = request.config.getoption("--hexapod-url") is not None
     robot_id = request.config.getoption("--hexapod-robot-id")
     if robot_id is None and not url_given:
@@ -188,7 +216,7 @@ def robot(request: pytest.FixtureRequest, hexapod_console: Console) -> Iterator[
 def _tidy(bot: Robot, simulated: bool) -> None:
     steps: list[Callable[[], object]] = [lambda: bot.teleop(0.0), bot.cancel_goal]
     if simulated:
-        steps += [bot.sim.reset, bot.release, lambda: bot.mode(1)]
+        steps += [bot.sim.reset, bot.release, bot.sim.respawn, lambda: bot.mode(1)]
     for step in steps:
         try:
             step()

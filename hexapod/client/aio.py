@@ -352,3 +352,7 @@ class AsyncSimControls:
 
     async def reset(self) -> list[str]:
         return await self.robot.transport.run(plans.reset_sim(self.robot.base, self.book))
+
+    async def respawn(self) -> None:
+        r = self.robot
+        await r.transport.run(plans.respawn(r.base, r.robot_id, self.book))

@@ -274,6 +274,12 @@ def remove_box(base: str, book: SimBook, name: str) -> Plan[None]:
         book.dropped.remove(name)
 
 
+def respawn(base: str, robot_id: str, book: SimBook) -> Plan[None]:
+    """Respawn the simulated robot at its start, standing in mode 1, the map afresh."""
+    yield from scene(base, robot_id, book)  # NotSimulated on a real robot, before anything
+    yield from call("POST", f"{base}/reset")
+
+
 def reset_sim(base: str, book: SimBook) -> Plan[list[str]]:
     """Remove every box this client dropped; the names removed."""
     removed = list(book.dropped)

@@ -196,7 +196,10 @@ class SimControls:
 
     def reset(self) -> list[str]:
         """Remove every box this client dropped (the scene as it started); the names removed.
-
-        The API has no way to put the robot back at its start: a test that needs that asks
-        the plugin for a fresh stack (``@pytest.mark.hexapod(fresh=True)``)."""
+        The robot stays where it is: :meth:`respawn` puts it back at its start."""
         return self.robot.transport.run(plans.reset_sim(self.robot.base, self.book))
+
+    def respawn(self) -> None:
+        """Respawn the robot at its start (facing +x), standing in mode 1, the map afresh."""
+        r = self.robot
+        r.transport.run(plans.respawn(r.base, r.robot_id, self.book))

@@ -5,6 +5,7 @@ goal replacing a mission. The completed mission is examples/test_scripts.py's.""
 from __future__ import annotations
 
 import asyncio
+import math
 
 import pytest
 
@@ -63,3 +64,12 @@ def test_a_goal_replaces_the_mission(robot: Robot) -> None:
     result = handle.wait(timeout_s=15.0)
     assert result.outcome is MissionOutcome.CANCELLED, result
     assert "goal set to" in result.reason, result.reason
+
+
+def test_the_robot_fixture_respawned_the_robot_the_last_test_turned(robot: Robot) -> None:
+    """The test before left the robot turned towards a goal behind it (by ≈ 2.3 rad, measured
+    before the teardown respawned): the shared stack's next test starts at the start."""
+    truth = robot.state().pose_truth
+    assert truth is not None
+    assert math.hypot(truth.x_m, truth.y_m) < 0.05, truth
+    assert abs(truth.yaw_rad) < 0.05, truth

@@ -294,7 +294,7 @@ def test_robot_core_maps_and_plans_through_the_workers() -> None:
         assert world is not None
         deadline = time.monotonic() + 60.0
         while time.monotonic() < deadline and not (
-            core.navigator.replans >= 2 and world.version >= 3
+            core.navigator.replans >= 2 and world.version >= 3 and world.frames >= 3
         ):
             core.tick()
             time.sleep(0.005)  # give the workers the CPU a real-time loop would leave them
