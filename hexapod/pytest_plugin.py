@@ -6,9 +6,10 @@ Fixtures:
 - ``hexapod_stack`` — robot-core (with the sim) and the console server started on free
   loopback ports by :mod:`hexapod.stack`. Stacks are shared by every test of the session that
   asks for the same options; ``@pytest.mark.hexapod(fresh=True)`` gives a test its own. A shared
-  stack is stopped after the last test of the run that asks for it (an idle simulator would
-  otherwise take a core from every later test) and checked gone (no process, no grandchild):
-  a stack that had to be killed or left a process behind fails that test's teardown.
+  stack is stopped when the next test of the run does not ask for it (an idle simulator would
+  otherwise take half a core from every test in between; a later test that asks again gets it
+  started afresh) and checked gone (no process, no grandchild): a stack that had to be killed
+  or left a process behind fails that test's teardown.
 - ``robot`` — a :class:`hexapod.client.Robot` on that stack, or on ``--hexapod-url``.
 - ``hexapod_console`` — the :class:`hexapod.client.Console` the robot came from.
 
@@ -51,8 +52,8 @@ LOG_SECTION_CHARS = 20_000
 """At most this much of each part's log is attached to a failing test's report."""
 
 _OFFSETS = pytest.StashKey[tuple[Stack, dict[str, int]]]()
-_LAST_USE = pytest.StashKey[dict[StackOptions, str]]()
-"""Per shared stack's options, the node id of the last test of the run that uses it."""
+_RELEASE_AFTER = pytest.StashKey[set[str]]()
+"""Node ids of the tests after which their shared stack stops (the next test does not use it)."""
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:
@@ -79,15 +80,20 @@ def pytest_configure(config: pytest.Config) -> None:
 def pytest_collection_modifyitems(
     session: pytest.Session, config: pytest.Config, items: list[pytest.Item]
 ) -> None:
-    """Note the last test of the run that uses each shared stack (its teardown stops it)."""
-    last: dict[StackOptions, str] = {}
+    """Note the tests whose shared stack the next test does not use (their teardown stops it)."""
+    shared: list[StackOptions | None] = []
     for item in items:
-        if "hexapod_stack" not in getattr(item, "fixturenames", ()):
-            continue
-        options, fresh = stack_options(item)
-        if not fresh:
-            last[options] = item.nodeid
-    config.stash[_LAST_USE] = last
+        options, fresh = (
+            stack_options(item)
+            if "hexapod_stack" in getattr(item, "fixturenames", ())
+            else (None, True)
+        )
+        shared.append(None if fresh else options)
+    config.stash[_RELEASE_AFTER] = {
+        item.nodeid
+        for item, options, following in zip(items, shared, [*shared[1:], None], strict=True)
+        if options is not None and options != following
+    }
 
 
 def stack_options(node: pytest.Item) -> tuple[StackOptions, bool]:
@@ -147,7 +153,7 @@ class StackPool:
         return f"stack at {stack.url} did not stop cleanly: {report}\n{stack.logs()}"
 
     def release(self, options: StackOptions) -> str | None:
-        """Stop the shared stack of ``options`` (no later test needs it); as :meth:`stop`."""
+        """Stop the shared stack of ``options`` (the next test does not use it); see ``stop``."""
         stack = self.shared.pop(options, None)
         return None if stack is None else self.stop(stack)
 
@@ -175,13 +181,13 @@ def hexapod_stack(request: pytest.FixtureRequest, hexapod_stacks: StackPool) -> 
     options, fresh = stack_options(request.node)
     stack = hexapod_stacks.start(options) if fresh else hexapod_stacks.get(options)
     request.node.stash[_OFFSETS] = (stack, _log_sizes(stack))
-    last_use = request.config.stash.get(_LAST_USE, {})
+    release_after = request.config.stash.get(_RELEASE_AFTER, set())
     try:
         yield stack
     finally:
         if fresh:
             problem = hexapod_stacks.stop(stack)
-        elif last_use.get(options) == request.node.nodeid:
+        elif request.node.nodeid in release_after:
             problem = hexapod_stacks.release(options)
         else:
             problem = None

@@ -173,7 +173,13 @@ def test_page_shows_the_replay_and_seek_jumps_the_pose(
                 wait_for(lambda: (s := replay.status()) is not None and not s["playing"], 10,
                          "paused before the seek to the start")  # fmt: skip
             seek_with_slider(page, 0.0)
-            wait_for(lambda: abs(shown_x()) < 0.02, 30, "the page's pose at the start")
+            try:
+                wait_for(lambda: abs(shown_x()) < 0.02, 30, "the page's pose at the start")
+            except AssertionError as exc:
+                raise AssertionError(
+                    f"{exc}: the page shows {page.locator('#t-pose').inner_text()!r}, the replay "
+                    f"is at {replay.status()}, the page's replay commands: {posts}"
+                ) from None
             # A tenth of the speed (the page's speed control): 40 s, time to pause it even when
             # the software-rendered page is slow to show the pose.
             page.select_option("#replay-speed", "0.1")
