@@ -61,20 +61,33 @@ def buffer_to_depth(buffer: npt.ArrayLike, near_m: float, far_m: float) -> Float
 
 def incidence_cosine(depth_m: FloatArray, fx: float, fy: float, cx: float, cy: float) -> FloatArray:
     """|cos| of the angle between each pixel's ray and the surface normal estimated from the
-    depth image (central differences); 1 where it cannot be estimated."""
-    h, w = depth_m.shape
-    i, j = np.meshgrid(np.arange(w), np.arange(h))
-    pts = np.stack([(i - cx) * depth_m / fx, (j - cy) * depth_m / fy, depth_m], axis=-1)
-    du = np.zeros_like(pts)
-    dv = np.zeros_like(pts)
-    du[:, 1:-1] = pts[:, 2:] - pts[:, :-2]
-    dv[1:-1, :] = pts[2:, :] - pts[:-2, :]
-    n = np.cross(du, dv)
-    norm = np.linalg.norm(n, axis=-1)
-    ray = pts / np.maximum(np.linalg.norm(pts, axis=-1, keepdims=True), 1e-12)
+    depth image (central differences); 1 where it cannot be estimated (the border, or a
+    degenerate neighbourhood), 0 at a pixel with no depth whose neighbours have some.
+
+    A pixel's point is z·(a, b, 1) with a = (u − cx)/fx, b = (v − cy)/fy, so its ray's
+    direction is (a, b, 1)/‖(a, b, 1)‖ whatever its depth; the normal is the cross product of
+    the horizontal and vertical differences, written out per component (this runs on every
+    frame of the simulated camera)."""
+    z = np.asarray(depth_m, dtype=np.float64)
+    h, w = z.shape
+    cos = np.ones((h, w))
+    if h < 3 or w < 3:
+        return cos
+    a = (np.arange(w, dtype=np.float64) - cx) / fx
+    b = (np.arange(h, dtype=np.float64) - cy) / fy
+    x, y = z * a[None, :], z * b[:, None]
+    # Central differences on the interior (the border has a zero difference: no normal).
+    ux, uy, uz = (c[1:-1, 2:] - c[1:-1, :-2] for c in (x, y, z))
+    vx, vy, vz = (c[2:, 1:-1] - c[:-2, 1:-1] for c in (x, y, z))
+    nx, ny, nz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx
+    norm = np.sqrt(nx * nx + ny * ny + nz * nz)
+    ai, bi = a[None, 1:-1], b[1:-1, None]
+    dot = (nx * ai + ny * bi + nz) / np.sqrt(ai * ai + bi * bi + 1.0)
+    zi = z[1:-1, 1:-1]
     with np.errstate(invalid="ignore", divide="ignore"):
-        cos = np.abs(np.einsum("hwk,hwk->hw", n, ray)) / norm
-    return np.where(np.isfinite(cos) & (norm > 0), cos, 1.0)
+        inner = np.where(zi > 0, np.abs(dot), 0.0) / norm
+    cos[1:-1, 1:-1] = np.where(np.isfinite(inner) & (norm > 0), inner, 1.0)
+    return cos
 
 
 class DepthCamera:

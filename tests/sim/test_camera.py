@@ -9,7 +9,7 @@ import pybullet as p
 import pytest
 
 from robot_core.perception import CameraConfig, DepthImage, depth_to_points
-from sim.camera import DepthCamera, DepthEffects, buffer_to_depth
+from sim.camera import DepthCamera, DepthEffects, buffer_to_depth, incidence_cosine
 
 BOX_CENTER = np.array([2.0, 0.3, 0.3])
 BOX_HALF = np.array([0.1, 0.4, 0.3])
@@ -119,3 +119,33 @@ def test_buffer_conversion_is_metric():
     for z in (0.8, 2.0, 3.5):
         d = (far - far * near / z) / (far - near)
         assert buffer_to_depth(np.array(d), near, far) == pytest.approx(z)
+
+
+def _incidence_cosine_reference(depth, fx, fy, cx, cy):
+    """The formula as first written: 3-vectors, np.cross, rays normalised per point."""
+    h, w = depth.shape
+    i, j = np.meshgrid(np.arange(w), np.arange(h))
+    pts = np.stack([(i - cx) * depth / fx, (j - cy) * depth / fy, depth], axis=-1)
+    du, dv = np.zeros_like(pts), np.zeros_like(pts)
+    du[:, 1:-1] = pts[:, 2:] - pts[:, :-2]
+    dv[1:-1, :] = pts[2:, :] - pts[:-2, :]
+    n = np.cross(du, dv)
+    norm = np.linalg.norm(n, axis=-1)
+    ray = pts / np.maximum(np.linalg.norm(pts, axis=-1, keepdims=True), 1e-12)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = np.abs(np.einsum("hwk,hwk->hw", n, ray)) / norm
+    return np.where(np.isfinite(cos) & (norm > 0), cos, 1.0)
+
+
+def test_incidence_cosine_equals_the_vector_formula_on_rendered_and_holed_depth(scene):
+    cid, base, _, _ = scene
+    camera = DepthCamera(cid, base)
+    depth = camera.render().astype(np.float64)
+    rng = np.random.default_rng(3)
+    holed = np.where(rng.random(depth.shape) < 0.1, 0.0, depth)  # dropouts: pixels with no depth
+    k = camera.config.intrinsics
+    for image in (depth, holed, np.zeros_like(depth)):
+        fast = incidence_cosine(image, k.fx_px, k.fy_px, k.cx_px, k.cy_px)
+        slow = _incidence_cosine_reference(image, k.fx_px, k.fy_px, k.cx_px, k.cy_px)
+        np.testing.assert_allclose(fast, slow, rtol=1e-9, atol=1e-12)
+    assert 0.05 < float(np.mean(incidence_cosine(depth, k.fx_px, k.fy_px, k.cx_px, k.cy_px))) < 1
