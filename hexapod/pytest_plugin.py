@@ -52,6 +52,8 @@ LOG_SECTION_CHARS = 20_000
 """At most this much of each part's log is attached to a failing test's report."""
 
 _OFFSETS = pytest.StashKey[tuple[Stack, dict[str, int]]]()
+_USES_STACK = frozenset({"hexapod_stack", "hexapod_console", "robot"})
+"""Fixtures that bring up the marker's stack (``robot`` asks for it at run time)."""
 _RELEASE_AFTER = pytest.StashKey[set[str]]()
 """Node ids of the tests after which their shared stack stops (the next test does not use it)."""
 
@@ -83,12 +85,15 @@ def pytest_collection_modifyitems(
     """Note the tests whose shared stack the next test does not use (their teardown stops it)."""
     shared: list[StackOptions | None] = []
     for item in items:
-        options, fresh = (
-            stack_options(item)
-            if "hexapod_stack" in getattr(item, "fixturenames", ())
-            else (None, True)
-        )
-        shared.append(None if fresh else options)
+        options: StackOptions | None = None
+        if _USES_STACK.intersection(getattr(item, "fixturenames", ())):
+            try:
+                options, fresh = stack_options(item)
+            except pytest.UsageError:  # a bad marker: the test's own setup reports it
+                fresh = True
+            if fresh:
+                options = None
+        shared.append(options)
     config.stash[_RELEASE_AFTER] = {
         item.nodeid
         for item, options, following in zip(items, shared, [*shared[1:], None], strict=True)

@@ -40,12 +40,24 @@ def test_shared_two_fails_with_logs(hexapod_stack, robot):
     assert robot.state().mode == 99, "a failing user test"
 
 
-def test_sim_only_call_skips(robot):
+def test_sim_only_call_skips(request, robot):
+    _note(request.getfixturevalue("hexapod_stack"))  # robot alone: the same shared stack
     robot.sim.drop_box(1.0, 0.0)
+
+
+def _gone(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    return False
 
 
 @pytest.mark.hexapod(hardware="fake", camera=False, fresh=True)
 def test_fresh(hexapod_stack, robot):
+    shared = json.loads(PIDS.read_text())
+    # The shared stack stopped when the next test (this one) did not ask for it.
+    assert all(_gone(pid) for pid in shared), shared
     _note(hexapod_stack)
 
 
@@ -83,6 +95,6 @@ def test_plugin_fixtures_logs_skips_and_teardown_leaves_nothing(tmp_path: Path) 
     assert "SKIPPED" in out and "has no simulator" in out, out
     assert "unknown @pytest.mark.hexapod argument(s) ['colour']" in out, out
     pids = json.loads(pids_file.read_text())
-    # Two shared tests on one stack (the same two pids), the fresh test on its own.
-    assert len(set(pids)) == 4, pids
+    # Three shared tests on one stack (the same two pids), the fresh test on its own.
+    assert len(pids) == 8 and len(set(pids)) == 4, pids
     assert all(_gone(pid) for pid in pids), [p for p in pids if not _gone(p)]

@@ -68,7 +68,7 @@ def test_a_robot_core_killed_mid_soak_fails_it(tmp_path: Path) -> None:
     from hexapod.soak.procstats import ProcessNotFound, find_demo_processes
 
     out = tmp_path / "soak"
-    process = _soak(out, "--minutes", "1", "--sample-s", "20", "--no-browser")
+    process = _soak(out, "--minutes", "0.5", "--sample-s", "10", "--no-browser")
     log_path = tmp_path / "soak.log"
     deadline = time.monotonic() + 150
     port = None
