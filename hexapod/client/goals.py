@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 import msgspec
 
 from hexapod.client import plans
+from hexapod.client.errors import ServerError
 from hexapod.client.plans import WALL_FACTOR
 from hexapod.client.protocol import Plan, Sleep, call
 from robot_core.messages import NavStatus
@@ -63,6 +64,18 @@ class GoalTracker:
     seen: bool = False
     """Whether a NavStatus with this goal has arrived (before that, an older status)."""
 
+    def no_status(self, elapsed: float) -> GoalResult | None:
+        """The outcome while no nav status has arrived at all: undecided for
+        :data:`SEEN_WITHIN_S`, then CANCELLED (robot-core never reported the goal)."""
+        if self.seen or elapsed <= SEEN_WITHIN_S:
+            return None
+        return GoalResult(
+            GoalOutcome.CANCELLED,
+            "robot-core never reported the goal (no nav status)",
+            None,
+            elapsed,
+        )
+
     def verdict(self, nav: NavStatus, x_m: float, y_m: float, elapsed: float) -> GoalResult | None:
         """The outcome given the nav status and the estimated pose, None while undecided."""
         goal = nav.goal_xy_m
@@ -86,6 +99,16 @@ class GoalTracker:
         return None
 
 
+def _nav_if_any(base: str) -> Plan[NavStatus | None]:
+    """The nav status, None while the server has received none (its 503 "no nav yet")."""
+    try:
+        return (yield from plans.nav(base))
+    except ServerError as exc:
+        if exc.status == 503 and "no nav" in exc.detail:
+            return None
+        raise
+
+
 def wait_goal(
     base: str, tracker: GoalTracker, timeout_s: float, poll_s: float, wall_factor: float
 ) -> Plan[GoalResult]:
@@ -96,12 +119,17 @@ def wait_goal(
     while True:
         state = yield from plans.state(base)
         elapsed = state.stamp_s - tracker.accepted_robot_s
-        nav = yield from plans.nav(base)
-        result = tracker.verdict(nav, state.pose_odom.x_m, state.pose_odom.y_m, elapsed)
+        nav = yield from _nav_if_any(base)
+        if nav is None:  # the server has no nav status yet (a robot-core just started)
+            result = tracker.no_status(elapsed)
+        else:
+            result = tracker.verdict(nav, state.pose_odom.x_m, state.pose_odom.y_m, elapsed)
         if result is not None:
             return result
         if elapsed > timeout_s or time.monotonic() > wall_deadline:
-            where = f"{nav.status}: {nav.detail}" if nav.detail else nav.status
+            where = "no nav status" if nav is None else nav.status
+            if nav is not None and nav.detail:
+                where = f"{nav.status}: {nav.detail}"
             return GoalResult(
                 GoalOutcome.TIMED_OUT,
                 f"goal {tracker.xy_m} not reached after {elapsed:.1f} s robot time ({where})",

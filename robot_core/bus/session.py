@@ -170,9 +170,13 @@ def zenoh_config(endpoints: Endpoints) -> zenoh.Config:
     config.insert_json5("scouting/multicast/enabled", "false")
     config.insert_json5("connect/endpoints", json.dumps(list(endpoints.connect)))
     config.insert_json5("listen/endpoints", json.dumps(list(endpoints.listen)))
+    # A lost peer is retried every 250 ms, not backed off: a supervised robot-core comes back
+    # ~1 s after a crash and the console sees it at once (with 250 ms doubling to 1 s, 1.8 s
+    # after the kill instead of 1.1–1.3 s, measured). A connect attempt to a closed loopback
+    # or LAN port costs nothing.
     config.insert_json5(
         "connect/retry",
-        json.dumps({"period_init_ms": 250, "period_max_ms": 1000, "period_increase_factor": 2}),
+        json.dumps({"period_init_ms": 250, "period_max_ms": 250, "period_increase_factor": 1}),
     )
     if endpoints.mode is SessionMode.CLIENT:
         # A client cannot exist without its router: wait for it (a robot started before the

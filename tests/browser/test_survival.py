@@ -23,7 +23,7 @@ import httpx
 import pytest
 
 from hexapod.stack import StackPorts
-from tests.browser.test_remote import ARGS, CHROMIUM, POLL_MS, _free_goal
+from tests.browser.test_remote import ARGS, ARTIFACTS, CHROMIUM, POLL_MS, _free_goal
 from tests.processes import REPO, Proc, Stack, free_port, spawn, wait_for
 
 if TYPE_CHECKING:
@@ -37,7 +37,14 @@ pytestmark = [
 ]
 
 DOCS = REPO / "docs"
+SCREENSHOTS = DOCS if os.environ.get("HEXAPOD_UPDATE_DOCS_SCREENSHOTS") == "1" else ARTIFACTS
+"""Where the phone screenshots go: artifacts/, or docs/ (the README's) when asked for with
+HEXAPOD_UPDATE_DOCS_SCREENSHOTS=1 (a test run must not rewrite tracked files)."""
 ONLINE_AGAIN_S = 5.0
+BACK_ONLINE_JS = """(() => { const log = window.hexapod.connLog.slice(MARK);
+  const off = log.findIndex(([, c]) => c === 'robot-offline');
+  return off >= 0 && log.slice(off).some(([, c]) => c === 'online'); })()"""
+"""Whether the page's status log since entry MARK went "robot-offline" and then "online"."""
 
 
 class Demo:
@@ -63,6 +70,13 @@ class Demo:
 
     def kill(self, name: str) -> None:
         os.kill(self.pid(name), signal.SIGKILL)
+
+    def hold_restarts(self) -> None:
+        """Pause the supervisor (SIGSTOP): a part killed meanwhile stays down."""
+        os.kill(self.proc.pid, signal.SIGSTOP)
+
+    def resume_restarts(self) -> None:
+        os.kill(self.proc.pid, signal.SIGCONT)
 
     def state(self) -> dict[str, Any] | None:
         try:
@@ -203,19 +217,19 @@ def test_killed_robot_core_is_restarted_and_the_page_is_online_within_5_s(
 ) -> None:
     old_pid = demo.pid("robot-core")
     mark = page.evaluate("window.hexapod.connLog.length")
+    # The page's clock at the kill (read before it, so never late): the outage is measured on
+    # the page's own status log. Polling the DOM from here measures this test's round trips
+    # instead: a software-rendered 3D view on a loaded machine can hold one for seconds, and a
+    # poll can miss a short "online" between "no state" greys.
+    killed_page_ms = page.evaluate("performance.now()")
     demo.kill("robot-core")
-    killed = time.monotonic()
-    # The page's own record of its status (polling from here can miss a short outage).
-    went_offline = f"window.hexapod.connLog.slice({mark}).some(([, c]) => c === 'robot-offline')"
-    _wait_js(page, went_offline, 15_000)
-    _wait_js(page, "document.getElementById('conn').dataset.status === 'online'",
-             int(ONLINE_AGAIN_S * 1000) + 10_000)  # fmt: skip
-    online_after_s = time.monotonic() - killed
+    _wait_js(page, BACK_ONLINE_JS.replace("MARK", str(mark)), int(ONLINE_AGAIN_S * 1000) + 30_000)
     log = page.evaluate(f"window.hexapod.connLog.slice({mark})")
     offline_at = next(t for t, c in log if c == "robot-offline")
     online_at = next(t for t, c in log if c == "online" and t > offline_at)
-    print(f"robot-core killed: page 'hexapod: offline' for {(online_at - offline_at) / 1e3:.2f} s, "
-          f"online {online_after_s:.2f} s after the kill; page status log {log}")  # fmt: skip
+    online_after_s = (online_at - killed_page_ms) / 1e3
+    print(f"robot-core killed: page 'hexapod: offline' for {(online_at - offline_at) / 1e3:.2f} s,"
+          f" online {online_after_s:.2f} s after the kill (page clock); log {log}")  # fmt: skip
     assert any("hexapod: offline" in t for t in _toasts(page))
     assert demo.pid("robot-core") != old_pid
     assert "robot-core exited with -9" in demo.proc.log()
@@ -233,8 +247,13 @@ def test_server_kill_gives_toasts_no_error_flood_and_the_3d_view_reconnects(
             if r.url.endswith("/teleop") else None)  # fmt: skip
     page.locator("body").dispatch_event("click")
     page.keyboard.down("KeyW")  # an operator driving when the server dies
+    held = False
     try:
         _wait_js(page, "document.getElementById('teleop-src').textContent.startsWith('driving')")
+        # The supervisor is paused while the server is down, so the outage lasts until this
+        # test has pressed the e-stop (a restart can beat a loaded page's own detection).
+        demo.hold_restarts()
+        held = True
         demo.kill("server")
         down = time.monotonic()
         _wait_js(page, "document.getElementById('conn-text').textContent === 'server offline'")
@@ -248,9 +267,13 @@ def test_server_kill_gives_toasts_no_error_flood_and_the_3d_view_reconnects(
             "server offline"
         )
         assert page.evaluate("document.getElementById('v-fwd').textContent") == "–"
+        demo.resume_restarts()
+        held = False
         _wait_js(page, "document.getElementById('conn').dataset.status === 'online'", 40_000)
         up = time.monotonic()
     finally:
+        if held:
+            demo.resume_restarts()
         page.keyboard.up("KeyW")
     outage_s = up - down
     during = [t for t in teleop_requests if down <= t <= window_end]
@@ -340,7 +363,8 @@ def test_phone_shows_the_3d_view_stick_modes_and_estop_at_once(
         phone.evaluate(
             "document.querySelectorAll('.mantine-Notification-closeButton').forEach(b => b.click())"
         )
-        phone.screenshot(path=str(DOCS / name), timeout=60_000)
+        SCREENSHOTS.mkdir(exist_ok=True)
+        phone.screenshot(path=str(SCREENSHOTS / name), timeout=60_000)
         # The map is one tap away.
         phone.locator("[data-tab-button=map]").dispatch_event("click")
         _wait_js(

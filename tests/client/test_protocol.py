@@ -179,3 +179,47 @@ def test_the_async_twin_has_every_call_of_the_sync_client_with_its_arguments(
             assert theirs.parameters[p.name].default == p.default, f"{name}({p.name})"
         plain = name in ("lease", "events", "path")  # they return an (async) context manager
         assert inspect.iscoroutinefunction(other) is not plain, name
+
+
+def _nav(status: str, goal: tuple[float, float] | None) -> Any:
+    from robot_core.messages import NavStatus
+
+    return msgspec.to_builtins(NavStatus(robot_id="hexapod", status=status, goal_xy_m=goal))
+
+
+def test_a_goal_wait_outlasts_a_server_with_no_nav_status_yet() -> None:
+    """A fresh robot-core's first nav status can reach the server after the goal's reply: the
+    503 "no nav yet" is waited out (both drivers); a status that never comes ends CANCELLED
+    after the seen-within time, not with the 503 escaping."""
+    from hexapod.client.goals import GoalOutcome, GoalTracker, wait_goal
+
+    no_nav = error_for(503, "robot 'hexapod' has sent no nav yet")
+    goal = (1.0, 0.0)
+    for make, run in (
+        (Scripted, lambda t, p: run_plan(t, p, sleep=lambda s: None)),
+        (AsyncScripted, lambda t, p: asyncio.run(run_plan_async(t, p))),
+    ):
+        late = make({
+            ("GET", f"{BASE}/state"): [msgspec.to_builtins(make_state(seq=k, x_m=1.0))
+                                       for k in range(1, 400, 10)],
+            ("GET", f"{BASE}/nav"): [no_nav, no_nav, no_nav, _nav("goal reached", goal)],
+        })  # fmt: skip
+        result = run(late, wait_goal(BASE, GoalTracker(goal, 0.2, 0.0), 60.0, 0.0, 100.0))
+        assert result.outcome is GoalOutcome.REACHED, result.reason
+        assert [c.path for c in late.calls].count(f"{BASE}/nav") == 4
+        # Control: a server that never has a nav status.
+        never = make({
+            ("GET", f"{BASE}/state"): [msgspec.to_builtins(make_state(seq=k))
+                                       for k in range(1, 400, 10)],
+            ("GET", f"{BASE}/nav"): [no_nav],
+        })  # fmt: skip
+        result = run(never, wait_goal(BASE, GoalTracker(goal, 0.2, 0.0), 60.0, 0.0, 100.0))
+        assert result.outcome is GoalOutcome.CANCELLED
+        assert "never reported the goal" in result.reason and result.nav is None
+        # Any other server error still reaches the caller.
+        broken = make({
+            ("GET", f"{BASE}/state"): [_state(1)],
+            ("GET", f"{BASE}/nav"): [error_for(500, "boom")],
+        })  # fmt: skip
+        with pytest.raises(Exception, match="boom"):
+            run(broken, wait_goal(BASE, GoalTracker(goal, 0.2, 0.0), 60.0, 0.0, 100.0))
