@@ -10,17 +10,17 @@ import importlib
 from typing import Any
 
 BENCHMARKS: dict[str, str] = {
-    "control": "benchmarks.control",
-    "planning": "benchmarks.planning",
-    "mapping": "benchmarks.mapping",
-    "localisation": "benchmarks.localisation",
-    "latency": "benchmarks.latency",
-    "servo-bus": "benchmarks.servo_bus",
-    "recording": "benchmarks.recording",
-    "realtime": "benchmarks.realtime",
-    "plan-replay": "benchmarks.plan_replay",
-    "fleet": "benchmarks.fleet",
-    "shared-world": "benchmarks.shared_world",
+    "control": "hexapod.benchmarks.control",
+    "planning": "hexapod.benchmarks.planning",
+    "mapping": "hexapod.benchmarks.mapping",
+    "localisation": "hexapod.benchmarks.localisation",
+    "latency": "hexapod.benchmarks.latency",
+    "servo-bus": "hexapod.benchmarks.servo_bus",
+    "recording": "hexapod.benchmarks.recording",
+    "realtime": "hexapod.benchmarks.realtime",
+    "plan-replay": "hexapod.benchmarks.plan_replay",
+    "fleet": "hexapod.benchmarks.fleet",
+    "shared-world": "hexapod.benchmarks.shared_world",
 }
 
 

@@ -15,7 +15,7 @@ robot-cores (``--hardware fake``, 40 Hz state, Zenoh clients of the router) and 
 
 Everything runs on this machine, so at large N the robot-cores' own CPU competes with the
 server and the router (on the 2-core CI machine that is what limits). Usage:
-``python -m benchmarks.fleet [--robots 1 5 10 20] [--window-s 8]`` or
+``python -m hexapod.benchmarks.fleet [--robots 1 5 10 20] [--window-s 8]`` or
 ``hexapod bench --only fleet`` (``--quick``: N = 1, 5 and a 4 s window).
 """
 
@@ -42,7 +42,7 @@ from hexapod.stack import StackProcess, free_port, spawn, wait_for
 try:
     import websockets
 except ModuleNotFoundError:  # a test-only peer when viser does not bring it
-    websockets = None
+    websockets = None  # type: ignore[assignment]
 
 log = logging.getLogger("fleet-bench")
 
@@ -90,7 +90,15 @@ def start_fleet(count: int, log_dir: Path) -> Fleet:
     core_args = ["-m", "robot_core.bus.node", "--hardware", "fake", *client]
     cores = [spawn(robot_id, [*core_args, "--robot-id", robot_id], log_dir) for robot_id in ids]
     http = free_port()
-    server_args = ["-m", "server", *client, "--port", str(http), "--viser-port", str(free_port())]
+    server_args = [
+        "-m",
+        "hexapod.server",
+        *client,
+        "--port",
+        str(http),
+        "--viser-port",
+        str(free_port()),
+    ]
     server = spawn("server", server_args, log_dir)
     fleet = Fleet(router, cores, server, http, ids)
     try:
@@ -220,7 +228,7 @@ def run(quick: bool = False) -> dict[str, Any]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m benchmarks.fleet", description=__doc__)
+    parser = argparse.ArgumentParser(prog="python -m hexapod.benchmarks.fleet", description=__doc__)
     parser.add_argument("--robots", type=int, nargs="+", default=[1, 5, 10, 20], metavar="N")
     parser.add_argument("--window-s", type=float, default=8.0)
     args = parser.parse_args(argv)

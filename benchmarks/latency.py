@@ -11,7 +11,8 @@ Starts robot-core (sim) and the server as real processes on free loopback ports,
 Both sides run on one machine, so their wall clocks agree. The processes are managed by
 :mod:`hexapod.stack` (shipped), so this runs from an installed wheel. The WebSocket half needs
 the ``websockets`` client (a dependency of viser, so normally present); without it that half
-says so and is skipped. Usage: ``python -m benchmarks.latency [--samples 30] [--hardware sim]``.
+says so and is skipped.
+Usage: ``python -m hexapod.benchmarks.latency [--samples 30] [--hardware sim]``.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from benchmarks.load import busy_core
+from hexapod.benchmarks.load import busy_core
 from hexapod.stack import Stack, StackOptions, running_stack, wait_for
 from robot_core.bus.remote import RobotDirectory, StateSample
 from robot_core.bus.session import Endpoints, open_session
@@ -39,7 +40,7 @@ from robot_core.runtime.command_timing import CommandTiming, read_timings
 try:
     import websockets
 except ModuleNotFoundError:  # a test-only peer when viser does not bring it
-    websockets = None
+    websockets = None  # type: ignore[assignment]
 
 log = logging.getLogger("latency")
 

@@ -8,7 +8,7 @@ whole frame with localisation off. Times are the process's CPU time (``time.proc
 all threads; on a shared machine wall time also counts waits for a core) and wall time. The
 tick's own share is one pose composition per tick (``WorldModel.map_pose``), timed too: the
 match runs in the perception worker, not the tick.
-``python -m benchmarks.localisation`` prints median / p95 ms and the pose error.
+``python -m hexapod.benchmarks.localisation`` prints median / p95 ms and the pose error.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.mapping import ROOM
+from hexapod.benchmarks.mapping import ROOM
 from robot_core.localisation import LocalisationConfig, LocalisingMapper
 from robot_core.localisation.localiser import LocalisationReport, LocalisationStatus
 from robot_core.mapping import DepthMapper, PerceptionConfig
@@ -66,8 +66,8 @@ def _case(
         frame_cpu_ms.append((time.process_time() - c0) * 1e3)
         match_ms.append(loc.last.match_s * 1e3)
         match_cpu_ms.append(loc.last.match_cpu_s * 1e3)
-        pose = loc.last.map_pose(Pose2(odom.x_m, odom.y_m, odom.yaw_rad))
-        errors.append(math.hypot(pose.x_m - t.x_m, pose.y_m - t.y_m))
+        estimate = loc.last.map_pose(Pose2(odom.x_m, odom.y_m, odom.yaw_rad))
+        errors.append(math.hypot(estimate.x_m - t.x_m, estimate.y_m - t.y_m))
     return match_ms, match_cpu_ms, frame_ms, frame_cpu_ms, errors
 
 

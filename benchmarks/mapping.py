@@ -3,7 +3,7 @@
 A synthetic room (walls, boxes, floor) is ray cast at the camera mount once per resolution;
 each timed frame runs the whole robot-core path: depth → points (Eq. 2.2) → level frame →
 floor fit → world → height band → occupancy update with ray clearing → 200 × 200 planning map.
-``python -m benchmarks.mapping`` prints median / p95 ms; ``run(quick)`` returns them.
+``python -m hexapod.benchmarks.mapping`` prints median / p95 ms; ``run(quick)`` returns them.
 """
 
 from __future__ import annotations

@@ -64,7 +64,7 @@ def _recording() -> Iterator[list[PlanJob]]:
 
 def record(scenario: str, seed: int) -> list[PlanJob]:
     """The plan requests of one scenario run (in order)."""
-    from scenarios.registry import ScenarioOptions, run_scenario
+    from hexapod.scenarios.registry import ScenarioOptions, run_scenario
 
     with _recording() as jobs:
         run_scenario(scenario, ScenarioOptions(seed=seed))

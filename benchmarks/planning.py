@@ -24,8 +24,8 @@ Reported: median / p95 ms and expansions per planner; A* / D* Lite as the ratio 
 *and* as the median of the per-replan ratios (paired; the more honest number when the two time
 distributions are skewed differently); shortening median / p95 ms and the path lengths it saw.
 
-Run ``python -m benchmarks.planning`` (``--quick`` for a short run); ``run(quick)`` returns the
-numbers as a dict for ``hexapod bench``.
+Run ``python -m hexapod.benchmarks.planning`` (``--quick`` for a short run); ``run(quick)``
+returns the numbers as a dict for ``hexapod bench``.
 """
 
 from __future__ import annotations
@@ -192,7 +192,7 @@ def _record(rng: np.random.Generator, episodes: int, steps_per_episode: int) -> 
             ahead = result.cells[int(rng.integers(8, min(25, len(result.cells) - 1)))]
             if blobs and rng.random() < 0.3:
                 cells = blobs.pop(int(rng.integers(len(blobs))))
-                value = FREE
+                value: int = FREE
             else:
                 cells = [
                     c

@@ -33,8 +33,8 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.control import TimedHardware
-from benchmarks.load import busy_core
+from hexapod.benchmarks.control import TimedHardware
+from hexapod.benchmarks.load import busy_core
 from robot_core.config import RobotConfig, WorkersConfig
 from robot_core.errors import InvalidCommand
 from robot_core.hardware import create_hardware

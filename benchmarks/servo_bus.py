@@ -9,7 +9,7 @@ The wire-only figure is the arithmetic floor: what the bytes alone cost at that 
 driver's CPU time (this thread's, waits excluded) is what a slower computer multiplies. The
 wall-clock figures depend on how busy the machine is: the 1-minute load average is printed.
 
-Usage: ``hexapod bench --only servo-bus`` or ``python -m benchmarks.servo_bus``.
+Usage: ``hexapod bench --only servo-bus`` or ``python -m hexapod.benchmarks.servo_bus``.
 """
 
 from __future__ import annotations
@@ -22,11 +22,11 @@ import time
 from multiprocessing.connection import Connection
 from typing import Any
 
-from drivers.dynamixel.backend import DynamixelHardware
-from drivers.dynamixel.bus import ServoBus
-from drivers.dynamixel.calibration import stock_calibration
-from drivers.dynamixel.control_table import GOAL_LENGTH, TELEMETRY_LENGTH
-from drivers.emulator import phantomx_bus
+from hexapod.drivers.dynamixel.backend import DynamixelHardware
+from hexapod.drivers.dynamixel.bus import ServoBus
+from hexapod.drivers.dynamixel.calibration import stock_calibration
+from hexapod.drivers.dynamixel.control_table import GOAL_LENGTH, TELEMETRY_LENGTH
+from hexapod.drivers.emulator import phantomx_bus
 from robot_core.config import RobotConfig
 from robot_core.hardware import JointCommand
 from robot_core.kinematics import standing_joint_angles

@@ -18,7 +18,8 @@ whole robot-core + sim work of one 25 ms period: < 25 ms fits one core in real t
 wall time per period, and the CPU per robot. CPU time, not wall time, is the measure on this
 shared machine (others' load stretches the wall time, not our CPU time).
 
-``python -m benchmarks.shared_world [--ticks 120]`` or ``hexapod bench --only shared-world``.
+``python -m hexapod.benchmarks.shared_world [--ticks 120]``, or
+``hexapod bench --only shared-world``.
 """
 
 from __future__ import annotations
@@ -29,12 +30,12 @@ import threading
 import time
 from typing import Any
 
+from hexapod.sim.backend import create_hardware, sim_plugins
+from hexapod.sim.shared import SharedWorld
+from hexapod.sim.start_poses import row_starts
 from robot_core.config import RobotConfig, WorkersConfig
 from robot_core.hardware import Hardware
 from robot_core.runtime.core import RobotCore
-from sim.backend import create_hardware, sim_plugins
-from sim.shared import SharedWorld
-from sim.start_poses import row_starts
 
 SCENE = "room"
 COUNTS = (1, 2, 3)

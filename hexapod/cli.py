@@ -9,7 +9,7 @@ import logging
 import sys
 from pathlib import Path
 
-from scenarios.registry import ScenarioOptions, run_scenario, scenario_names
+from hexapod.scenarios.registry import ScenarioOptions, run_scenario, scenario_names
 
 
 def _cmd_scenario(args: argparse.Namespace) -> int:
@@ -45,7 +45,7 @@ def _cmd_scenario(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    import benchmarks
+    from hexapod import benchmarks
 
     names = benchmarks.available()
     if args.only:
@@ -200,7 +200,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=_cmd_doctor)
     p = sub.add_parser("servos", help="servo tools: scan, set-id, center, calibrate, monitor")
-    from drivers.dynamixel.cli import add_servo_commands
+    from hexapod.drivers.dynamixel.cli import add_servo_commands
 
     add_servo_commands(p)
 

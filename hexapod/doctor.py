@@ -110,8 +110,8 @@ def check_chromium(path: Path = CHROMIUM_PATH) -> Check:
 def default_port_checks() -> list[Check]:
     """The demo's three default ports (their one definition is in server and robot_core)."""
     try:
+        from hexapod.server.options import DEFAULT_HTTP_PORT, DEFAULT_VISER_PORT
         from robot_core.bus.session import DEFAULT_PORT
-        from server.options import DEFAULT_HTTP_PORT, DEFAULT_VISER_PORT
     except ImportError as exc:
         return [Check("default ports", False, f"cannot read them: {exc}", "fix the imports above")]
     return [

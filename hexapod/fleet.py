@@ -51,7 +51,7 @@ def fleet_commands(args: argparse.Namespace) -> list[Command]:
         ]  # fmt: skip
         commands.append((f"robot-core {robot_id}", core))
     server = [
-        sys.executable, "-m", "server", *client, "--host", args.host,
+        sys.executable, "-m", "hexapod.server", *client, "--host", args.host,
         "--port", str(args.port), "--viser-port", str(args.viser_port), *common,
     ]  # fmt: skip
     commands.append(("server", server))

@@ -2,8 +2,8 @@
 
 The launcher starts the parts as processes rather than importing them, so no layer rule bends
 for it: ``python -m robot_core.bus.node`` listens on a loopback Zenoh endpoint and
-``python -m server`` connects to it. It prints the URL once the server answers, and on Ctrl-C
-or SIGTERM stops both within :data:`STOP_TIMEOUT_S` (SIGTERM, then SIGKILL). A part that
+``python -m hexapod.server`` connects to it. It prints the URL once the server answers, and on
+Ctrl-C or SIGTERM stops both within :data:`STOP_TIMEOUT_S` (SIGTERM, then SIGKILL). A part that
 dies is restarted with a back-off and logged (:mod:`hexapod.supervisor`); meanwhile the page
 says which one is down ("server offline" or "<robot>: offline").
 """
@@ -23,11 +23,11 @@ from collections.abc import Callable
 from types import FrameType
 
 from hexapod.ports import PortError, PortRequest, choose_ports
+from hexapod.server.options import DEFAULT_HTTP_PORT, DEFAULT_VISER_PORT, add_server_arguments
 from hexapod.supervisor import Supervised
 from robot_core.bus.node import add_core_arguments
 from robot_core.bus.router import add_router_arguments
 from robot_core.bus.session import DEFAULT_PORT
-from server.options import DEFAULT_HTTP_PORT, DEFAULT_VISER_PORT, add_server_arguments
 
 __all__ = [
     "add_core_arguments",
@@ -76,7 +76,7 @@ def run_router(args: argparse.Namespace) -> int:
 
 def run_server(args: argparse.Namespace) -> int:
     """``hexapod server``: the console server in this process (imported only now)."""
-    from server import app
+    from hexapod.server import app
 
     return app.run(args)
 
@@ -158,7 +158,7 @@ def child_commands(args: argparse.Namespace) -> tuple[list[str], list[str]]:
         *(["--no-camera"] if getattr(args, "no_camera", False) else []),
     ]  # fmt: skip
     server = [
-        sys.executable, "-m", "server", "--connect", endpoint, "--host", args.host,
+        sys.executable, "-m", "hexapod.server", "--connect", endpoint, "--host", args.host,
         "--port", str(args.port), "--viser-port", str(args.viser_port), *common,
         *(["--token", args.token] if getattr(args, "token", None) else []),
         *(["--public-view"] if getattr(args, "public_view", False) else []),

@@ -7,7 +7,7 @@ import json
 import sys
 from typing import Any
 
-from scenarios.seeds import (
+from hexapod.scenarios.seeds import (
     format_markdown,
     format_text,
     parse_seeds,

@@ -108,14 +108,14 @@ class HostedRobot:
 
 def run(args: argparse.Namespace) -> int:
     """Run every robot of the shared world until SIGINT/SIGTERM; returns the exit code."""
+    from hexapod.sim.backend import sim_plugins
+    from hexapod.sim.shared import SharedWorld
+    from hexapod.sim.start_poses import row_starts
     from robot_core.bus.node import install_stop_signals, log_timing
     from robot_core.bus.session import Endpoints, endpoints_from_args, open_session
     from robot_core.errors import HexapodError
     from robot_core.runtime.core import RobotCore
     from robot_core.runtime.loop import ControlLoop
-    from sim.backend import sim_plugins
-    from sim.shared import SharedWorld
-    from sim.start_poses import row_starts
 
     stop = threading.Event()
     install_stop_signals(stop)
@@ -191,9 +191,9 @@ def _close_all(cores: list[RobotCore]) -> None:
 
 
 def _node(session: zenoh.Session, robot: HostedRobot) -> RobotNode:
+    from hexapod.sim.shared import SharedSimRobot
     from robot_core.bus.node import RobotNode
     from robot_core.bus.scene import scene_info
-    from sim.shared import SharedSimRobot
 
     hardware = robot.core.hardware
     assert isinstance(hardware, SharedSimRobot)

@@ -5,7 +5,7 @@ test and the integration tests use it. It needs the runtime dependencies only (H
 :mod:`urllib`). A :class:`Stack`:
 
 1. starts ``python -m robot_core.bus.node`` listening on a loopback Zenoh endpoint and
-   ``python -m server`` connected to it, each in its own process group, with its output in a
+   ``python -m hexapod.server`` connected to it, each in its own process group, with its output in a
    log file;
 2. waits until the server answers ``/api/info`` and then until the robot is online *via the
    API* (listed in ``/api/robots`` and with a state at ``/api/robots/{id}/state``);
@@ -334,7 +334,7 @@ class Stack:
         o = self.options
         extra = [arg for endpoint in also_connect for arg in ("--connect", endpoint)]
         args = [
-            "-m", "server", "--connect", self.endpoint, *extra, "--host", LOOPBACK,
+            "-m", "hexapod.server", "--connect", self.endpoint, *extra, "--host", LOOPBACK,
             "--port", str(self.ports.http), "--viser-port", str(self.ports.viser),
             *(["--config", str(o.config)] if o.config is not None else []),
             *(["--token", o.token] if o.token is not None else []),

@@ -29,12 +29,8 @@ from dataclasses import dataclass, field
 
 import pybullet as p
 
-from robot_core.config import RobotConfig
-from robot_core.messages import GoalCommand, ModeCommand, SimBoxCommand
-from robot_core.navigation import NavState
-from robot_core.runtime.core import RobotCore
-from scenarios.harness import Driver, Recorder, base_config, simulated_robot
-from scenarios.registry import (
+from hexapod.scenarios.harness import Driver, Recorder, base_config, simulated_robot
+from hexapod.scenarios.registry import (
     ControlRun,
     Criterion,
     ScenarioOptions,
@@ -42,7 +38,11 @@ from scenarios.registry import (
     at_most,
     scenario,
 )
-from sim.scenes import block
+from hexapod.sim.scenes import block
+from robot_core.config import RobotConfig
+from robot_core.messages import GoalCommand, ModeCommand, SimBoxCommand
+from robot_core.navigation import NavState
+from robot_core.runtime.core import RobotCore
 
 GOAL_XY_M = (1.6, -0.6)
 DROP_AFTER_M = 0.35

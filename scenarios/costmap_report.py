@@ -9,7 +9,7 @@ change (a 9 × 9 square margin of 4 cells around every obstacle, and unknown cel
 cells of one taken as its hidden far side); "after" is :func:`planning_map`. Shares are over the
 room's 4 m × 4 m interior (1600 planning cells).
 
-Run: ``python -m scenarios.costmap_report``.
+Run: ``python -m hexapod.scenarios.costmap_report``.
 """
 
 from __future__ import annotations
@@ -19,11 +19,11 @@ import math
 import numpy as np
 import numpy.typing as npt
 
+from hexapod.scenarios.ground_truth_map import rasterise
+from hexapod.sim.scenes import get_scene
 from robot_core.mapping import OCCUPANCY_GRID, PLANNING_GRID, OccupancyMap, PlanCell, planning_map
 from robot_core.mapping.costmap import cell_shares
 from robot_core.mapping.planning_map import downsample, inflate
-from scenarios.ground_truth_map import rasterise
-from sim.scenes import get_scene
 
 
 def legacy_planning_map(occ: OccupancyMap) -> npt.NDArray[np.uint8]:

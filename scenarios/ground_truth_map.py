@@ -16,11 +16,11 @@ from collections.abc import Iterable
 import numpy as np
 import numpy.typing as npt
 
+from hexapod.sim.scenes import Box
 from robot_core.mapping import PLANNING_GRID, GridSpec, PlanCell
 from robot_core.mapping.costmap import inflation_costs
 from robot_core.mapping.occupancy import MappingConfig
 from robot_core.planning import AStarPlanner, PathFound, PlannerConfig, shorten_path
-from sim.scenes import Box
 
 _MAPPING = MappingConfig()
 

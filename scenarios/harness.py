@@ -16,13 +16,13 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from hexapod.scenarios.registry import ScenarioOptions
+from hexapod.sim.scenes import Scene
 from robot_core.config import RobotConfig, with_ideal_sensors
 from robot_core.hardware import create_hardware
 from robot_core.messages import RobotState, TeleopCommand
 from robot_core.rotations import tilt_rad
 from robot_core.runtime.core import RobotCore
-from scenarios.registry import ScenarioOptions
-from sim.scenes import Scene
 
 
 @dataclass

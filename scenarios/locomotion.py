@@ -17,9 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from robot_core.config import RobotConfig
-from scenarios.harness import Driver, Recorder, base_config, simulated_robot
-from scenarios.registry import (
+from hexapod.scenarios.harness import Driver, Recorder, base_config, simulated_robot
+from hexapod.scenarios.registry import (
     ControlRun,
     Criterion,
     ScenarioOptions,
@@ -28,6 +27,7 @@ from scenarios.registry import (
     at_most,
     scenario,
 )
+from robot_core.config import RobotConfig
 
 WALK_SECONDS = 20.0
 TURN_ANGLE_RAD = math.pi / 2

@@ -28,15 +28,9 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from robot_core.mapping import OCCUPANCY_GRID
-from robot_core.mapping.grid import CellState
-from robot_core.mapping.planning_map import inflate
-from robot_core.messages import SimBoxCommand
-from robot_core.perception.frames import RigidTransform
-from robot_core.runtime.core import RobotCore
-from scenarios.ground_truth_map import rasterise
-from scenarios.harness import Driver, Recorder, base_config, simulated_robot
-from scenarios.registry import (
+from hexapod.scenarios.ground_truth_map import rasterise
+from hexapod.scenarios.harness import Driver, Recorder, base_config, simulated_robot
+from hexapod.scenarios.registry import (
     ControlRun,
     Criterion,
     ScenarioOptions,
@@ -45,8 +39,14 @@ from scenarios.registry import (
     at_most,
     scenario,
 )
-from scenarios.visibility import CameraShot, seen_obstacle_cells
-from sim.scenes import Box, get_scene
+from hexapod.scenarios.visibility import CameraShot, seen_obstacle_cells
+from hexapod.sim.scenes import Box, get_scene
+from robot_core.mapping import OCCUPANCY_GRID
+from robot_core.mapping.grid import CellState
+from robot_core.mapping.planning_map import inflate
+from robot_core.messages import SimBoxCommand
+from robot_core.perception.frames import RigidTransform
+from robot_core.runtime.core import RobotCore
 
 SCENE = "room"
 REMOVED = "box_a"
@@ -248,7 +248,7 @@ def _plot(path: Path, core: RobotCore, states: npt.NDArray[np.uint8]) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from scenarios.plotting import STATE_COLOURS
+    from hexapod.scenarios.plotting import STATE_COLOURS
 
     world = core.world
     assert world is not None and world.last_depth is not None and core.frame is not None

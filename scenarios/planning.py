@@ -27,13 +27,9 @@ from pathlib import Path
 
 import numpy as np
 
-from robot_core.config import RobotConfig
-from robot_core.messages import GoalCommand, ModeCommand, SimBoxCommand
-from robot_core.navigation import NavState
-from robot_core.runtime.core import RobotCore
-from scenarios.harness import Driver, Recorder, base_config, simulated_robot
-from scenarios.reference_path import lower_bound_length_m
-from scenarios.registry import (
+from hexapod.scenarios.harness import Driver, Recorder, base_config, simulated_robot
+from hexapod.scenarios.reference_path import lower_bound_length_m
+from hexapod.scenarios.registry import (
     ControlRun,
     Criterion,
     ScenarioOptions,
@@ -42,8 +38,12 @@ from scenarios.registry import (
     at_most,
     scenario,
 )
-from sim.scenes import Box, get_scene
-from sim.terrain import planning_box
+from hexapod.sim.scenes import Box, get_scene
+from hexapod.sim.terrain import planning_box
+from robot_core.config import RobotConfig
+from robot_core.messages import GoalCommand, ModeCommand, SimBoxCommand
+from robot_core.navigation import NavState
+from robot_core.runtime.core import RobotCore
 
 GOAL_TOLERANCE_M = 0.2
 """The goal counts as reached when the true body centre ends this close to it."""
@@ -215,7 +215,7 @@ def _plot(
 ) -> None:
     if path is None:
         return
-    from scenarios.plotting import plot_planning_run
+    from hexapod.scenarios.plotting import plot_planning_run
 
     plot_planning_run(
         path, core, run.planned_paths, np.array(run.rec.truth_xyz)[:, :2], goal, title

@@ -29,17 +29,11 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as p
 
-from robot_core.config import RobotConfig
-from robot_core.mapping import PLANNING_GRID
-from robot_core.messages import GoalCommand, ModeCommand
-from robot_core.navigation import NavState
-from robot_core.planning.cells import is_blocked
-from robot_core.runtime.core import RobotCore
-from scenarios.ground_truth_map import shortest_length_m, true_planning_map
-from scenarios.harness import Driver, Recorder, simulated_robot
-from scenarios.planning import body_clearance_m
-from scenarios.reference_path import lower_bound_length_m
-from scenarios.registry import (
+from hexapod.scenarios.ground_truth_map import shortest_length_m, true_planning_map
+from hexapod.scenarios.harness import Driver, Recorder, simulated_robot
+from hexapod.scenarios.planning import body_clearance_m
+from hexapod.scenarios.reference_path import lower_bound_length_m
+from hexapod.scenarios.registry import (
     ControlRun,
     Criterion,
     ScenarioOptions,
@@ -48,7 +42,13 @@ from scenarios.registry import (
     at_most,
     scenario,
 )
-from sim.scenes import Box, Scene, block, get_scene
+from hexapod.sim.scenes import Box, Scene, block, get_scene
+from robot_core.config import RobotConfig
+from robot_core.mapping import PLANNING_GRID
+from robot_core.messages import GoalCommand, ModeCommand
+from robot_core.navigation import NavState
+from robot_core.planning.cells import is_blocked
+from robot_core.runtime.core import RobotCore
 
 REACH_M = 0.15
 REACH_RATE_MIN = 0.98

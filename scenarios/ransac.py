@@ -31,6 +31,17 @@ import numpy as np
 import numpy.typing as npt
 import pybullet as p
 
+from hexapod.scenarios.registry import (
+    ControlRun,
+    Criterion,
+    ScenarioOptions,
+    ScenarioResult,
+    at_least,
+    scenario,
+)
+from hexapod.sim.camera import DepthCamera
+from hexapod.sim.scenes import WALL, Box, Scene, block
+from hexapod.sim.world import SimWorld
 from robot_core.config import RobotConfig
 from robot_core.perception import (
     BodyPose,
@@ -46,17 +57,6 @@ from robot_core.perception import (
     fit_plane_lsq,
     sample_success_probability,
 )
-from scenarios.registry import (
-    ControlRun,
-    Criterion,
-    ScenarioOptions,
-    ScenarioResult,
-    at_least,
-    scenario,
-)
-from sim.camera import DepthCamera
-from sim.scenes import WALL, Box, Scene, block
-from sim.world import SimWorld
 
 log = logging.getLogger(__name__)
 
@@ -211,7 +211,7 @@ ATTITUDE_SETTLE_S = 2.0
 def estimated_attitude_error(seed: int, ideal_sensors: bool = False) -> tuple[float, float]:
     """(roll, pitch) error (rad) of robot-core's own attitude estimate, on the simulated robot
     standing on the flat floor for ``ATTITUDE_SETTLE_S``: estimate minus truth."""
-    from scenarios.harness import simulated_robot
+    from hexapod.scenarios.harness import simulated_robot
 
     config = RobotConfig()
     with simulated_robot("empty", seed, config, ideal_sensors=ideal_sensors) as core:

@@ -21,7 +21,7 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 import numpy.typing as npt
 
-from sim.scenes import Box
+from hexapod.sim.scenes import Box
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -22,13 +22,13 @@ from typing import Any
 
 #: Modules that define scenarios; imported on first lookup.
 SCENARIO_MODULES: tuple[str, ...] = (
-    "scenarios.locomotion",
-    "scenarios.planning",
-    "scenarios.planning_random",
-    "scenarios.mapping",
-    "scenarios.terrain",
-    "scenarios.ransac",
-    "scenarios.blind_zone",
+    "hexapod.scenarios.locomotion",
+    "hexapod.scenarios.planning",
+    "hexapod.scenarios.planning_random",
+    "hexapod.scenarios.mapping",
+    "hexapod.scenarios.terrain",
+    "hexapod.scenarios.ransac",
+    "hexapod.scenarios.blind_zone",
 )
 
 

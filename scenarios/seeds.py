@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from scenarios.registry import ScenarioOptions, Sense, run_scenario
+from hexapod.scenarios.registry import ScenarioOptions, Sense, run_scenario
 
 _RANGE = re.compile(r"^(\d+)(?:-(\d+))?$")
 

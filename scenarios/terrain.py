@@ -26,12 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robot_core.config import RobotConfig
-from robot_core.messages import Mode, ModeCommand, RobotState, SimBoxCommand
-from robot_core.rotations import tilt_rad
-from robot_core.runtime.core import RobotCore
-from scenarios.harness import Driver, Recorder, base_config, simulated_robot
-from scenarios.registry import (
+from hexapod.scenarios.harness import Driver, Recorder, base_config, simulated_robot
+from hexapod.scenarios.registry import (
     ControlRun,
     Criterion,
     ScenarioOptions,
@@ -41,8 +37,8 @@ from scenarios.registry import (
     at_most,
     scenario,
 )
-from sim.scenes import Scene
-from sim.terrain import (
+from hexapod.sim.scenes import Scene
+from hexapod.sim.terrain import (
     FRONT_FEET_X_M,
     obstacle_box_scene,
     rock_platform_scene,
@@ -50,6 +46,10 @@ from sim.terrain import (
     stone_scene,
     tilt_platform_scene,
 )
+from robot_core.config import RobotConfig
+from robot_core.messages import Mode, ModeCommand, RobotState, SimBoxCommand
+from robot_core.rotations import tilt_rad
+from robot_core.runtime.core import RobotCore
 
 TABLE_HEIGHT_M = 0.7
 WALK_SPEED = 0.08

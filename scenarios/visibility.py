@@ -24,11 +24,11 @@ import numpy as np
 import numpy.typing as npt
 import pybullet as p
 
+from hexapod.sim.scenes import Box, Scene
+from hexapod.sim.world import SimWorld
 from robot_core.mapping import GridSpec
 from robot_core.perception import CameraConfig, depth_to_points
 from robot_core.perception.frames import RigidTransform
-from sim.scenes import Box, Scene
-from sim.world import SimWorld
 
 FloatArray = npt.NDArray[np.float64]
 

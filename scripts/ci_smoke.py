@@ -31,6 +31,7 @@ import tempfile
 import time
 import urllib.error
 import urllib.request
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -185,7 +186,10 @@ def copy_checkout(target: Path) -> None:
     ).stdout.decode().split("\0")  # fmt: skip
     for name in filter(None, listed):
         source = REPO / name
-        if source.is_file():
+        if source.is_symlink():  # hexapod/sim -> ../sim and the like: links, as in a clone
+            (target / name).parent.mkdir(parents=True, exist_ok=True)
+            os.symlink(os.readlink(source), target / name)
+        elif source.is_file():
             (target / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(source, target / name)
 
@@ -202,13 +206,19 @@ def smoke_wheel(work: Path) -> None:
     run([str(python), "-m", "pip", "wheel", "-q", "--no-deps", str(source), "-w", str(dist)])
     (wheel,) = dist.glob("*.whl")
     print(f"   {wheel.name} in {time.monotonic() - started:.0f} s", flush=True)
+    with zipfile.ZipFile(wheel) as archive:
+        tops = sorted({n.split("/")[0] for n in archive.namelist() if "/" in n})
+    code = [t for t in tops if not t.endswith((".dist-info", ".data"))]
+    if code != ["hexapod", "robot_core"]:
+        raise SmokeFailure(f"the wheel's top-level packages are {code}, not hexapod and robot_core")
+    print(f"   top-level packages: {', '.join(code)}", flush=True)
     step("wheel: install into a fresh venv outside the checkout (runtime dependencies only)")
     started = time.monotonic()
     run([str(python), "-m", "pip", "install", "-q", str(wheel)], cwd=outside)
     print(f"   installed in {time.monotonic() - started:.0f} s", flush=True)
     shutil.rmtree(source)  # nothing may come from the copy any more
     where = run(
-        [str(python), "-c", "import server, server.app as a, hexapod; "
+        [str(python), "-c", "import hexapod.server as server, hexapod.server.app as a; "
          "print(server.__file__); print(a.WEB_DIR)"],
         cwd=outside,
     ).stdout.split()  # fmt: skip

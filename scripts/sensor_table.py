@@ -84,7 +84,7 @@ def _seeds(text: str) -> list[int]:
 
 
 def _run(job: tuple[str, str, int]) -> tuple[str, str, int, dict[str, Any]]:
-    from scenarios.registry import ScenarioOptions, run_scenario
+    from hexapod.scenarios.registry import ScenarioOptions, run_scenario
 
     name, mode, seed = job
     result = run_scenario(name, ScenarioOptions(seed=seed, ideal_sensors=mode == "ideal"))

@@ -20,13 +20,13 @@ import threading
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
+from hexapod.sim.backend import create_hardware, sim_plugins
+from hexapod.sim.shared import SharedWorld
+from hexapod.sim.start_poses import StartPose
 from robot_core.config import RobotConfig
 from robot_core.hardware import Hardware
 from robot_core.messages import Mode, ModeCommand
 from robot_core.runtime.core import RobotCore
-from sim.backend import create_hardware, sim_plugins
-from sim.shared import SharedWorld
-from sim.start_poses import StartPose
 
 
 def run(shared: bool, seconds: float, gap_m: float, seed: int) -> dict[str, Any]:

@@ -1,7 +1,7 @@
-"""``python -m server``: the console server."""
+"""``python -m hexapod.server``: the console server."""
 
 import sys
 
-from server.app import main
+from hexapod.server.app import main
 
 sys.exit(main())

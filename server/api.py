@@ -22,14 +22,11 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Depends, HTTPException, Request, WebSocket, WebSocketDisconnect
 from fastapi.responses import Response
 
-from robot_core import codec
-from robot_core.bus.remote import RobotDirectory
-from robot_core.messages import ESTOP_LATCHED_REASON, SceneInfo
-from server.access import WS_POLICY_VIOLATION, websocket_allowed
-from server.console import Console, NoAnswer, RobotNotFound
-from server.docs import message_schema
-from server.lease_api import ClientIdHeader, LeasesDep, SenderDep
-from server.responses import (
+from hexapod.server.access import WS_POLICY_VIOLATION, websocket_allowed
+from hexapod.server.console import Console, NoAnswer, RobotNotFound
+from hexapod.server.docs import message_schema
+from hexapod.server.lease_api import ClientIdHeader, LeasesDep, SenderDep
+from hexapod.server.responses import (
     CommandSent,
     EventsResponse,
     InfoResponse,
@@ -38,8 +35,8 @@ from server.responses import (
     errors,
     refusal_status,
 )
-from server.stream import ChangeHub
-from server.validation import (
+from hexapod.server.stream import ChangeHub
+from hexapod.server.validation import (
     InvalidRequest,
     ModeRequest,
     TeleopRequest,
@@ -47,6 +44,9 @@ from server.validation import (
     mode_command,
     teleop_command,
 )
+from robot_core import codec
+from robot_core.bus.remote import RobotDirectory
+from robot_core.messages import ESTOP_LATCHED_REASON, SceneInfo
 
 log = logging.getLogger(__name__)
 

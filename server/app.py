@@ -1,6 +1,6 @@
 """The server process: FastAPI (REST, WebSocket, the web remote) and the Viser 3D view.
 
-``python -m server`` or ``hexapod server``. The Zenoh session, the robot directory and the
+``python -m hexapod.server`` or ``hexapod server``. The Zenoh session, the robot directory and the
 3D view live exactly as long as the app (FastAPI lifespan), so Ctrl-C and SIGTERM close them.
 """
 
@@ -23,27 +23,27 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from fastapi.staticfiles import StaticFiles
 
+from hexapod.server.access import AccessPolicy, install_access
+from hexapod.server.api import router
+from hexapod.server.attract import Attract, install_attract
+from hexapod.server.console import Console
+from hexapod.server.docs import install_docs
+from hexapod.server.fleet import FleetTrails
+from hexapod.server.fleet import router as fleet_router
+from hexapod.server.kiosk import install_kiosk
+from hexapod.server.lease import LeaseBook
+from hexapod.server.lease_api import expire_leases
+from hexapod.server.lease_api import router as lease_router
+from hexapod.server.mission_api import router as mission_router
+from hexapod.server.options import DEFAULT_HTTP_PORT, DEFAULT_VISER_PORT, add_server_arguments
+from hexapod.server.replay_api import router as replay_router
+from hexapod.server.stream import ChangeHub
+from hexapod.server.world_api import router as world_router
 from robot_core.bus.remote import RobotDirectory
 from robot_core.bus.replay_client import ReplayWatcher
 from robot_core.bus.session import Endpoints, endpoints_from_args, open_session, zenoh_config
 from robot_core.config import RobotConfig, load_config
 from robot_core.errors import HexapodError
-from server.access import AccessPolicy, install_access
-from server.api import router
-from server.attract import Attract, install_attract
-from server.console import Console
-from server.docs import install_docs
-from server.fleet import FleetTrails
-from server.fleet import router as fleet_router
-from server.kiosk import install_kiosk
-from server.lease import LeaseBook
-from server.lease_api import expire_leases
-from server.lease_api import router as lease_router
-from server.mission_api import router as mission_router
-from server.options import DEFAULT_HTTP_PORT, DEFAULT_VISER_PORT, add_server_arguments
-from server.replay_api import router as replay_router
-from server.stream import ChangeHub
-from server.world_api import router as world_router
 
 log = logging.getLogger(__name__)
 
@@ -123,7 +123,7 @@ def create_app(settings: ServerSettings) -> FastAPI:
         view = None
         try:
             if settings.viser_port is not None:
-                from server.view3d import View3D
+                from hexapod.server.view3d import View3D
 
                 view = View3D(console, settings.config, settings.host, settings.viser_port)
                 console.viser_port = view.port

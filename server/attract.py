@@ -24,6 +24,11 @@ from typing import Any
 from fastapi import APIRouter, FastAPI, HTTPException, Request, Response
 from pydantic import BaseModel, Field
 
+from hexapod.server.attract_script import ACTS
+from hexapod.server.console import Console, NoAnswer, RobotNotFound
+from hexapod.server.lease import LeaseBook
+from hexapod.server.lease_api import stop_robot
+from hexapod.server.responses import errors
 from robot_core import fair_layout
 from robot_core.config import AttractConfig
 from robot_core.messages import (
@@ -35,11 +40,6 @@ from robot_core.messages import (
     SimBoxCommand,
     TeleopCommand,
 )
-from server.attract_script import ACTS
-from server.console import Console, NoAnswer, RobotNotFound
-from server.lease import LeaseBook
-from server.lease_api import stop_robot
-from server.responses import errors
 
 __all__ = ["Attract", "Readiness", "install_attract", "readiness", "router"]
 

@@ -12,12 +12,12 @@ from dataclasses import dataclass, field
 
 import msgspec
 
+from hexapod.server.stream import ChangeHub
+from hexapod.server.validation import Limits
 from robot_core import codec, keys
 from robot_core.bus.remote import RobotDirectory, command_key
 from robot_core.config import RobotConfig
 from robot_core.messages import MODE_BUTTONS, MODE_TITLES, Command, CommandReply
-from server.stream import ChangeHub
-from server.validation import Limits
 
 log = logging.getLogger(__name__)
 

@@ -25,8 +25,8 @@ from fastapi.staticfiles import StaticFiles
 from pydantic import BaseModel
 from pydantic.json_schema import models_json_schema
 
+from hexapod.server.ws_frames import CLIENT_FRAMES, SERVER_FRAMES, WS_DESCRIPTION
 from robot_core.messages import Event, NavStatus, ReplayStatus, RobotState, SceneInfo
-from server.ws_frames import CLIENT_FRAMES, SERVER_FRAMES, WS_DESCRIPTION
 
 ASSETS_DIR = Path(fastapi_offline.__file__).resolve().parent / "static"
 ASSETS_URL = "/docs-assets"

@@ -22,8 +22,8 @@ from typing import Annotated, Any, Final
 
 from fastapi import APIRouter, Depends, Request
 
+from hexapod.server.console import Console
 from robot_core.bus.remote import RobotDirectory
-from server.console import Console
 
 TRAIL_STEP_M: Final = 0.05
 TRAIL_POINTS: Final = 600

@@ -18,11 +18,18 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Depends, Header, HTTPException, Request
 from pydantic import BaseModel, ConfigDict, Field
 
+from hexapod.server.console import Console, NoAnswer, RobotNotFound
+from hexapod.server.lease import (
+    LeaseBook,
+    LeaseError,
+    LeaseView,
+    NotHolder,
+    TakeOutcome,
+    UnknownClient,
+)
+from hexapod.server.responses import errors
+from hexapod.server.validation import TeleopRequest, cancel_goal_command, teleop_command
 from robot_core.config import TakePolicy
-from server.console import Console, NoAnswer, RobotNotFound
-from server.lease import LeaseBook, LeaseError, LeaseView, NotHolder, TakeOutcome, UnknownClient
-from server.responses import errors
-from server.validation import TeleopRequest, cancel_goal_command, teleop_command
 
 log = logging.getLogger(__name__)
 

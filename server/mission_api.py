@@ -12,11 +12,11 @@ from typing import Any
 from fastapi import APIRouter, HTTPException
 from pydantic import BaseModel, ConfigDict, Field
 
+from hexapod.server.lease_api import SenderDep
+from hexapod.server.responses import errors
+from hexapod.server.validation import InvalidRequest, cancel_goal_command
+from hexapod.server.world_api import ConsoleDep, _ask, _online
 from robot_core.messages import GoalCommand
-from server.lease_api import SenderDep
-from server.responses import errors
-from server.validation import InvalidRequest, cancel_goal_command
-from server.world_api import ConsoleDep, _ask, _online
 
 router = APIRouter(prefix="/api")
 

@@ -11,7 +11,7 @@ DEFAULT_VISER_PORT = 8080
 
 
 def add_server_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options of ``hexapod server`` / ``python -m server``."""
+    """The options of ``hexapod server`` / ``python -m hexapod.server``."""
     parser.add_argument(
         "--host", default="127.0.0.1", help="HTTP and 3D-view address; 0.0.0.0 to serve a LAN"
     )

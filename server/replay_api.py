@@ -11,11 +11,11 @@ from typing import Annotated, Any, Literal
 from fastapi import APIRouter, Depends, HTTPException, Request
 from pydantic import BaseModel, Field
 
+from hexapod.server.docs import message_schema
+from hexapod.server.responses import errors
 from robot_core import codec
 from robot_core.bus.replay_client import ReplayWatcher
 from robot_core.messages import ReplayAction, ReplayCommand
-from server.docs import message_schema
-from server.responses import errors
 
 router = APIRouter(prefix="/api", tags=["replay"])
 

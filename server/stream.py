@@ -15,9 +15,9 @@ from collections import defaultdict
 
 import msgspec
 
+from hexapod.server.mapview import data_url, depth_rgb, png, render_map
 from robot_core.bus.remote import RobotDirectory, StateSample
 from robot_core.messages import DepthPreview, MapUpdate, NavStatus
-from server.mapview import data_url, depth_rgb, png, render_map
 
 log = logging.getLogger(__name__)
 

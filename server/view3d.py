@@ -27,14 +27,20 @@ import numpy as np
 import numpy.typing as npt
 import viser
 
+from hexapod.server.console import Console, NoAnswer, RobotNotFound
+from hexapod.server.follow_camera import FOLLOW_STEP_M, follow, framed, orbited
+from hexapod.server.placement import Placement, placement
+from hexapod.server.validation import (
+    BoxRequest,
+    GoalRequest,
+    InvalidRequest,
+    box_command,
+    goal_command,
+)
+from hexapod.server.view3d_world import WorldDrawing, floor_hit, run_in_thread
 from robot_core.config import RobotConfig
 from robot_core.kinematics.body import BodyKinematics
 from robot_core.messages import Command, RobotState, SceneInfo
-from server.console import Console, NoAnswer, RobotNotFound
-from server.follow_camera import FOLLOW_STEP_M, follow, framed, orbited
-from server.placement import Placement, placement
-from server.validation import BoxRequest, GoalRequest, InvalidRequest, box_command, goal_command
-from server.view3d_world import WorldDrawing, floor_hit, run_in_thread
 
 log = logging.getLogger(__name__)
 

@@ -17,9 +17,9 @@ import numpy as np
 import numpy.typing as npt
 import viser
 
+from hexapod.server.mapview import render_map
 from robot_core.bus.remote import RobotDirectory
 from robot_core.messages import MapUpdate, NavStatus
-from server.mapview import render_map
 
 log = logging.getLogger(__name__)
 

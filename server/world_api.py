@@ -16,14 +16,12 @@ from typing import Annotated, Any, Literal
 from fastapi import APIRouter, Depends, HTTPException, Request
 from pydantic import BaseModel, ConfigDict, Field
 
-from robot_core import codec
-from robot_core.messages import ArrayBlob, Command, CommandReply, ResetCommand
-from server.console import Console, NoAnswer, RobotNotFound
-from server.docs import message_schema
-from server.follow_camera import MAX_ORBIT_RAD_S
-from server.lease_api import SenderDep
-from server.mapview import data_url, depth_rgb, png, render_map
-from server.responses import (
+from hexapod.server.console import Console, NoAnswer, RobotNotFound
+from hexapod.server.docs import message_schema
+from hexapod.server.follow_camera import MAX_ORBIT_RAD_S
+from hexapod.server.lease_api import SenderDep
+from hexapod.server.mapview import data_url, depth_rgb, png, render_map
+from hexapod.server.responses import (
     BoxAdded,
     BoxRemoved,
     DepthResponse,
@@ -35,7 +33,7 @@ from server.responses import (
     errors,
     refusal_status,
 )
-from server.validation import (
+from hexapod.server.validation import (
     BoxRequest,
     GoalRequest,
     InvalidRequest,
@@ -44,6 +42,8 @@ from server.validation import (
     goal_command,
     remove_box_command,
 )
+from robot_core import codec
+from robot_core.messages import ArrayBlob, Command, CommandReply, ResetCommand
 
 router = APIRouter(prefix="/api")
 

@@ -1,11 +1,11 @@
 """PyBullet stand-in for the PhantomX: the URDF, scenes, the world and ``SimHardware``."""
 
-import sim.fair  # noqa: F401  (registers the fair scene)
-from sim.backend import create_hardware
-from sim.fsr import FSR_ADC_KEY, FsrSensor
-from sim.hardware import GRAVITY_M_S2, SimHardware
-from sim.model import RobotHandles, link_names, load_robot, robot_urdf
-from sim.scenes import (
+import hexapod.sim.fair  # noqa: F401  (registers the fair scene)
+from hexapod.sim.backend import create_hardware
+from hexapod.sim.fsr import FSR_ADC_KEY, FsrSensor
+from hexapod.sim.hardware import GRAVITY_M_S2, SimHardware
+from hexapod.sim.model import RobotHandles, link_names, load_robot, robot_urdf
+from hexapod.sim.scenes import (
     Box,
     Platform,
     RockMotion,
@@ -15,14 +15,14 @@ from sim.scenes import (
     register_scene,
     scene_names,
 )
-from sim.sensors import (
+from hexapod.sim.sensors import (
     JOINT_TORQUE_KEY,
     PLATFORM_RPY_KEY,
     Reading,
     SensorReadings,
     SimSensor,
 )
-from sim.terrain import (
+from hexapod.sim.terrain import (
     obstacle_box_scene,
     rock_platform_scene,
     step_down_scene,
@@ -30,7 +30,7 @@ from sim.terrain import (
     table_scene,
     tilt_platform_scene,
 )
-from sim.world import FLOOR_NAME, SimWorld
+from hexapod.sim.world import FLOOR_NAME, SimWorld
 
 __all__ = [
     "FLOOR_NAME",

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from hexapod.sim.camera import DepthEffects
+from hexapod.sim.depth import DepthSensor
+from hexapod.sim.fsr import FsrSensor
+from hexapod.sim.hardware import SimHardware
+from hexapod.sim.scenes import Scene
+from hexapod.sim.sensors import SimSensor
 from robot_core.config import RobotConfig
 from robot_core.perception import CameraConfig
-from sim.camera import DepthEffects
-from sim.depth import DepthSensor
-from sim.fsr import FsrSensor
-from sim.hardware import SimHardware
-from sim.scenes import Scene
-from sim.sensors import SimSensor
 
 
 def create_hardware(

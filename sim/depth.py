@@ -15,10 +15,10 @@ from __future__ import annotations
 
 import dataclasses
 
+from hexapod.sim.camera import DepthCamera, DepthEffects
+from hexapod.sim.sensors import NO_READINGS, Reading, SensorReadings, SimView
 from robot_core.hardware import SensorFrame
 from robot_core.perception import CameraConfig
-from sim.camera import DepthCamera, DepthEffects
-from sim.sensors import NO_READINGS, Reading, SensorReadings, SimView
 
 
 class DepthSensor:

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import math
 
+from hexapod.sim.scenes import WALL, Box, Platform, RockMotion, Scene, register_scene
 from robot_core import fair_layout as L
-from sim.scenes import WALL, Box, Platform, RockMotion, Scene, register_scene
 
 STAGE_RGBA = (0.72, 0.70, 0.66, 1.0)
 CRATE_RGBA = (0.80, 0.55, 0.20, 1.0)

@@ -27,11 +27,11 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from hexapod.sim.sensors import FOOT_SOLE_FORCE_KEY, Reading, SensorReadings, SimView
 from robot_core.config import FsrConfig
 from robot_core.hardware import SensorFrame
 from robot_core.hardware.interface import FloatArray
 from robot_core.model import LEG_NAMES
-from sim.sensors import FOOT_SOLE_FORCE_KEY, Reading, SensorReadings, SimView
 
 IntArray = npt.NDArray[np.int64]
 

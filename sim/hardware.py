@@ -50,6 +50,18 @@ from pathlib import Path
 import numpy as np
 import pybullet as p
 
+from hexapod.sim.imu import ImuNoise
+from hexapod.sim.model import RobotHandles, load_robot, robot_urdf
+from hexapod.sim.scenes import Box, Scene, get_scene
+from hexapod.sim.sensors import (
+    FOOT_SOLE_FORCE_KEY,
+    JOINT_TORQUE_KEY,
+    PLATFORM_RPY_KEY,
+    Reading,
+    SimSensor,
+)
+from hexapod.sim.servo import ServoModel
+from hexapod.sim.world import SimWorld
 from robot_core.config import RobotConfig
 from robot_core.errors import ConfigError, HardwareError
 from robot_core.hardware import (
@@ -63,18 +75,6 @@ from robot_core.hardware.commands import checked_positions
 from robot_core.hardware.interface import FloatArray
 from robot_core.kinematics import BodyKinematics, standing_joint_angles
 from robot_core.model import N_JOINTS, N_LEGS
-from sim.imu import ImuNoise
-from sim.model import RobotHandles, load_robot, robot_urdf
-from sim.scenes import Box, Scene, get_scene
-from sim.sensors import (
-    FOOT_SOLE_FORCE_KEY,
-    JOINT_TORQUE_KEY,
-    PLATFORM_RPY_KEY,
-    Reading,
-    SimSensor,
-)
-from sim.servo import ServoModel
-from sim.world import SimWorld
 
 #: Colour of boxes dropped while the sim runs (console tool, scenarios).
 DROPPED_BOX_RGBA = (0.85, 0.55, 0.2, 1.0)

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import pybullet as p
 
-from sim.scenes import Platform
+from hexapod.sim.scenes import Platform
 
 PLATE_MASS_KG = 5.0
 GIMBAL_MASS_KG = 0.5

@@ -22,9 +22,9 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from hexapod.sim.world import SimWorld
 from robot_core.hardware import DepthImage, SensorFrame
 from robot_core.hardware.interface import FloatArray
-from sim.world import SimWorld
 
 PLATFORM_RPY_KEY = "platform_rpy_rad"
 """Extras key the simulator fills in scenes with a platform: its true (roll, pitch, yaw) (rad)."""

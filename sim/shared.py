@@ -40,17 +40,17 @@ from collections.abc import Sequence
 import numpy as np
 import pybullet as p
 
+from hexapod.sim.hardware import GRAVITY_M_S2, SimHardware
+from hexapod.sim.scenes import Scene, get_scene
+from hexapod.sim.sensors import SimSensor
+from hexapod.sim.start_poses import StartPose
+from hexapod.sim.world import SimWorld
 from robot_core.config import RobotConfig
 from robot_core.errors import ConfigError, HardwareError
 from robot_core.hardware import GroundTruth, JointCommand, SensorFrame
 from robot_core.hardware.commands import checked_positions
 from robot_core.hardware.interface import FloatArray
 from robot_core.model import N_LEGS
-from sim.hardware import GRAVITY_M_S2, SimHardware
-from sim.scenes import Scene, get_scene
-from sim.sensors import SimSensor
-from sim.start_poses import StartPose
-from sim.world import SimWorld
 
 log = logging.getLogger(__name__)
 

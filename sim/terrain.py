@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 
-from sim.scenes import Box, Platform, RockMotion, Scene, TiltMotion, register_scene
+from hexapod.sim.scenes import Box, Platform, RockMotion, Scene, TiltMotion, register_scene
 
 GREY_STONE = (0.45, 0.45, 0.48, 1.0)
 SLAB = (0.70, 0.70, 0.66, 1.0)

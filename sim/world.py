@@ -15,8 +15,8 @@ import math
 
 import pybullet as p
 
-from sim.platforms import PlatformBody
-from sim.scenes import Box, Scene
+from hexapod.sim.platforms import PlatformBody
+from hexapod.sim.scenes import Box, Scene
 
 log = logging.getLogger(__name__)
 

@@ -11,14 +11,15 @@ import ast
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-PACKAGES = ("robot_core", "sim")
+PACKAGES = {"robot_core": "robot_core", "sim": "hexapod.sim"}
+"""Folder → the package name it is imported by."""
 
 
 def _module_name(path: Path) -> str:
-    parts = list(path.relative_to(ROOT).with_suffix("").parts)
-    if parts[-1] == "__init__":
+    folder, *parts = path.relative_to(ROOT).with_suffix("").parts
+    if parts and parts[-1] == "__init__":
         parts.pop()
-    return ".".join(parts)
+    return ".".join([PACKAGES[folder], *parts])
 
 
 def import_graph() -> dict[str, set[str]]:
@@ -79,4 +80,9 @@ def test_the_cycle_finder_finds_a_circle() -> None:
 def test_no_import_circles_in_robot_core_and_sim() -> None:
     # Package __init__ re-exports are edges too, but a package's own submodules importing
     # their parent package's names are excluded above (``name.startswith(target + ".")``).
-    assert cycles(import_graph()) == []
+    graph = import_graph()
+    assert sum(len(edges) for edges in graph.values()) > 300, "the imports were not read"
+    assert "hexapod.sim.sensors" in graph["hexapod.sim.hardware"], (
+        "sim's own imports are missing: the folder-to-package names are wrong"
+    )
+    assert cycles(graph) == []

@@ -27,19 +27,19 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from drivers.dynamixel.bus import Reply, ServoBus
-from drivers.dynamixel.calibration import Calibration, load_calibration
-from drivers.dynamixel.control_table import (
+from hexapod.drivers.dynamixel.bus import Reply, ServoBus
+from hexapod.drivers.dynamixel.calibration import Calibration, load_calibration
+from hexapod.drivers.dynamixel.control_table import (
     AX12_MODEL_NUMBER,
     TELEMETRY_LENGTH,
     TELEMETRY_START,
     Address,
 )
-from drivers.dynamixel.faults import FaultTracker
-from drivers.dynamixel.schedule import RoundRobin
-from drivers.dynamixel.units import RAD_S_PER_SPEED_UNIT, Telemetry, speed_units
-from drivers.foot_sensors import IioFootSensors
-from drivers.imu import GRAVITY_M_S2, Mpu6050
+from hexapod.drivers.dynamixel.faults import FaultTracker
+from hexapod.drivers.dynamixel.schedule import RoundRobin
+from hexapod.drivers.dynamixel.units import RAD_S_PER_SPEED_UNIT, Telemetry, speed_units
+from hexapod.drivers.foot_sensors import IioFootSensors
+from hexapod.drivers.imu import GRAVITY_M_S2, Mpu6050
 from robot_core.config import RobotConfig
 from robot_core.errors import HardwareError
 from robot_core.hardware import (
@@ -360,7 +360,7 @@ def create_hardware(config: RobotConfig, **options: Any) -> DynamixelHardware:
     imu = Mpu6050.open(dxl.imu_i2c_bus, dxl.imu_address) if dxl.imu_i2c_bus >= 0 else None
     camera = None
     if dxl.depth_camera:
-        from drivers.depth_openni import OpenNiDepthCamera
+        from hexapod.drivers.depth_openni import OpenNiDepthCamera
 
         camera = OpenNiDepthCamera()
     bus = ServoBus(str(options.get("port") or dxl.port), dxl.baud_bps, dxl.packet_timeout_ms)

@@ -28,7 +28,7 @@ from dynamixel_sdk import (
     PortHandler,
 )
 
-from drivers.dynamixel.control_table import BROADCAST_ID, GOAL_LENGTH, Address
+from hexapod.drivers.dynamixel.control_table import BROADCAST_ID, GOAL_LENGTH, Address
 from robot_core.errors import HardwareError
 
 log = logging.getLogger(__name__)

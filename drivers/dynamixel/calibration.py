@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from drivers.dynamixel.control_table import MAX_ID
-from drivers.dynamixel.units import CENTER_TICKS, MAX_TICKS, RAD_PER_TICK
+from hexapod.drivers.dynamixel.control_table import MAX_ID
+from hexapod.drivers.dynamixel.units import CENTER_TICKS, MAX_TICKS, RAD_PER_TICK
 from robot_core.config import LegGeometry
 from robot_core.errors import ConfigError
 from robot_core.model import JOINT_NAMES, N_JOINTS, SERVO_IDS, Leg

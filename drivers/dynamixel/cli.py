@@ -8,9 +8,9 @@ import sys
 import time
 from pathlib import Path
 
-from drivers.dynamixel import tools
-from drivers.dynamixel.bus import ServoBus
-from drivers.dynamixel.calibration import load_calibration
+from hexapod.drivers.dynamixel import tools
+from hexapod.drivers.dynamixel.bus import ServoBus
+from hexapod.drivers.dynamixel.calibration import load_calibration
 from robot_core.config import load_config
 from robot_core.errors import HexapodError
 

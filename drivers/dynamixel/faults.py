@@ -8,8 +8,8 @@ An error bit in any status packet latches that fault for that servo. A servo tha
 
 from __future__ import annotations
 
-from drivers.dynamixel.bus import Comm, Reply
-from drivers.dynamixel.control_table import faults_of
+from hexapod.drivers.dynamixel.bus import Comm, Reply
+from hexapod.drivers.dynamixel.control_table import faults_of
 from robot_core.hardware.health import FaultKind, ServoFault
 
 

@@ -13,9 +13,9 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 
-from drivers.dynamixel.bus import ServoBus
-from drivers.dynamixel.calibration import Calibration
-from drivers.dynamixel.control_table import (
+from hexapod.drivers.dynamixel.bus import ServoBus
+from hexapod.drivers.dynamixel.calibration import Calibration
+from hexapod.drivers.dynamixel.control_table import (
     FACTORY_ID,
     MAX_ID,
     TELEMETRY_LENGTH,
@@ -23,7 +23,7 @@ from drivers.dynamixel.control_table import (
     Address,
     faults_of,
 )
-from drivers.dynamixel.units import CENTER_TICKS, RAD_PER_TICK, Telemetry, speed_units
+from hexapod.drivers.dynamixel.units import CENTER_TICKS, RAD_PER_TICK, Telemetry, speed_units
 from robot_core.errors import HardwareError
 from robot_core.model import JOINT_NAMES
 

@@ -1,4 +1,4 @@
-"""``python -m drivers.emulator``: an emulated PhantomX servo bus to try the real-robot path
+"""``python -m hexapod.drivers.emulator``: an emulated PhantomX servo bus to try the real-robot path
 without a robot. Prints the pty to put in ``dynamixel.port``; Ctrl-C stops it."""
 
 from __future__ import annotations
@@ -8,15 +8,15 @@ import logging
 import signal
 import threading
 
-from drivers.dynamixel.calibration import load_calibration
-from drivers.emulator.phantomx import phantomx_bus
+from hexapod.drivers.dynamixel.calibration import load_calibration
+from hexapod.drivers.emulator.phantomx import phantomx_bus
 from robot_core.config import load_config
 
-log = logging.getLogger("drivers.emulator")
+log = logging.getLogger("hexapod.drivers.emulator")
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m drivers.emulator", description=__doc__)
+    parser = argparse.ArgumentParser(prog="python -m hexapod.drivers.emulator", description=__doc__)
     parser.add_argument("--config", default=None, metavar="FILE.toml", help="robot config")
     parser.add_argument("--baud", type=float, default=None, help="emulate wire time at this baud")
     args = parser.parse_args(argv)

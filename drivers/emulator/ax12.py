@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from drivers.dynamixel.control_table import (
+from hexapod.drivers.dynamixel.control_table import (
     AX12_MODEL_NUMBER,
     EEPROM_END,
     FACTORY_ID,

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from drivers.dynamixel.calibration import Calibration
-from drivers.emulator.ax12 import EmulatedAx12
-from drivers.emulator.pty_bus import PtyBus
+from hexapod.drivers.dynamixel.calibration import Calibration
+from hexapod.drivers.emulator.ax12 import EmulatedAx12
+from hexapod.drivers.emulator.pty_bus import PtyBus
 
 
 def phantomx_bus(

@@ -25,14 +25,14 @@ import time
 import tty
 from collections.abc import Iterable
 
-from drivers.dynamixel.control_table import (
+from hexapod.drivers.dynamixel.control_table import (
     BROADCAST_ID,
     ErrorBit,
     Instruction,
     checksum,
     packet,
 )
-from drivers.emulator.ax12 import EmulatedAx12
+from hexapod.drivers.emulator.ax12 import EmulatedAx12
 
 log = logging.getLogger(__name__)
 

@@ -17,10 +17,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from hexapod.recording.topics import CAMERA_FRAME, ODOM_FRAME, WORLD_FRAME
+from hexapod.sim.model import BODY_LINK, link_names
 from robot_core.config import RobotConfig
 from robot_core.model import LEG_NAMES, N_JOINTS
 from robot_core.perception.camera_model import CameraConfig
-from sim.model import BODY_LINK, link_names
 
 Quat = tuple[float, float, float, float]
 Vec = tuple[float, float, float]

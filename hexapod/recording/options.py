@@ -63,7 +63,7 @@ def recorder_from_args(args: argparse.Namespace, config: RobotConfig, source: st
     """The recorder the options ask for (raises ``ValueError``/``ConfigError`` when bad)."""
     from hexapod.recording.recorder import LiveServer, Recorder
     from hexapod.recording.settings import RecordingSettings
-    from sim.model import robot_urdf
+    from hexapod.sim.model import robot_urdf
 
     defaults = RecordingSettings()
     settings = RecordingSettings(

@@ -46,7 +46,7 @@ def run_replay(args: argparse.Namespace) -> int:
         node = ReplayNode(session, recording, robot_id, args.speed, args.loop)
         if not args.no_server:
             server = subprocess.Popen([
-                sys.executable, "-m", "server", "--connect", endpoints.listen[0],
+                sys.executable, "-m", "hexapod.server", "--connect", endpoints.listen[0],
                 "--host", args.host, "--port", str(args.port),
                 "--viser-port", str(args.viser_port),
             ])  # fmt: skip

@@ -12,9 +12,9 @@ import json
 
 from hexapod.recording.in_process import CoreFeed
 from hexapod.recording.options import recorder_from_args
+from hexapod.scenarios import harness
+from hexapod.scenarios.registry import ScenarioOptions, ScenarioResult, run_scenario
 from robot_core.config import RobotConfig
-from scenarios import harness
-from scenarios.registry import ScenarioOptions, ScenarioResult, run_scenario
 
 SCENARIO_METADATA = "scenario"
 

@@ -1,7 +1,7 @@
 """The demo's processes and their resident memory, open file descriptors and threads, from
 /proc (Linux).
 
-The demo's parts are found by their command lines: the server is ``-m server`` with the
+The demo's parts are found by their command lines: the server is ``-m hexapod.server`` with the
 console's ``--port``, robot-core is ``-m robot_core.bus.node`` listening on the endpoint
 the server connects to. So a soak measures the same processes whether it started the demo
 itself or was pointed at one that runs.
@@ -70,10 +70,12 @@ def find_demo_processes(http_port: int) -> dict[str, int]:
     servers = [
         pid
         for pid, argv in argvs.items()
-        if _module(argv) == "server" and str(http_port) in _option(argv, "--port")
+        if _module(argv) == "hexapod.server" and str(http_port) in _option(argv, "--port")
     ]
     if not servers:
-        raise ProcessNotFound(f"no console server (python -m server --port {http_port}) runs")
+        raise ProcessNotFound(
+            f"no console server (python -m hexapod.server --port {http_port}) runs"
+        )
     server = servers[0]
     endpoints = set(_option(argvs[server], "--connect"))
     cores = [

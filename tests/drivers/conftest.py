@@ -8,9 +8,9 @@ from collections.abc import Callable, Iterator
 import numpy as np
 import pytest
 
-from drivers.dynamixel.backend import DynamixelHardware
-from drivers.dynamixel.calibration import Calibration, stock_calibration
-from drivers.emulator import PtyBus, phantomx_bus
+from hexapod.drivers.dynamixel.backend import DynamixelHardware
+from hexapod.drivers.dynamixel.calibration import Calibration, stock_calibration
+from hexapod.drivers.emulator import PtyBus, phantomx_bus
 from robot_core.config import RobotConfig
 from robot_core.hardware import create_hardware
 from robot_core.kinematics import standing_joint_angles

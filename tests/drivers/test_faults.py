@@ -9,7 +9,7 @@ from collections.abc import Callable, Iterator
 import numpy as np
 import pytest
 
-from drivers.emulator import EmulatedAx12
+from hexapod.drivers.emulator import EmulatedAx12
 from robot_core.errors import HardwareError, InvalidCommand
 from robot_core.hardware import FaultKind
 from robot_core.messages import EStopCommand, RobotState, TeleopCommand

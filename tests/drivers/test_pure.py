@@ -10,12 +10,18 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from drivers.dynamixel.bus import Comm, Reply
-from drivers.dynamixel.calibration import Calibration, load_calibration, stock_calibration
-from drivers.dynamixel.control_table import ErrorBit, baud_register, checksum, faults_of, packet
-from drivers.dynamixel.faults import FaultTracker
-from drivers.dynamixel.schedule import RoundRobin
-from drivers.dynamixel.units import RAD_PER_TICK, Telemetry, signed_magnitude, speed_units
+from hexapod.drivers.dynamixel.bus import Comm, Reply
+from hexapod.drivers.dynamixel.calibration import Calibration, load_calibration, stock_calibration
+from hexapod.drivers.dynamixel.control_table import (
+    ErrorBit,
+    baud_register,
+    checksum,
+    faults_of,
+    packet,
+)
+from hexapod.drivers.dynamixel.faults import FaultTracker
+from hexapod.drivers.dynamixel.schedule import RoundRobin
+from hexapod.drivers.dynamixel.units import RAD_PER_TICK, Telemetry, signed_magnitude, speed_units
 from robot_core.config import LegGeometry
 from robot_core.errors import ConfigError
 from robot_core.hardware import FaultKind

@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drivers.depth_openni import OpenNiDepthCamera, depth_m_from_mm
-from drivers.foot_sensors import IioFootSensors, force_from_voltage
-from drivers.imu import ACCEL_XOUT_H, GRAVITY_M_S2, WHO_AM_I, Mpu6050
+from hexapod.drivers.depth_openni import OpenNiDepthCamera, depth_m_from_mm
+from hexapod.drivers.foot_sensors import IioFootSensors, force_from_voltage
+from hexapod.drivers.imu import ACCEL_XOUT_H, GRAVITY_M_S2, WHO_AM_I, Mpu6050
 from robot_core.config import FsrConfig
 from robot_core.errors import HardwareError
 from robot_core.kinematics import standing_joint_angles

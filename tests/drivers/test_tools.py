@@ -7,9 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from drivers.dynamixel.calibration import load_calibration
-from drivers.emulator import PtyBus
 from hexapod.cli import main
+from hexapod.drivers.dynamixel.calibration import load_calibration
+from hexapod.drivers.emulator import PtyBus
 from robot_core.kinematics import standing_joint_angles
 from tests.drivers.conftest import CALIBRATION, CONFIG, Rig
 
@@ -102,7 +102,7 @@ def test_a_missing_port_is_a_clear_error(tmp_path: Path, capsys) -> None:
 def test_the_emulator_honours_the_return_delay(rig: Rig) -> None:
     import time
 
-    from drivers.dynamixel.bus import ServoBus
+    from hexapod.drivers.dynamixel.bus import ServoBus
 
     bus = rig.bus_of(PHOENIX)
     port = ServoBus(bus.port_path, 1_000_000, 50.0)
@@ -126,7 +126,7 @@ def test_the_emulator_flags_a_request_with_a_bad_checksum(rig: Rig) -> None:
     import os
     import select
 
-    from drivers.dynamixel.control_table import ErrorBit, packet
+    from hexapod.drivers.dynamixel.control_table import ErrorBit, packet
 
     bus = rig.bus_of(PHOENIX)
     fd = os.open(bus.port_path, os.O_RDWR | os.O_NOCTTY)

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from drivers.dynamixel.calibration import stock_calibration
-from drivers.emulator import phantomx_bus
 from hexapod.client import Console
+from hexapod.drivers.dynamixel.calibration import stock_calibration
+from hexapod.drivers.emulator import phantomx_bus
 from robot_core.config import RobotConfig
 from tests.processes import Stack, spawn, wait_for
 

@@ -8,7 +8,7 @@ import pytest
 
 from hexapod.fleet import MAX_ROBOTS, fleet_commands, robot_ids
 from hexapod.launcher import add_demo_arguments, demo_commands
-from server.fleet import Trail
+from hexapod.server.fleet import Trail
 
 
 def test_trail_keeps_points_a_step_apart_and_only_the_newest() -> None:
@@ -90,7 +90,7 @@ def test_the_worlds_robot_ids_are_checked() -> None:
 def test_placement_of_a_robot_of_a_shared_world_in_the_reference_robots_frame() -> None:
     import math
 
-    from server.placement import Placement, placement
+    from hexapod.server.placement import Placement, placement
 
     # Each in its own world: nothing to place (the control).
     assert placement(None, (0.0, 0.8, 0.0)) is None

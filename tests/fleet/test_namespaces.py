@@ -117,7 +117,8 @@ def fleet(tmp_path: Path) -> Iterator[Fleet]:
                 "--zenoh-config", str(DEPLOY / "robot-client.json5"), "--connect", router,
             ])  # fmt: skip
         fleet.start("server", "s", [
-            "-m", "server", "--host", host.addr_b, "--port", str(HTTP_PORT), "--token", TOKEN,
+            "-m", "hexapod.server", "--host", host.addr_b, "--port", str(HTTP_PORT),
+            "--token", TOKEN,
             "--zenoh-config", str(DEPLOY / "console-client.json5"),
             "--connect", f"tcp/{to_server.addr_a}:{ZENOH_PORT}",
         ])  # fmt: skip

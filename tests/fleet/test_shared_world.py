@@ -15,6 +15,10 @@ from collections.abc import Sequence
 import numpy as np
 import pytest
 
+from hexapod.sim.backend import create_hardware, sim_plugins
+from hexapod.sim.hardware import SimHardware
+from hexapod.sim.shared import SharedWorld
+from hexapod.sim.start_poses import StartPose, row_starts
 from robot_core.bus.scene import scene_info
 from robot_core.config import RobotConfig, with_ideal_sensors
 from robot_core.errors import ConfigError, HardwareError
@@ -23,10 +27,6 @@ from robot_core.kinematics import standing_joint_angles
 from robot_core.mapping.grid import CellState
 from robot_core.messages import TeleopCommand
 from robot_core.runtime.core import RobotCore
-from sim.backend import create_hardware, sim_plugins
-from sim.hardware import SimHardware
-from sim.shared import SharedWorld
-from sim.start_poses import StartPose, row_starts
 
 CONFIG = with_ideal_sensors(RobotConfig())
 A_START = StartPose(0.2, -0.3, 0.3)
@@ -300,6 +300,6 @@ def test_start_pose_transforms_are_inverse() -> None:
 
 def test_the_hosts_default_spacing_is_the_sims() -> None:
     from hexapod.shared_world import DEFAULT_SPACING_M
-    from sim.start_poses import DEFAULT_SPACING_M as SIM_SPACING_M
+    from hexapod.sim.start_poses import DEFAULT_SPACING_M as SIM_SPACING_M
 
     assert DEFAULT_SPACING_M == SIM_SPACING_M

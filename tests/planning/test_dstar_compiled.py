@@ -104,7 +104,7 @@ def test_same_answers_as_python_on_random_change_sequences(data: st.DataObject) 
 def test_same_answers_on_a_full_size_walk_with_obstacles_appearing() -> None:
     """200 × 200, the robot walking its path while discs appear ahead (the benchmark's
     pattern), whole-map diffs: every replan identical, and the compiled search really ran."""
-    from benchmarks.planning import _disc, make_map
+    from hexapod.benchmarks.planning import _disc, make_map
 
     rng = np.random.default_rng(5)
     grid = make_map(rng)

@@ -169,7 +169,7 @@ def test_join_refused_when_the_tail_revisits_the_prefix() -> None:
 def test_incremental_extraction_on_the_benchmark_scenario() -> None:
     """Full size, the robot walking along its path with blobs appearing ahead: every replan
     returns exactly what a full extraction returns."""
-    from benchmarks.planning import _disc, make_map
+    from hexapod.benchmarks.planning import _disc, make_map
 
     rng = np.random.default_rng(3)
     grid = make_map(rng)

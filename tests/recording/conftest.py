@@ -8,11 +8,11 @@ import pytest
 
 from hexapod.recording.in_process import CoreFeed
 from hexapod.recording.recorder import Recorder
+from hexapod.scenarios.harness import Driver, simulated_robot
+from hexapod.scenarios.harness import Recorder as Samples
+from hexapod.sim.model import robot_urdf
 from robot_core.config import RobotConfig
 from robot_core.messages import ModeCommand
-from scenarios.harness import Driver, simulated_robot
-from scenarios.harness import Recorder as Samples
-from sim.model import robot_urdf
 
 WALK_S = 4.0
 FORWARD_M_S = 0.1

@@ -9,8 +9,8 @@ import pytest
 
 from hexapod.recording.readback import stored_scenario_result, trail_metrics, truth_trail
 from hexapod.recording.scenario import run_recorded
-from scenarios import harness
-from scenarios.registry import ScenarioOptions
+from hexapod.scenarios import harness
+from hexapod.scenarios.registry import ScenarioOptions
 
 
 def _args(path: Path) -> argparse.Namespace:

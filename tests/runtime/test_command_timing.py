@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from benchmarks.latency import TeleopSample, breakdown
+from hexapod.benchmarks.latency import TeleopSample, breakdown
 from robot_core.messages import ModeCommand, TeleopCommand
 from robot_core.runtime.command_timing import CommandTiming, read_timings, write_timings
 from robot_core.runtime.loop import ControlLoop

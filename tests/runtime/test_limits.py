@@ -6,11 +6,11 @@ import dataclasses
 
 import pytest
 
+from hexapod.server.validation import BoxRequest, InvalidRequest, box_command
 from robot_core.config import CommandLimits, RobotConfig
 from robot_core.errors import InvalidCommand
 from robot_core.messages import SimBoxCommand
 from robot_core.runtime.core import validate_box
-from server.validation import BoxRequest, InvalidRequest, box_command
 
 CONFIG = RobotConfig()
 

@@ -6,11 +6,11 @@ import math
 
 import pytest
 
+from hexapod.scenarios.harness import simulated_robot
 from robot_core.errors import InvalidCommand
 from robot_core.messages import GoalCommand, Mode, ModeCommand
 from robot_core.navigation import NavState
 from robot_core.runtime.core import HOLD_OUTSIDE_PLANNING
-from scenarios.harness import simulated_robot
 
 
 def test_a_goal_outside_mode_5_is_kept_with_press_r2_then_walked_in_mode_5() -> None:

@@ -6,7 +6,7 @@ import json
 import subprocess
 import sys
 
-from scenarios.registry import scenario_names
+from hexapod.scenarios.registry import scenario_names
 
 
 def test_cli_prints_json_with_passed_and_exit_code() -> None:

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from scenarios.planning_random import (
+from hexapod.scenarios.planning_random import (
     GOAL_CLEARANCE_M,
     GOAL_RANGE_M,
     GoalRun,

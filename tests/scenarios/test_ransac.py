@@ -9,9 +9,9 @@ from typing import Any
 import numpy as np
 import pytest
 
+from hexapod.scenarios import ransac as rs
+from hexapod.scenarios.registry import ScenarioOptions, ScenarioResult, run_scenario, scenario_names
 from robot_core.perception import Plane
-from scenarios import ransac as rs
-from scenarios.registry import ScenarioOptions, ScenarioResult, run_scenario, scenario_names
 
 
 @pytest.fixture(scope="module")

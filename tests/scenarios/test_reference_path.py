@@ -8,15 +8,15 @@ import math
 import numpy as np
 import pytest
 
-from scenarios.ground_truth_map import shortest_length_m
-from scenarios.reference_path import (
+from hexapod.scenarios.ground_truth_map import shortest_length_m
+from hexapod.scenarios.reference_path import (
     grown_box_polygon,
     lower_bound_length_m,
     segment_enters,
     shortest_path,
 )
-from sim.scenes import Box, get_scene
-from sim.terrain import planning_box
+from hexapod.sim.scenes import Box, get_scene
+from hexapod.sim.terrain import planning_box
 
 R = 0.0625
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from scenarios.registry import (
+from hexapod.scenarios.registry import (
     ControlRun,
     Criterion,
     ScenarioResult,

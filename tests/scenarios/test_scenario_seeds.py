@@ -16,8 +16,8 @@ from typing import Any
 
 import pytest
 
-from scenarios.registry import scenario_names
-from scenarios.seeds import run_seeds
+from hexapod.scenarios.registry import scenario_names
+from hexapod.scenarios.seeds import run_seeds
 
 CI_SEEDS = (0, 1, 2)
 

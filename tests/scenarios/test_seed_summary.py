@@ -8,8 +8,8 @@ from typing import Any
 
 import pytest
 
-from scenarios.registry import ControlRun, ScenarioResult, at_least, at_most
-from scenarios.seeds import flatten_numbers, format_markdown, parse_seeds, summarise
+from hexapod.scenarios.registry import ControlRun, ScenarioResult, at_least, at_most
+from hexapod.scenarios.seeds import flatten_numbers, format_markdown, parse_seeds, summarise
 
 
 @pytest.mark.parametrize(
@@ -72,7 +72,7 @@ def test_cli_rejects_a_bad_seed_list() -> None:
 
 
 def test_jobs_go_seed_by_seed() -> None:
-    from scenarios.seeds import job_order
+    from hexapod.scenarios.seeds import job_order
 
     assert job_order(["a", "b"], [0, 1]) == [("a", 0), ("b", 0), ("a", 1), ("b", 1)]
 
@@ -80,7 +80,7 @@ def test_jobs_go_seed_by_seed() -> None:
 def test_resume_keeps_the_runs_done_and_runs_the_rest(monkeypatch: pytest.MonkeyPatch) -> None:
     """Runs read back from a --jsonl file are kept, not run again; the others run. Control: a
     kept run under the other sensors does not count (it is run)."""
-    import scenarios.seeds as seeds
+    import hexapod.scenarios.seeds as seeds
 
     ran: list[tuple[str, int, bool]] = []
 
@@ -100,7 +100,7 @@ def test_resume_keeps_the_runs_done_and_runs_the_rest(monkeypatch: pytest.Monkey
 
 
 def test_read_jsonl_skips_a_line_cut_short(tmp_path: Any) -> None:
-    from scenarios.seeds import read_jsonl
+    from hexapod.scenarios.seeds import read_jsonl
 
     path = tmp_path / "runs.jsonl"
     path.write_text('{"scenario": "s", "seed": 0}\n{"scenario": "s", "se')

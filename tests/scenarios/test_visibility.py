@@ -5,18 +5,18 @@ from __future__ import annotations
 import numpy as np
 import pybullet as p
 
-from robot_core.mapping import OCCUPANCY_GRID
-from robot_core.perception import CameraConfig
-from robot_core.perception.frames import RigidTransform
-from scenarios.visibility import (
+from hexapod.scenarios.visibility import (
     MAX_RAYS_PER_BATCH,
     CameraShot,
     cast_rays,
     pixel_rays,
     seen_obstacle_cells,
 )
-from sim.scenes import Scene, block
-from sim.world import SimWorld
+from hexapod.sim.scenes import Scene, block
+from hexapod.sim.world import SimWorld
+from robot_core.mapping import OCCUPANCY_GRID
+from robot_core.perception import CameraConfig
+from robot_core.perception.frames import RigidTransform
 
 
 def test_one_full_batch_more_loses_a_ray() -> None:

@@ -10,9 +10,9 @@ import pytest
 from fastapi.testclient import TestClient
 from starlette.websockets import WebSocketDisconnect
 
+from hexapod.server.access import AccessPolicy, RateLimiter, Verdict
+from hexapod.server.app import ServerSettings, create_app
 from robot_core.bus.session import Endpoints
-from server.access import AccessPolicy, RateLimiter, Verdict
-from server.app import ServerSettings, create_app
 from tests.bus.fakes import make_state
 from tests.processes import wait_for
 from tests.server import test_api as _api

@@ -16,6 +16,8 @@ import pytest
 from fastapi.testclient import TestClient
 from pydantic import ValidationError
 
+from hexapod.server.app import ServerSettings, create_app
+from hexapod.server.ws_frames import FRAME_OF_TYPE
 from robot_core.bus.node import RobotNode
 from robot_core.bus.session import Endpoints, open_session
 from robot_core.messages import (
@@ -26,8 +28,6 @@ from robot_core.messages import (
     Refusal,
     TeleopCommand,
 )
-from server.app import ServerSettings, create_app
-from server.ws_frames import FRAME_OF_TYPE
 from tests.bus.fakes import RecordingSink, make_state
 from tests.processes import free_port, wait_for
 

@@ -7,9 +7,9 @@ import math
 
 import pytest
 
+from hexapod.server.attract import Readiness, readiness
+from hexapod.server.attract_script import ACTS, point_ahead_on_path
 from robot_core import fair_layout
-from server.attract import Readiness, readiness
-from server.attract_script import ACTS, point_ahead_on_path
 
 READY = {
     "enabled": True, "online": True, "scene": "fair", "holder": None, "estop": False,
@@ -39,7 +39,7 @@ def test_the_dropped_box_lands_ahead_on_the_path() -> None:
 
 
 def test_the_acts_walk_the_scene_the_sim_builds() -> None:
-    from sim.fair import fair_scene
+    from hexapod.sim.fair import fair_scene
 
     scene = fair_scene()
     assert scene.start_height_m == fair_layout.STAGE_HEIGHT_M

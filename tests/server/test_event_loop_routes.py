@@ -16,7 +16,7 @@ from fastapi import APIRouter, Depends
 from fastapi.dependencies.models import Dependant
 from fastapi.routing import APIRoute
 
-from server.api import router
+from hexapod.server.api import router
 
 FAST_ROUTES = ("/api/robots/{robot_id}/teleop", "/api/robots/{robot_id}/estop")
 

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from server.follow_camera import (
+from hexapod.server.follow_camera import (
     FRAME_DISTANCE_M,
     MAX_DISTANCE_M,
     MIN_DISTANCE_M,

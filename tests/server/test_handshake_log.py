@@ -7,7 +7,7 @@ import logging
 
 import pytest
 
-import server.view3d  # noqa: F401  (installs the filter)
+import hexapod.server.view3d  # noqa: F401  (installs the filter)
 
 
 def _raise_logged(logger: logging.Logger, message: str) -> None:

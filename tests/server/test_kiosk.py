@@ -10,9 +10,9 @@ import pytest
 from fastapi import FastAPI
 from fastapi.testclient import TestClient
 
-from server import kiosk
-from server.follow_camera import follow, orbited
-from server.kiosk import install_kiosk, operator_url, qr_svg
+from hexapod.server import kiosk
+from hexapod.server.follow_camera import follow, orbited
+from hexapod.server.kiosk import install_kiosk, operator_url, qr_svg
 
 WEB = Path(__file__).resolve().parents[2] / "web"
 

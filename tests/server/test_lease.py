@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
+from hexapod.server.lease import LeaseBook, LeaseError, NotHolder, TakeOutcome, UnknownClient
 from robot_core.config import LeaseConfig
 from robot_core.errors import ConfigError
-from server.lease import LeaseBook, LeaseError, NotHolder, TakeOutcome, UnknownClient
 
 R = "hexapod"
 

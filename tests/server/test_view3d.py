@@ -2,10 +2,16 @@ import math
 
 import numpy as np
 
+from hexapod.server.view3d import (
+    TIBIA_CONTACT_RGB,
+    TIBIA_RGB,
+    body_pose,
+    leg_segments,
+    quaternion_wxyz,
+)
 from robot_core.config import RobotConfig
 from robot_core.kinematics.body import BodyKinematics
 from robot_core.messages import Pose2D
-from server.view3d import TIBIA_CONTACT_RGB, TIBIA_RGB, body_pose, leg_segments, quaternion_wxyz
 from tests.bus.fakes import make_state
 
 

@@ -14,6 +14,9 @@ import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 
+from hexapod.server.app import ServerSettings, create_app
+from hexapod.server.mapview import FREE_RGBA, OCCUPIED_RGBA, UNKNOWN_RGBA, png, render_map
+from hexapod.server.view3d_world import floor_hit
 from robot_core import codec, keys
 from robot_core.bus.node import RobotNode
 from robot_core.bus.session import Endpoints, open_session
@@ -26,9 +29,6 @@ from robot_core.messages import (
     Refusal,
     SimBoxCommand,
 )
-from server.app import ServerSettings, create_app
-from server.mapview import FREE_RGBA, OCCUPIED_RGBA, UNKNOWN_RGBA, png, render_map
-from server.view3d_world import floor_hit
 from tests.bus.fakes import RecordingSink, make_state
 from tests.processes import free_port, wait_for
 

@@ -8,8 +8,8 @@ import numpy as np
 import pybullet as p
 import pytest
 
+from hexapod.sim.camera import DepthCamera, DepthEffects, buffer_to_depth, incidence_cosine
 from robot_core.perception import CameraConfig, DepthImage, depth_to_points
-from sim.camera import DepthCamera, DepthEffects, buffer_to_depth, incidence_cosine
 
 BOX_CENTER = np.array([2.0, 0.3, 0.3])
 BOX_HALF = np.array([0.1, 0.4, 0.3])

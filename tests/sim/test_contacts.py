@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from hexapod.sim import Box, SimHardware
 from robot_core.config import RobotConfig
 from robot_core.hardware import JointCommand
 from robot_core.kinematics import standing_joint_angles
-from sim import Box, SimHardware
 
 CONFIG = RobotConfig()
 

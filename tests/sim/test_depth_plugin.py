@@ -7,13 +7,13 @@ import dataclasses
 import numpy as np
 import pytest
 
+from hexapod.sim import Box, create_hardware, get_scene
+from hexapod.sim.camera import DepthEffects
+from hexapod.sim.depth import DepthSensor
 from robot_core.config import RobotConfig
 from robot_core.hardware import JointCommand
 from robot_core.kinematics import standing_joint_angles
 from robot_core.perception import CameraConfig, DepthImage, depth_to_points
-from sim import Box, create_hardware, get_scene
-from sim.camera import DepthEffects
-from sim.depth import DepthSensor
 
 CONFIG = RobotConfig()
 Q = standing_joint_angles(CONFIG)

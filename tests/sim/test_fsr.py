@@ -7,13 +7,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from robot_core.config import FsrConfig, RobotConfig, config_from_dict
-from robot_core.errors import ConfigError
-from robot_core.hardware import JointCommand
-from robot_core.kinematics import standing_joint_angles
-from robot_core.model import Leg
-from sim import FSR_ADC_KEY, create_hardware
-from sim.fsr import (
+from hexapod.sim import FSR_ADC_KEY, create_hardware
+from hexapod.sim.fsr import (
     adc_counts,
     counts_to_voltage_v,
     divider_voltage_v,
@@ -21,6 +16,11 @@ from sim.fsr import (
     fsr_voltage_v,
     read_fsr,
 )
+from robot_core.config import FsrConfig, RobotConfig, config_from_dict
+from robot_core.errors import ConfigError
+from robot_core.hardware import JointCommand
+from robot_core.kinematics import standing_joint_angles
+from robot_core.model import Leg
 
 CONFIG = RobotConfig()
 FSR = CONFIG.fsr
@@ -135,9 +135,9 @@ def test_a_push_on_the_side_of_a_foot_presses_no_sole_sensor() -> None:
     pressed sideways against a wall (a probing foot against a table's edge) carries a real
     normal force, which the sensor must not read as ground. Control: the same force read in
     full, as the FSR did before, is well above the contact threshold."""
+    from hexapod.sim import Box
+    from hexapod.sim.sensors import FOOT_SOLE_FORCE_KEY
     from robot_core.kinematics import BodyKinematics
-    from sim import Box
-    from sim.sensors import FOOT_SOLE_FORCE_KEY
 
     q = standing_joint_angles(CONFIG)
     kin = BodyKinematics(CONFIG)

@@ -10,10 +10,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from hexapod.sim.model import load_robot, robot_urdf
 from robot_core.config import RobotConfig
 from robot_core.kinematics import BodyKinematics
 from robot_core.model import JOINT_NAMES, LEG_NAMES
-from sim.model import load_robot, robot_urdf
 
 CONFIG = RobotConfig()
 KIN = BodyKinematics(CONFIG)

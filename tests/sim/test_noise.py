@@ -8,15 +8,15 @@ import math
 import numpy as np
 import pytest
 
+from hexapod.sim import create_hardware
+from hexapod.sim.fsr import FsrSensor, read_fsr
+from hexapod.sim.imu import ImuNoise, white_sigma
+from hexapod.sim.sensors import FOOT_SOLE_FORCE_KEY
+from hexapod.sim.servo import SPEED_UNIT_RAD_S, ServoModel
 from robot_core.config import RobotConfig, SensorNoiseConfig, with_ideal_sensors
 from robot_core.hardware import JointCommand
 from robot_core.kinematics import standing_joint_angles
 from robot_core.perception import CameraConfig
-from sim import create_hardware
-from sim.fsr import FsrSensor, read_fsr
-from sim.imu import ImuNoise, white_sigma
-from sim.sensors import FOOT_SOLE_FORCE_KEY
-from sim.servo import SPEED_UNIT_RAD_S, ServoModel
 
 CONFIG = RobotConfig()
 IDEAL = with_ideal_sensors(CONFIG)

@@ -7,11 +7,11 @@ import math
 import pybullet as p
 import pytest
 
+from hexapod.sim import Box, Scene, SimHardware, get_scene, register_scene, scene_names
 from robot_core.config import RobotConfig
 from robot_core.errors import ConfigError
 from robot_core.hardware import JointCommand
 from robot_core.kinematics import standing_joint_angles
-from sim import Box, Scene, SimHardware, get_scene, register_scene, scene_names
 
 CONFIG = RobotConfig()
 

@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pybullet as p
 
+from hexapod.sim import GRAVITY_M_S2, SimHardware
 from robot_core.config import RobotConfig, with_ideal_sensors
 from robot_core.hardware import JointCommand
 from robot_core.kinematics import standing_joint_angles
-from sim import GRAVITY_M_S2, SimHardware
 
 CONFIG = with_ideal_sensors(RobotConfig())
 """The physics is under test here, read through exact sensors (tests/sim/test_noise.py has the

@@ -9,12 +9,7 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from robot_core.config import RobotConfig
-from robot_core.errors import ConfigError
-from robot_core.hardware import JointCommand
-from robot_core.kinematics import BodyKinematics, standing_joint_angles
-from robot_core.model import Leg
-from sim import (
+from hexapod.sim import (
     PLATFORM_RPY_KEY,
     Platform,
     RockMotion,
@@ -25,7 +20,12 @@ from sim import (
     rock_platform_scene,
     tilt_platform_scene,
 )
-from sim.terrain import RF_TOUCHDOWN_2_XY_M, TERRAIN_SCENES
+from hexapod.sim.terrain import RF_TOUCHDOWN_2_XY_M, TERRAIN_SCENES
+from robot_core.config import RobotConfig
+from robot_core.errors import ConfigError
+from robot_core.hardware import JointCommand
+from robot_core.kinematics import BodyKinematics, standing_joint_angles
+from robot_core.model import Leg
 
 CONFIG = RobotConfig()
 Q = standing_joint_angles(CONFIG)
