@@ -15,6 +15,11 @@ import pytest
 from hexapod.client import GoalOutcome, Robot
 
 
+def _story(robot: Robot) -> str:
+    """robot-core's last events, for a failure message (a respawn, a stuck cue, a refusal)."""
+    return "; ".join(f"{e['kind']}: {e['text']}" for e in robot.recent_events()[-6:])
+
+
 def _truth_xy(robot: Robot) -> tuple[float, float]:
     truth = robot.state().pose_truth
     if truth is None:
@@ -25,7 +30,7 @@ def _truth_xy(robot: Robot) -> tuple[float, float]:
 @pytest.mark.hexapod(scene="empty", fresh=True)
 def test_reaches_a_goal(robot: Robot) -> None:
     result = robot.goal(1.0, 0.3, tolerance_m=0.2).wait(timeout_s=60)
-    assert result.outcome is GoalOutcome.REACHED, result.reason
+    assert result.outcome is GoalOutcome.REACHED, f"{result.reason} ({_story(robot)})"
     assert math.dist(_truth_xy(robot), (1.0, 0.3)) <= 0.25
 
 
@@ -34,7 +39,7 @@ def test_detours_around_a_dropped_box(robot: Robot) -> None:
     # 1.1 m ahead: beyond the depth camera's blind near field (0.8 m), so it is seen at once.
     robot.sim.drop_box(1.1, 0.0, size_m=0.3, height_m=0.3, name="in-the-way")
     result = robot.goal(1.9, 0.0, tolerance_m=0.2).wait(timeout_s=90)
-    assert result.outcome is GoalOutcome.REACHED, result.reason
+    assert result.outcome is GoalOutcome.REACHED, f"{result.reason} ({_story(robot)})"
     assert result.nav is not None
     widest_m = max(abs(y) for _x, y in result.nav.trail_xy_m)
     assert widest_m >= 0.25, f"walked straight through the box (|y| ≤ {widest_m:.2f} m)"
