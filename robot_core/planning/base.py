@@ -46,14 +46,11 @@ class GraphPlannerBase:
     def update_map(self, grid: npt.NDArray[np.generic]) -> int:
         """Diff a new planning map against the current one and apply the changes."""
         graph = self._require_graph()
-        changed = graph.diff(grid)
-        if not changed:
-            return 0
         mask = traversable_mask(grid, self.config.unknown_is_traversable)
-        pen = cell_penalties(grid)
-        touched = graph.apply_values((cell, bool(mask[cell]), int(pen[cell])) for cell in changed)
-        self._edges_changed(touched)
-        return len(changed)
+        changed, touched = graph.apply_map(mask, cell_penalties(grid))
+        if changed:
+            self._edges_changed(set(touched.tolist()))
+        return changed
 
     def _require_graph(self) -> GridGraph:
         if self.graph is None:

@@ -123,6 +123,18 @@ def octile(r0: int, c0: int, r1: int, c1: int) -> int:
     return ORTHOGONAL_COST * dc + (DIAGONAL_COST - ORTHOGONAL_COST) * dr
 
 
+def _neighbourhood(cells: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
+    """``cells`` grown by one cell in all 8 directions (within the map): the cells whose
+    edges change when ``cells`` change."""
+    h, w = cells.shape
+    padded = np.pad(cells, 1)
+    grown = np.zeros_like(cells)
+    for dr in range(3):
+        for dc in range(3):
+            grown |= padded[dr : dr + h, dc : dc + w]
+    return grown
+
+
 class GridGraph:
     """Traversability plus precomputed adjacency lists of the 8-connected planning map.
 
@@ -273,6 +285,33 @@ class GridGraph:
             if self._adj is not None:
                 self._rebuild(touched)
         return touched
+
+    def apply_map(
+        self, mask: npt.NDArray[np.bool_], penalty: npt.NDArray[np.int64]
+    ) -> tuple[int, npt.NDArray[np.intp]]:
+        """Take a whole new map at once (its traversable mask and :func:`cell_penalties`):
+        how many cells changed, and the flat cells whose edges changed, sorted.
+
+        The same result as :meth:`apply_values` with every changed cell, found and applied
+        with whole-map array operations: a frame that re-inflates thousands of cells costs
+        a few array passes, not a Python step per cell (issue 12)."""
+        if mask.shape != self.mask.shape:
+            raise ValueError(f"map shape changed from {self.mask.shape} to {mask.shape}")
+        changed = (mask != self.mask) | (penalty != self.penalty)
+        idx = np.flatnonzero(changed)
+        if idx.size == 0:
+            return 0, idx
+        flat_mask, flat_pen = mask.reshape(-1)[idx], penalty.reshape(-1)[idx]
+        self.mask.reshape(-1)[idx] = flat_mask
+        self.penalty.reshape(-1)[idx] = flat_pen
+        trav, pen = self.trav, self.pen
+        for i, v, q in zip(idx.tolist(), flat_mask.tolist(), flat_pen.tolist(), strict=True):
+            trav[i] = v
+            pen[i] = q
+        touched = np.flatnonzero(_neighbourhood(changed))
+        if self._adj is not None:
+            self._rebuild(touched.tolist())
+        return int(idx.size), touched
 
     def path_cost(self, cells: list[Cell]) -> int:
         """Cost of a cell path along graph edges; ``INF`` if a step is not an edge."""
