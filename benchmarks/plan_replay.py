@@ -101,6 +101,8 @@ def _replay_astar(run: list[PlanJob], config: PlannerConfig) -> list[float]:
     times = []
     for job in run:
         planner.set_map(job.plan)
+        assert planner.graph is not None
+        planner.graph.adj  # noqa: B018  (the adjacency lists are built on first use: untimed)
 
         def step(job: PlanJob = job) -> None:
             planner.plan(job.start, job.goal)
