@@ -7,8 +7,8 @@ from collections.abc import Iterable
 import numpy as np
 import numpy.typing as npt
 
-from robot_core.planning.cells import traversable_mask, value_traversable
-from robot_core.planning.grid import Cell, GridGraph, PlannerConfig, cell_penalties, value_penalty
+from robot_core.planning.cells import value_traversable
+from robot_core.planning.grid import Cell, GridGraph, PlannerConfig, value_penalty
 from robot_core.planning.types import NoPath, NoPathReason, PlannerStats, check_endpoints
 
 
@@ -45,9 +45,7 @@ class GraphPlannerBase:
 
     def update_map(self, grid: npt.NDArray[np.generic]) -> int:
         """Diff a new planning map against the current one and apply the changes."""
-        graph = self._require_graph()
-        mask = traversable_mask(grid, self.config.unknown_is_traversable)
-        changed, touched = graph.apply_map(mask, cell_penalties(grid))
+        changed, touched = self._require_graph().apply_map(grid)
         if changed:
             self._edges_changed(set(touched.tolist()))
         return changed

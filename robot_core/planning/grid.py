@@ -123,16 +123,14 @@ def octile(r0: int, c0: int, r1: int, c1: int) -> int:
     return ORTHOGONAL_COST * dc + (DIAGONAL_COST - ORTHOGONAL_COST) * dr
 
 
-def _neighbourhood(cells: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
-    """``cells`` grown by one cell in all 8 directions (within the map): the cells whose
-    edges change when ``cells`` change."""
-    h, w = cells.shape
-    padded = np.pad(cells, 1)
-    grown = np.zeros_like(cells)
-    for dr in range(3):
-        for dc in range(3):
-            grown |= padded[dr : dr + h, dc : dc + w]
-    return grown
+def _blocks(idx: npt.NDArray[np.intp], height: int, width: int) -> npt.NDArray[np.intp]:
+    """The flat cells of the 3 × 3 blocks around the flat cells ``idx``, clipped to the map,
+    sorted and unique: the cells whose edges change when ``idx`` change."""
+    rows, cols = np.divmod(idx, width)
+    r = (rows[:, None] + np.array([-1, -1, -1, 0, 0, 0, 1, 1, 1])).reshape(-1)
+    c = (cols[:, None] + np.array([-1, 0, 1, -1, 0, 1, -1, 0, 1])).reshape(-1)
+    inside = (r >= 0) & (r < height) & (c >= 0) & (c < width)
+    return np.unique(r[inside] * width + c[inside])
 
 
 class GridGraph:
@@ -154,6 +152,9 @@ class GridGraph:
         self.mask = mask.copy()
         self.trav: list[bool] = mask.ravel().tolist()
         self.penalty = cell_penalties(grid)
+        self._frame: npt.NDArray[np.generic] | None = grid.copy()
+        """The map values the graph was last set from in whole (None once single cells were
+        set): :meth:`apply_map` diffs a new frame's raw values against it first."""
         self.pen: list[int] = self.penalty.ravel().tolist()
         self._adj: list[list[tuple[int, int]]] | None = None
 
@@ -279,6 +280,7 @@ class GridGraph:
                     for cc in range(max(c - 1, 0), min(c + 2, w)):
                         touched.add(rr * w + cc)
         if final:
+            self._frame = None  # cells set one by one: the last whole frame no longer says it
             idx = list(final)
             self.mask.reshape(-1)[idx] = [v for v, _ in final.values()]
             self.penalty.reshape(-1)[idx] = [p for _, p in final.values()]
@@ -286,29 +288,38 @@ class GridGraph:
                 self._rebuild(touched)
         return touched
 
-    def apply_map(
-        self, mask: npt.NDArray[np.bool_], penalty: npt.NDArray[np.int64]
-    ) -> tuple[int, npt.NDArray[np.intp]]:
-        """Take a whole new map at once (its traversable mask and :func:`cell_penalties`):
-        how many cells changed, and the flat cells whose edges changed, sorted.
+    def apply_map(self, grid: npt.NDArray[np.generic]) -> tuple[int, npt.NDArray[np.intp]]:
+        """Take a whole new planning map (what :meth:`diff` compares against): how many cells
+        changed (traversability or penalty), and the flat cells whose edges changed, sorted.
 
-        The same result as :meth:`apply_values` with every changed cell, found and applied
-        with whole-map array operations: a frame that re-inflates thousands of cells costs
-        a few array passes, not a Python step per cell (issue 12)."""
-        if mask.shape != self.mask.shape:
-            raise ValueError(f"map shape changed from {self.mask.shape} to {mask.shape}")
-        changed = (mask != self.mask) | (penalty != self.penalty)
-        idx = np.flatnonzero(changed)
+        The same result as :meth:`apply_values` with every changed cell (issue 12), found with
+        array operations: the raw values are compared with the last whole frame first, so only
+        cells whose value moved are classified (a frame usually moves a few of 40 000), and the
+        touched cells are the changed ones' 3 × 3 blocks, clipped to the map."""
+        if grid.ndim != 2 or grid.shape != self.mask.shape:
+            raise ValueError(f"map shape changed from {self.mask.shape} to {grid.shape}")
+        flat = grid.reshape(-1)
+        last = self._frame
+        if last is not None and last.dtype == grid.dtype:
+            candidates = np.flatnonzero(flat != last.reshape(-1))
+        else:
+            candidates = np.arange(self.size, dtype=np.intp)
+        self._frame = grid.copy()
+        values = flat[candidates].reshape(1, -1)
+        mask = traversable_mask(values, self.config.unknown_is_traversable).reshape(-1)
+        penalty = cell_penalties(values).reshape(-1)
+        flat_mask, flat_pen = self.mask.reshape(-1), self.penalty.reshape(-1)
+        moved = (mask != flat_mask[candidates]) | (penalty != flat_pen[candidates])
+        idx = candidates[moved]
         if idx.size == 0:
             return 0, idx
-        flat_mask, flat_pen = mask.reshape(-1)[idx], penalty.reshape(-1)[idx]
-        self.mask.reshape(-1)[idx] = flat_mask
-        self.penalty.reshape(-1)[idx] = flat_pen
+        mask, penalty = mask[moved], penalty[moved]
+        flat_mask[idx], flat_pen[idx] = mask, penalty
         trav, pen = self.trav, self.pen
-        for i, v, q in zip(idx.tolist(), flat_mask.tolist(), flat_pen.tolist(), strict=True):
+        for i, v, q in zip(idx.tolist(), mask.tolist(), penalty.tolist(), strict=True):
             trav[i] = v
             pen[i] = q
-        touched = np.flatnonzero(_neighbourhood(changed))
+        touched = _blocks(idx, self.height, self.width)
         if self._adj is not None:
             self._rebuild(touched.tolist())
         return int(idx.size), touched

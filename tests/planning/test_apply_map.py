@@ -63,8 +63,7 @@ def test_apply_map_equals_the_cell_by_cell_path(seed: int, h: int, w: int) -> No
     for _ in range(8):
         grid = _next_frame(rng, grid)
         want_changed, want_touched = _cellwise(reference, grid)
-        mask = traversable_mask(grid, CONFIG.unknown_is_traversable)
-        changed, touched = fast.apply_map(mask, cell_penalties(grid))
+        changed, touched = fast.apply_map(grid.copy())
         assert changed == want_changed
         assert set(touched.tolist()) == want_touched
         assert list(touched) == sorted(touched.tolist())
@@ -74,11 +73,35 @@ def test_apply_map_equals_the_cell_by_cell_path(seed: int, h: int, w: int) -> No
 def test_an_unchanged_map_changes_nothing_and_a_new_shape_is_refused() -> None:
     grid = _random_map(np.random.default_rng(0), 20, 30)
     graph = GridGraph(grid, CONFIG)
-    mask = traversable_mask(grid, CONFIG.unknown_is_traversable)
-    changed, touched = graph.apply_map(mask, cell_penalties(grid))
+    changed, touched = graph.apply_map(grid.copy())
     assert changed == 0 and touched.size == 0
     with pytest.raises(ValueError, match="map shape changed"):
-        graph.apply_map(mask[:, :-1], cell_penalties(grid)[:, :-1])
+        graph.apply_map(grid[:, :-1])
+    # A bool map after a uint8 one (True = lethal) is classified in whole, not diffed raw.
+    reference = GridGraph(grid, CONFIG)
+    want = _cellwise(reference, grid >= LETHAL)
+    changed, touched = graph.apply_map(grid >= LETHAL)
+    assert (changed, set(touched.tolist())) == want and changed > 0
+    _same_graph(reference, graph)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_cells_set_one_by_one_between_frames_are_not_lost(seed: int) -> None:
+    """update_cells between two frames: the next frame must still be applied in full where it
+    differs from the graph, even where its raw value equals the last frame's."""
+    rng = np.random.default_rng(seed)
+    grid = _random_map(rng, 12, 12)
+    reference, fast = GridGraph(grid, CONFIG), GridGraph(grid, CONFIG)
+    for _ in range(6):
+        cells = [((int(rng.integers(12)), int(rng.integers(12))), bool(rng.random() < 0.5), 0)
+                 for _ in range(5)]  # fmt: skip
+        assert reference.apply_values(cells) == fast.apply_values(cells)
+        grid = _next_frame(rng, grid) if rng.random() < 0.5 else grid.copy()
+        want = _cellwise(reference, grid)
+        changed, touched = fast.apply_map(grid.copy())
+        assert (changed, set(touched.tolist())) == want
+        _same_graph(reference, fast)
 
 
 def test_update_map_counts_and_replans_as_before() -> None:
