@@ -35,6 +35,14 @@ def test_reaches_a_goal(robot: Robot) -> None:
 
 
 @pytest.mark.hexapod(scene="empty", fresh=True)
+@pytest.mark.xfail(
+    strict=False,
+    reason="known intermittent failure (issue 13), measured 2026-12-22: in 2 of 3 full-suite "
+    "runs the robot, in mode 5 with this box on the straight line to its goal, walked 30 s "
+    "and moved 1-2 cm, so the stuck recovery respawned it and cancelled the goal; alone it "
+    "passed 9 of 9. Cause not found (a guess: the symmetric box lets the route flip between "
+    "the left and right detours). Not strict: it passes more often than not",
+)
 def test_detours_around_a_dropped_box(robot: Robot) -> None:
     # 1.1 m ahead: beyond the depth camera's blind near field (0.8 m), so it is seen at once.
     robot.sim.drop_box(1.1, 0.0, size_m=0.3, height_m=0.3, name="in-the-way")

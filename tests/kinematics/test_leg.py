@@ -61,9 +61,12 @@ joint = st.tuples(
 def test_fk_then_ik_round_trip(q: tuple[float, float, float]) -> None:
     q_arr = np.array(q)
     p = leg_fk(GEOM, q_arr)
-    r_xy = math.hypot(p[0], p[1])
-    if r_xy < L1 + 0.005 or not within_limits(GEOM, q_arr):
-        return  # knee-down or foot inside the coxa: not the IK's branch
+    # The foot's reach along the coxa's own direction: the IK's branch has the foot ahead of
+    # the femur joint. A femur folded back can put it behind the coxa axis (q = (0, -1.2,
+    # -0.375): x = -0.057 m), where |xy| alone still looks like a foot in front.
+    radial = p[0] * math.cos(q[0]) + p[1] * math.sin(q[0])
+    if radial < L1 + 0.005 or not within_limits(GEOM, q_arr):
+        return  # knee-down, or the foot inside or behind the coxa: not the IK's branch
     q_back = leg_ik(GEOM, p, check_limits=False)
     np.testing.assert_allclose(leg_fk(GEOM, q_back), p, atol=1e-9)
     np.testing.assert_allclose(q_back, q_arr, atol=1e-6)
