@@ -17,6 +17,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from hexapod.chromium import CHROMIUM_PATH
 from hexapod.ports import port_free, port_holder
 
 MIN_PYTHON = (3, 11)
@@ -28,8 +29,6 @@ IMPORTS: tuple[tuple[str, str], ...] = (
     ("viser", "viser"),
 )
 """(module, the PyPI distribution that provides it)."""
-CHROMIUM_PATH = Path("/usr/bin/chromium")
-"""Debian's chromium, the browser the browser tests drive (never one a test tool downloads)."""
 IMPORT_TIMEOUT_S = 60.0
 
 

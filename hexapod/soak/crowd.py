@@ -30,6 +30,7 @@ from typing import Any
 import httpx
 import websockets
 
+from hexapod.chromium import HEADLESS_ARGS
 from hexapod.client.protocol import KEEPALIVE_EXPIRY_S
 
 log = logging.getLogger(__name__)
@@ -361,11 +362,7 @@ class Crowd:
     async def _browser(self) -> None:
         from playwright.async_api import async_playwright
 
-        args = [
-            "--no-sandbox", "--use-gl=angle", "--use-angle=swiftshader",
-            "--enable-unsafe-swiftshader", "--disable-background-networking",
-            "--disable-component-update", "--disable-sync", "--no-first-run",
-        ]  # fmt: skip
+        args = list(HEADLESS_ARGS)
         url = self.o.base_url + "/" + (f"?token={self.o.token}" if self.o.token else "")
         async with async_playwright() as playwright:
             browser = await playwright.chromium.launch(executable_path=self.o.chromium, args=args)

@@ -16,6 +16,8 @@ import httpx
 import numpy as np
 import pytest
 
+from hexapod.chromium import CHROMIUM_PATH, HEADLESS_ARGS
+
 if TYPE_CHECKING:
     from playwright.sync_api import Page
 
@@ -23,12 +25,8 @@ from tests.processes import REPO, Stack, running_stack, wait_for
 
 pytestmark = [pytest.mark.browser, pytest.mark.processes]
 
-CHROMIUM = "/usr/bin/chromium"
-ARGS = [
-    "--no-sandbox", "--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-    "--no-first-run",
-]  # fmt: skip
+CHROMIUM = str(CHROMIUM_PATH)
+ARGS = list(HEADLESS_ARGS)
 ARTIFACTS = REPO / "artifacts"
 POLL_MS = 100
 """Waits poll on a timer: the software-rendered 3D iframe can starve animation frames (the
