@@ -5,7 +5,11 @@ Starts robot-core (sim) and the server as real processes on free loopback ports,
 1. From standstill, POSTs a teleop command and waits for the first RobotState whose joint
    targets differ from the standing ones; latency = that state's publish wall time − the
    time just before the POST (includes HTTP, validation, Zenoh, the wait for the next 25 ms
-   tick, and the tick itself). Then stops and waits for the robot to settle.
+   tick, and the tick itself). Then stops and waits for the robot to settle. robot-core's
+   command trace splits it (``breakdown``), and gives REST → the joint targets' hand-over
+   to the hardware: the part that is the console's and robot-core's, without the hardware's
+   own step after it (in the sim: physics, and on one tick in four the depth camera's
+   rendering, ≈ 25 ms on this machine; issue 12 asks for the simulator's cost apart).
 2. Reads the state WebSocket and measures receive time − robot-core's publish wall time.
 
 Both sides run on one machine, so their wall clocks agree. The processes are managed by
@@ -139,19 +143,25 @@ def _teleop(stack: Stack, body: dict[str, float]) -> int:
 def breakdown(samples: list[TeleopSample], timings: list[CommandTiming]) -> dict[str, Any]:
     """Where each sample's time went, from robot-core's command timings (joined by seq):
     HTTP + server + Zenoh up to robot-core's enqueue, the wait for the tick that applied it,
-    that tick (mode, gait, IK, the hardware step), its end to the publish of the first
-    changed state; and how many ticks after the applying one the targets changed."""
+    that tick (mode, gait, IK, the hardware step) split at the targets' hand-over to the
+    hardware, its end to the publish of the first changed state; REST → the hand-over (the
+    command's effect leaving robot-core, the simulator's step not in it); and how many ticks
+    after the applying one the targets changed."""
     by_seq = {t.seq: t for t in timings if t.command == "TeleopCommand"}
-    parts: dict[str, list[float]] = {"to_robot_core": [], "wait_for_tick": [], "tick": []}
-    parts["tick_end_to_changed_state_published"] = []
+    parts: dict[str, list[float]] = {"rest_to_targets_sent": [], "to_robot_core": []}
+    parts |= {"wait_for_tick": [], "tick": [], "tick_to_targets_sent": []}
+    parts |= {"hardware_step": [], "tick_end_to_changed_state_published": []}
     later: list[int] = []
     for sample in samples:
         t = by_seq.get(sample.command_seq)
         if t is None:
             continue
+        parts["rest_to_targets_sent"].append(t.targets_sent_wall_s - sample.sent_wall_s)
         parts["to_robot_core"].append(t.received_wall_s - sample.sent_wall_s)
         parts["wait_for_tick"].append(t.wait_s)
         parts["tick"].append(t.tick_s)
+        parts["tick_to_targets_sent"].append(t.to_targets_s)
+        parts["hardware_step"].append(t.hardware_step_s)
         parts["tick_end_to_changed_state_published"].append(
             sample.changed_wall_s - t.tick_done_wall_s
         )
@@ -189,8 +199,9 @@ def _stats(values_s: list[float]) -> dict[str, float]:
 
 def run(quick: bool = False) -> dict[str, Any]:
     """Both latencies (median, p95) for ``hexapod bench``, idle and with one core loaded by a
-    busy process (``benchmarks.load``); targets: REST → joint target p95 ≤ 30 ms, publish →
-    WebSocket p95 ≤ 50 ms."""
+    busy process (``benchmarks.load``); targets: REST → joint target p95 ≤ 30 ms (at the
+    hand-over to the hardware, ``rest_teleop_breakdown_*.rest_to_targets_sent``; the published
+    state adds the sim's step), publish → WebSocket p95 ≤ 50 ms."""
     logging.getLogger("httpx").setLevel(logging.WARNING)
     results: dict[str, Any] = {}
     for loaded in (False, True):
@@ -244,7 +255,8 @@ def main() -> int:
     with _stack(args.hardware, trace) as stack, busy_core(args.load, max_s=600.0):
         rest = rest_to_joint_targets(stack, args.samples)
         ws = _websocket(stack, 400)
-    log.info(_summary("REST teleop -> first joint-target change", [r.latency_s for r in rest]))
+    log.info(_summary("REST teleop -> state with the changed joint targets published",
+                      [r.latency_s for r in rest]))  # fmt: skip
     parts = _breakdown(rest, trace)
     if isinstance(parts, str):
         log.warning("%s", parts)

@@ -256,11 +256,21 @@ def smoke_wheel(work: Path) -> None:
     print(
         f"   {sorted(results)} in {time.monotonic() - started:.0f} s; D* Lite replan median "
         f"{planning['ms']['dstar_lite']['median']:.2f} ms; networkx: "
-        f"{planning.get('networkx', 'compared')}; REST→joint target p95 "
-        f"{latency['rest_teleop_to_joint_target_idle']['p95_ms']} ms idle; publish→WebSocket: "
+        f"{planning.get('networkx', 'compared')}; REST→joint target p95 idle "
+        f"{_handed_over_p95(latency)} ms at the hand-over to the hardware, "
+        f"{latency['rest_teleop_to_joint_target_idle']['p95_ms']} ms to the state published "
+        "after the sim's step; publish→WebSocket: "
         f"{latency['publish_to_websocket_idle']}",
         flush=True,
     )
+
+
+def _handed_over_p95(latency: dict[str, Any]) -> str:
+    """REST → joint targets handed to the hardware, p95 idle (from robot-core's trace)."""
+    parts = latency.get("rest_teleop_breakdown_idle")
+    if not isinstance(parts, dict):
+        return f"? ({parts})"
+    return str(parts["rest_to_targets_sent"]["p95_ms"])
 
 
 def main() -> int:

@@ -5,7 +5,8 @@
 keeps the newest :data:`MAX_TIMINGS` as :class:`CommandTiming` records. ``hexapod core
 --trace-commands FILE`` writes them as JSON lines when robot-core stops; the latency benchmark
 joins them with its own request times by the command's ``seq`` to show where a teleop
-command's time goes (HTTP + server + Zenoh → wait for the tick → the tick itself).
+command's time goes (HTTP + server + Zenoh → wait for the tick → the tick up to the targets'
+hand-over to the hardware → the hardware's step).
 """
 
 from __future__ import annotations
@@ -32,9 +33,12 @@ class CommandTiming:
     """Handed to the loop (the bus callback's enqueue)."""
     tick_started_wall_s: float
     """The start of the tick that applied it."""
+    targets_sent_wall_s: float
+    """When that tick handed its joint targets to the hardware (``RobotCore.hardware.step``
+    called): the command's effect leaves robot-core here."""
     tick_done_wall_s: float
-    """The end of that tick (the joint targets went to the hardware in it; its state is
-    published right after)."""
+    """The end of that tick, after the hardware's step (the sim's physics and, on one tick in
+    four, its depth camera's rendering); its state is published right after."""
     state_seq: int
     """The sequence number of the state that tick produced (-1: none)."""
 
@@ -46,6 +50,16 @@ class CommandTiming:
     @property
     def tick_s(self) -> float:
         return self.tick_done_wall_s - self.tick_started_wall_s
+
+    @property
+    def to_targets_s(self) -> float:
+        """The tick's own work up to the hand-over: mode, gait, IK."""
+        return self.targets_sent_wall_s - self.tick_started_wall_s
+
+    @property
+    def hardware_step_s(self) -> float:
+        """The hardware's step after the hand-over (physics and rendering in the sim)."""
+        return self.tick_done_wall_s - self.targets_sent_wall_s
 
 
 def write_timings(path: Path, timings: Iterable[CommandTiming]) -> int:

@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
+import time
 from collections.abc import Callable, Mapping
 
 import numpy as np
@@ -138,6 +139,11 @@ class RobotCore:
         """The last tick sent the same joint targets as the one before (the servos hold): a
         tick sooner than the 25 ms grid then moves nothing faster (the loop runs one at once
         for a command that arrives meanwhile, docs/bus.md "Loop pacing")."""
+        self.targets_sent_wall_s = 0.0
+        """Wall clock (``time.time()``) when the last tick handed its joint targets to the
+        hardware: the moment a command's effect leaves robot-core (the command trace's
+        ``targets_sent_wall_s``; the hardware's own step, physics and rendering in the sim,
+        comes after it)."""
         self.frame: SensorFrame | None = None
         self._measured_feet: FloatArray | None = None
         """Body-frame feet of the last frame's joint readback (for measured-feet odometry)."""
@@ -390,6 +396,7 @@ class RobotCore:
             stance_before = previous.stance
         self.holding = bool(np.array_equal(targets, self.joint_targets))
         self.joint_targets = targets
+        self.targets_sent_wall_s = time.time()
         self.frame = self.hardware.step(JointCommand(now, targets.copy()))
         self._check_health()
         self.output = self._guarded(self.output)  # this tick's state already says why

@@ -187,6 +187,7 @@ class ControlLoop:
                     command.seq,
                     received,
                     started_wall_s,
+                    self.core.targets_sent_wall_s,
                     done,
                     state_seq,
                 )

@@ -30,6 +30,8 @@ class StubCore:
         self.now_s = 0.0
         self.holding = False
         """Whether the last tick left the joint targets unchanged (RobotCore.holding)."""
+        self.targets_sent_wall_s = 0.0
+        """When the last tick handed its targets over (RobotCore.targets_sent_wall_s)."""
 
     def submit(self, command: Command) -> None:
         if isinstance(command, GoalCommand) and command.x_m > 5:
@@ -41,6 +43,7 @@ class StubCore:
 
     def tick(self) -> object:
         self.tick_times.append(time.monotonic())
+        self.targets_sent_wall_s = time.time()
         if len(self.tick_times) - 1 in self.slow_ticks:
             time.sleep(0.1)
         self.now_s += self.config.gait.period_s
