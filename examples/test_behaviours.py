@@ -40,14 +40,19 @@ def test_reaches_a_goal(robot: Robot) -> None:
     reason="known intermittent failure (issue 13), measured 2026-12-22: in 2 of 3 full-suite "
     "runs the robot, in mode 5 with this box on the straight line to its goal, walked 30 s "
     "and moved 1-2 cm, so the stuck recovery respawned it and cancelled the goal; alone it "
-    "passed 9 of 9. Cause not found (a guess: the symmetric box lets the route flip between "
-    "the left and right detours). Not strict: it passes more often than not",
+    "passed 9 of 9. Cause not found; a guess, now mended but not confirmed: the symmetric box "
+    "let the route swap between the left and right detours (route commitment, "
+    "navigation.keep_route_within, since 2026-12-22: 3 of 3 alone after it). Not strict: "
+    "it passes more often than not",
 )
 def test_detours_around_a_dropped_box(robot: Robot) -> None:
     # 1.1 m ahead: beyond the depth camera's blind near field (0.8 m), so it is seen at once.
     robot.sim.drop_box(1.1, 0.0, size_m=0.3, height_m=0.3, name="in-the-way")
     result = robot.goal(1.9, 0.0, tolerance_m=0.2).wait(timeout_s=90)
-    assert result.outcome is GoalOutcome.REACHED, f"{result.reason} ({_story(robot)})"
+    changes = result.nav.route_changes if result.nav is not None else "?"
+    assert result.outcome is GoalOutcome.REACHED, (
+        f"{result.reason} ({_story(robot)}; {changes} route changes)"
+    )
     assert result.nav is not None
     widest_m = max(abs(y) for _x, y in result.nav.trail_xy_m)
     assert widest_m >= 0.25, f"walked straight through the box (|y| ≤ {widest_m:.2f} m)"

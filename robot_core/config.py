@@ -540,6 +540,12 @@ class NavigationConfig:
     trail_max_points: int = 4000
     route_change_m: float = 0.3
     """A new path counts as a changed route when it leaves the old one by more than this."""
+    keep_route_within: float = 0.15
+    """Route commitment: a new path that changes the route is taken only when the route being
+    walked is blocked on the newest map, or is longer (from the robot on) than the new one by
+    more than this fraction. Without it two near-equal detours (a box square across the
+    route) can swap at every replan as the map fills in, and the robot turns back and forth
+    in front of the box. 0 takes every new route."""
     recovery: NavRecoveryConfig = field(default_factory=NavRecoveryConfig)
     goal_tolerance_m: float = 0.3
     """A goal whose cell proves lethal is replaced by the nearest free cell this near (Nav2's
@@ -551,6 +557,7 @@ class NavigationConfig:
             "navigation.replan_rate_hz must be > 0, start_search_cells ≥ 0",
         )
         _require(self.goal_tolerance_m >= 0, "navigation.goal_tolerance_m must be ≥ 0")
+        _require(self.keep_route_within >= 0, "navigation.keep_route_within must be ≥ 0")
 
 
 @dataclass(frozen=True)

@@ -96,6 +96,10 @@ class Navigator:
         """Set by robot-core each tick: empty while the pose is confidently localised, else
         why not ("low pose confidence (σ 0.12 m)"); a goal reached then says so."""
         self._pose = Pose2()
+        self._plan: npt.NDArray[np.uint8] | None = None
+        """The newest planning map :meth:`step` was given (route commitment checks on it)."""
+        self.routes_kept = 0
+        """New routes not taken for the one being walked (``keep_route_within``), in all."""
         self._start_blocked = False  # the robot's cell was blocked when last planned from
         self._backed_off = False  # the last recovery stepped back
 
@@ -189,6 +193,7 @@ class Navigator:
     ) -> NavOutput:
         self._record_trail(pose)
         self._pose = pose
+        self._plan = plan
         if self.goal_xy is None:
             self._command = (0.0, 0.0)
             return NavOutput(0.0, 0.0, NavState.IDLE, "no goal: click the map to set one")
@@ -318,12 +323,29 @@ class Navigator:
             return
         path = outcome.result
         if self.path_xy and _departs(self.path_xy, path, self.config.route_change_m):
+            if self._keeps_route(path):
+                self.routes_kept += 1
+                return
             self.route_changes += 1
         self.path_xy = path
         self.path_length_m = float(sum(math.dist(a, b) for a, b in itertools.pairwise(path)))
         if self.state in (NavState.NO_PATH, NavState.PLANNING, NavState.IDLE):
             self._set_state(NavState.FOLLOWING, "")
         self.version += 1
+
+    def _keeps_route(self, new: tuple[tuple[float, float], ...]) -> bool:
+        """Whether the route being walked stays (route commitment): it still leads to the same
+        target, no cell of it is blocked on the newest map, and from the robot on it is at
+        most ``keep_route_within`` longer than ``new``."""
+        within = self.config.keep_route_within
+        if within <= 0 or self.state is not NavState.FOLLOWING or self._plan is None:
+            return False
+        if not new or math.dist(new[-1], self.path_xy[-1]) > 1e-6:
+            return False
+        rest = _ahead(self.path_xy, self._pose)
+        if not _free_along(rest, self._plan):
+            return False
+        return _length(rest) <= (1.0 + within) * _length(new)
 
     def _no_path(self, detail: str) -> None:
         """No path on the known map: recover first (turn to look, back off, replan), and only
@@ -407,6 +429,30 @@ class Navigator:
             self.state = state
             self.detail = detail
             self.version += 1
+
+
+def _ahead(path: tuple[tuple[float, float], ...], pose: Pose2) -> tuple[tuple[float, float], ...]:
+    """What is left of ``path`` for a robot at ``pose``: from the robot to the vertex after the
+    nearest one, then the rest."""
+    here = (pose.x_m, pose.y_m)
+    nearest = min(range(len(path)), key=lambda i: math.dist(path[i], here))
+    return (here, *path[nearest + 1 :]) if nearest + 1 < len(path) else (here, path[-1])
+
+
+def _length(path: tuple[tuple[float, float], ...]) -> float:
+    return float(sum(math.dist(a, b) for a, b in itertools.pairwise(path)))
+
+
+def _free_along(path: tuple[tuple[float, float], ...], plan: npt.NDArray[np.uint8]) -> bool:
+    """Whether no planning cell along ``path`` (past its first point, the robot's own
+    position) is blocked or off the map."""
+    samples = _resample(path, PLANNING_GRID.resolution_m / 2)[1:]
+    if len(samples) == 0:
+        return True
+    cells, inside = PLANNING_GRID.world_to_cell(samples)
+    if not bool(np.all(inside)):
+        return False
+    return not bool(np.any(is_blocked(plan)[cells[:, 0], cells[:, 1]]))
 
 
 def _departs(

@@ -280,3 +280,62 @@ def test_recovery_backs_off_a_step_where_the_inflation_boxes_the_robot_in() -> N
     assert math.hypot(pose.x_m, pose.y_m) >= 0.14  # backed off a step
     assert "after turning to look and backing off" in nav.detail
     assert [e for e in list(nav.events) if "back off" in e]
+
+
+def _swapping_detours(t: float, pose: Pose2, plan: np.ndarray, version: int):
+    """A box square across the route whose left and right detours swap as the cheaper one at
+    every new map (a patch of inflation cost over one detour, then over the other, every
+    0.3 s): the costmap filling in as the robot turns to look at one side, then the other."""
+    flip = int(t / 0.3) % 2
+    if version == flip + 1:
+        return plan, version
+    fresh = empty_map()
+    block(fresh, 0.9, 1.2, -0.15, 0.15)
+    (a, b), _ = PLANNING_GRID.world_to_cell(
+        [[0.6, 0.3], [1.5, 0.9]] if flip else [[0.6, -0.9], [1.5, -0.3]]
+    )
+    patch = fresh[a[0] : b[0] + 1, a[1] : b[1] + 1]
+    patch[patch == PlanCell.FREE] = 60  # costly, not lethal
+    return fresh, flip + 1
+
+
+def test_route_commitment_keeps_one_detour_when_two_near_equal_ones_swap() -> None:
+    nav = Navigator()
+    nav.set_goal(2.0, 0.0, empty_map())
+    _pose, poses = drive(nav, empty_map(), 60.0, on_tick=_swapping_detours)
+    assert nav.state is NavState.GOAL_REACHED
+    # One change: off the straight line when the box first shows (the start's map is empty).
+    assert nav.route_changes == 1 and nav.routes_kept >= 5
+    sides = {math.copysign(1.0, p.y_m) for p in poses if 0.9 <= p.x_m <= 1.2}
+    assert len(sides) == 1  # it went round one side
+    assert path_length(poses) < 3.0
+
+
+def test_without_commitment_the_swapping_detours_turn_the_robot_back_and_forth() -> None:
+    """The control: the same maps with every new route taken."""
+    from dataclasses import replace
+
+    from robot_core.config import NavigationConfig
+
+    nav = Navigator(replace(NavigationConfig(), keep_route_within=0.0))
+    nav.set_goal(2.0, 0.0, empty_map())
+    drive(nav, empty_map(), 20.0, on_tick=_swapping_detours)
+    assert nav.route_changes >= 5 and nav.routes_kept == 0
+
+
+def test_a_blocked_route_is_left_even_within_the_commitment() -> None:
+    nav = Navigator()
+    nav.set_goal(3.0, 0.0, empty_map())
+    blocked_at: list[float] = []
+
+    def box_on_the_route(t: float, pose: Pose2, plan: np.ndarray, version: int):
+        if t >= 2.0 and version == 1:
+            blocked_at.append(t)
+            plan = plan.copy()
+            block(plan, pose.x_m + 0.8, pose.x_m + 1.1, -0.25, 0.25)
+            return plan, 2
+        return plan, version
+
+    _pose, poses = drive(nav, empty_map(), 120.0, on_tick=box_on_the_route)
+    assert nav.state is NavState.GOAL_REACHED and nav.route_changes >= 1
+    assert max(abs(p.y_m) for p in poses) > 0.3

@@ -34,17 +34,20 @@ pytestmark = pytest.mark.timeout(1500)
 KNOWN_FAILURES: dict[str, str] = {
     "blind-zone": (
         "seeds 0-2: stops 0.15 s after the drop, before the touch, and backs off, but its legs "
-        "catch the box going round it (t = 19-26 s in three runs): the stuck cue misses it (the "
-        "map is built on the walking odometry, so the match follows it) and odometry walks on "
-        "to 'goal reached' with the truth 0.71-0.76 m away (issue 14)"
+        "catch the box going round it: the stuck cue misses it (the map is built on the "
+        "walking odometry, so the match follows it), and the truth ends 0.67-1.94 m from the "
+        "goal (seeds 0-2, 2026-12-22, with route commitment), 'goal reached' said on 2 of 3 "
+        "(before route commitment: 0.71-0.76 m, on 3 of 3) (issue 14)"
     ),
     "planning-dynamic": (
-        "seeds 0-2: goal reached (seed 0: true end 0.111 m), no contacts, one route change, but "
-        "walked 1.169-1.18 × the true lower bound against 1.116-1.119 ×"
+        "seeds 0-2: goal reached (true end 0.106-0.113 m), no contacts, one route change, but "
+        "walked 1.168-1.174 × the true lower bound against 1.117-1.119 × (2026-12-22, with "
+        "route commitment; 1.169-1.18 × before it)"
     ),
     "planning-static": (
-        "seeds 0-2: goal reached (true end 0.114 m), no contacts, but walked 1.263-1.266 × the "
-        "true lower bound against 1.117-1.121 × (1.05 × the ideal at the planner's 0.28 m "
+        "seeds 0-2: goal reached (true end 0.104-0.114 m), no contacts, but walked 1.247-1.253 × "
+        "the true lower bound against 1.117-1.119 × (2026-12-22, with route commitment; "
+        "1.263-1.266 × before it) (1.05 × the ideal at the planner's 0.28 m "
         "margin): the inflation cost (5 /m, ≥ 65 out to 0.6 m) swings the route out to "
         "|y| = 1.05 m (3.67 m on the true map); 20 /m walked 1.125 × but a tibia then touched "
         "planning-dynamic's box, so 5 /m stays"
