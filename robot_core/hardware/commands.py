@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from robot_core.config import LegGeometry
@@ -13,10 +15,14 @@ LIMIT_TOLERANCE_RAD = 1e-6
 """Slack on the joint limits so values the IK clipped to a limit pass."""
 
 
+@functools.lru_cache(maxsize=16)
 def joint_limit_arrays(geometry: LegGeometry) -> tuple[FloatArray, FloatArray]:
-    """Lower and upper limits (rad) of the 18 joints in joint order."""
+    """Lower and upper limits (rad) of the 18 joints in joint order (read-only arrays, built
+    once per geometry: every command of every tick is checked against them)."""
     lo = np.array([geometry.limits_rad[j % 3][0] for j in range(N_JOINTS)])
     hi = np.array([geometry.limits_rad[j % 3][1] for j in range(N_JOINTS)])
+    lo.setflags(write=False)
+    hi.setflags(write=False)
     return lo, hi
 
 

@@ -384,6 +384,13 @@ class RobotCore:
         request = GaitRequest(self.output.twist, immediate=immediate, contacts=contacts)
         dx = dy = dyaw = 0.0
         stance_before: npt.NDArray[np.bool_] | None = None
+        # The feet the motion is fitted to: the servos' readback (FK after the step) when this
+        # backend reads every joint every tick, else the gait's own (fitted here, before it).
+        measured_feet = (
+            self.config.odometry.feet_source == "measured"
+            and self.hardware.info.joints_read_every_tick
+            and self._measured_feet is not None
+        )
         if self.modes.estop:
             # Frozen: the gait does not advance, the joints hold their targets.
             self.gait = dataclasses.replace(self.gait, twist=ZERO_TWIST)
@@ -392,7 +399,8 @@ class RobotCore:
             previous = self.gait
             self.gait = gait_step(previous, request, self.gait_params)
             targets = self._solve_ik(previous)
-            dx, dy, dyaw = body_motion_from_feet(previous.feet, self.gait.feet, previous.stance)
+            if not measured_feet:
+                dx, dy, dyaw = body_motion_from_feet(previous.feet, self.gait.feet, previous.stance)
             stance_before = previous.stance
         self.holding = bool(np.array_equal(targets, self.joint_targets))
         self.joint_targets = targets
@@ -401,12 +409,7 @@ class RobotCore:
         self._check_health()
         self.output = self._guarded(self.output)  # this tick's state already says why
         measured = self.kinematics.fk(self.frame.joint_positions_rad, self.posture)
-        if (
-            self.config.odometry.feet_source == "measured"
-            and self.hardware.info.joints_read_every_tick
-            and stance_before is not None
-            and self._measured_feet is not None
-        ):
+        if measured_feet and stance_before is not None and self._measured_feet is not None:
             stance = stance_before & self.gait.stance
             dx, dy, dyaw = body_motion_from_feet(self._measured_feet, measured, stance)
         self._measured_feet = measured
