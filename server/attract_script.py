@@ -31,7 +31,14 @@ __all__ = ["ACTS", "Act", "Driver", "point_ahead_on_path"]
 GOAL_TIMEOUT_S = 60.0
 GOAL_REACHED = "goal reached"
 NO_PATH = "no path"
-DROP_AHEAD_M = 0.6
+DROP_AHEAD_M = 1.2
+"""How far along the planned path the replanning act's box lands: beyond the depth camera's
+0.8 m blind near field (its near face ≈ 1.07 m from the body centre), so the robot sees it and
+plans round it. At 0.6 m (before 2026-12-22) the box landed inside the blind field, where the
+robot can only bump into it (seen on a quiet machine: "bumped into something", back off)."""
+REPLAN_LEG_XY_M = (fair_layout.PATROL_XY_M[0], fair_layout.PATROL_XY_M[2])
+"""The replanning act walks this leg (1.73 m across the booth): the patrol's own legs are
+0.9-1.3 m, too short to drop a box beyond the blind near field and still walk round it."""
 DROPPED_BOX_SIDE_M = 0.25
 EDGE_SPEED_M_S = 0.06
 EDGE_TIMEOUT_S = 30.0
@@ -117,7 +124,8 @@ async def patrol(d: Driver) -> None:
 
 
 async def replanning(d: Driver) -> None:
-    target = fair_layout.PATROL_XY_M[2]
+    start, target = REPLAN_LEG_XY_M
+    await _go_to(d, start)
     if not await d.goal(*target):
         return
     await d.mode(Mode.PLANNING)
