@@ -2,7 +2,8 @@
 and clicks on the floor (set the goal or drop a box, forwarded to robot-core as commands).
 
 The map is an image texture lying on the floor (z ≈ 0), redrawn at most :data:`MAP_HZ`; the
-planned path and the walked trail are line segments just above it; the goal is a marker.
+planned path and the walked trail are line segments just above it; the goal is a marker; a
+mission's waypoints are numbered markers joined by their route (as on the page's map).
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import math
 import threading
 import time
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
@@ -31,6 +33,9 @@ PATH_RGB = (37, 99, 235)
 TRAIL_RGB = (16, 185, 129)
 GOAL_RGB = (220, 38, 38)
 FLOOR_FIT_RGB = (59, 130, 246)
+WAYPOINT_RGB = {"visited": (148, 163, 184), "current": (245, 158, 11), "ahead": PATH_RGB}
+"""A mission waypoint's colour: reached already (grey), walked to now (amber), still ahead."""
+MISSION_ROUTE_RGB = (250, 204, 21)
 
 Point = tuple[float, float]
 
@@ -74,6 +79,42 @@ def rotation_z_to(normal: Sequence[float]) -> tuple[float, float, float, float]:
     return (math.cos(angle / 2), float(axis[0] * h), float(axis[1] * h), float(axis[2] * h))
 
 
+@dataclass(frozen=True)
+class WaypointMarker:
+    """One mission waypoint as the 3D view draws it."""
+
+    number: int
+    """1-based, as the page numbers them."""
+    xy_m: Point
+    state: str
+    """``visited``, ``current`` or ``ahead`` (a key of :data:`WAYPOINT_RGB`)."""
+
+
+def mission_markers(nav: NavStatus) -> list[WaypointMarker]:
+    """The markers of ``nav``'s mission (none without one). On a looping mission a waypoint
+    counts as visited when it was reached on the current lap."""
+    points = nav.mission_waypoints_xy_m
+    index = nav.mission_index
+    markers = []
+    for i, xy in enumerate(points):
+        if i == index:
+            state = "current"
+        elif i < index:
+            state = "visited"
+        else:
+            state = "ahead"
+        markers.append(WaypointMarker(i + 1, (float(xy[0]), float(xy[1])), state))
+    return markers
+
+
+def mission_route(nav: NavStatus) -> list[Point]:
+    """The polyline joining the mission's waypoints in order (closed on a looping mission)."""
+    points = [(float(x), float(y)) for x, y in nav.mission_waypoints_xy_m]
+    if nav.mission_loop and len(points) > 2:
+        points.append(points[0])
+    return points
+
+
 class WorldDrawing:
     """Scene nodes of one robot's world model, updated from the directory."""
 
@@ -85,6 +126,7 @@ class WorldDrawing:
         self._floor_key: object = None
         self.map_image: viser.ImageHandle | None = None
         self.goal_xy: Point | None = None
+        self._mission_key: object = None
 
     def update(
         self, directory: RobotDirectory, robot_id: str, pose_xy: Point | None, show_floor: bool
@@ -132,6 +174,7 @@ class WorldDrawing:
                 continue
             colors = np.broadcast_to(np.array(color, dtype=np.uint8), segments.shape).copy()
             scene.add_line_segments(name, segments, colors, thickness=4.0, thickness_units="screen")
+        self._draw_mission(nav)
         goal = nav.goal_xy_m
         if goal != self.goal_xy:
             self.goal_xy = goal
@@ -150,6 +193,36 @@ class WorldDrawing:
                 scene.add_icosphere(
                     "/world/goal/head", radius=0.015, color=GOAL_RGB, position=(0.0, 0.0, 0.12)
                 )
+
+    def _draw_mission(self, nav: NavStatus) -> None:
+        key = (nav.mission_waypoints_xy_m, nav.mission_index, nav.mission_loop)
+        if key == self._mission_key:
+            return
+        self._mission_key = key
+        scene = self.server.scene
+        scene.remove_by_name("/world/mission")
+        markers = mission_markers(nav)
+        if not markers:
+            return
+        scene.add_frame("/world/mission", show_axes=False)
+        segments = polyline_segments(mission_route(nav), PATH_Z_M + 0.004)
+        if len(segments):
+            colors = np.broadcast_to(
+                np.array(MISSION_ROUTE_RGB, dtype=np.uint8), segments.shape
+            ).copy()
+            scene.add_line_segments(
+                "/world/mission/route", segments, colors, thickness=2.5, thickness_units="screen"
+            )
+        for marker in markers:
+            name = f"/world/mission/waypoint_{marker.number}"
+            x, y = marker.xy_m
+            scene.add_icosphere(
+                name, radius=0.03, color=WAYPOINT_RGB[marker.state], position=(x, y, 0.03)
+            )
+            scene.add_label(
+                f"{name}/number", str(marker.number), position=(0.0, 0.0, 0.07),
+                anchor="bottom-center", font_screen_scale=1.4,
+            )  # fmt: skip
 
     def _draw_floor_fit(self, update: MapUpdate | None, pose_xy: Point | None) -> None:
         if update is None or not update.floor_found or pose_xy is None:
