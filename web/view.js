@@ -106,12 +106,14 @@ function resizeMap() {
 
 function drawLoop() {
   const canvas = $("k-map"), ctx = canvas.getContext("2d");
-  let last = 0;
-  const frame = (t) => {
-    if (dirty && t - last >= 1000 / MAP_FPS) { last = t; dirty = false; drawMap(ctx, canvas, world, window.devicePixelRatio || 1); }
-    requestAnimationFrame(frame);
+  let last = -Infinity;
+  const drawIfDue = (now) => {
+    if (dirty && now - last >= 1000 / MAP_FPS) { last = now; dirty = false; drawMap(ctx, canvas, world, window.devicePixelRatio || 1); }
   };
+  // On animation frames, and on a timer when the software-rendered 3D view starves those.
+  const frame = () => { drawIfDue(performance.now()); requestAnimationFrame(frame); };
   requestAnimationFrame(frame);
+  setInterval(() => drawIfDue(performance.now()), 2000 / MAP_FPS);
 }
 
 async function pollAttract() {

@@ -52,15 +52,6 @@ def stack(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Stack]:
 
 
 @pytest.mark.skipif(shutil.which(CHROMIUM) is None, reason="Debian chromium is not installed")
-@pytest.mark.xfail(
-    strict=False,
-    reason="measured 09:33 on nav2 (load 20): the drafts pass the pixel check (yellow rings, "
-    "no route colour, empty floor clean), but the mission's markers drawn from the nav status "
-    "did not reach 9 of 12 ring pixels at all three waypoints within 30 s (a debug run read "
-    "12 and 7 of 12 at two of them while the robot walked: at the map's zoom 0.6 m is about "
-    "16 px, so the 8-px markers touch each other, the path and the robot's icon); not strict: "
-    "it depends on where the robot's icon is when sampled",
-)
 def test_shift_click_three_waypoints_draws_the_route_and_visits_them_in_order(
     stack: Stack,
 ) -> None:
