@@ -48,6 +48,12 @@ def test_a_part_that_dies_while_starting_raises_with_its_log(tmp_path: Path) -> 
     assert not report.still_alive
 
 
+DEFAULT_SIGINT = "import signal, time; signal.signal(signal.SIGINT, signal.default_int_handler); "
+"""Children that must exit on SIGINT say so: a test run started in the background (``nohup …
+&`` from a script) has SIGINT ignored, and a child inherits that (robot-core, the server and
+the launcher install their own handlers)."""
+
+
 def test_stop_kills_a_process_that_ignores_sigint_and_says_so(tmp_path: Path) -> None:
     stubborn = spawn(
         "stubborn",
@@ -59,9 +65,8 @@ def test_stop_kills_a_process_that_ignores_sigint_and_says_so(tmp_path: Path) ->
     assert stubborn.stop(signal.SIGINT, timeout_s=0.3) == -signal.SIGKILL
     assert stubborn.killed and not stubborn.group_alive()
     # Control: a process that does exit on SIGINT is not reported as killed.
-    polite = spawn(
-        "polite", ["-c", "import time; print('ready', flush=True); time.sleep(60)"], tmp_path
-    )
+    polite = spawn("polite", ["-c", DEFAULT_SIGINT + "print('ready', flush=True); time.sleep(60)"],
+                   tmp_path)  # fmt: skip
     wait_for(lambda: "ready" in polite.log(), 10.0, "the child to start")
     assert polite.stop(signal.SIGINT, timeout_s=5.0) != -signal.SIGKILL
     assert not polite.killed and not polite.left_behind
@@ -70,7 +75,7 @@ def test_stop_kills_a_process_that_ignores_sigint_and_says_so(tmp_path: Path) ->
 def test_stop_finds_and_kills_a_grandchild_left_behind(tmp_path: Path) -> None:
     parent = spawn(
         "parent",
-        ["-c", "import subprocess, sys, time; "
+        ["-c", DEFAULT_SIGINT + "import subprocess, sys; "
                "subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(60)']); "
                "print('ready', flush=True); time.sleep(60)"],
         tmp_path,
