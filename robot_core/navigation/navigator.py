@@ -328,7 +328,7 @@ class Navigator:
                 return
             self.route_changes += 1
         self.path_xy = path
-        self.path_length_m = float(sum(math.dist(a, b) for a, b in itertools.pairwise(path)))
+        self.path_length_m = _length(path)
         if self.state in (NavState.NO_PATH, NavState.PLANNING, NavState.IDLE):
             self._set_state(NavState.FOLLOWING, "")
         self.version += 1
