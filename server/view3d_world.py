@@ -164,16 +164,8 @@ class WorldDrawing:
             return
         self._nav_key = key
         scene = self.server.scene
-        for name, points, color, z in (
-            ("/world/path", nav.path_xy_m, PATH_RGB, PATH_Z_M),
-            ("/world/trail", nav.trail_xy_m, TRAIL_RGB, PATH_Z_M - 0.004),
-        ):
-            segments = polyline_segments(points, z)
-            if len(segments) == 0:
-                scene.remove_by_name(name)
-                continue
-            colors = np.broadcast_to(np.array(color, dtype=np.uint8), segments.shape).copy()
-            scene.add_line_segments(name, segments, colors, thickness=4.0, thickness_units="screen")
+        self._draw_polyline("/world/path", nav.path_xy_m, PATH_RGB, PATH_Z_M)
+        self._draw_polyline("/world/trail", nav.trail_xy_m, TRAIL_RGB, PATH_Z_M - 0.004)
         self._draw_mission(nav)
         goal = nav.goal_xy_m
         if goal != self.goal_xy:
@@ -194,6 +186,25 @@ class WorldDrawing:
                     "/world/goal/head", radius=0.015, color=GOAL_RGB, position=(0.0, 0.0, 0.12)
                 )
 
+    def _draw_polyline(
+        self,
+        name: str,
+        points: Sequence[Point],
+        rgb: tuple[int, int, int],
+        z_m: float,
+        thickness_px: float = 4.0,
+    ) -> None:
+        """``points`` joined by lines of one colour at height ``z_m`` as node ``name``; the
+        node removed when there is no segment to draw."""
+        segments = polyline_segments(points, z_m)
+        if len(segments) == 0:
+            self.server.scene.remove_by_name(name)
+            return
+        colors = np.broadcast_to(np.array(rgb, dtype=np.uint8), segments.shape).copy()
+        self.server.scene.add_line_segments(
+            name, segments, colors, thickness=thickness_px, thickness_units="screen"
+        )
+
     def _draw_mission(self, nav: NavStatus) -> None:
         key = (nav.mission_waypoints_xy_m, nav.mission_index, nav.mission_loop)
         if key == self._mission_key:
@@ -205,14 +216,9 @@ class WorldDrawing:
         if not markers:
             return
         scene.add_frame("/world/mission", show_axes=False)
-        segments = polyline_segments(mission_route(nav), PATH_Z_M + 0.004)
-        if len(segments):
-            colors = np.broadcast_to(
-                np.array(MISSION_ROUTE_RGB, dtype=np.uint8), segments.shape
-            ).copy()
-            scene.add_line_segments(
-                "/world/mission/route", segments, colors, thickness=2.5, thickness_units="screen"
-            )
+        self._draw_polyline(
+            "/world/mission/route", mission_route(nav), MISSION_ROUTE_RGB, PATH_Z_M + 0.004, 2.5
+        )
         for marker in markers:
             name = f"/world/mission/waypoint_{marker.number}"
             x, y = marker.xy_m
