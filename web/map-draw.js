@@ -6,6 +6,20 @@ export const MAP_COLORS = {
   grid: "rgba(148,163,184,.12)",
 };
 
+/** Call `draw()` while `isDirty()`, at most `fps` times a second: on animation frames, and on
+ *  a timer when those do not come (a software-rendered 3D iframe can starve them: one in 3 s
+ *  measured in headless Chromium with SwiftShader). `draw` clears what `isDirty` reads. */
+export function redrawWhileDirty(fps, isDirty, draw) {
+  let last = -Infinity;
+  const drawIfDue = () => {
+    const now = performance.now();
+    if (isDirty() && now - last >= 1000 / fps) { last = now; draw(); }
+  };
+  const frame = () => { drawIfDue(); requestAnimationFrame(frame); };
+  requestAnimationFrame(frame);
+  setInterval(drawIfDue, 2000 / fps);
+}
+
 /** Map world metres to canvas pixels: the square of `bounds` [x0, y0, x1, y1] fitted in. */
 export function mapView(canvas, bounds) {
   const b = bounds || [-2, -2, 2, 2];

@@ -3,7 +3,7 @@
 // operator page. No controls: it only watches (the state WebSocket and GETs).
 // ?robot=<id> picks the robot; ?orbit=<rad/s> turns the 3D camera slowly around the robot.
 
-import { drawMap } from "./map-draw.js";
+import { drawMap, redrawWhileDirty } from "./map-draw.js";
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -106,14 +106,10 @@ function resizeMap() {
 
 function drawLoop() {
   const canvas = $("k-map"), ctx = canvas.getContext("2d");
-  let last = -Infinity;
-  const drawIfDue = (now) => {
-    if (dirty && now - last >= 1000 / MAP_FPS) { last = now; dirty = false; drawMap(ctx, canvas, world, window.devicePixelRatio || 1); }
-  };
-  // On animation frames, and on a timer when the software-rendered 3D view starves those.
-  const frame = () => { drawIfDue(performance.now()); requestAnimationFrame(frame); };
-  requestAnimationFrame(frame);
-  setInterval(() => drawIfDue(performance.now()), 2000 / MAP_FPS);
+  redrawWhileDirty(MAP_FPS, () => dirty, () => {
+    dirty = false;
+    drawMap(ctx, canvas, world, window.devicePixelRatio || 1);
+  });
 }
 
 async function pollAttract() {

@@ -2,6 +2,8 @@
 // goal or drop a box), the mode-5 status line, the depth image and the dropped-box list.
 // Everything drawn comes from robot-core (map, nav, scene frames of the WebSocket).
 
+import { redrawWhileDirty } from "./map-draw.js";
+
 const $ = (id) => document.getElementById(id);
 
 const MAP_FPS = 12;
@@ -41,16 +43,8 @@ export class WorldPanels {
     $("resume-goal").addEventListener("click", () => this.resumeGoal());
     new ResizeObserver(() => this.resize()).observe(this.canvas.parentElement);
     this.resize();
-    // Redrawn at most MAP_FPS (the pose arrives at 40 Hz; software-rendered phones and kiosks),
-    // on animation frames; a software-rendered 3D iframe can starve those (one in 3 s measured
-    // in headless Chromium with SwiftShader), so a timer draws too when they do not come.
-    let last = -Infinity;
-    const drawIfDue = (now) => {
-      if (this.dirty && now - last >= 1000 / MAP_FPS) { last = now; this.draw(); }
-    };
-    const frame = () => { drawIfDue(performance.now()); requestAnimationFrame(frame); };
-    requestAnimationFrame(frame);
-    setInterval(() => drawIfDue(performance.now()), 2000 / MAP_FPS);
+    // Redrawn at most MAP_FPS (the pose arrives at 40 Hz; software-rendered phones and kiosks).
+    redrawWhileDirty(MAP_FPS, () => this.dirty, () => this.draw());
   }
 
   reset() {
