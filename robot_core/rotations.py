@@ -37,5 +37,8 @@ def quaternion_to_rpy(q_xyzw: tuple[float, float, float, float]) -> tuple[float,
 def tilt_rad(roll_rad: npt.ArrayLike, pitch_rad: npt.ArrayLike) -> FloatArray:
     """Angle between the body's z axis and the world's (rad), from roll and pitch (scalars or
     arrays): the body tilt the scenarios and the state report."""
+    if isinstance(roll_rad, float) and isinstance(pitch_rad, float):  # every tick: no ufuncs
+        c = math.cos(roll_rad) * math.cos(pitch_rad)
+        return np.asarray(math.acos(min(1.0, max(-1.0, c))))
     c = np.cos(np.asarray(roll_rad, dtype=float)) * np.cos(np.asarray(pitch_rad, dtype=float))
     return np.asarray(np.arccos(np.clip(c, -1.0, 1.0)))

@@ -198,7 +198,7 @@ def gait_step(state: GaitState, request: GaitRequest, params: GaitParams) -> Gai
         swing_tick,
         targets,
         twist,
-        request,
+        target_twist,
         params,
         ticks_since_liftoff,
         ticks_since_touchdown,
@@ -233,13 +233,14 @@ def _leg_queue(
     swing_tick: npt.NDArray[np.int64],
     targets: FloatArray,
     twist: Twist,
-    request: GaitRequest,
+    target_twist: Twist,
     params: GaitParams,
     ticks_since_liftoff: int,
     ticks_since_touchdown: int,
     moving_state: npt.NDArray[np.int64],
 ) -> list[Leg]:
-    moving = not twist.is_zero() or not clamp_twist(request.twist, params).is_zero()
+    """The legs to lift this tick; ``target_twist`` is the request's, clamped."""
+    moving = not twist.is_zero() or not target_twist.is_zero()
     lag = np.linalg.norm(feet[:, :2] - targets[:, :2], axis=1)
     tolerance = params.config.settle_tolerance_m
     swinging = {Leg(int(i)) for i in np.flatnonzero(swing_tick >= 0)}

@@ -28,7 +28,7 @@ from robot_core.navigation.path_planner import InlinePlanPort, PlanJob, PlanOutc
 from robot_core.navigation.recovery import Recovery, RecoveryStep
 from robot_core.odometry import Pose2
 from robot_core.planning import NoPath
-from robot_core.planning.cells import PlanCell, is_blocked
+from robot_core.planning.cells import PlanCell, is_blocked, value_traversable
 
 Cell = tuple[int, int]
 
@@ -245,9 +245,9 @@ class Navigator:
         assert self.goal_xy is not None
         cells, _ = PLANNING_GRID.world_to_cell([self.goal_xy])
         goal = (int(cells[0, 0]), int(cells[0, 1]))
-        blocked = is_blocked(plan)
-        if not blocked[goal]:
+        if value_traversable(int(plan[goal]), unknown_is_traversable=True):
             return goal, ""
+        blocked = is_blocked(plan)
         reason = (
             "inside an obstacle seen after it was set"
             if plan[goal] == PlanCell.OBSTACLE
@@ -404,10 +404,10 @@ class Navigator:
     def _start_cell(self, pose: Pose2, plan: npt.NDArray[np.uint8]) -> Cell:
         cells, _ = PLANNING_GRID.world_to_cell([[pose.x_m, pose.y_m]])
         start = (int(cells[0, 0]), int(cells[0, 1]))
-        blocked = is_blocked(plan)
-        self._start_blocked = bool(blocked[start])
-        if not blocked[start]:
+        self._start_blocked = not value_traversable(int(plan[start]), unknown_is_traversable=True)
+        if not self._start_blocked:
             return start
+        blocked = is_blocked(plan)
         r = self.config.start_search_cells
         best: tuple[float, Cell] | None = None
         for dx in range(-r, r + 1):
@@ -468,9 +468,14 @@ def _departs(
 
 
 def _resample(path: tuple[tuple[float, float], ...], step: float) -> npt.NDArray[np.float64]:
-    pts = [np.array(path[0])] if path else []
-    for a, b in itertools.pairwise(path):
-        a_, b_ = np.array(a), np.array(b)
-        n = max(1, math.ceil(float(np.linalg.norm(b_ - a_)) / step))
-        pts.extend(a_ + (b_ - a_) * (k / n) for k in range(1, n + 1))
-    return np.array(pts)
+    """The path's first point, then each segment split into ``ceil(length / step)`` equal
+    parts (at least one), its end points included: (N, 2)."""
+    if not path:
+        return np.empty((0, 2))
+    pts = np.asarray(path, dtype=np.float64).reshape(-1, 2)
+    a, b = pts[:-1], pts[1:]
+    n = np.maximum(1, np.ceil(np.linalg.norm(b - a, axis=1) / step)).astype(np.int64)
+    seg = np.repeat(np.arange(len(n)), n)
+    k = np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n) + 1
+    frac = (k / n[seg])[:, None]
+    return np.concatenate([pts[:1], a[seg] + (b[seg] - a[seg]) * frac])

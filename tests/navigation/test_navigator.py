@@ -339,3 +339,13 @@ def test_a_blocked_route_is_left_even_within_the_commitment() -> None:
     _pose, poses = drive(nav, empty_map(), 120.0, on_tick=box_on_the_route)
     assert nav.state is NavState.GOAL_REACHED and nav.route_changes >= 1
     assert max(abs(p.y_m) for p in poses) > 0.3
+
+
+def test_resample_splits_each_segment_into_equal_parts_with_its_end_points() -> None:
+    from robot_core.navigation.navigator import _resample
+
+    path = ((0.0, 0.0), (1.0, 0.0), (1.0, 0.25), (1.0, 0.25))
+    expected = [(0, 0), (0.25, 0), (0.5, 0), (0.75, 0), (1, 0), (1, 0.25), (1, 0.25)]
+    assert np.allclose(_resample(path, 0.3), expected)
+    assert _resample((), 0.3).shape == (0, 2)
+    assert np.allclose(_resample(((2.0, 1.0),), 0.3), [(2.0, 1.0)])
