@@ -125,7 +125,14 @@ def create_app(settings: ServerSettings) -> FastAPI:
             if settings.viser_port is not None:
                 from hexapod.server.view3d import View3D
 
-                view = View3D(console, settings.config, settings.host, settings.viser_port)
+                view = View3D(
+                    console,
+                    settings.config,
+                    settings.host,
+                    settings.viser_port,
+                    leases=leases,
+                    token_required=app.state.access.token is not None,
+                )
                 console.viser_port = view.port
             app.state.console = console
             app.state.fleet = FleetTrails(directory)

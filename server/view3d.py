@@ -10,7 +10,8 @@ The world model of the first online robot (map texture, path, trail, goal, the f
 is drawn by :mod:`server.view3d_world`. A click on the floor sets that robot's goal — or, with
 the page's "drop a box" tool on (``click_tool = "box"``), drops a box there — by sending the
 same commands as the REST API; a refusal is shown as a notification in the view (and as a
-``refused`` event on the page).
+``refused`` event on the page). Viser's clients are anonymous, so clicks command only on a
+loopback bind and while nobody holds the control lease (:func:`click_refusal`).
 
 Viser serves its own page and websocket on its own port; the remote embeds it in an iframe.
 Updates run on one thread at up to :data:`UPDATE_HZ`, woken by the directory's listener.
@@ -29,6 +30,7 @@ import viser
 
 from hexapod.server.console import Console, NoAnswer, RobotNotFound
 from hexapod.server.follow_camera import FOLLOW_STEP_M, follow, framed, orbited
+from hexapod.server.lease import LeaseBook
 from hexapod.server.placement import Placement, placement
 from hexapod.server.validation import (
     BoxRequest,
@@ -166,12 +168,44 @@ class _RobotDrawing:
         self.seq = state.seq
 
 
-class View3D:
-    """A Viser server that draws what the directory knows; :meth:`close` stops it."""
+def click_refusal(robot_id: str, leases: LeaseBook | None, token_required: bool) -> str | None:
+    """Why a click in the 3D view may not command ``robot_id`` (None: it may).
 
-    def __init__(self, console: Console, config: RobotConfig, host: str, port: int) -> None:
+    Viser's clients are anonymous: a click does not say which page (lease client) made it or
+    whether it has the access token. So the 3D view commands only where the REST API would
+    let *anyone* command: on a loopback bind (no token) and while nobody holds control."""
+    if token_required:
+        return (
+            "the 3D view takes no clicks off-localhost: it cannot check the access token; "
+            "set goals on the page's map"
+        )
+    holder = leases.holder(robot_id) if leases is not None else None
+    if holder is not None:
+        return (
+            f"{holder.name!r} has control of {robot_id!r}; the 3D view cannot tell who clicked, "
+            "so it takes clicks only while nobody has control: use the page's map"
+        )
+    return None
+
+
+class View3D:
+    """A Viser server that draws what the directory knows; :meth:`close` stops it.
+
+    ``leases`` and ``token_required`` gate the floor clicks (:func:`click_refusal`)."""
+
+    def __init__(
+        self,
+        console: Console,
+        config: RobotConfig,
+        host: str,
+        port: int,
+        leases: LeaseBook | None = None,
+        token_required: bool = False,
+    ) -> None:
         directory = console.directory
         self._console = console
+        self._leases = leases
+        self._token_required = token_required
         self._directory = directory
         self._config = config
         self.click_tool = "goal"
@@ -255,6 +289,10 @@ class View3D:
         self, robot_id: str, xy: tuple[float, float], client: viser.ClientHandle
     ) -> None:
         """Set the goal at (or drop a box on) the clicked floor point; notify a refusal."""
+        refusal = click_refusal(robot_id, self._leases, self._token_required)
+        if refusal is not None:
+            self._notify_refused(client, xy, refusal)
+            return
         seq = self._directory.next_seq()
         limits = self._console.limits.commands
         command: Command
@@ -270,6 +308,10 @@ class View3D:
             if reply.ok:
                 return
             reason = reply.reason
+        self._notify_refused(client, xy, reason)
+
+    @staticmethod
+    def _notify_refused(client: viser.ClientHandle, xy: tuple[float, float], reason: str) -> None:
         log.info("3D click at (%.2f, %.2f) refused: %s", xy[0], xy[1], reason)
         try:
             client.add_notification("Refused", reason, auto_close_seconds=4.0, color="red")

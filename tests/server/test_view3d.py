@@ -60,3 +60,73 @@ def test_quaternion_matches_rotation_rpy() -> None:
         ]
     )
     assert np.allclose(R, rotation_rpy(roll, pitch, yaw))
+
+
+# --- clicks on the floor: who may command ---------------------------------------------------
+
+
+class _Reply:
+    ok = True
+    reason = ""
+
+
+class _FakeConsole:
+    def __init__(self) -> None:
+        from hexapod.server.validation import Limits
+
+        self.sent: list[object] = []
+        self.limits = Limits.from_config(RobotConfig())
+
+    def request(self, robot_id: str, command: object) -> _Reply:
+        self.sent.append(command)
+        return _Reply()
+
+
+class _FakeDirectory:
+    def next_seq(self) -> int:
+        return 1
+
+
+class _FakeClient:
+    def __init__(self) -> None:
+        self.notes: list[str] = []
+
+    def add_notification(self, title: str, body: str, **_: object) -> None:
+        self.notes.append(body)
+
+
+def _view(leases: object, token_required: bool) -> tuple[object, _FakeConsole]:
+    from hexapod.server.view3d import View3D
+
+    view = object.__new__(View3D)  # no Viser server: only the click path is exercised
+    console = _FakeConsole()
+    view.__dict__.update(
+        _console=console,
+        _directory=_FakeDirectory(),
+        _leases=leases,
+        _token_required=token_required,
+        click_tool="goal",
+    )
+    return view, console
+
+
+def test_a_3d_click_commands_only_while_nobody_holds_control_on_a_loopback_bind() -> None:
+    from hexapod.server.lease import LeaseBook
+    from robot_core.config import LeaseConfig
+
+    leases = LeaseBook(LeaseConfig())
+    view, console = _view(leases, token_required=False)
+    client = _FakeClient()
+    view._command_at("hexapod", (1.0, 0.5), client)  # type: ignore[attr-defined]
+    assert len(console.sent) == 1 and not client.notes  # control: free lease, loopback
+
+    booth = leases.register("booth laptop", 0.0)
+    leases.take("hexapod", booth.client_id, 0.0)
+    view._command_at("hexapod", (1.0, 0.5), client)  # type: ignore[attr-defined]
+    assert len(console.sent) == 1, "a watcher's 3D click reached the robot past the lease"
+    assert "'booth laptop' has control of 'hexapod'" in client.notes[-1]
+
+    leases.release("hexapod", booth.client_id)
+    off_localhost, console = _view(leases, token_required=True)
+    off_localhost._command_at("hexapod", (1.0, 0.5), client)  # type: ignore[attr-defined]
+    assert console.sent == [] and "access token" in client.notes[-1]
