@@ -38,6 +38,8 @@ from hexapod.server.mission_api import router as mission_router
 from hexapod.server.options import DEFAULT_HTTP_PORT, DEFAULT_VISER_PORT, add_server_arguments
 from hexapod.server.replay_api import router as replay_router
 from hexapod.server.stream import ChangeHub
+from hexapod.server.view3d_proxy import CLIENT_PATH
+from hexapod.server.view3d_proxy import router as view3d_relay_router
 from hexapod.server.world_api import router as world_router
 from robot_core.bus.remote import RobotDirectory
 from robot_core.bus.replay_client import ReplayWatcher
@@ -125,15 +127,18 @@ def create_app(settings: ServerSettings) -> FastAPI:
             if settings.viser_port is not None:
                 from hexapod.server.view3d import View3D
 
+                relayed = app.state.access.token is not None
                 view = View3D(
                     console,
                     settings.config,
-                    settings.host,
+                    # Behind the token, Viser is reached only through the relay.
+                    "127.0.0.1" if relayed else settings.host,
                     settings.viser_port,
                     leases=leases,
-                    token_required=app.state.access.token is not None,
+                    token_required=relayed,
                 )
                 console.viser_port = view.port
+                console.viser_path = CLIENT_PATH if relayed else None
             app.state.console = console
             app.state.fleet = FleetTrails(directory)
             app.state.view = view
@@ -167,6 +172,7 @@ def create_app(settings: ServerSettings) -> FastAPI:
     app.include_router(mission_router)
     app.include_router(replay_router)
     app.include_router(fleet_router)
+    app.include_router(view3d_relay_router)
     install_docs(app)  # /docs and /redoc from package assets (works offline)
     install_kiosk(app, settings.web_dir, settings.host, settings.port)
     app.mount("/", StaticFiles(directory=settings.web_dir, html=True), name="web")

@@ -45,6 +45,9 @@ class Console:
     config: RobotConfig
     hub: ChangeHub | None = None
     viser_port: int | None = None
+    viser_path: str | None = None
+    """Set when the 3D view is relayed through this server (a token is needed): the page
+    embeds it from this path instead of from ``viser_port``."""
     limits: Limits = field(init=False)
 
     def __post_init__(self) -> None:
@@ -101,6 +104,7 @@ class Console:
         """Static facts for the web page: limits, the modes and where the 3D view is served."""
         return {
             "viser_port": self.viser_port,
+            "viser_path": self.viser_path,
             "limits": {
                 "max_forward_m_s": self.limits.max_forward_m_s,
                 "max_sideways_m_s": self.limits.max_sideways_m_s,

@@ -61,6 +61,12 @@ class ModeInfo(BaseModel):
 
 class InfoResponse(BaseModel):
     viser_port: int | None
+    viser_path: str | None = Field(
+        None,
+        description="Where the page embeds the 3D view when it is relayed through this server "
+        "behind the access token (bound off-localhost or --token); else null and the view is "
+        "on viser_port.",
+    )
     limits: TeleopLimits
     teleop: TeleopTiming
     modes: list[ModeInfo]

@@ -11,6 +11,7 @@ import { TeleopController, bindGamepad, bindJoystick, bindKeyboard } from "./tel
 import { WorldPanels } from "./world.js";
 import { Lease } from "./lease.js";
 import { FleetOverview } from "./fleet.js";
+import { view3dUrl } from "./view3d-url.js";
 
 const $ = (id) => document.getElementById(id);
 const LEGS = ["RF", "RM", "RR", "LF", "LM", "LR"];
@@ -440,8 +441,7 @@ async function onServerBack() {
 function loadView() {
   if (!info || !info.viser_port) return;
   hexapod.viewLoads += 1;
-  // A new URL each time: the iframe reconnects to the new viser server instead of a dead socket.
-  $("view3d").src = `${location.protocol}//${location.hostname}:${info.viser_port}/?v=${info.server_instance}`;
+  $("view3d").src = view3dUrl(info);
 }
 
 setInterval(() => {

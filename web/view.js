@@ -4,6 +4,7 @@
 // ?robot=<id> picks the robot; ?orbit=<rad/s> turns the 3D camera slowly around the robot.
 
 import { drawMap, redrawWhileDirty } from "./map-draw.js";
+import { view3dUrl } from "./view3d-url.js";
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -148,7 +149,7 @@ async function main() {
   robotId = robotId || info.default_robot_id;
   if (info.viser_port) {
     kiosk.viewLoads += 1;
-    $("view3d").src = `${location.protocol}//${location.hostname}:${info.viser_port}/?v=${info.server_instance}`;
+    $("view3d").src = view3dUrl(info);
   }
   const orbit = Number(params.get("orbit") || 0);
   if (orbit) {

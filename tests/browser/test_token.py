@@ -1,15 +1,19 @@
 """Off-localhost in real Chromium: the page asks for the token when refused (401), and works
-after the URL gave it once (then from the cookie)."""
+after the URL gave it once (then from the cookie); the 3D view comes through the server's relay
+behind the same token and draws the robot."""
 
 from __future__ import annotations
 
 import shutil
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
+from hexapod.server.view3d_proxy import CLIENT_PATH
 from tests.browser.blocking import block_other_ports
+from tests.browser.test_kiosk import robot_extent
 from tests.browser.test_remote import ARGS, CHROMIUM
 from tests.processes import Stack, running_stack
 
@@ -51,5 +55,14 @@ def test_the_page_asks_for_the_token_and_works_with_it(stack: Stack) -> None:
             assert "token=fair-2026" in page.url
             cookies = {c["name"]: c["value"] for c in context.cookies()}
             assert cookies.get("hexapod_token") == "fair-2026"
+            # The 3D view: relayed through the page's own port (the others are blocked here),
+            # its WebSocket behind the cookie; the robot's standing legs show up in it.
+            view = page.locator("#view3d")
+            assert (view.get_attribute("src") or "").startswith(CLIENT_PATH)
+            deadline = time.monotonic() + 90.0
+            extent = 0.0
+            while extent == 0.0 and time.monotonic() < deadline:
+                extent = robot_extent(view.screenshot(timeout=60_000))
+            assert extent > 0.0, "the relayed 3D view drew no robot in 90 s"
         finally:
             browser.close()
