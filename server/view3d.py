@@ -10,7 +10,8 @@ The world model of the first online robot (map texture, path, trail, goal, the f
 is drawn by :mod:`server.view3d_world`. A click on the floor sets that robot's goal — or, with
 the page's "drop a box" tool on (``click_tool = "box"``), drops a box there — by sending the
 same commands as the REST API; a refusal is shown as a notification in the view (and as a
-``refused`` event on the page). Viser's clients are anonymous, so clicks command only on a
+``refused`` event on the page). A shift-click adds a waypoint to that Viser client's mission
+draft (:mod:`server.view3d_draft`), started from its panel. Viser's clients are anonymous, so clicks command only on a
 loopback bind and while nobody holds the control lease (:func:`click_refusal`).
 
 Viser serves its own page and websocket on its own port; the remote embeds it in an iframe.
@@ -19,10 +20,12 @@ Updates run on one thread at up to :data:`UPDATE_HZ`, woken by the directory's l
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import threading
 import time
+from collections.abc import Callable
 
 import numpy as np
 import numpy.typing as npt
@@ -31,6 +34,7 @@ import viser
 from hexapod.server.console import Console, NoAnswer, RobotNotFound
 from hexapod.server.follow_camera import FOLLOW_STEP_M, follow, framed, orbited
 from hexapod.server.lease import LeaseBook
+from hexapod.server.mission_api import MissionRequest, mission_command
 from hexapod.server.placement import Placement, placement
 from hexapod.server.validation import (
     BoxRequest,
@@ -39,6 +43,7 @@ from hexapod.server.validation import (
     box_command,
     goal_command,
 )
+from hexapod.server.view3d_draft import DraftPanel, MissionDraft
 from hexapod.server.view3d_world import WorldDrawing, floor_hit, run_in_thread
 from robot_core.config import RobotConfig
 from robot_core.kinematics.body import BodyKinematics
@@ -235,7 +240,11 @@ class View3D:
         self._stop = threading.Event()
         self._lock = threading.Lock()
         self._world = WorldDrawing(self.server)
-        self.server.scene.on_pointer_event("click")(self._on_click)
+        self._drafts: dict[int, DraftPanel] = {}
+        """Each Viser client's shift-clicked mission waypoints (:mod:`server.view3d_draft`)."""
+        self.server.scene.on_click()(self._on_click)
+        self.server.scene.on_click(modifier="shift")(self._on_shift_click)
+        self.server.on_client_disconnect(self._forget_draft)
         directory.add_listener(self._on_change)
         self._thread = threading.Thread(target=self._run, name="view3d", daemon=True)
         self._thread.start()
@@ -278,12 +287,78 @@ class View3D:
                 wxyz=quaternion_wxyz(0.0, 0.0, box.yaw_rad),
             )
 
-    def _on_click(self, event: viser.ScenePointerEvent) -> None:
+    def _on_click(self, event: viser.SceneClickEvent) -> None:
+        """A click on the floor: the goal there (or a box, with the drop-box tool)."""
+        self._on_floor(event, self._command_at)
+
+    def _on_shift_click(self, event: viser.SceneClickEvent) -> None:
+        """A shift-click on the floor: one more waypoint of this client's mission draft."""
+        self._on_floor(event, self._add_waypoint)
+
+    def _on_floor(
+        self,
+        event: viser.SceneClickEvent,
+        act: Callable[[str, tuple[float, float], viser.ClientHandle], None],
+    ) -> None:
         hit = floor_hit(event.ray_origin, event.ray_direction)
         online = self._directory.online()
         if hit is None or not online:
             return
-        run_in_thread(self._command_at, online[0], hit, event.client)
+        run_in_thread(act, online[0], hit, event.client)
+
+    def _forget_draft(self, client: viser.ClientHandle) -> None:
+        self._drafts.pop(client.client_id, None)
+
+    def _add_waypoint(
+        self, robot_id: str, xy: tuple[float, float], client: viser.ClientHandle
+    ) -> None:
+        """Shift-click: one more waypoint of this client's mission draft."""
+        refusal = click_refusal(robot_id, self._leases, self._token_required)
+        if refusal is not None:
+            self._notify_refused(client, xy, refusal)
+            return
+        panel = self._drafts.get(client.client_id)
+        if panel is None:
+            panel = self._drafts[client.client_id] = DraftPanel(client, self._start_mission)
+        try:
+            number = panel.add(xy)
+        except ValueError as exc:
+            self._notify_refused(client, xy, str(exc))
+            return
+        with contextlib.suppress(Exception):  # the client went away meanwhile
+            client.add_notification(
+                f"Waypoint {number} at ({xy[0]:.2f}, {xy[1]:.2f})",
+                "Shift-click more, then ▶ Start mission in the panel (top right).",
+                auto_close_seconds=4.0,
+            )
+
+    def _start_mission(self, client: viser.ClientHandle, draft: MissionDraft) -> bool:
+        """The draft's "▶ Start mission": the same command as POST …/mission."""
+        online = self._directory.online()
+        where = draft.waypoints[0]
+        if not online:
+            self._notify_refused(client, where, "no robot online")
+            return False
+        robot_id = online[0]
+        refusal = click_refusal(robot_id, self._leases, self._token_required)
+        if refusal is None:
+            try:
+                body = MissionRequest(waypoints_xy_m=list(draft.waypoints), loop=draft.loop)
+                command = mission_command(
+                    body,
+                    self._directory.next_seq(),
+                    self._console.limits.commands.goal_max_abs_m,
+                )
+                reply = self._console.request(robot_id, command)
+            except (InvalidRequest, NoAnswer, RobotNotFound) as exc:
+                refusal = str(exc)
+            else:
+                if reply.ok:
+                    log.info("3D view: mission of %d waypoints started", len(draft.waypoints))
+                    return True
+                refusal = reply.reason
+        self._notify_refused(client, where, f"mission not started: {refusal}")
+        return False
 
     def _command_at(
         self, robot_id: str, xy: tuple[float, float], client: viser.ClientHandle

@@ -1,6 +1,7 @@
 import math
 
 import numpy as np
+import pytest
 
 from hexapod.server.view3d import (
     TIBIA_CONTACT_RGB,
@@ -130,3 +131,41 @@ def test_a_3d_click_commands_only_while_nobody_holds_control_on_a_loopback_bind(
     off_localhost, console = _view(leases, token_required=True)
     off_localhost._command_at("hexapod", (1.0, 0.5), client)  # type: ignore[attr-defined]
     assert console.sent == [] and "access token" in client.notes[-1]
+
+
+def test_a_mission_draft_keeps_the_click_order_and_closes_its_route_when_looping() -> None:
+    from hexapod.server.mission_api import MAX_WAYPOINTS
+    from hexapod.server.view3d_draft import MissionDraft
+
+    draft = MissionDraft()
+    assert [draft.add(p) for p in ((1.0, 0.0), (1.0, 1.0), (0.0, 1.0))] == [1, 2, 3]
+    assert draft.route() == [(1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
+    draft.loop = True
+    assert draft.route()[-1] == (1.0, 0.0)
+    full = MissionDraft(waypoints=[(0.0, 0.0)] * MAX_WAYPOINTS)
+    with pytest.raises(ValueError, match="at most"):
+        full.add((1.0, 1.0))
+
+
+def test_starting_a_3d_mission_draft_sends_its_waypoints_only_while_nobody_has_control() -> None:
+    from hexapod.server.lease import LeaseBook
+    from hexapod.server.view3d_draft import MissionDraft
+    from robot_core.config import LeaseConfig
+
+    class Directory(_FakeDirectory):
+        def online(self) -> list[str]:
+            return ["hexapod"]
+
+    leases = LeaseBook(LeaseConfig())
+    view, console = _view(leases, token_required=False)
+    view.__dict__["_directory"] = Directory()
+    client = _FakeClient()
+    draft = MissionDraft(waypoints=[(1.0, 0.0), (1.0, 1.0)], loop=True)
+    assert view._start_mission(client, draft)  # type: ignore[attr-defined]
+    (sent,) = console.sent
+    assert sent.waypoints_xy_m == ((1.0, 0.0), (1.0, 1.0)) and sent.loop  # type: ignore[attr-defined]
+
+    booth = leases.register("booth laptop", 0.0)
+    leases.take("hexapod", booth.client_id, 0.0)
+    assert not view._start_mission(client, draft)  # type: ignore[attr-defined]
+    assert len(console.sent) == 1 and "'booth laptop' has control" in client.notes[-1]
