@@ -1,6 +1,6 @@
-"""Shift-click three waypoints in the 3D view (Viser, real Chromium): each is drafted for this
-client, "▶ Start mission (3)" in the view's panel starts them as one mission, in the order
-clicked (checked through the REST API's mission progress)."""
+"""A click in the 3D view (Viser, real Chromium) sets the goal; shift-click three waypoints:
+each is drafted for this client, and "▶ Start mission (3)" in the view's panel starts them as
+one mission, in the order clicked (checked through the REST API's mission progress)."""
 
 from __future__ import annotations
 
@@ -51,6 +51,15 @@ def test_shift_click_three_waypoints_in_the_3d_view_starts_them_as_a_mission(
             box = canvas.bounding_box()
             assert box is not None
             start = page.get_by_role("button", name="▶ Start mission")
+            # A plain click sets the goal there (control for the shift-clicks below).
+            page.mouse.click(box["x"] + 0.5 * box["width"], box["y"] + 0.35 * box["height"])
+            goal = wait_for(
+                lambda: httpx.get(f"{api}/nav", timeout=2).json().get("goal_xy_m"),
+                15.0,
+                "the goal clicked in the 3D view",
+                poll_s=0.2,
+            )
+            assert httpx.delete(f"{api}/goal", timeout=5).status_code == 200, goal
             for k, (fx, fy) in enumerate(CLICKS, start=1):
                 x, y = box["x"] + fx * box["width"], box["y"] + fy * box["height"]
                 page.keyboard.down("Shift")
