@@ -50,7 +50,9 @@ KNOWN_FAILURES: dict[str, str] = {
         "1.263-1.266 × before it) (1.05 × the ideal at the planner's 0.28 m "
         "margin): the inflation cost (5 /m, ≥ 65 out to 0.6 m) swings the route out to "
         "|y| = 1.05 m (3.67 m on the true map); 20 /m walked 1.125 × but a tibia then touched "
-        "planning-dynamic's box, so 5 /m stays"
+        "planning-dynamic's box, so 5 /m stays. The planner's own path on the true map is "
+        "1.234 × (1.146 × with the cost off): above the limit before any walking "
+        "(python -m hexapod.scenarios.planner_floor, docs/scenarios.md)"
     ),
     "planning-unreachable": (
         "seeds 0-2 (figures of seed 0): 'no path' in 0.025 s and 1.2 mm of true displacement "
