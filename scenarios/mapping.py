@@ -252,7 +252,7 @@ def _plot(path: Path, core: RobotCore, states: npt.NDArray[np.uint8]) -> None:
 
     world = core.world
     assert world is not None and world.last_depth is not None and core.frame is not None
-    pose = world.pose_for(core.frame, core.pose, core.attitude)
+    pose = world.pose_for(core.frame.ground_truth, core.pose, core.attitude)
     points, _ = world.mapper.points_level(world.last_depth, pose)
     fig, axes = plt.subplots(1, 3, figsize=(15, 5), dpi=100)
     ax = axes[0]

@@ -13,15 +13,18 @@ it never stops the loop.
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
 import logging
 import math
+from collections import deque
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
 from robot_core.estimation import AttitudeEstimate
-from robot_core.hardware import SensorFrame
+from robot_core.hardware import GroundTruth, SensorFrame
 from robot_core.localisation import LocalisationConfig, LocalisationReport
 from robot_core.mapping import DepthMapper, PerceptionConfig
 from robot_core.mapping.pipeline import FrameReport
@@ -39,6 +42,18 @@ from robot_core.runtime.world_worker import (
 )
 
 log = logging.getLogger(__name__)
+
+
+POSE_HISTORY_S = 0.5
+"""How far back the tick's poses are kept, to place a depth frame captured before its tick
+(a camera that delivers frames late: the sim's rendering process, a real camera's driver)."""
+
+
+class _Posed(NamedTuple):
+    stamp_s: float
+    odom: Pose2
+    attitude: AttitudeEstimate
+    truth: GroundTruth | None
 
 
 def depth_of(frame: SensorFrame) -> npt.NDArray[np.float32] | None:
@@ -89,6 +104,8 @@ class WorldModel:
         self._adopted: Done[MapSnapshot] | None = None
         self.snapshot: MapSnapshot = empty_snapshot(DepthMapper(self.config), 0)
         self.frames_submitted = 0
+        self._posed: deque[_Posed] = deque()
+        """The poses of the last :data:`POSE_HISTORY_S` of ticks, oldest first."""
         self._marks: list[tuple[float, float]] = []
         self._marks_left = 0
 
@@ -133,6 +150,7 @@ class WorldModel:
 
     def reset(self) -> None:
         self._marks = []
+        self._posed.clear()
         self._marks_left = 0
         self.epoch += 1
         self.version += 1
@@ -144,10 +162,11 @@ class WorldModel:
     def close(self) -> None:
         self.executor.close()
 
-    def pose_for(self, frame: SensorFrame, odom: Pose2, attitude: AttitudeEstimate) -> BodyPose:
+    def pose_for(
+        self, truth: GroundTruth | None, odom: Pose2, attitude: AttitudeEstimate
+    ) -> BodyPose:
         """The camera's body pose: odometry's x, y, yaw and the estimated roll and pitch (or,
         with ``use_ground_truth``, the simulator's true pose — a sim-only comparison)."""
-        truth = frame.ground_truth
         if self.use_ground_truth and truth is not None:
             roll, pitch, yaw = quaternion_to_rpy(truth.quaternion_xyzw)
             x, y, z = truth.position_m
@@ -158,20 +177,40 @@ class WorldModel:
 
     def integrate(self, frame: SensorFrame, odom: Pose2, attitude: AttitudeEstimate) -> None:
         """Hand the frame's depth image, if it has one, to the mapper (inline: integrate it
-        now; worker: replace any frame the worker has not started, return at once)."""
+        now; worker: replace any frame the worker has not started, return at once). Called
+        every tick: the image is placed at the pose of the tick it was captured in."""
+        self._remember(_Posed(frame.stamp_s, odom, attitude, frame.ground_truth))
         depth = depth_of(frame)
         if depth is None:
             return
+        assert frame.depth is not None
         self.frames_submitted += 1
-        pose = self.pose_for(frame, odom, attitude)
+        posed = self._posed_at(frame.depth.stamp_s)
+        pose = self.pose_for(posed.truth, posed.odom, posed.attitude)
         # A worker drops a job it has not started when a newer one comes: the marks ride on
         # the next few jobs so that one of them surely gets integrated (hits saturate).
         marks = tuple(self._marks)
         self._marks_left -= 1
         if self._marks_left <= 0:
             self._marks = []
-        self.executor.submit(FrameJob(self.epoch, depth, pose, frame.stamp_s, marks))
+        self.executor.submit(FrameJob(self.epoch, depth, pose, frame.depth.stamp_s, marks))
         self.refresh()
+
+    def _remember(self, posed: _Posed) -> None:
+        history = self._posed
+        if history and posed.stamp_s < history[-1].stamp_s:
+            history.clear()  # the backend's clock went back: a reset
+        history.append(posed)
+        while history[0].stamp_s < posed.stamp_s - POSE_HISTORY_S:
+            history.popleft()
+
+    def _posed_at(self, stamp_s: float) -> _Posed:
+        """The remembered tick nearest ``stamp_s`` (the newest for a frame of this tick)."""
+        history = self._posed
+        stamps = [p.stamp_s for p in history]
+        i = bisect.bisect_left(stamps, stamp_s)
+        near = [k for k in (i - 1, i) if 0 <= k < len(history)]
+        return history[min(near, key=lambda k: abs(stamps[k] - stamp_s))]
 
     def refresh(self) -> bool:
         """Adopt the worker's newest snapshot, if it is new (a reference read, never waits).
