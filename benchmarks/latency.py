@@ -16,7 +16,8 @@ Both sides run on one machine, so their wall clocks agree. The processes are man
 :mod:`hexapod.stack` (shipped), so this runs from an installed wheel. The WebSocket half needs
 the ``websockets`` client (a dependency of viser, so normally present); without it that half
 says so and is skipped.
-Usage: ``python -m hexapod.benchmarks.latency [--samples 30] [--hardware sim]``.
+Usage: ``python -m hexapod.benchmarks.latency [--samples 30] [--hardware sim]
+[--sim-camera process|thread] [--load]``.
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ from hexapod.benchmarks.load import busy_core
 from hexapod.stack import Stack, StackOptions, running_stack, wait_for
 from robot_core.bus.remote import RobotDirectory, StateSample
 from robot_core.bus.session import Endpoints, open_session
+from robot_core.options import SIM_CAMERA_MODES
 from robot_core.runtime.command_timing import CommandTiming, read_timings
 
 try:
@@ -232,9 +234,12 @@ def _breakdown(samples: list[TeleopSample], trace: Path) -> dict[str, Any] | str
     return breakdown(samples, read_timings(trace))
 
 
-def _stack(hardware: str, trace: Path | None = None) -> AbstractContextManager[Stack]:
+def _stack(
+    hardware: str, trace: Path | None = None, sim_camera: str | None = None
+) -> AbstractContextManager[Stack]:
     log_dir = Path(tempfile.mkdtemp(prefix="latency-"))
-    return running_stack(log_dir, StackOptions(hardware=hardware, trace_commands=trace))
+    options = StackOptions(hardware=hardware, trace_commands=trace, sim_camera=sim_camera)
+    return running_stack(log_dir, options)
 
 
 def _websocket(stack: Stack, count: int) -> list[float] | None:
@@ -249,10 +254,17 @@ def main() -> int:
     parser.add_argument("--samples", type=int, default=30)
     parser.add_argument("--hardware", default="sim")
     parser.add_argument("--load", action="store_true", help="load one core with a busy process")
+    parser.add_argument(
+        "--sim-camera",
+        choices=SIM_CAMERA_MODES,
+        default=None,
+        help="where the sim renders its camera (default: robot-core's, process)",
+    )
     args = parser.parse_args()
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     trace = _trace_path()
-    with _stack(args.hardware, trace) as stack, busy_core(args.load, max_s=600.0):
+    stack_cm = _stack(args.hardware, trace, args.sim_camera)
+    with stack_cm as stack, busy_core(args.load, max_s=600.0):
         rest = rest_to_joint_targets(stack, args.samples)
         ws = _websocket(stack, 400)
     log.info(_summary("REST teleop -> state with the changed joint targets published",

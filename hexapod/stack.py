@@ -235,6 +235,8 @@ class StackOptions:
     """The server's access token (``--token``); sent as a bearer token by :meth:`Stack.request`."""
     trace_commands: Path | None = None
     """robot-core writes its command timings there when it stops (``--trace-commands``)."""
+    sim_camera: str | None = None
+    """``--sim-camera`` (``process`` or ``thread``); None: robot-core's default."""
 
 
 @dataclass(frozen=True)
@@ -321,6 +323,7 @@ class Stack:
             *(["--seed", str(o.seed)] if o.seed is not None else []),
             *(["--config", str(o.config)] if o.config is not None else []),
             *(["--trace-commands", str(o.trace_commands)] if o.trace_commands else []),
+            *(["--sim-camera", o.sim_camera] if o.sim_camera else []),
         ]  # fmt: skip
         self.core = spawn("core", args, self.log_dir, o.cwd, o.python)
         return self.core

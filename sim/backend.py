@@ -6,6 +6,7 @@ from collections.abc import Sequence
 
 from hexapod.sim.camera import DepthEffects
 from hexapod.sim.depth import DepthSensor
+from hexapod.sim.depth_process import ProcessDepthSensor
 from hexapod.sim.fsr import FsrSensor
 from hexapod.sim.hardware import SimHardware
 from hexapod.sim.scenes import Scene
@@ -23,6 +24,7 @@ def create_hardware(
     fsr: bool = True,
     camera_config: CameraConfig | None = None,
     depth_effects: DepthEffects | None = None,
+    camera_process: bool = False,
 ) -> SimHardware:
     """A :class:`SimHardware` for ``config`` in ``scene`` (a registered name or a Scene).
 
@@ -33,9 +35,13 @@ def create_hardware(
     :func:`default_depth_effects`, the noise and dropouts of ``config.sim.noise``, or exact
     depth with ``config.sim.ideal_sensors``). ``camera=False`` saves ≈ 20 ms per camera
     frame. ``sensors`` are further plug-ins, read after these; ``seed`` seeds the first reset
-    (later resets take their own seed).
+    (later resets take their own seed). ``camera_process`` renders the camera in a process of
+    its own (:mod:`sim.depth_process`: for real-time runs; frames arrive a tick or two late,
+    with their capture stamp).
     """
-    plugins = sim_plugins(config, sensors, camera, fsr, camera_config, depth_effects)
+    plugins = sim_plugins(
+        config, sensors, camera, fsr, camera_config, depth_effects, camera_process
+    )
     return SimHardware(config, scene=scene, sensors=plugins, seed=seed)
 
 
@@ -46,6 +52,7 @@ def sim_plugins(
     fsr: bool = True,
     camera_config: CameraConfig | None = None,
     depth_effects: DepthEffects | None = None,
+    camera_process: bool = False,
 ) -> list[SimSensor]:
     """The sensor plug-ins of :func:`create_hardware` (also for a robot of a shared world,
     :mod:`sim.shared`): the FSRs, the depth camera, then ``sensors``."""
@@ -55,7 +62,11 @@ def sim_plugins(
         plugins.append(FsrSensor(config.fsr, config.sim.noise.fsr_gain_spread, ideal=ideal))
     if camera:
         effects = depth_effects if depth_effects is not None else default_depth_effects(config)
-        plugins.append(DepthSensor(camera_config or config.perception.camera, effects))
+        camera_model = camera_config or config.perception.camera
+        if camera_process:
+            plugins.append(ProcessDepthSensor(config, camera_model, effects))
+        else:
+            plugins.append(DepthSensor(camera_model, effects))
     plugins.extend(sensors)
     return plugins
 

@@ -236,6 +236,10 @@ class SimHardware:
         if self._closed:
             return
         self._closed = True
+        for sensor in self.sensors:  # a plug-in with a process of its own stops it
+            close = getattr(sensor, "close", None)
+            if callable(close):
+                close()
         try:
             p.disconnect(physicsClientId=self.client_id)
         except p.error:  # the client is already gone

@@ -377,7 +377,11 @@ def run(args: argparse.Namespace) -> int:
         endpoints = endpoints_from_args(args, Endpoints.robot_default())
         options: dict[str, object] = {}
         if args.hardware == "sim":
-            options = {"scene": args.scene, "camera": not getattr(args, "no_camera", False)}
+            options = {
+                "scene": args.scene,
+                "camera": not getattr(args, "no_camera", False),
+                "camera_process": getattr(args, "sim_camera", "process") == "process",
+            }
         hardware = create_hardware(args.hardware, config, **options)
     except (HexapodError, ValueError) as exc:
         log.error("%s", exc)
