@@ -6,7 +6,8 @@ it (missed deadlines skipped, not caught up). Each configuration runs idle and t
 bounded busy process loading one core (started and stopped here). Printed per run:
 
 - robot-core compute per tick (the tick's wall time minus the sim's ``step``), p50/p99/max,
-  and the sim's step apart (physics + camera rendering: the hardware's cost, not ours);
+  and the sim's step apart (physics, and the camera's snapshot: the hardware's cost, not
+  ours; the camera renders in a process of its own as in robot-core's processes);
 - robot-core's CPU time per tick (the loop thread's ``thread_time``, the sim step's excluded):
   its own compute, without the time the OS gave other processes on a shared machine;
 - missed 25 ms deadlines, each blamed on the largest of: robot-core's CPU time, the sim step,
@@ -149,9 +150,15 @@ def _drive(core: RobotCore, hardware: TimedHardware, duration_s: float, stats: R
     return drive
 
 
-def run_once(workers: WorkersConfig, duration_s: float, loaded: bool) -> dict[str, Any]:
+def run_once(
+    workers: WorkersConfig, duration_s: float, loaded: bool, camera_process: bool = True
+) -> dict[str, Any]:
+    """One run; ``camera_process``: the sim renders its camera in a process of its own, as in
+    every robot-core process (``--sim-camera process``), else in its step."""
     config = dataclasses.replace(RobotConfig(), workers=workers)
-    hardware = TimedHardware(create_hardware("sim", config, scene="room", camera=True))
+    hardware = TimedHardware(
+        create_hardware("sim", config, scene="room", camera=True, camera_process=camera_process)
+    )
     core = RobotCore(config, hardware)
     stats = RunStats()
     try:
