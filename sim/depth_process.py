@@ -10,8 +10,9 @@ seeded noise). At each capture time the plug-in sends the poses of the robot's l
 pose and joint angles), of every box and of the platform; the frame comes back one or two
 ticks later and is delivered with its **capture** stamp (``DepthImage.stamp_s``), which
 robot-core uses to place it (:mod:`robot_core.runtime.world_model`). A capture due while the
-previous one is still rendering is skipped (counted in :attr:`ProcessDepthSensor.skipped`),
-as a slow camera host drops frames.
+previous frame is still rendering (the renderer a whole camera period behind, on an overloaded
+machine) waits for it, so the camera keeps its rate in simulated time and no frame is lost
+(counted in :attr:`ProcessDepthSensor.waits`; skipped only after :data:`RENDER_TIMEOUT_S`).
 
 For real-time runs (``hexapod demo`` / ``hexapod core`` with the sim); the lockstep scenarios
 keep the in-thread camera, whose frames are deterministic and on time. One robot per world:
@@ -43,6 +44,9 @@ from robot_core.hardware import SensorFrame
 from robot_core.perception import CameraConfig, DepthImage
 
 log = logging.getLogger(__name__)
+
+RENDER_TIMEOUT_S = 2.0
+"""How long a capture waits for the previous frame before it is skipped."""
 
 Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]
@@ -175,8 +179,10 @@ class ProcessDepthSensor:
         self.robot = robot
         self.config = config if config is not None else CameraConfig()
         self.effects = effects if effects is not None else DepthEffects()
+        self.waits = 0
+        """Captures that waited for the previous frame (the renderer a camera period behind)."""
         self.skipped = 0
-        """Captures skipped because the previous frame was still rendering."""
+        """Captures skipped: the previous frame did not come within :data:`RENDER_TIMEOUT_S`."""
         self.failed = 0
         self._conn: Connection | None = None
         self._process: multiprocessing.process.BaseProcess | None = None
@@ -199,8 +205,11 @@ class ProcessDepthSensor:
 
     def read(self, sim: SimView, frame: SensorFrame) -> SensorReadings:
         conn = self._connection()
-        image = self._collect(conn)
+        image = self._collect(conn, wait_s=0.0)
         if self._due(frame.stamp_s):
+            if self._pending:  # a whole camera period behind: wait, so no frame is lost
+                self.waits += 1
+                image = self._collect(conn, wait_s=RENDER_TIMEOUT_S)
             if self._pending:
                 self.skipped += 1
             else:
@@ -248,9 +257,9 @@ class ProcessDepthSensor:
             self._next_capture_s += self.config.period_s
         return True
 
-    def _collect(self, conn: Connection) -> DepthImage | None:
-        """The frame the child finished since the last tick, if any (never waits)."""
-        if not self._pending or not conn.poll(0):
+    def _collect(self, conn: Connection, wait_s: float) -> DepthImage | None:
+        """The frame the child finished, if any, waiting for it up to ``wait_s``."""
+        if not self._pending or not conn.poll(wait_s):
             return None
         self._pending = False
         stamp_s, result = conn.recv()

@@ -47,7 +47,7 @@ def _frames(camera_process: bool, ticks: int) -> dict[float, np.ndarray]:
                 out.setdefault(round(frame.depth.stamp_s, 6), frame.depth.depth_m)
         if camera_process:
             sensor = next(s for s in sim.sensors if isinstance(s, ProcessDepthSensor))
-            assert sensor.skipped == 0 and sensor.failed == 0
+            assert sensor.skipped == 0 and sensor.failed == 0 and sensor.waits == 0
     return out
 
 
@@ -82,3 +82,15 @@ def test_frames_of_the_process_camera_come_after_their_tick() -> None:
             time.sleep(0.01)
         assert late is not None and late.depth is not None
         assert late.depth.stamp_s == first.stamp_s < late.stamp_s
+
+
+def test_a_capture_waits_for_a_frame_still_rendering_so_none_is_lost() -> None:
+    """Stepped faster than the renderer (no pause between ticks): the camera keeps 10 Hz of
+    simulated time, waiting for the previous frame when it is a whole period behind."""
+    with create_hardware(CONFIG, scene="empty", camera_process=True) as sim:
+        frames = [sim.reset(Q, seed=0)] + [sim.step(JointCommand(0.0, Q)) for _ in range(80)]
+        sensor = next(s for s in sim.sensors if isinstance(s, ProcessDepthSensor))
+        stamps = [f.depth.stamp_s for f in frames if f.depth is not None]
+        expected = [f.stamp_s for f in frames[0:-4:4]]  # every capture but the last one or two
+        assert stamps[: len(expected) - 1] == expected[: len(expected) - 1]
+        assert sensor.skipped == 0 and sensor.waits > 0
