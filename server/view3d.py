@@ -11,8 +11,9 @@ is drawn by :mod:`server.view3d_world`. A click on the floor sets that robot's g
 the page's "drop a box" tool on (``click_tool = "box"``), drops a box there — by sending the
 same commands as the REST API; a refusal is shown as a notification in the view (and as a
 ``refused`` event on the page). A shift-click adds a waypoint to that Viser client's mission
-draft (:mod:`server.view3d_draft`), started from its panel. Viser's clients are anonymous, so clicks command only on a
-loopback bind and while nobody holds the control lease (:func:`click_refusal`).
+draft (:mod:`server.view3d_draft`), started from its panel. Viser's clients are anonymous, so
+clicks command only on a loopback bind and while nobody holds the control lease
+(:func:`click_refusal`).
 
 Viser serves its own page and websocket on its own port; the remote embeds it in an iframe.
 Updates run on one thread at up to :data:`UPDATE_HZ`, woken by the directory's listener.
