@@ -24,6 +24,7 @@ skip the test with the server's reason.
 from __future__ import annotations
 
 import logging
+import time
 from collections.abc import Callable, Generator, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -220,8 +221,28 @@ def robot(request: pytest.FixtureRequest, hexapod_console: Console) -> Iterator[
     if robot_id is None and not url_given:
         robot_id = request.getfixturevalue("hexapod_stack").robot_id
     bot = hexapod_console.robot(robot_id)
+    if not url_given:
+        _wait_for_nav(bot)
     yield bot
     _tidy(bot, simulated=not url_given)
+
+
+NAV_TIMEOUT_S = 20.0
+"""How long a started (or just respawned) robot may take to send its first nav status."""
+
+
+def _wait_for_nav(bot: Robot) -> None:
+    """Until the robot has sent its nav status (mode 5's, published at 2 Hz): a test that
+    asks for it at once would otherwise meet "has sent no nav yet" (503) on a busy machine."""
+    deadline = time.monotonic() + NAV_TIMEOUT_S
+    while True:
+        try:
+            bot.nav()
+            return
+        except ClientError as exc:
+            if exc.status != 503 or time.monotonic() > deadline:
+                raise
+        time.sleep(0.1)
 
 
 def _tidy(bot: Robot, simulated: bool) -> None:
