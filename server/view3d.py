@@ -305,6 +305,10 @@ class View3D:
         online = self._directory.online()
         if hit is None or not online:
             return
+        refusal = click_refusal(online[0], self._leases, self._token_required)
+        if refusal is not None:
+            self._notify_refused(event.client, hit, refusal)
+            return
         run_in_thread(act, online[0], hit, event.client)
 
     def _forget_draft(self, client: viser.ClientHandle) -> None:
@@ -314,10 +318,6 @@ class View3D:
         self, robot_id: str, xy: tuple[float, float], client: viser.ClientHandle
     ) -> None:
         """Shift-click: one more waypoint of this client's mission draft."""
-        refusal = click_refusal(robot_id, self._leases, self._token_required)
-        if refusal is not None:
-            self._notify_refused(client, xy, refusal)
-            return
         panel = self._drafts.get(client.client_id)
         if panel is None:
             panel = self._drafts[client.client_id] = DraftPanel(client, self._start_mission)
@@ -365,10 +365,6 @@ class View3D:
         self, robot_id: str, xy: tuple[float, float], client: viser.ClientHandle
     ) -> None:
         """Set the goal at (or drop a box on) the clicked floor point; notify a refusal."""
-        refusal = click_refusal(robot_id, self._leases, self._token_required)
-        if refusal is not None:
-            self._notify_refused(client, xy, refusal)
-            return
         seq = self._directory.next_seq()
         limits = self._console.limits.commands
         command: Command

@@ -87,6 +87,9 @@ class _FakeDirectory:
     def next_seq(self) -> int:
         return 1
 
+    def online(self) -> list[str]:
+        return ["hexapod"]
+
 
 class _FakeClient:
     def __init__(self) -> None:
@@ -106,30 +109,47 @@ def _view(leases: object, token_required: bool) -> tuple[object, _FakeConsole]:
         _directory=_FakeDirectory(),
         _leases=leases,
         _token_required=token_required,
+        _drafts={},
         click_tool="goal",
     )
     return view, console
 
 
-def test_a_3d_click_commands_only_while_nobody_holds_control_on_a_loopback_bind() -> None:
+class _Click:
+    """A click on the floor at (1.0, 0.5), as Viser reports it."""
+
+    ray_origin = (1.0, 0.5, 1.0)
+    ray_direction = (0.0, 0.0, -1.0)
+
+    def __init__(self, client: _FakeClient) -> None:
+        self.client = client
+
+
+def test_a_3d_click_commands_only_while_nobody_holds_control_on_a_loopback_bind(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import hexapod.server.view3d as view3d
     from hexapod.server.lease import LeaseBook
     from robot_core.config import LeaseConfig
 
+    monkeypatch.setattr(view3d, "run_in_thread", lambda act, *args: act(*args))
     leases = LeaseBook(LeaseConfig())
     view, console = _view(leases, token_required=False)
     client = _FakeClient()
-    view._command_at("hexapod", (1.0, 0.5), client)  # type: ignore[attr-defined]
+    view._on_click(_Click(client))  # type: ignore[attr-defined]
     assert len(console.sent) == 1 and not client.notes  # control: free lease, loopback
 
     booth = leases.register("booth laptop", 0.0)
     leases.take("hexapod", booth.client_id, 0.0)
-    view._command_at("hexapod", (1.0, 0.5), client)  # type: ignore[attr-defined]
+    view._on_click(_Click(client))  # type: ignore[attr-defined]
     assert len(console.sent) == 1, "a watcher's 3D click reached the robot past the lease"
     assert "'booth laptop' has control of 'hexapod'" in client.notes[-1]
+    view._on_shift_click(_Click(client))  # type: ignore[attr-defined]
+    assert not view._drafts, "a watcher's shift-click drafted a waypoint"  # type: ignore[attr-defined]
 
     leases.release("hexapod", booth.client_id)
     off_localhost, console = _view(leases, token_required=True)
-    off_localhost._command_at("hexapod", (1.0, 0.5), client)  # type: ignore[attr-defined]
+    off_localhost._on_click(_Click(client))  # type: ignore[attr-defined]
     assert console.sent == [] and "access token" in client.notes[-1]
 
 
@@ -152,13 +172,8 @@ def test_starting_a_3d_mission_draft_sends_its_waypoints_only_while_nobody_has_c
     from hexapod.server.view3d_draft import MissionDraft
     from robot_core.config import LeaseConfig
 
-    class Directory(_FakeDirectory):
-        def online(self) -> list[str]:
-            return ["hexapod"]
-
     leases = LeaseBook(LeaseConfig())
     view, console = _view(leases, token_required=False)
-    view.__dict__["_directory"] = Directory()
     client = _FakeClient()
     draft = MissionDraft(waypoints=[(1.0, 0.0), (1.0, 1.0)], loop=True)
     assert view._start_mission(client, draft)  # type: ignore[attr-defined]
