@@ -54,18 +54,24 @@ def rasterise(
     return occupied.reshape(n, n)
 
 
-def true_planning_map(boxes: Iterable[Box]) -> npt.NDArray[np.uint8]:
+def true_cost_map(boxes: Iterable[Box], mapping: MappingConfig = _MAPPING) -> npt.NDArray[np.uint8]:
+    """The planning map of the true scene, inflation costs included (a map fully seen)."""
     occupied = rasterise(boxes)
-    plan = np.full(occupied.shape, PlanCell.FREE, dtype=np.uint8)
-    lethal = inflation_costs(
+    plan = inflation_costs(
         occupied,
         PLANNING_GRID.resolution_m,
-        _MAPPING.inscribed_radius_m,
-        _MAPPING.inflation_radius_m,
-        _MAPPING.cost_scaling_per_m,
+        mapping.inscribed_radius_m,
+        mapping.inflation_radius_m,
+        mapping.cost_scaling_per_m,
     )
-    plan[lethal == PlanCell.MARGIN] = PlanCell.MARGIN
     plan[occupied] = PlanCell.OBSTACLE
+    return plan
+
+
+def true_planning_map(boxes: Iterable[Box]) -> npt.NDArray[np.uint8]:
+    """The same, lethal or free only."""
+    plan = true_cost_map(boxes)
+    plan[plan < PlanCell.MARGIN] = PlanCell.FREE
     return plan
 
 

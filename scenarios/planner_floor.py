@@ -20,13 +20,12 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from hexapod.scenarios.ground_truth_map import rasterise
+from hexapod.scenarios.ground_truth_map import true_cost_map
 from hexapod.scenarios.planning import FOLLOW_ALLOWANCE, body_clearance_m, planner_margin_m
 from hexapod.scenarios.reference_path import lower_bound_length_m
 from hexapod.sim.scenes import Box, get_scene
 from hexapod.sim.terrain import planning_box
-from robot_core.mapping import PLANNING_GRID, PlanCell
-from robot_core.mapping.costmap import inflation_costs
+from robot_core.mapping import PLANNING_GRID
 from robot_core.mapping.occupancy import MappingConfig
 from robot_core.navigation.path_planner import PathPlannerCore, PlanJob
 from robot_core.planning import PlannerConfig
@@ -62,17 +61,7 @@ def clearance_to_boxes_m(p: XY, boxes: tuple[Box, ...]) -> float:
 
 def planned_path(case: Case, mapping: MappingConfig, planner: PlannerConfig) -> tuple[XY, ...]:
     """The path robot-core's planning core gives on the true map of ``case``."""
-    occupied = rasterise(case.boxes)
-    plan = np.full(occupied.shape, PlanCell.FREE, dtype=np.uint8)
-    costs = inflation_costs(
-        occupied,
-        PLANNING_GRID.resolution_m,
-        mapping.inscribed_radius_m,
-        mapping.inflation_radius_m,
-        mapping.cost_scaling_per_m,
-    )
-    plan[costs > 0] = costs[costs > 0]
-    plan[occupied] = PlanCell.OBSTACLE
+    plan = true_cost_map(case.boxes, mapping)
     cells, _ = PLANNING_GRID.world_to_cell([case.start, case.goal])
     job = PlanJob(
         goal_epoch=0,
