@@ -90,6 +90,28 @@ def incidence_cosine(depth_m: FloatArray, fx: float, fy: float, cx: float, cy: f
     return cos
 
 
+class CaptureSchedule:
+    """When a camera of period ``period_s`` captures: at the first stamp it is asked about
+    (the reset frame), then once every period."""
+
+    def __init__(self, period_s: float) -> None:
+        self.period_s = period_s
+        self._next_s: float | None = None
+
+    def reset(self) -> None:
+        self._next_s = None
+
+    def due(self, stamp_s: float) -> bool:
+        """Whether a frame is due at ``stamp_s`` (and if so, the next one is scheduled)."""
+        if self._next_s is not None and stamp_s + 1e-9 < self._next_s:
+            return False
+        if self._next_s is None:
+            self._next_s = stamp_s
+        while self._next_s <= stamp_s + 1e-9:
+            self._next_s += self.period_s
+        return True
+
+
 class DepthCamera:
     """A depth camera fixed to ``body_unique_id``'s base link in PyBullet client ``client_id``."""
 
@@ -109,7 +131,7 @@ class DepthCamera:
         self.effects = effects if effects is not None else DepthEffects()
         self._T_body_camera = self.config.T_body_camera()
         self._rng = np.random.default_rng(self.effects.seed)
-        self._next_capture_s: float | None = None
+        self._schedule = CaptureSchedule(self.config.period_s)
         k = self.config.intrinsics
         self._projection = p.computeProjectionMatrixFOV(
             fov=self.config.vertical_fov_deg,
@@ -121,7 +143,7 @@ class DepthCamera:
 
     def reset(self, seed: int | None = None) -> None:
         """Forget the capture schedule; reseed the effects if ``seed`` is given."""
-        self._next_capture_s = None
+        self._schedule.reset()
         if seed is not None:
             self._rng = np.random.default_rng(seed)
 
@@ -175,13 +197,8 @@ class DepthCamera:
 
     def poll(self, stamp_s: float) -> DepthImage | None:
         """A frame if one is due at backend time ``stamp_s`` (camera rate), else ``None``."""
-        if self._next_capture_s is not None and stamp_s + 1e-9 < self._next_capture_s:
+        if not self._schedule.due(stamp_s):
             return None
-        period = self.config.period_s
-        if self._next_capture_s is None:
-            self._next_capture_s = stamp_s
-        while self._next_capture_s <= stamp_s + 1e-9:
-            self._next_capture_s += period
         return DepthImage(stamp_s, self.render())
 
     def _grazing_dropout(self, depth: FloatArray) -> FloatArray:

@@ -34,7 +34,7 @@ import numpy as np
 import numpy.typing as npt
 import pybullet as p
 
-from hexapod.sim.camera import DepthCamera, DepthEffects
+from hexapod.sim.camera import CaptureSchedule, DepthCamera, DepthEffects
 from hexapod.sim.model import load_robot, robot_urdf
 from hexapod.sim.scenes import Box, Scene
 from hexapod.sim.sensors import NO_READINGS, Reading, SensorReadings, SimView
@@ -186,7 +186,7 @@ class ProcessDepthSensor:
         self.failed = 0
         self._conn: Connection | None = None
         self._process: multiprocessing.process.BaseProcess | None = None
-        self._next_capture_s: float | None = None
+        self._schedule = CaptureSchedule(self.config.period_s)
         self._pending = False
 
     @property
@@ -200,13 +200,13 @@ class ProcessDepthSensor:
         conn = self._connection()
         self._drain(conn, wait_s=1.0 if self._pending else 0.0)
         self._pending = False
-        self._next_capture_s = None
+        self._schedule.reset()
         conn.send(Rebuild(sim.world.scene, self.effects, seed))
 
     def read(self, sim: SimView, frame: SensorFrame) -> SensorReadings:
         conn = self._connection()
         image = self._collect(conn, wait_s=0.0)
-        if self._due(frame.stamp_s):
+        if self._schedule.due(frame.stamp_s):
             if self._pending:  # a whole camera period behind: wait, so no frame is lost
                 self.waits += 1
                 image = self._collect(conn, wait_s=RENDER_TIMEOUT_S)
@@ -246,16 +246,6 @@ class ProcessDepthSensor:
             self._conn = parent
             self._pending = False
         return self._conn
-
-    def _due(self, stamp_s: float) -> bool:
-        """The camera schedule of :meth:`DepthCamera.poll`: the reset frame, then every period."""
-        if self._next_capture_s is not None and stamp_s + 1e-9 < self._next_capture_s:
-            return False
-        if self._next_capture_s is None:
-            self._next_capture_s = stamp_s
-        while self._next_capture_s <= stamp_s + 1e-9:
-            self._next_capture_s += self.config.period_s
-        return True
 
     def _collect(self, conn: Connection, wait_s: float) -> DepthImage | None:
         """The frame the child finished, if any, waiting for it up to ``wait_s``."""
