@@ -64,7 +64,9 @@ def test_shift_click_three_waypoints_draws_the_route_and_visits_them_in_order(
             page = browser.new_page(viewport={"width": 1280, "height": 800})
             page.goto(stack.url + "/")
             page.wait_for_function(
-                "window.hexapod && window.hexapod.state !== null", timeout=60_000
+                "window.hexapod && window.hexapod.state !== null",
+                timeout=60_000,
+                polling=POLL_MS,
             )
             page.locator(".mode[data-button=R2]").dispatch_event("click")
             page.wait_for_function(
@@ -79,7 +81,9 @@ def test_shift_click_three_waypoints_draws_the_route_and_visits_them_in_order(
                 polling=POLL_MS,
             )
             # The drafts are drawn as markers; control: no mission marker is drawn yet.
-            page.wait_for_function("window.hexapod.map.waypoints === 3", timeout=30_000)
+            page.wait_for_function(
+                "window.hexapod.map.waypoints === 3", timeout=30_000, polling=POLL_MS
+            )
             for wp in WAYPOINTS:
                 assert page.evaluate(RING_MATCHES_JS, [*wp, DRAFT_RGB]) >= 11, wp
                 assert page.evaluate(RING_MATCHES_JS, [*wp, MISSION_RGB]) <= 4, wp

@@ -76,10 +76,14 @@ def test_press_l6_hold_a_key_then_estop(stack: Stack) -> None:
             )
             page.goto(stack.url + "/")
             page.wait_for_function(
-                "window.hexapod && window.hexapod.state !== null", timeout=20_000
+                "window.hexapod && window.hexapod.state !== null",
+                timeout=20_000,
+                polling=POLL_MS,
             )
             page.wait_for_function(
-                "document.getElementById('conn').dataset.status === 'online'", timeout=10_000
+                "document.getElementById('conn').dataset.status === 'online'",
+                timeout=10_000,
+                polling=POLL_MS,
             )
             frame = page.frame_locator("#view3d")
             frame.locator("canvas").first.wait_for(timeout=30_000)
@@ -200,7 +204,9 @@ def test_click_on_the_map_sets_the_goal_and_the_panels_render(stack: Stack) -> N
             page = browser.new_page(viewport={"width": 1280, "height": 800})
             page.goto(stack.url + "/")
             page.wait_for_function(
-                "window.hexapod && window.hexapod.state !== null", timeout=20_000
+                "window.hexapod && window.hexapod.state !== null",
+                timeout=20_000,
+                polling=POLL_MS,
             )
             page.locator(".mode[data-button=R2]").dispatch_event("click")
             page.wait_for_function(
@@ -232,7 +238,9 @@ def test_click_on_the_map_sets_the_goal_and_the_panels_render(stack: Stack) -> N
                 raise AssertionError(f"no goal; toast: {toast.text_content()!r}") from None
             assert math.dist(clicked, goal) <= 0.08, (clicked, goal)
             page.wait_for_function(
-                "document.getElementById('nav-goal').textContent.includes(',')", timeout=10_000
+                "document.getElementById('nav-goal').textContent.includes(',')",
+                timeout=15_000,
+                polling=POLL_MS,
             )
 
             # A click that maps outside the map: robot-core refuses, its reason is a toast,

@@ -155,6 +155,91 @@ def _toasts(page: Page) -> list[str]:
     return [str(t["text"]) for t in page.evaluate("window.hexapod.toasts")]
 
 
+# The tests without the desktop `page` run first: once it is open, its software-rendered 3D
+# view keeps both cores busy and a phone page beside it takes three times as long.
+
+
+def test_docs_list_the_operations_with_the_network_blocked(browser: Browser, demo: Demo) -> None:
+    context = browser.new_context()
+    external: list[str] = []
+
+    def route(r: Any) -> None:
+        if r.request.url.startswith(demo.url):
+            r.continue_()
+        else:
+            external.append(r.request.url)
+            r.abort()
+
+    context.route("**/*", route)
+    docs = context.new_page()
+    try:
+        # Locators, not wait_for_function: the docs' CSP forbids eval in the page's world.
+        docs.goto(demo.url + "/docs")
+        docs.locator(".opblock").nth(17).wait_for(timeout=60_000)
+        text = docs.locator("body").inner_text()
+        assert "/api/robots/{robot_id}/mode" in text and "WebSocket" in text
+        docs.goto(demo.url + "/redoc")
+        docs.get_by_text("Press a mode button").first.wait_for(timeout=60_000)
+        assert external == [], external
+    finally:
+        context.close()
+
+
+RECTS_JS = """(selectors) => Object.fromEntries(selectors.map((s) => {
+  const r = document.querySelector(s).getBoundingClientRect();
+  return [s, {x: r.x, y: r.y, width: r.width, height: r.height}]; }))"""
+VISIBLE_KEYS_JS = "[...document.querySelectorAll('.keys')].filter((e) => e.offsetParent).length"
+
+
+PHONES = [(390, 844, "console-phone.png"), (844, 390, "console-phone-landscape.png")]
+
+
+@pytest.mark.parametrize(("width", "height", "name"), PHONES)
+def test_phone_shows_the_3d_view_stick_modes_and_estop_at_once(
+    browser: Browser, demo: Demo, width: int, height: int, name: str
+) -> None:
+    context = browser.new_context(
+        viewport={"width": width, "height": height}, is_mobile=True, has_touch=True
+    )
+    phone = context.new_page()
+    errors: list[str] = []
+    phone.on("pageerror", lambda e: errors.append(str(e)))
+    try:
+        phone.goto(demo.url + "/")
+        _wait_js(phone, "window.hexapod && window.hexapod.state !== null", 30_000)
+        phone.frame_locator("#view3d").locator("canvas").first.wait_for(timeout=60_000)
+        # One evaluate for every rectangle (locator calls time out while the renderer is busy).
+        shown = (".view", "#joystick", "#estop", ".modes")
+        touch = ("#estop", ".mode[data-button=L6]", "[data-tab-button=map]")
+        rects = phone.evaluate(RECTS_JS, [*shown, *touch])
+        for selector in shown:
+            box = rects[selector]
+            assert box["x"] >= 0 and box["y"] >= 0, selector
+            assert box["x"] + box["width"] <= width + 0.5, selector
+            assert box["y"] + box["height"] <= height + 0.5, f"{selector} below the fold: {box}"
+        assert rects[".view"]["height"] >= 0.3 * height
+        for selector in touch:
+            box = rects[selector]
+            assert min(box["width"], box["height"]) >= 40, f"{selector} too small: {box}"
+        # No keyboard hints on a touch screen (control: they exist in the page).
+        assert phone.evaluate("document.querySelectorAll('.keys').length") >= 2
+        assert phone.evaluate(VISIBLE_KEYS_JS) == 0
+        assert phone.evaluate("document.documentElement.scrollHeight") <= height + 1
+        phone.evaluate(
+            "document.querySelectorAll('.mantine-Notification-closeButton').forEach(b => b.click())"
+        )
+        SCREENSHOTS.mkdir(exist_ok=True)
+        phone.screenshot(path=str(SCREENSHOTS / name), timeout=60_000)
+        # The map is one tap away.
+        phone.locator("[data-tab-button=map]").dispatch_event("click")
+        _wait_js(
+            phone, f"document.getElementById('map').getBoundingClientRect().height > {height // 4}"
+        )
+        assert errors == []
+    finally:
+        context.close()
+
+
 def test_release_after_a_latched_estop_leaves_the_robot_standing_with_its_goal_paused(
     page: Page, demo: Demo
 ) -> None:
@@ -292,84 +377,3 @@ def test_server_kill_gives_toasts_no_error_flood_and_the_3d_view_reconnects(
     assert page.page_errors == []  # type: ignore[attr-defined]
     # The e-stop pressed while down latched nothing; release whatever state is there.
     demo.stack.post("estop/release")
-
-
-def test_docs_list_the_operations_with_the_network_blocked(browser: Browser, demo: Demo) -> None:
-    context = browser.new_context()
-    external: list[str] = []
-
-    def route(r: Any) -> None:
-        if r.request.url.startswith(demo.url):
-            r.continue_()
-        else:
-            external.append(r.request.url)
-            r.abort()
-
-    context.route("**/*", route)
-    docs = context.new_page()
-    try:
-        # Locators, not wait_for_function: the docs' CSP forbids eval in the page's world.
-        docs.goto(demo.url + "/docs")
-        docs.locator(".opblock").nth(17).wait_for(timeout=60_000)
-        text = docs.locator("body").inner_text()
-        assert "/api/robots/{robot_id}/mode" in text and "WebSocket" in text
-        docs.goto(demo.url + "/redoc")
-        docs.get_by_text("Press a mode button").first.wait_for(timeout=60_000)
-        assert external == [], external
-    finally:
-        context.close()
-
-
-RECTS_JS = """(selectors) => Object.fromEntries(selectors.map((s) => {
-  const r = document.querySelector(s).getBoundingClientRect();
-  return [s, {x: r.x, y: r.y, width: r.width, height: r.height}]; }))"""
-VISIBLE_KEYS_JS = "[...document.querySelectorAll('.keys')].filter((e) => e.offsetParent).length"
-
-
-PHONES = [(390, 844, "console-phone.png"), (844, 390, "console-phone-landscape.png")]
-
-
-@pytest.mark.parametrize(("width", "height", "name"), PHONES)
-def test_phone_shows_the_3d_view_stick_modes_and_estop_at_once(
-    browser: Browser, demo: Demo, width: int, height: int, name: str
-) -> None:
-    context = browser.new_context(
-        viewport={"width": width, "height": height}, is_mobile=True, has_touch=True
-    )
-    phone = context.new_page()
-    errors: list[str] = []
-    phone.on("pageerror", lambda e: errors.append(str(e)))
-    try:
-        phone.goto(demo.url + "/")
-        _wait_js(phone, "window.hexapod && window.hexapod.state !== null", 30_000)
-        phone.frame_locator("#view3d").locator("canvas").first.wait_for(timeout=60_000)
-        # One evaluate for every rectangle (locator calls time out while the renderer is busy).
-        shown = (".view", "#joystick", "#estop", ".modes")
-        touch = ("#estop", ".mode[data-button=L6]", "[data-tab-button=map]")
-        rects = phone.evaluate(RECTS_JS, [*shown, *touch])
-        for selector in shown:
-            box = rects[selector]
-            assert box["x"] >= 0 and box["y"] >= 0, selector
-            assert box["x"] + box["width"] <= width + 0.5, selector
-            assert box["y"] + box["height"] <= height + 0.5, f"{selector} below the fold: {box}"
-        assert rects[".view"]["height"] >= 0.3 * height
-        for selector in touch:
-            box = rects[selector]
-            assert min(box["width"], box["height"]) >= 40, f"{selector} too small: {box}"
-        # No keyboard hints on a touch screen (control: they exist in the page).
-        assert phone.evaluate("document.querySelectorAll('.keys').length") >= 2
-        assert phone.evaluate(VISIBLE_KEYS_JS) == 0
-        assert phone.evaluate("document.documentElement.scrollHeight") <= height + 1
-        phone.evaluate(
-            "document.querySelectorAll('.mantine-Notification-closeButton').forEach(b => b.click())"
-        )
-        SCREENSHOTS.mkdir(exist_ok=True)
-        phone.screenshot(path=str(SCREENSHOTS / name), timeout=60_000)
-        # The map is one tap away.
-        phone.locator("[data-tab-button=map]").dispatch_event("click")
-        _wait_js(
-            phone, f"document.getElementById('map').getBoundingClientRect().height > {height // 4}"
-        )
-        assert errors == []
-    finally:
-        context.close()

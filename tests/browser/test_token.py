@@ -14,7 +14,7 @@ import pytest
 from hexapod.server.view3d_proxy import CLIENT_PATH
 from tests.browser.blocking import block_other_ports
 from tests.browser.test_kiosk import robot_extent
-from tests.browser.test_remote import ARGS, CHROMIUM
+from tests.browser.test_remote import ARGS, CHROMIUM, POLL_MS
 from tests.processes import Stack, running_stack
 
 pytestmark = [
@@ -49,7 +49,9 @@ def test_the_page_asks_for_the_token_and_works_with_it(stack: Stack) -> None:
             page.on("dialog", answer)
             page.goto(stack.url + "/")
             page.wait_for_function(
-                "window.hexapod && window.hexapod.state !== null", timeout=40_000
+                "window.hexapod && window.hexapod.state !== null",
+                timeout=40_000,
+                polling=POLL_MS,
             )
             assert asked and "access token" in asked[0]
             assert "token=fair-2026" in page.url
