@@ -87,18 +87,32 @@ def run_seeds(
     """Run every scenario of ``names`` on every seed; name → the runs' JSON, in seed order.
     ``workers`` defaults to the core count; 1 runs in this process. Runs in ``done`` (read
     back from a ``--jsonl`` file, same sensors) are kept and not run again."""
+    return run_jobs(job_order(names, seeds), workers, ideal_sensors, on_result, done)
+
+
+def run_jobs(
+    jobs: Sequence[tuple[str, int]],
+    workers: int | None = None,
+    ideal_sensors: bool = False,
+    on_result: Callable[[dict[str, Any]], None] | None = None,
+    done: Sequence[dict[str, Any]] = (),
+) -> dict[str, list[dict[str, Any]]]:
+    """Run these (scenario, seed) jobs, handed to the workers in the order given; scenario →
+    its runs' JSON, in seed order (as :func:`run_seeds`, for jobs that are not a full
+    scenarios × seeds product)."""
+    names = list(dict.fromkeys(n for n, _ in jobs))
+    wanted = set(jobs)
     kept = {
         (r["scenario"], int(r["seed"])): r
         for r in done
-        if r.get("scenario") in names
-        and int(r["seed"]) in seeds
+        if (r.get("scenario"), int(r["seed"])) in wanted
         and bool(r.get("ideal_sensors", False)) == ideal_sensors
     }
-    jobs = [(n, s, ideal_sensors) for n, s in job_order(names, seeds) if (n, s) not in kept]
-    n_workers = max(1, min(workers or os.cpu_count() or 1, len(jobs)))
+    todo = [(n, s, ideal_sensors) for n, s in jobs if (n, s) not in kept]
+    n_workers = max(1, min(workers or os.cpu_count() or 1, len(todo)))
     results: list[dict[str, Any]] = list(kept.values())
     if n_workers == 1:
-        for job in jobs:
+        for job in todo:
             results.append(_run_one(job))
             if on_result is not None:
                 on_result(results[-1])
@@ -107,7 +121,7 @@ def run_seeds(
         # next job as they finish one.
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(n_workers, mp_context=ctx) as pool:
-            for future in as_completed([pool.submit(_run_one, job) for job in jobs]):
+            for future in as_completed([pool.submit(_run_one, job) for job in todo]):
                 out = future.result()
                 results.append(out)
                 if on_result is not None:

@@ -17,12 +17,17 @@ from typing import Any
 import pytest
 
 from hexapod.scenarios.registry import scenario_names
-from hexapod.scenarios.seeds import run_seeds
+from hexapod.scenarios.seeds import run_jobs
 
 CI_SEEDS = (0, 1, 2)
+#: A scenario known to fail (below) runs on the first CI seed only: one failing seed shows it
+#: still fails, and its strict xfail turns red the day that seed passes. Its table over seeds
+#: 0-2 and more is docs/scenarios.md's. The four cost ≈ 130 s a seed on this machine, half the
+#: module's runs.
+KNOWN_FAILURE_SEEDS = CI_SEEDS[:1]
 
-#: All the runs go into one process pool in the first test's setup: 318 s for seeds 0-2 on
-#: this 2-core machine (quiet but for one browser test), beyond the suite's 300 s per test.
+#: All the runs go into one process pool in the first test's setup: 431 s with every scenario
+#: on seeds 0-2 on this 2-core machine, beyond the suite's 300 s per test.
 pytestmark = pytest.mark.timeout(1500)
 
 #: Scenarios that do not pass on the CI seeds, and why (measured on seeds 0-2; docs/scenarios.md
@@ -87,6 +92,10 @@ LONG_RUNS: dict[str, str] = {
 }
 
 
+def ci_seeds(name: str) -> tuple[int, ...]:
+    return KNOWN_FAILURE_SEEDS if name in KNOWN_FAILURES else CI_SEEDS
+
+
 def _param(name: str, known: dict[str, str]) -> Any:
     if name in known:
         return pytest.param(name, marks=pytest.mark.xfail(strict=True, reason=known[name]))
@@ -104,14 +113,16 @@ def runs(request: pytest.FixtureRequest) -> dict[str, list[dict[str, Any]]]:
             wanted.add(spec.params["name"])
         if "regression" in spec.params:
             wanted.add(REGRESSIONS[spec.params["regression"]][0])
-    return run_seeds(sorted(wanted), CI_SEEDS)
+    # The known failures first: they are the slow runs, and the pool then ends on short ones.
+    names = sorted(wanted, key=lambda n: (n not in KNOWN_FAILURES, n))
+    return run_jobs([(n, s) for s in CI_SEEDS for n in names if s in ci_seeds(n)])
 
 
 @pytest.mark.parametrize(
     "name", [_param(n, KNOWN_FAILURES) for n in scenario_names() if n not in LONG_RUNS]
 )
 def test_scenario_passes_on_every_ci_seed(name: str, runs: dict[str, list[dict[str, Any]]]) -> None:
-    assert [r["seed"] for r in runs[name]] == list(CI_SEEDS)
+    assert [r["seed"] for r in runs[name]] == list(ci_seeds(name))
     for run in runs[name]:
         assert run["controls"], f"{name} names no control run"
         assert run["criteria"], f"{name} has no criteria"

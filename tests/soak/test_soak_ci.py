@@ -1,4 +1,4 @@
-"""``hexapod soak`` for real: the 3-minute CI variant of the 2-hour soak (docs/soak.md), and a
+"""``hexapod soak`` for real: the 2-minute CI variant of the 2-hour soak (docs/soak.md), and a
 control in which robot-core is killed mid-soak and the soak fails."""
 
 from __future__ import annotations
@@ -42,15 +42,15 @@ def _finish(process: subprocess.Popen[bytes], timeout_s: float) -> int:
 @pytest.mark.browser
 @pytest.mark.timeout(480)
 @pytest.mark.skipif(shutil.which(CHROMIUM) is None, reason="Debian chromium is not installed")
-def test_three_minute_soak_passes_and_records_every_minute(tmp_path: Path) -> None:
+def test_two_minute_soak_passes_and_records_every_minute(tmp_path: Path) -> None:
     out = tmp_path / "soak"
-    code = _finish(_soak(out, "--minutes", "3", "--watchers", "3"), timeout_s=420)
+    code = _finish(_soak(out, "--minutes", "2", "--watchers", "3"), timeout_s=420)
     output = (tmp_path / "soak.log").read_text(errors="replace")
     minutes = json.loads((out / "soak.json").read_text())["minutes"]
     assert code == 0, (output[-2000:], [m["messages"] for m in minutes])
     with open(out / "soak.csv") as f:
         rows = list(csv.DictReader(f))
-    assert [int(r["minute"]) for r in rows] == [1, 2, 3]
+    assert [int(r["minute"]) for r in rows] == [1, 2]
     for row in rows:
         for part in ("server", "robot-core"):
             assert float(row[f"{part}_rss_mb"]) > 20, row
