@@ -529,6 +529,28 @@ class NavRecoveryConfig:
 
 
 @dataclass(frozen=True)
+class ExploreConfig:
+    """Mode 5's "map the room" (robot_core.navigation.explore)."""
+
+    rescan_s: float = 1.0
+    """How often the frontiers are looked for again while walking to one."""
+    min_frontier_cells: int = 4
+    """Smaller frontiers (a few 5 cm cells: noise at a wall's foot) are not walked to."""
+    give_up_radius_m: float = 0.4
+    """A frontier given up on (no path, or reached and still there) takes its surroundings
+    with it: frontiers whose goal is this near are not walked to again."""
+    max_goals: int = 80
+    """A bound on frontiers walked to: the exploration ends, saying so, at this many."""
+
+    def __post_init__(self) -> None:
+        _require(
+            self.rescan_s > 0 and self.min_frontier_cells >= 1 and self.give_up_radius_m >= 0,
+            "navigation.explore: need rescan_s > 0, min_frontier_cells >= 1, give_up_radius_m >= 0",
+        )
+        _require(self.max_goals >= 1, "navigation.explore.max_goals must be >= 1")
+
+
+@dataclass(frozen=True)
 class NavigationConfig:
     replan_rate_hz: float = 5.0
     """Planning runs on every map update, at most this often (the thesis: 1 Hz)."""
@@ -547,6 +569,7 @@ class NavigationConfig:
     route) can swap at every replan as the map fills in, and the robot turns back and forth
     in front of the box. 0 takes every new route."""
     recovery: NavRecoveryConfig = field(default_factory=NavRecoveryConfig)
+    explore: ExploreConfig = field(default_factory=ExploreConfig)
     goal_tolerance_m: float = 0.3
     """A goal whose cell proves lethal is replaced by the nearest free cell this near (Nav2's
     goal tolerance); a goal request's ``tolerance_m`` overrides it."""

@@ -131,6 +131,9 @@ class GoalCommand(Message, frozen=True, kw_only=True):
     """A mission: these goals one after the other (``x_m``/``y_m`` are then ignored)."""
     loop: bool = False
     """A mission that starts over after its last waypoint (a patrol)."""
+    explore: bool = False
+    """"Map the room": walk to the nearest reachable frontier (known free floor next to the
+    unknown) until none is left (``x_m``/``y_m`` are then ignored)."""
 
 
 class SimBoxCommand(Message, frozen=True, kw_only=True):
@@ -361,6 +364,16 @@ class NavStatus(Message, frozen=True, kw_only=True):
     mission_laps: int = 0
     mission_visited: tuple[int, ...] = ()
     """Waypoint indices in the order they were reached (the last 100)."""
+    exploring: bool = False
+    """A "map the room" exploration is under way (the goal is its frontier)."""
+    explore_detail: str = ""
+    """The exploration's progress in words (also after it ended: "done: …"); empty if none."""
+    explore_goals: int = 0
+    """Frontier goals set by the exploration so far."""
+    explore_frontiers: int = 0
+    """Reachable frontiers left at the last look."""
+    known_free_m2: float = 0.0
+    """Known free floor connected to the robot, at the exploration's last look."""
 
 
 class DepthPreview(Message, frozen=True, kw_only=True):

@@ -29,6 +29,7 @@ SCENARIO_MODULES: tuple[str, ...] = (
     "hexapod.scenarios.terrain",
     "hexapod.scenarios.ransac",
     "hexapod.scenarios.blind_zone",
+    "hexapod.scenarios.explore",
 )
 
 

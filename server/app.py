@@ -28,6 +28,7 @@ from hexapod.server.api import router
 from hexapod.server.attract import Attract, install_attract
 from hexapod.server.console import Console
 from hexapod.server.docs import install_docs
+from hexapod.server.explore_api import router as explore_router
 from hexapod.server.fleet import FleetTrails
 from hexapod.server.fleet import router as fleet_router
 from hexapod.server.kiosk import install_kiosk
@@ -170,6 +171,7 @@ def create_app(settings: ServerSettings) -> FastAPI:
     app.include_router(lease_router)
     app.include_router(world_router)
     app.include_router(mission_router)
+    app.include_router(explore_router)
     app.include_router(replay_router)
     app.include_router(fleet_router)
     app.include_router(view3d_relay_router)

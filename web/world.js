@@ -40,6 +40,7 @@ export class WorldPanels {
     this.waypoints = []; // shift-clicked, not yet sent
     $("start-mission").addEventListener("click", () => this.startMission());
     $("go-home").addEventListener("click", () => this.goHome());
+    $("explore").addEventListener("click", () => this.toggleExplore());
     $("resume-goal").addEventListener("click", () => this.resumeGoal());
     new ResizeObserver(() => this.resize()).observe(this.canvas.parentElement);
     this.resize();
@@ -135,6 +136,13 @@ export class WorldPanels {
     $("nav-replans").title = n ? `${n.route_changes} route changes; ${n.replans} replans in all` : "";
     $("cancel-goal").disabled = !(n && n.goal_xy_m);
     $("resume-goal").hidden = status !== "paused";
+    const exploring = !!(n && n.exploring);
+    $("explore").textContent = exploring ? "■ Stop mapping" : "⬚ Map the room";
+    $("explore").classList.toggle("on", exploring);
+    $("nav-explore").textContent = n && n.explore_detail
+      ? `${n.explore_goals} goals · ${n.explore_frontiers} left · ${n.known_free_m2.toFixed(1)} m²`
+      : "–";
+    $("nav-explore").title = n && n.explore_detail ? n.explore_detail : "";
   }
 
   renderFloor() {
@@ -214,6 +222,19 @@ export class WorldPanels {
     $("start-mission").disabled = true;
     $("start-mission").textContent = "▶ Start mission";
     this.dirty = true;
+  }
+
+  async toggleExplore() {
+    // "Map the room" (mode 5): robot-core walks from frontier to frontier until none is left.
+    if (this.nav && this.nav.exploring) {
+      const r = await this.api.robotRequest("DELETE", "explore");
+      if (!r.ok) this.api.toast(`Stop refused: ${r.detail}`);
+      return;
+    }
+    const r = await this.api.robotRequest("POST", "explore");
+    if (!r.ok) { this.api.toast(`Map the room refused: ${r.detail}`); return; }
+    const inMode5 = window.hexapod.state && window.hexapod.state.mode === 5;
+    this.api.toast(inMode5 ? "mapping the room" : "mapping the room: press R2 (mode 5) to start walking", "info");
   }
 
   async goHome() {

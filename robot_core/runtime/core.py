@@ -70,6 +70,7 @@ from robot_core.navigation import Navigator, NavState
 from robot_core.navigation.mission import Mission
 from robot_core.navigation.path_planner import PlannerFactory, PlanPort
 from robot_core.odometry import Pose2, body_motion_from_feet, integrate
+from robot_core.runtime.exploring import ExploreRunner
 from robot_core.runtime.guard import HealthGuard
 from robot_core.runtime.state import build_state
 from robot_core.runtime.workers import WorkerMode, make_executor, stop_process_support
@@ -119,6 +120,8 @@ class RobotCore:
         """Bump detection: the feet walk, the matched pose does not follow (issue 14)."""
         self.mission: Mission | None = None
         """The waypoints mode 5 walks one after the other (a goal command with waypoints)."""
+        self.explore = ExploreRunner(config.navigation.explore, WorkerMode(config.workers.planning))
+        """Mode 5's "map the room" (a goal command with ``explore``)."""
         self.modes = ModeMachine(
             behaviours
             or default_behaviours(
@@ -180,6 +183,7 @@ class RobotCore:
         for behaviour in self.modes.behaviours.values():
             behaviour.reset()
         self.mission = None
+        self.explore.stop()
         self.navigator.cancel()
         if self.world is not None and not keep_map:
             self.world.reset()
@@ -192,6 +196,7 @@ class RobotCore:
     def close(self) -> None:
         if self.world is not None:
             self.world.close()
+        self.explore.close()
         close_port = getattr(self.navigator.port, "close", None)
         if close_port is not None:
             close_port()
@@ -273,6 +278,7 @@ class RobotCore:
         if command.cancel:
             # Cancelling only ever makes the robot do less: allowed while latched.
             self.mission = None
+            self.explore.stop()
             self.navigator.cancel()
             self.record_event("goal", "goal cancelled")
             return
@@ -281,6 +287,16 @@ class RobotCore:
         if self.world is None:
             raise InvalidCommand("this robot has no depth camera, so no map to navigate in")
         plan = self.world.planning_map()
+        if command.explore:
+            self.mission = None
+            self.navigator.cancel()
+            self.explore.start()
+            self.record_event(
+                "explore", "map the room: to the nearest reachable frontier until none is left"
+            )
+            if self.modes.mode is not Mode.PLANNING:
+                self.record_event("explore", "waiting for mode 5: press R2 to start walking")
+            return
         if command.waypoints_xy_m:
             mission = Mission(tuple(command.waypoints_xy_m), command.loop, command.tolerance_m)
             for k, (x, y) in enumerate(mission.waypoints):
@@ -290,6 +306,7 @@ class RobotCore:
                     raise InvalidCommand(f"waypoint {k + 1}: {exc}") from None
             x0, y0 = mission.waypoints[0]
             self.navigator.set_goal(x0, y0, plan, command.tolerance_m)
+            self.explore.stop()
             self.mission = mission
             kind = "looping mission" if mission.loop else "mission"
             self.record_event("mission", f"{kind} of {len(mission.waypoints)} waypoints started")
@@ -297,6 +314,7 @@ class RobotCore:
             return
         self.navigator.set_goal(command.x_m, command.y_m, plan, command.tolerance_m)
         self.mission = None  # a plain goal replaces a mission
+        self.explore.stop()  # and an exploration
         self.record_event("goal", f"goal set to ({command.x_m:.2f}, {command.y_m:.2f}) m")
         self._hold_unless_planning()
 
@@ -374,6 +392,12 @@ class RobotCore:
         teleop = self._fresh_teleop(now)
         self.output = self._guarded(self.modes.step(self._mode_inputs(teleop)))
         self._advance_mission()
+        if self.world is not None:
+            for text in self.explore.step(
+                now, self.modes.mode is Mode.PLANNING, self.navigator, self.world,
+                (self.pose.x_m, self.pose.y_m),
+            ):  # fmt: skip
+                self.record_event("explore", text)
         while self.navigator.events:  # recovery steps, for the console's event log
             self.record_event("nav", self.navigator.events.popleft())
         for kind, text in self.output.events:

@@ -47,6 +47,7 @@ def map_update(core: RobotCore, seq: int = 0) -> MapUpdate | None:
 def nav_status(core: RobotCore, seq: int = 0) -> NavStatus:
     nav = core.navigator
     mission = core.mission
+    exploration = core.explore.exploration
     trail = list(nav.trail)
     if len(trail) > MAX_TRAIL_POINTS:
         step = len(trail) / MAX_TRAIL_POINTS
@@ -68,6 +69,11 @@ def nav_status(core: RobotCore, seq: int = 0) -> NavStatus:
         mission_loop=mission.loop if mission else False,
         mission_laps=mission.laps if mission else 0,
         mission_visited=tuple(mission.visited[-100:]) if mission else (),
+        exploring=core.explore.active,
+        explore_detail=exploration.detail if exploration else "",
+        explore_goals=exploration.goals if exploration else 0,
+        explore_frontiers=exploration.frontiers_left if exploration else 0,
+        known_free_m2=round(exploration.known_free_m2, 2) if exploration else 0.0,
     )
 
 

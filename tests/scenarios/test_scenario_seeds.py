@@ -89,6 +89,8 @@ KNOWN_PASSING_REGRESSIONS: dict[str, str] = {
 LONG_RUNS: dict[str, str] = {
     "planning-random": "25 goals a seed (≈ 20-50 min on this machine); planning-random-short "
     "runs the same scenes and scoring with 3 goals",
+    "explore": "up to 5 minutes of robot time a seed (docs/scenarios.md); tests/scenarios/"
+    "test_explore.py runs it on one seed",
 }
 
 

@@ -195,3 +195,35 @@ def test_floor_hit_intersects_the_ray_with_z0() -> None:
     assert floor_hit((0.0, 0.0, 2.0), (0.5, 0.0, -1.0)) == pytest.approx((1.0, 0.0))
     assert floor_hit((0.0, 0.0, 2.0), (0.0, 0.0, 1.0)) is None  # looking up
     assert floor_hit((0.0, 0.0, 2.0), (1.0, 0.0, 0.0)) is None  # parallel
+
+
+def test_explore_start_progress_and_stop(client: TestClient, robot) -> None:
+    started = client.post("/api/robots/hexapod/explore")
+    assert started.status_code == 200, started.text
+    (command,) = robot[1].commands
+    assert isinstance(command, GoalCommand) and command.explore and not command.cancel
+    # robot-core's refusal (no depth camera) is relayed with its reason
+    reason = "this robot has no depth camera, so no map to navigate in"
+    robot[1].reply = CommandReply(ok=False, reason=reason)
+    refused = client.post("/api/robots/hexapod/explore")
+    assert refused.status_code == 422 and refused.json()["detail"] == reason
+    robot[1].reply = CommandReply(ok=True)
+    # the progress is the nav status's
+    nav = NavStatus(
+        robot_id="hexapod", status="following", goal_xy_m=(1.2, -0.4), exploring=True,
+        explore_detail="to frontier 3 at (1.20, -0.40) m, 5 left", explore_goals=3,
+        explore_frontiers=5, known_free_m2=6.5, seq=int(time.time() * 1000),
+    )  # fmt: skip
+    robot[2].put(keys.nav("hexapod"), codec.encode(nav))
+    wait_for(
+        lambda: client.get("/api/robots/hexapod/explore").json().get("frontier_goals") == 3,
+        3.0,
+        "the exploration's progress",
+    )
+    progress = client.get("/api/robots/hexapod/explore").json()
+    assert progress == {
+        "robot_id": "hexapod", "active": True, "detail": nav.explore_detail,
+        "frontier_goals": 3, "frontiers_left": 5, "known_free_m2": 6.5, "status": "following",
+    }  # fmt: skip
+    assert client.delete("/api/robots/hexapod/explore").status_code == 200
+    assert robot[1].commands[-1].cancel is True
