@@ -536,6 +536,16 @@ class ExploreConfig:
     """How often the frontiers are looked for again while walking to one."""
     min_frontier_cells: int = 4
     """Smaller frontiers (a few 5 cm cells: noise at a wall's foot) are not walked to."""
+    min_goal_distance_m: float = 0.9
+    """Frontier cells nearer than this to the robot are not goals: the camera sees the floor
+    from 0.8 m ahead on, so the unknown beside and under the robot (its blind zone) cannot be
+    seen from where it stands; it is seen once the robot has walked away and looks back."""
+    max_goal_cost: int = 120
+    """A frontier's goal is a planning cell of at most this inflation cost: ≈ 0.45 m from any
+    seen obstacle (planning-random's goal clearance), so that the feet keep off the box whose
+    unseen side made the frontier."""
+    look_around_first: bool = True
+    """Start with a turn in place (the navigator's recovery turn)."""
     give_up_radius_m: float = 0.4
     """A frontier given up on (no path, or reached and still there) takes its surroundings
     with it: frontiers whose goal is this near are not walked to again."""
@@ -548,6 +558,10 @@ class ExploreConfig:
             "navigation.explore: need rescan_s > 0, min_frontier_cells >= 1, give_up_radius_m >= 0",
         )
         _require(self.max_goals >= 1, "navigation.explore.max_goals must be >= 1")
+        _require(
+            self.min_goal_distance_m >= 0 and 0 <= self.max_goal_cost < 253,
+            "navigation.explore: need min_goal_distance_m >= 0 and max_goal_cost in 0..252",
+        )
 
 
 @dataclass(frozen=True)

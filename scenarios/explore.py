@@ -1,8 +1,10 @@
 """``explore`` (issue 14, item 4): "map the room" in mode 5, scored on the simulator's truth.
 
-Per seed a walled 4 m × 4 m room: odd seeds the ``room`` scene (four boxes), even seeds the
-same walls around a random box field (3–5 boxes, sides 0.15–0.5 m, half of them rotated,
-none within 0.8 m of the start). The robot stands in mode 5, then gets the explore command
+Per seed a walled floor: odd seeds the ``room`` scene (4 m × 4 m, four boxes: a turn in place
+at the start sees nearly all of it), even seeds planning-random's random box field (6–9
+boxes, sides 0.15–0.5 m, half of them rotated, none within 0.8 m of the start) inside walls
+enclosing 7 m × 7 m (beyond the camera's 3.3 m floor range from the start: frontier after
+frontier). The robot stands in mode 5, then gets the explore command
 the page's "Map the room" button sends, and is left alone for up to ``LIMIT_S`` of robot time.
 
 The truly reachable floor is the floor (inside the walls, outside every box) that the robot's
@@ -22,6 +24,7 @@ has after the same standing time at the start): it must fail the known share.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import cv2
@@ -30,7 +33,7 @@ import numpy.typing as npt
 
 from hexapod.scenarios.ground_truth_map import rasterise, true_planning_map
 from hexapod.scenarios.harness import Driver, Recorder, simulated_robot
-from hexapod.scenarios.planning_random import _box_contacts
+from hexapod.scenarios.planning_random import _box_contacts, random_field
 from hexapod.scenarios.registry import (
     ControlRun,
     Criterion,
@@ -39,7 +42,7 @@ from hexapod.scenarios.registry import (
     at_least,
     scenario,
 )
-from hexapod.sim.scenes import Box, Scene, block, get_scene, walls
+from hexapod.sim.scenes import Box, Scene, get_scene, walls
 from robot_core.config import RobotConfig
 from robot_core.mapping import OCCUPANCY_GRID, PLANNING_GRID, MappingConfig
 from robot_core.mapping.grid import CellState
@@ -48,7 +51,7 @@ from robot_core.messages import GoalCommand, ModeCommand
 from robot_core.navigation.explore import known_share
 from robot_core.planning.cells import is_blocked
 
-ROOM_M = 4.0
+FIELD_M = 7.0
 LIMIT_S = 300.0
 KNOWN_MIN = 0.90
 SAMPLE_S = 5.0
@@ -56,27 +59,17 @@ STAND_S = 5.0
 """Standing in mode 5 before the explore command (the control's whole run)."""
 
 
-def random_room(rng: np.random.Generator) -> tuple[Box, ...]:
-    """The room's walls around 3–5 random boxes (sides 0.15–0.5 m, half rotated)."""
-    boxes: list[Box] = []
-    n = int(rng.integers(3, 6))
-    half = ROOM_M / 2 - 0.4
-    while len(boxes) < n:
-        x, y = (float(v) for v in rng.uniform(-half, half, 2))
-        if math.hypot(x, y) < 0.8:
-            continue
-        sx, sy = (float(v) for v in rng.uniform(0.15, 0.5, 2))
-        h = float(rng.uniform(0.2, 0.35))
-        yaw = float(rng.uniform(-math.pi / 2, math.pi / 2)) if rng.random() < 0.5 else 0.0
-        boxes.append(block(f"rand_{len(boxes)}", x, y, (sx, sy, h), yaw))
-    return (*walls("wall", ROOM_M, ROOM_M), *boxes)
+def walled_field(rng: np.random.Generator) -> tuple[Box, ...]:
+    """planning-random's random box field (6–9 boxes, sides 0.15–0.5 m, half rotated, none
+    within 0.8 m of the start, in ±3 m) inside walls enclosing ``FIELD_M`` × ``FIELD_M``."""
+    return (*walls("wall", FIELD_M, FIELD_M), *random_field(rng))
 
 
 def scene_for_seed(seed: int) -> Scene:
     if seed % 2:
         return get_scene("room")
     rng = np.random.default_rng(20_000 + seed)
-    return Scene(f"explore-{seed}", boxes=random_room(rng), description="walls, random boxes")
+    return Scene(f"explore-{seed}", boxes=walled_field(rng), description="walled box field")
 
 
 def reachable_floor(
@@ -170,10 +163,16 @@ def run_explore(
                 ended_s = t
                 break
         states = core.world.occupancy_states()
+        t_end = core.now_s - t0
+        if not curve or curve[-1][0] < round(t_end, 1):
+            curve.append((round(t_end, 1), round(100 * known_share(states, floor), 1)))
+        if reached_s is None and known_share(states, floor) >= KNOWN_MIN:
+            reached_s = t_end
         exploration = core.explore.exploration
         assert exploration is not None
         pose = core.state.pose_truth
         assert pose is not None
+        estimate = core.state.pose_odom  # the map pose everything navigates by
     share = known_share(states, floor)
     metrics: dict[str, object] = {
         "scene": scene.name,
@@ -190,6 +189,8 @@ def run_explore(
         "known_share_vs_time_pct": curve,
         "box_contacts": sorted(contacts),
         "truth_end_xy_m": (round(pose.x_m, 3), round(pose.y_m, 3)),
+        "pose_error_end_m": round(math.hypot(estimate.x_m - pose.x_m, estimate.y_m - pose.y_m), 3),
+        "localisation_matching": core.config.localisation.matching,
     }
     metrics, criteria = _score("explore", share, contacts, metrics)
     still_share = known_share(standing, floor)
@@ -217,3 +218,45 @@ def explore(options: ScenarioOptions) -> ScenarioResult:
 
 
 __all__ = ["faces_iou", "obstacle_faces", "reachable_floor", "run_explore", "scene_for_seed"]
+
+
+def _drift_run(job: tuple[int, bool]) -> dict[str, object]:
+    seed, matching = job
+    config = RobotConfig()
+    config = dataclasses.replace(
+        config, localisation=dataclasses.replace(config.localisation, matching=matching)
+    )
+    result = run_explore(seed, ideal_sensors=False, config=config)
+    return {**result.metrics, "passed": result.passed}
+
+
+def drift_table(seeds: tuple[int, ...], workers: int = 2) -> str:
+    """Issue 14's measured drift after an exploration: the truth error of the map pose at the
+    end, scan matching on and off, on the same seeds (``python -m hexapod.scenarios.explore
+    0-4``); a Markdown table."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    jobs = [(s, m) for s in seeds for m in (False, True)]
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        runs = dict(zip(jobs, pool.map(_drift_run, jobs), strict=True))
+    lines = [
+        "| seed | scene | matching | known | 90 % after | ended after | goals | contacts "
+        "| faces IoU | pose error at the end |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for (seed, matching), m in runs.items():
+        lines.append(
+            f"| {seed} | {m['scene']} | {'on' if matching else 'off'} | {m['known_share_pct']} % "
+            f"| {m['time_to_90_pct_s']} s | {m['ended_by_itself_s']} s | {m['frontier_goals']} "
+            f"| {len(m['box_contacts'])} | {m['faces_iou_tolerant']} | {m['pose_error_end_m']} m |"  # type: ignore[arg-type]
+        )
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    import sys
+
+    from hexapod.scenarios.seeds import parse_seeds
+
+    print(drift_table(parse_seeds(sys.argv[1] if len(sys.argv) > 1 else "0-4")))

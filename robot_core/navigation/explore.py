@@ -20,6 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from robot_core.config import ExploreConfig
+from robot_core.mapping.costmap import MAX_COST
 from robot_core.mapping.grid import OCCUPANCY_GRID, PLANNING_GRID, CellState
 from robot_core.planning.cells import traversable_mask
 
@@ -58,12 +59,13 @@ def frontier_mask(states: npt.NDArray[np.uint8]) -> npt.NDArray[np.bool_]:
 def reachable_mask(
     plan: npt.NDArray[np.uint8], start_xy_m: XY, search_cells: int = 3
 ) -> npt.NDArray[np.bool_]:
-    """Planning cells the robot can walk to on known floor: the 8-connected component of known
-    traversable cells that holds the robot's cell (or, when that cell is blocked — drift into a
-    margin — the nearest traversable one within ``search_cells``), grown by one cell so that a
-    frontier on the component's edge counts."""
-    known = traversable_mask(plan, unknown_is_traversable=False).astype(np.uint8)
-    _, labels = cv2.connectedComponents(known, connectivity=8)
+    """Planning cells the robot may be able to walk to: the 8-connected component of
+    traversable cells (unknown ones included, as the planner takes them) that holds the robot's
+    cell (or, when that cell is blocked — drift into a margin — the nearest traversable one
+    within ``search_cells``), grown by one cell so that a frontier on its edge counts. Space
+    walled off by seen obstacles is not in it; whether a path exists is the planner's to say."""
+    passable = traversable_mask(plan, unknown_is_traversable=True).astype(np.uint8)
+    _, labels = cv2.connectedComponents(passable, connectivity=8)
     (c,), _ = PLANNING_GRID.world_to_cell([start_xy_m])
     i, j = int(c[0]), int(c[1])
     n = PLANNING_GRID.size_cells
@@ -87,11 +89,17 @@ def scan_frontiers(
     plan: npt.NDArray[np.uint8],
     start_xy_m: XY,
     min_cells: int = 4,
+    min_distance_m: float = 0.0,
+    max_cost: int = MAX_COST,
 ) -> FrontierScan:
     """Reachable frontiers of at least ``min_cells`` occupancy cells, nearest first. Each one's
-    goal is the centre of the planning cell of its reachable part nearest the robot."""
+    goal is the centre of the planning cell of its reachable part nearest the robot, not
+    nearer than ``min_distance_m`` and of at most ``max_cost`` (clear of seen obstacles); a
+    frontier with no such cell is not listed."""
     reachable = reachable_mask(plan, start_xy_m)
     factor = round(PLANNING_GRID.resolution_m / OCCUPANCY_GRID.resolution_m)
+    # Known free floor connected to the robot (the unknown cells link it, as they do for the
+    # planner).
     known_free = np.repeat(np.repeat(reachable, factor, 0), factor, 1) & (states == CellState.FREE)
     known_m2 = float(known_free.sum()) * OCCUPANCY_GRID.resolution_m**2
     _, labels, stats, _ = cv2.connectedComponentsWithStats(
@@ -101,12 +109,16 @@ def scan_frontiers(
     label = np.asarray(labels[ix, iy], dtype=np.intp)
     sizes = np.asarray(stats[:, cv2.CC_STAT_AREA], dtype=np.int64)
     pi, pj = ix // factor, iy // factor
-    keep = (sizes[label] >= min_cells) & reachable[pi, pj]
+    keep = (sizes[label] >= min_cells) & reachable[pi, pj] & (plan[pi, pj] <= max_cost)
     if not keep.any():
         return FrontierScan((), known_m2)
     label, pi, pj = label[keep], pi[keep], pj[keep]
     xy = PLANNING_GRID.cell_to_world(np.stack([pi, pj], axis=1))
     d = np.hypot(xy[:, 0] - start_xy_m[0], xy[:, 1] - start_xy_m[1])
+    far = d >= min_distance_m
+    if not far.any():
+        return FrontierScan((), known_m2)
+    label, xy, d = label[far], xy[far], d[far]
     order = np.lexsort((d, label))  # by label, nearest first within each
     first = order[np.r_[True, label[order][1:] != label[order][:-1]]]
     found = [
@@ -121,9 +133,10 @@ def next_frontier(
     plan: npt.NDArray[np.uint8],
     start_xy_m: XY,
     min_cells: int = 4,
+    min_distance_m: float = 0.0,
 ) -> Frontier | None:
     """The nearest reachable frontier, or None when the reachable floor is all known."""
-    found = scan_frontiers(states, plan, start_xy_m, min_cells).frontiers
+    found = scan_frontiers(states, plan, start_xy_m, min_cells, min_distance_m).frontiers
     return found[0] if found else None
 
 

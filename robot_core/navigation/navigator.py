@@ -194,12 +194,12 @@ class Navigator:
         self._record_trail(pose)
         self._pose = pose
         self._plan = plan
+        if self.recovery.active:
+            return self._recover(pose)
         if self.goal_xy is None:
             self._command = (0.0, 0.0)
             return NavOutput(0.0, 0.0, NavState.IDLE, "no goal: click the map to set one")
         cfg = self.config
-        if self.recovery.active:
-            return self._recover(pose)
         due = now_s - self._last_plan_s >= 1.0 / cfg.replan_rate_hz - 1e-9
         if due and (map_version != self._map_version or not self.path_xy):
             self._request_plan(pose, plan, map_version)
@@ -385,6 +385,19 @@ class Navigator:
         self._command = (0.0, 0.0)
         return True
 
+    def look_around(self, why: str) -> None:
+        """Turn in place once to look, with or without a goal (the recovery's turn, no step
+        back); a goal is then planned afresh, without one the navigator is idle again. "Map
+        the room" starts with it: the map then holds everything around the start beyond the
+        camera's near limit before the first frontier is chosen."""
+        self.path_xy = ()
+        self.path_length_m = 0.0
+        self.follower.reset()
+        self._recovering_because = why
+        step = self.recovery.start(self._pose, back_off=False)
+        self.events.append(f"{why}: {step.value}")
+        self._set_state(NavState.RECOVERING, f"{why}; {step.value}")
+
     def _recover(self, pose: Pose2) -> NavOutput:
         before = self.recovery.step_now
         out = self.recovery.step(pose)
@@ -394,8 +407,11 @@ class Navigator:
             self.recovery.stop()
             self._map_version = None
             self._last_plan_s = -math.inf
-            self._set_state(NavState.PLANNING, "replanning after recovery")
             self._command = (0.0, 0.0)
+            if self.goal_xy is None:  # a look around without a goal (:meth:`look_around`)
+                self._set_state(NavState.IDLE, f"{self._recovering_because}: done")
+            else:
+                self._set_state(NavState.PLANNING, "replanning after recovery")
             return NavOutput(0.0, 0.0, self.state, self.detail)
         self._set_state(NavState.RECOVERING, f"{self._recovering_because}; {out.step.value}")
         self._command = (out.forward_m_s, out.yaw_rate_rad_s)

@@ -30,13 +30,17 @@ class ScanJob:
     plan: npt.NDArray[np.uint8]
     xy_m: tuple[float, float]
     min_cells: int
+    min_distance_m: float
+    max_cost: int
 
 
 class FrontierScanner:
     """The worker's core: one scan of the map for frontiers."""
 
     def handle(self, job: ScanJob) -> FrontierScan:
-        return scan_frontiers(job.states, job.plan, job.xy_m, job.min_cells)
+        return scan_frontiers(
+            job.states, job.plan, job.xy_m, job.min_cells, job.min_distance_m, job.max_cost
+        )
 
 
 def _scanner() -> FrontierScanner:  # picklable (a process worker builds it there)
@@ -60,6 +64,7 @@ class ExploreRunner:
         self._executor: Executor[ScanJob, FrontierScan] | None = None
         self._pending: _Pending | None = None
         self._last_scan_s = -math.inf
+        self._looked = False
 
     @property
     def active(self) -> bool:
@@ -69,6 +74,7 @@ class ExploreRunner:
         self.exploration = Exploration(self.config)
         self._pending = None
         self._last_scan_s = -math.inf
+        self._looked = False
 
     def stop(self) -> None:
         """Another goal, a mission, a cancel or a reset: the exploration is over."""
@@ -93,6 +99,16 @@ class ExploreRunner:
         ex = self.exploration
         if ex is None or ex.finished or not planning or navigator.state is NavState.PAUSED:
             return []
+        if not self._looked:
+            # First a turn in place: the map then holds everything around the start beyond
+            # the camera's near limit (a box beside the robot included) before a frontier is
+            # chosen, rather than being met in the blind zone on the way to one.
+            self._looked = True
+            if self.config.look_around_first:
+                navigator.look_around("map the room: looking around first")
+                return []
+        if navigator.state is NavState.RECOVERING:
+            return []  # turning to look or backing off: the frontiers wait for it
         events: list[str] = []
         if self._pending is not None:
             done = self._executor.latest() if self._executor is not None else None
@@ -113,7 +129,12 @@ class ExploreRunner:
         if first or reached or no_path or now_s - self._last_scan_s >= self.config.rescan_s:
             self._last_scan_s = now_s
             job = ScanJob(
-                world.occupancy_states(), world.planning_map(), xy, self.config.min_frontier_cells
+                world.occupancy_states(),
+                world.planning_map(),
+                xy,
+                self.config.min_frontier_cells,
+                self.config.min_goal_distance_m,
+                self.config.max_goal_cost,
             )
             seq = self._scan_executor().submit(job)
             self._pending = _Pending(seq, reached, no_path)

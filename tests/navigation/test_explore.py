@@ -117,13 +117,19 @@ def test_the_goal_bound_ends_it_saying_so() -> None:
     assert step.finished and "stopped after 2" in step.event
 
 
-def test_scan_counts_the_known_floor_the_robot_can_walk_on() -> None:
+def test_scan_counts_the_known_floor_and_skips_frontiers_in_the_blind_zone() -> None:
     om = _map((-1.0, 1.0, -1.0, 1.0))  # 2 m x 2 m of known free floor
     scan = scan_frontiers(om.states(), planning_map(om), (0.0, 0.0))
     # Within a cell of 4 m² (the inflation of the unknown rim does not shrink it: unknown is
-    # not an obstacle), and its four edges a frontier.
+    # not an obstacle), and its edges a frontier, 1 m away.
     assert 3.0 <= scan.known_free_m2 <= 4.2, scan.known_free_m2
-    assert len(scan.frontiers) >= 1
-    # Control: a robot outside the known floor reaches none of it.
-    far = scan_frontiers(om.states(), planning_map(om), (5.0, 5.0))
-    assert far.frontiers == () and far.known_free_m2 == 0.0
+    assert scan.frontiers and all(0.9 <= f.distance_m <= 1.5 for f in scan.frontiers)
+    # Frontier cells nearer than the camera sees (its blind zone) are no goals: with the
+    # robot at a corner, its nearest frontier is farther than the minimum.
+    corner = scan_frontiers(om.states(), planning_map(om), (0.8, 0.8), min_distance_m=0.9)
+    assert corner.frontiers and min(f.distance_m for f in corner.frontiers) >= 0.9
+    # Control: a minimum beyond every frontier leaves none.
+    assert (
+        scan_frontiers(om.states(), planning_map(om), (0.0, 0.0), min_distance_m=3.0).frontiers
+        == ()
+    )
