@@ -53,6 +53,8 @@ from robot_core.planning.cells import is_blocked
 
 FIELD_M = 7.0
 LIMIT_S = 300.0
+SHORT_LIMIT_S = 90.0
+"""explore-short's: on seeds 0-9 the field reached 90 % in 40-75 s (docs/scenarios.md)."""
 KNOWN_MIN = 0.90
 SAMPLE_S = 5.0
 STAND_S = 5.0
@@ -109,10 +111,11 @@ def _score(
     share: float,
     contacts: set[str],
     metrics: dict[str, object],
+    limit_s: float,
 ) -> tuple[dict[str, object], tuple[Criterion, ...]]:
     criteria = (
         at_least(
-            f"≥ {KNOWN_MIN:.0%} of the reachable floor known within {LIMIT_S:g} s",
+            f"≥ {KNOWN_MIN:.0%} of the reachable floor known within {limit_s:g} s",
             100 * share,
             100 * KNOWN_MIN,
             "%",
@@ -125,7 +128,11 @@ def _score(
 
 
 def run_explore(
-    seed: int, ideal_sensors: bool, limit_s: float = LIMIT_S, config: RobotConfig | None = None
+    seed: int,
+    ideal_sensors: bool,
+    limit_s: float = LIMIT_S,
+    config: RobotConfig | None = None,
+    name: str = "explore",
 ) -> ScenarioResult:
     scene = scene_for_seed(seed)
     floor = reachable_floor(scene.boxes, (0.0, 0.0))
@@ -192,16 +199,17 @@ def run_explore(
         "pose_error_end_m": round(math.hypot(estimate.x_m - pose.x_m, estimate.y_m - pose.y_m), 3),
         "localisation_matching": core.config.localisation.matching,
     }
-    metrics, criteria = _score("explore", share, contacts, metrics)
+    metrics, criteria = _score(name, share, contacts, metrics, limit_s)
     still_share = known_share(standing, floor)
     control_metrics, control_criteria = _score(
         "standing in mode 5, never exploring",
         still_share,
         set(),
         {"known_share_pct": round(100 * still_share, 1), "stood_s": STAND_S},
+        limit_s,
     )
     return ScenarioResult(
-        "explore",
+        name,
         metrics,
         criteria,
         (ControlRun("robot that never explores", control_metrics, control_criteria),),
@@ -215,6 +223,14 @@ def run_explore(
 def explore(options: ScenarioOptions) -> ScenarioResult:
     limit = float(options.extra.get("limit_s", LIMIT_S))
     return run_explore(options.seed, options.ideal_sensors, limit)
+
+
+@scenario(
+    "explore-short",
+    f"explore's CI variant: the same scenes and scoring, {SHORT_LIMIT_S:g} s of robot time",
+)
+def explore_short(options: ScenarioOptions) -> ScenarioResult:
+    return run_explore(options.seed, options.ideal_sensors, SHORT_LIMIT_S, name="explore-short")
 
 
 __all__ = ["faces_iou", "obstacle_faces", "reachable_floor", "run_explore", "scene_for_seed"]

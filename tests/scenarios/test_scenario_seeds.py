@@ -19,7 +19,9 @@ import pytest
 from hexapod.scenarios.registry import scenario_names
 from hexapod.scenarios.seeds import run_jobs
 
-CI_SEEDS = (0, 1, 2)
+CI_SEEDS = (0, 1)
+"""Every scenario's table over seeds 0-4 and more is docs/scenarios.md's; CI runs two (three
+until 2026-12-24, when the suite had grown past its 20 minutes)."""
 #: A scenario known to fail (below) runs on the first CI seed only: one failing seed shows it
 #: still fails, and its strict xfail turns red the day that seed passes. Its table over seeds
 #: 0-2 and more is docs/scenarios.md's. The four cost ≈ 130 s a seed on this machine, half the
@@ -89,8 +91,8 @@ KNOWN_PASSING_REGRESSIONS: dict[str, str] = {
 LONG_RUNS: dict[str, str] = {
     "planning-random": "25 goals a seed (≈ 20-50 min on this machine); planning-random-short "
     "runs the same scenes and scoring with 3 goals",
-    "explore": "up to 5 minutes of robot time a seed (docs/scenarios.md); tests/scenarios/"
-    "test_explore.py runs it on one seed",
+    "explore": "up to 5 minutes of robot time a seed (≈ 110 s on the field seeds); "
+    "explore-short runs the same scenes and scoring for 90 s",
 }
 
 
