@@ -10,7 +10,7 @@ import time
 import zlib
 from collections.abc import Iterator
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import httpx
 import numpy as np
@@ -264,3 +264,59 @@ def test_click_on_the_map_sets_the_goal_and_the_panels_render(stack: Stack) -> N
         finally:
             browser.close()
     assert Path(ARTIFACTS / "browser_map.png").stat().st_size > 10_000
+
+
+@pytest.mark.skipif(shutil.which(CHROMIUM) is None, reason="Debian chromium is not installed")
+def test_map_the_room_starts_shows_its_progress_ends_and_stops(stack: Stack) -> None:
+    """In the room a turn in place sees the floor (docs/scenarios.md, explore): the exploration
+    looks around and ends by itself; pressed again, "Stop mapping" stops it mid-turn."""
+    from playwright.sync_api import sync_playwright
+
+    def nav() -> dict[str, Any]:
+        return dict(httpx.get(f"{stack.url}/api/robots/{stack.robot_id}/nav", timeout=2).json())
+
+    button = "document.getElementById('explore').textContent"
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1280, "height": 800})
+            page.goto(stack.url + "/")
+            page.wait_for_function(
+                "window.hexapod && window.hexapod.state !== null", timeout=20_000,
+                polling=POLL_MS,
+            )  # fmt: skip
+            page.locator(".mode[data-button=R2]").dispatch_event("click")
+            page.wait_for_function(
+                "window.hexapod.state.mode === 5", timeout=15_000, polling=POLL_MS
+            )
+            assert not nav()["exploring"]  # control: nothing explores before the press
+            page.locator("#explore").dispatch_event("click")
+            wait_for(lambda: nav()["exploring"], 10.0, "the exploration to start", poll_s=0.2)
+            assert "looking around" in nav()["detail"]
+            page.wait_for_function(
+                f"{button}.includes('Stop mapping')", timeout=15_000, polling=POLL_MS
+            )
+            ended = wait_for(
+                lambda: (n := nav())["explore_detail"].startswith("done") and n, 60.0,
+                "the exploration to end by itself", poll_s=0.5,
+            )  # fmt: skip
+            assert not ended["exploring"] and ended["known_free_m2"] > 4.0, ended
+            page.wait_for_function(
+                f"{button}.includes('Map the room')"
+                " && document.getElementById('nav-explore').title.startsWith('done')",
+                timeout=15_000, polling=POLL_MS,
+            )  # fmt: skip
+            # Again, and stopped from the page while it looks around.
+            page.locator("#explore").dispatch_event("click")
+            wait_for(lambda: nav()["exploring"], 10.0, "the second exploration", poll_s=0.2)
+            page.wait_for_function(
+                f"{button}.includes('Stop mapping')", timeout=15_000, polling=POLL_MS
+            )
+            page.locator("#explore").dispatch_event("click")
+            stopped = wait_for(
+                lambda: (n := nav())["exploring"] is False and n, 10.0, "the stop", poll_s=0.2
+            )
+            assert stopped["goal_xy_m"] is None and stopped["status"] == "idle", stopped
+            page.locator(".mode[data-button=L6]").dispatch_event("click")
+        finally:
+            browser.close()

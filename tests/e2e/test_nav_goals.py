@@ -96,3 +96,25 @@ def test_goals_in_margin_unseen_and_behind_a_box_then_a_looping_mission(stack: S
     assert max(seen) <= 0.2, seen
     assert stack.delete("mission").status_code == 200
     wait_for(lambda: (n := _nav(stack)) and n["goal_xy_m"] is None, 5.0, "no goal")
+
+
+def test_map_the_room_walks_from_frontier_to_frontier_until_stopped(stack: Stack) -> None:
+    """On the endless floor there is always a frontier: the exploration keeps setting goals
+    (each one a frontier, off the tick, in robot-core's own process) until it is stopped."""
+    assert stack.post("mode", {"mode": 5}).status_code == 202
+    started = stack.post("explore")
+    assert started.status_code == 200, started.text
+    first = wait_for(
+        lambda: (n := _nav(stack)) and n["explore_goals"] >= 1 and n["goal_xy_m"] and n,
+        40.0, "a first frontier goal", poll_s=0.25,
+    )  # fmt: skip
+    wait_for(
+        lambda: (n := _nav(stack)) and n["goal_xy_m"] != first["goal_xy_m"] and n,
+        60.0, "the next frontier goal", poll_s=0.25,
+    )  # fmt: skip
+    progress = stack.get("explore").json()
+    assert progress["active"] and progress["frontier_goals"] >= 2, progress
+    assert progress["frontiers_left"] >= 1 and progress["known_free_m2"] > 1.0, progress
+    assert stack.delete("explore").status_code == 200
+    stopped = wait_for(lambda: (n := _nav(stack)) and not n["exploring"] and n, 5.0, "stopped")
+    assert stopped["goal_xy_m"] is None
