@@ -4,7 +4,8 @@ itself; an operator taking control (or anybody's command) ends it at once.
 Idle means: nobody holds the robot's lease and no command came (any non-GET under ``/api``
 except client registration and heartbeats) for ``idle_s`` (default 60 s). It runs only on a
 robot in the ``fair`` scene (its acts walk that layout, :mod:`server.attract_script`), not
-while the e-stop is latched, and never with ``--no-attract``. The acts loop until
+while the e-stop is latched or the robot maps the room or walks a mission somebody started
+(its nav status says so), and never with ``--no-attract``. The acts loop until
 interrupted; the kiosk view shows their captions (``GET /api/robots/{id}/attract``). On an
 interruption the robot is stopped (zero teleop, goal cancelled, a box it dropped removed,
 mode 1) and the idle clock starts again.
@@ -64,6 +65,7 @@ class Readiness(Enum):
     NOT_FAIR = "attract mode needs the fair scene (hexapod demo --scene fair)"
     HELD = "an operator has control"
     ESTOP = "the e-stop is engaged"
+    BUSY = "the robot is doing what it was asked (mapping the room, or a mission)"
     RECENT = "somebody used the robot recently"
 
 
@@ -76,6 +78,7 @@ def readiness(
     estop: bool,
     idle_for_s: float,
     idle_s: float,
+    busy: bool = False,
 ) -> Readiness:
     """Pure: may attract mode start, given what the console knows now?"""
     if not enabled:
@@ -88,6 +91,8 @@ def readiness(
         return Readiness.HELD
     if estop:
         return Readiness.ESTOP
+    if busy:
+        return Readiness.BUSY
     if idle_for_s < idle_s:
         return Readiness.RECENT
     return Readiness.READY
@@ -215,6 +220,12 @@ class Attract:
         scene = directory.scene(self.robot_id)
         sample = directory.latest(self.robot_id)
         holder = self.leases.holder(self.robot_id)
+        nav = directory.nav(self.robot_id)
+        mission = (
+            nav is not None
+            and bool(nav.mission_waypoints_xy_m)
+            and (nav.mission_loop or nav.mission_index < len(nav.mission_waypoints_xy_m))
+        )
         return readiness(
             enabled=self.enabled,
             online=online,
@@ -223,6 +234,7 @@ class Attract:
             estop=bool(sample is not None and sample.state.estop),
             idle_for_s=now_s - self.last_activity_s,
             idle_s=self.config.idle_s,
+            busy=nav is not None and (nav.exploring or mission),
         )
 
     def status(self) -> dict[str, Any]:

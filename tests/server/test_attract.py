@@ -25,6 +25,7 @@ def test_it_starts_only_when_idle_long_enough_in_the_fair_scene_with_nobody_in_c
         ({"scene": "room"}, Readiness.NOT_FAIR),
         ({"holder": "booth laptop"}, Readiness.HELD),
         ({"estop": True}, Readiness.ESTOP),
+        ({"busy": True}, Readiness.BUSY),  # mapping the room, or a mission, left running
         ({"idle_for_s": 59.0}, Readiness.RECENT),
     ):
         assert readiness(**{**READY, **change}) is why, change  # type: ignore[arg-type]
