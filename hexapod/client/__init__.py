@@ -11,7 +11,8 @@
         assert result.outcome is GoalOutcome.REACHED, result.reason
 
 ``robot.mission([(1, 0), (1, 1)])`` walks waypoints in order (a handle with ``progress()``,
-``cancel()``, ``wait()``); :mod:`hexapod.client.aio` is the async twin (``AsyncConsole``,
+``cancel()``, ``wait()``), ``robot.explore()`` maps the room (``progress()``, ``stop()``,
+``wait()``); :mod:`hexapod.client.aio` is the async twin (``AsyncConsole``,
 ``AsyncRobot``) with the same calls, awaited. Every refusal is a typed exception carrying the
 server's sentence (:class:`Refused`, :class:`NotOnline`, :class:`LeaseHeld`, :class:`Timeout`, ...).
 """
@@ -29,6 +30,7 @@ from hexapod.client.errors import (
     Unauthorized,
     Unreachable,
 )
+from hexapod.client.exploring import ExploreHandle, ExploreOutcome, ExploreProgress, ExploreResult
 from hexapod.client.goals import GoalHandle, GoalOutcome, GoalResult
 from hexapod.client.lease import Lease
 from hexapod.client.missions import MissionHandle, MissionOutcome, MissionProgress, MissionResult
@@ -51,6 +53,10 @@ __all__ = [
     "EStopLatched",
     "EventFrame",
     "EventStream",
+    "ExploreHandle",
+    "ExploreOutcome",
+    "ExploreProgress",
+    "ExploreResult",
     "Frame",
     "GoalHandle",
     "GoalOutcome",

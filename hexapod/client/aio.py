@@ -27,6 +27,15 @@ import httpx
 from hexapod.client import plans
 from hexapod.client.aio_stream import AsyncEventStream, AsyncLease
 from hexapod.client.errors import ClientError, Unreachable
+from hexapod.client.exploring import (
+    ExploreProgress,
+    ExploreResult,
+    ExploreTracker,
+    explore_progress,
+    start_explore,
+    stop_explore,
+    wait_explore,
+)
 from hexapod.client.goals import GoalResult, GoalTracker, cancel_goal, wait_goal
 from hexapod.client.lease import HEARTBEAT_PERIOD_S, register_plan
 from hexapod.client.missions import (
@@ -56,6 +65,7 @@ from robot_core.messages import Mode, NavStatus, RobotState, SceneInfo
 __all__ = [
     "AsyncConsole",
     "AsyncEventStream",
+    "AsyncExploreHandle",
     "AsyncGoalHandle",
     "AsyncLease",
     "AsyncMissionHandle",
@@ -272,6 +282,13 @@ class AsyncRobot:
     async def cancel_mission(self) -> None:
         await self.transport.run(cancel_mission(self.base))
 
+    async def explore(self, *, mode5: bool = True) -> AsyncExploreHandle:
+        accepted_s = await self.transport.run(start_explore(self.base, mode5))
+        return AsyncExploreHandle(self, ExploreTracker(accepted_s))
+
+    async def stop_explore(self) -> None:
+        await self.transport.run(stop_explore(self.base))
+
 
 class AsyncGoalHandle:
     def __init__(self, robot: AsyncRobot, tracker: GoalTracker) -> None:
@@ -317,6 +334,30 @@ class AsyncMissionHandle:
     ) -> MissionResult:
         r = self.robot
         plan = wait_mission(r.base, self.tracker, timeout_s, laps, poll_s, wall_factor, on_progress)
+        return await r.transport.run(plan)
+
+
+class AsyncExploreHandle:
+    def __init__(self, robot: AsyncRobot, tracker: ExploreTracker) -> None:
+        self.robot = robot
+        self.tracker = tracker
+
+    async def progress(self) -> ExploreProgress:
+        read = await self.robot.transport.run(explore_progress(self.robot.base))
+        return self.tracker.observe(read)
+
+    async def stop(self) -> None:
+        await self.robot.transport.run(stop_explore(self.robot.base))
+
+    async def wait(
+        self,
+        timeout_s: float,
+        poll_s: float = 0.5,
+        wall_factor: float = WALL_FACTOR,
+        on_progress: Callable[[ExploreProgress], object] | None = None,
+    ) -> ExploreResult:
+        r = self.robot
+        plan = wait_explore(r.base, self.tracker, timeout_s, poll_s, wall_factor, on_progress)
         return await r.transport.run(plan)
 
 

@@ -9,6 +9,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from hexapod.client import plans
+from hexapod.client.exploring import ExploreHandle, start_explore, stop_explore
 from hexapod.client.goals import GoalHandle, cancel_goal
 from hexapod.client.lease import HEARTBEAT_PERIOD_S, Lease
 from hexapod.client.missions import MissionHandle, cancel_mission, start_mission
@@ -153,6 +154,15 @@ class Robot:
     def cancel_mission(self) -> None:
         """Cancel the mission and its current goal."""
         self.transport.run(cancel_mission(self.base))
+
+    def explore(self, *, mode5: bool = True) -> ExploreHandle:
+        """Map the room in mode 5: frontier after frontier until none is left; the handle has
+        ``progress()``, ``stop()`` and ``wait()``. ``mode5``: press R2 first when needed."""
+        return ExploreHandle(self, self.transport.run(start_explore(self.base, mode5)))
+
+    def stop_explore(self) -> None:
+        """Stop mapping the room (and its current frontier goal)."""
+        self.transport.run(stop_explore(self.base))
 
 
 class SimControls:

@@ -73,3 +73,23 @@ def test_the_robot_fixture_respawned_the_robot_the_last_test_turned(robot: Robot
     assert truth is not None
     assert math.hypot(truth.x_m, truth.y_m) < 0.05, truth
     assert abs(truth.yaw_rad) < 0.05, truth
+
+
+def test_map_the_room_through_the_client_then_stopped(robot: Robot) -> None:
+    """On the endless floor the exploration never ends by itself: watched until it walks to a
+    frontier, then stopped; waiting says STOPPED with robot-core's last word."""
+    from hexapod.client import ExploreOutcome
+
+    handle = robot.explore()
+    deadline = robot.state().stamp_s + 40.0
+    progress = handle.progress()
+    while progress.frontier_goals < 1 and robot.state().stamp_s < deadline:
+        robot.wait_for(lambda s: True, 0.5)
+        progress = handle.progress()
+    assert progress.active and progress.frontier_goals >= 1, progress
+    assert robot.nav().goal_xy_m is not None
+    handle.stop()
+    result = handle.wait(timeout_s=10.0)
+    assert result.outcome is ExploreOutcome.STOPPED, result
+    assert result.reason == "exploration ended: goal cancelled", result.reason
+    assert robot.nav().goal_xy_m is None

@@ -13,6 +13,7 @@ import pytest
 from hexapod.client import Console, Robot, SimControls, plans
 from hexapod.client.aio import (
     AsyncConsole,
+    AsyncExploreHandle,
     AsyncGoalHandle,
     AsyncMissionHandle,
     AsyncRobot,
@@ -20,6 +21,7 @@ from hexapod.client.aio import (
     run_plan_async,
 )
 from hexapod.client.errors import NotSimulated, Refused, error_for
+from hexapod.client.exploring import ExploreHandle
 from hexapod.client.goals import GoalHandle
 from hexapod.client.missions import (
     MissionHandle,
@@ -153,12 +155,33 @@ def test_waiting_for_a_looping_mission_needs_laps() -> None:
         run_plan(Scripted({}), wait_mission(BASE, t, 10.0, 0, 0.1, 5.0))
 
 
+def test_explore_verdicts() -> None:
+    from hexapod.client.exploring import ExploreOutcome, ExploreProgress, ExploreTracker
+
+    def progress(active: bool, detail: str) -> ExploreProgress:
+        return ExploreProgress("hexapod", active, detail, 2, 3, 5.0, "following")
+
+    t = ExploreTracker(accepted_robot_s=0.0)
+    # A previous exploration's "done" before this one shows as active is not this one's end.
+    assert t.verdict(progress(False, "done: no reachable frontier left"), 1.0) is None
+    assert t.verdict(progress(True, "to frontier 2 at (1.00, 0.00) m, 3 left"), 2.0) is None
+    done = t.verdict(progress(False, "done: no reachable frontier left after 4"), 30.0)
+    assert done is not None and done.done and done.reason.startswith("done: no reachable")
+    t2 = ExploreTracker(accepted_robot_s=0.0)
+    assert t2.verdict(progress(True, "looking for the nearest frontier"), 1.0) is None
+    stopped = t2.verdict(progress(False, ""), 5.0)  # stopped: robot-core dropped it
+    assert stopped is not None and stopped.outcome is ExploreOutcome.STOPPED
+    never = ExploreTracker(0.0).verdict(progress(False, ""), 6.0)
+    assert never is not None and "never reported" in never.reason
+
+
 PAIRS = [
     (Console, AsyncConsole),
     (Robot, AsyncRobot),
     (SimControls, AsyncSimControls),
     (GoalHandle, AsyncGoalHandle),
     (MissionHandle, AsyncMissionHandle),
+    (ExploreHandle, AsyncExploreHandle),
 ]
 
 
