@@ -40,6 +40,22 @@ RING_MATCHES_JS = """([x, y, rgb]) => {
   }
   return n;
 }"""
+EMPTY_SPOT_JS = """([robot, marks]) => {
+  // A floor point at least 30 CSS px from the robot and from every marker, inside the map.
+  const toCss = window.hexapod.map.toCss, c = document.getElementById('map');
+  const far = (p) => [robot, ...marks].every((q) => {
+    const [a, b] = toCss(p[0], p[1]), [u, v] = toCss(q[0], q[1]);
+    return Math.hypot(a - u, b - v) >= 30;
+  });
+  const inside = (p) => { const [a, b] = toCss(p[0], p[1]);
+    return a > 10 && b > 10 && a < c.clientWidth - 10 && b < c.clientHeight - 10; };
+  for (const r of [0.3, 0.45, 0.6, 0.9, 1.2, 1.6, 2.0])
+    for (let k = 0; k < 16; k++) {
+      const a = (k * Math.PI) / 8, p = [robot[0] + r * Math.cos(a), robot[1] + r * Math.sin(a)];
+      if (far(p) && inside(p)) return p;
+    }
+  return null;
+}"""
 DRAFT_RGB = [0xFA, 0xCC, 0x15]  # web/world.js: waypoints shift-clicked, not yet sent
 MISSION_RGB = [0x3B, 0x82, 0xF6]  # web/world.js COLORS.path: the mission from the nav status
 WAYPOINTS = [(0.6, 0.0), (0.6, 0.6), (0.0, 0.6)]
@@ -87,9 +103,14 @@ def test_shift_click_three_waypoints_draws_the_route_and_visits_them_in_order(
             for wp in WAYPOINTS:
                 assert page.evaluate(RING_MATCHES_JS, [*wp, DRAFT_RGB]) >= 11, wp
                 assert page.evaluate(RING_MATCHES_JS, [*wp, MISSION_RGB]) <= 4, wp
-            # control for the ring test: empty floor between the markers is neither colour
-            assert page.evaluate(RING_MATCHES_JS, [0.3, 0.3, DRAFT_RGB]) == 0
-            assert page.evaluate(RING_MATCHES_JS, [0.3, 0.3, MISSION_RGB]) <= 4
+            # control for the ring test: empty floor away from the markers and from the robot's
+            # icon (drawn in the same amber, at a fixed size in pixels whatever the map's zoom)
+            # is neither colour
+            pose = page.evaluate("window.hexapod.state.pose_odom")
+            empty = page.evaluate(EMPTY_SPOT_JS, [[pose["x_m"], pose["y_m"]], WAYPOINTS])
+            assert empty is not None, "no floor 30 px clear of the robot and the markers"
+            assert page.evaluate(RING_MATCHES_JS, [*empty, DRAFT_RGB]) == 0, empty
+            assert page.evaluate(RING_MATCHES_JS, [*empty, MISSION_RGB]) <= 4, empty
             page.locator("#start-mission").dispatch_event("click")
             mission = wait_for(
                 lambda: (
