@@ -10,13 +10,13 @@ from __future__ import annotations
 import time
 from typing import Any
 
-from fastapi import APIRouter, HTTPException
+from fastapi import APIRouter
 from pydantic import BaseModel
 
 from hexapod.server.lease_api import SenderDep
 from hexapod.server.responses import errors
 from hexapod.server.validation import cancel_goal_command
-from hexapod.server.world_api import ConsoleDep, _ask, _online
+from hexapod.server.world_api import ConsoleDep, _ask, _nav, _online
 from robot_core.messages import GoalCommand
 
 router = APIRouter(prefix="/api")
@@ -68,9 +68,7 @@ def start_explore(robot_id: str, console: ConsoleDep, sender: SenderDep) -> dict
 )
 def get_explore(robot_id: str, console: ConsoleDep) -> dict[str, Any]:
     _online(console, robot_id)
-    nav = console.directory.nav(robot_id)
-    if nav is None:
-        raise HTTPException(status_code=503, detail=f"robot {robot_id!r} has sent no nav yet")
+    nav = _nav(console, robot_id)
     return {
         "robot_id": robot_id,
         "active": nav.exploring,

@@ -15,7 +15,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from hexapod.server.lease_api import SenderDep
 from hexapod.server.responses import errors
 from hexapod.server.validation import InvalidRequest, cancel_goal_command
-from hexapod.server.world_api import ConsoleDep, _ask, _online
+from hexapod.server.world_api import ConsoleDep, _ask, _nav, _online
 from robot_core.messages import GoalCommand
 
 router = APIRouter(prefix="/api")
@@ -103,9 +103,7 @@ def start_mission(
 )
 def get_mission(robot_id: str, console: ConsoleDep) -> dict[str, Any]:
     _online(console, robot_id)
-    nav = console.directory.nav(robot_id)
-    if nav is None:
-        raise HTTPException(status_code=503, detail=f"robot {robot_id!r} has sent no nav yet")
+    nav = _nav(console, robot_id)
     waypoints = list(nav.mission_waypoints_xy_m)
     return {
         "robot_id": robot_id,

@@ -43,7 +43,7 @@ from hexapod.server.validation import (
     remove_box_command,
 )
 from robot_core import codec
-from robot_core.messages import ArrayBlob, Command, CommandReply, ResetCommand
+from robot_core.messages import ArrayBlob, Command, CommandReply, NavStatus, ResetCommand
 
 router = APIRouter(prefix="/api")
 
@@ -61,6 +61,14 @@ def _online(console: Console, robot_id: str) -> None:
         console.require_online(robot_id)
     except RobotNotFound as exc:
         raise HTTPException(status_code=404, detail=str(exc)) from None
+
+
+def _nav(console: Console, robot_id: str) -> NavStatus:
+    """The robot's newest nav status; 503 before robot-core has sent one."""
+    nav = console.directory.nav(robot_id)
+    if nav is None:
+        raise HTTPException(status_code=503, detail=f"robot {robot_id!r} has sent no nav yet")
+    return nav
 
 
 def _ask(console: Console, robot_id: str, command: Command, sender: str = "") -> CommandReply:
@@ -204,10 +212,7 @@ def get_map(robot_id: str, console: ConsoleDep) -> dict[str, Any]:
 )
 def get_nav(robot_id: str, console: ConsoleDep) -> dict[str, Any]:
     _online(console, robot_id)
-    nav = console.directory.nav(robot_id)
-    if nav is None:
-        raise HTTPException(status_code=503, detail=f"robot {robot_id!r} has sent no nav yet")
-    result = codec.to_builtins(nav)
+    result = codec.to_builtins(_nav(console, robot_id))
     assert isinstance(result, dict)
     return result
 

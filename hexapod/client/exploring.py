@@ -121,11 +121,6 @@ def stop_explore(base: str) -> Plan[None]:
     yield from call("DELETE", f"{base}/explore")
 
 
-def _last_event(events: list[dict[str, object]]) -> str:
-    texts = [str(e.get("text", "")) for e in events if e.get("kind") in EVENT_KINDS]
-    return texts[-1] if texts else ""
-
-
 def wait_explore(
     base: str,
     tracker: ExploreTracker,
@@ -145,7 +140,7 @@ def wait_explore(
         result = tracker.verdict(progress, elapsed)
         if result is not None:
             if result.outcome is ExploreOutcome.STOPPED:
-                said = _last_event((yield from plans.recent_events(base)))
+                said = yield from plans.last_event_text(base, EVENT_KINDS)
                 if said:
                     reason = f"{result.reason}: {said}"
                     result = ExploreResult(result.outcome, reason, progress, elapsed)

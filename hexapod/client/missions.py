@@ -142,11 +142,6 @@ def cancel_mission(base: str) -> Plan[None]:
     yield from call("DELETE", f"{base}/mission")
 
 
-def _last_event(events: list[dict[str, object]]) -> str:
-    texts = [str(e.get("text", "")) for e in events if e.get("kind") in EVENT_KINDS]
-    return texts[-1] if texts else ""
-
-
 def wait_mission(
     base: str,
     tracker: MissionTracker,
@@ -170,7 +165,7 @@ def wait_mission(
         result = tracker.verdict(progress, elapsed, laps)
         if result is not None:
             if result.outcome is MissionOutcome.CANCELLED:
-                said = _last_event((yield from plans.recent_events(base)))
+                said = yield from plans.last_event_text(base, EVENT_KINDS)
                 if said:
                     reason = f"{result.reason}: {said}"
                     result = MissionResult(result.outcome, reason, progress, elapsed)

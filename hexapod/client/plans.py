@@ -129,6 +129,14 @@ def recent_events(base: str) -> Plan[list[Any]]:
     return list((yield from call("GET", f"{base}/events"))["events"])
 
 
+def last_event_text(base: str, kinds: tuple[str, ...]) -> Plan[str]:
+    """The newest of the server's recent events of these kinds, in words ("" if none): what
+    robot-core said about a goal, mission or exploration that ended early."""
+    events = yield from recent_events(base)
+    texts = [str(e.get("text", "")) for e in events if e.get("kind") in kinds]
+    return texts[-1] if texts else ""
+
+
 def wait_for(
     base: str,
     predicate: Callable[[RobotState], object],

@@ -13,6 +13,7 @@ worker thread) and hands the goals to the navigator.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import cv2
@@ -171,11 +172,24 @@ class Exploration:
     finished: bool = False
     detail: str = "looking for the nearest frontier"
 
+    def _near(self, a: XY, b: XY) -> bool:
+        """Two frontier goals this near are the same frontier (``give_up_radius_m``)."""
+        return math.dist(a, b) <= self.config.give_up_radius_m
+
+    def _still_there(self, frontiers: Iterable[Frontier]) -> bool:
+        """The target is still one of these frontiers."""
+        target = self.target
+        return target is not None and any(self._near(f.goal_xy_m, target) for f in frontiers)
+
     def _wanted(self, scan: FrontierScan) -> list[Frontier]:
-        r = self.config.give_up_radius_m
         return [
-            f for f in scan.frontiers if all(math.dist(f.goal_xy_m, g) > r for g in self.given_up)
+            f for f in scan.frontiers if not any(self._near(f.goal_xy_m, g) for g in self.given_up)
         ]
+
+    def _finish(self, detail: str, note: str) -> ExploreStep:
+        self.finished = True
+        self.detail = detail
+        return ExploreStep(finished=True, event="; ".join(e for e in (note, detail) if e))
 
     def give_up(self, why: str) -> str:
         """The current target cannot be seen from where the robot can get: never again."""
@@ -198,33 +212,27 @@ class Exploration:
         elif reached:
             # Standing on it and it is still a frontier: the camera cannot see the unknown
             # next to it from here (its 0.8 m blind zone). Walking on is the way to look.
-            r = self.config.give_up_radius_m
-            if self.target is not None and any(
-                math.dist(f.goal_xy_m, self.target) <= r for f in scan.frontiers
-            ):
+            if self._still_there(scan.frontiers):
                 note = self.give_up("reached, and still unseen from there")
             self.target = None
         wanted = self._wanted(scan)
         self.frontiers_left = len(wanted)
         if self.target is not None:
-            r = self.config.give_up_radius_m
-            if any(math.dist(f.goal_xy_m, self.target) <= r for f in wanted):
+            if self._still_there(wanted):
                 return ExploreStep(event=note)  # still there: keep walking to it
             self.target = None  # seen on the way: on to the next
         if not wanted:
-            self.finished = True
-            self.detail = (
+            return self._finish(
                 f"done: no reachable frontier left after {self.goals} frontier goals "
-                f"({self.known_free_m2:.1f} m² of floor known)"
+                f"({self.known_free_m2:.1f} m² of floor known)",
+                note,
             )
-            return ExploreStep(finished=True, event="; ".join(e for e in (note, self.detail) if e))
         if self.goals >= self.config.max_goals:
-            self.finished = True
-            self.detail = (
+            return self._finish(
                 f"stopped after {self.goals} frontier goals (the bound), "
-                f"{len(wanted)} frontiers left"
+                f"{len(wanted)} frontiers left",
+                note,
             )
-            return ExploreStep(finished=True, event="; ".join(e for e in (note, self.detail) if e))
         best = wanted[0]
         self.target = best.goal_xy_m
         self.goals += 1

@@ -145,9 +145,7 @@ class Navigator:
         self.recoveries = 0
         self.recovery.stop()
         self._goal_epoch += 1
-        self.path_xy = ()
-        self.path_length_m = 0.0
-        self.follower.reset()
+        self._drop_path()
         self._last_plan_s = -math.inf
         self._set_state(NavState.PLANNING, "new goal")
 
@@ -158,9 +156,7 @@ class Navigator:
         self.target_reason = ""
         self.recovery.stop()
         self._goal_epoch += 1
-        self.path_xy = ()
-        self.path_length_m = 0.0
-        self.follower.reset()
+        self._drop_path()
         self._command = (0.0, 0.0)
         # No "goal cancelled" for a robot that never had one (a reset, a first load).
         self._set_state(NavState.IDLE, "goal cancelled" if had_goal else "")
@@ -350,9 +346,7 @@ class Navigator:
     def _no_path(self, detail: str) -> None:
         """No path on the known map: recover first (turn to look, back off, replan), and only
         when that was tried ``recovery.max_attempts`` times does "no path" stand."""
-        self.path_xy = ()
-        self.path_length_m = 0.0
-        self.follower.reset()
+        self._drop_path()
         if self.recoveries < self.config.recovery.max_attempts:
             self.recoveries += 1
             self._no_path_detail = detail
@@ -375,9 +369,7 @@ class Navigator:
         Returns whether a goal was being pursued (else nothing is done)."""
         if self.goal_xy is None or self.state in (NavState.PAUSED, NavState.GOAL_REACHED):
             return False
-        self.path_xy = ()
-        self.path_length_m = 0.0
-        self.follower.reset()
+        self._drop_path()
         self._recovering_because = detail
         step = self.recovery.start_back_off(self._pose)
         self.events.append(f"{detail}: {step.value}, then replan")
@@ -390,13 +382,17 @@ class Navigator:
         back); a goal is then planned afresh, without one the navigator is idle again. "Map
         the room" starts with it: the map then holds everything around the start beyond the
         camera's near limit before the first frontier is chosen."""
-        self.path_xy = ()
-        self.path_length_m = 0.0
-        self.follower.reset()
+        self._drop_path()
         self._recovering_because = why
         step = self.recovery.start(self._pose, back_off=False)
         self.events.append(f"{why}: {step.value}")
         self._set_state(NavState.RECOVERING, f"{why}; {step.value}")
+
+    def _drop_path(self) -> None:
+        """No path to walk, and the follower starts afresh on the next one."""
+        self.path_xy = ()
+        self.path_length_m = 0.0
+        self.follower.reset()
 
     def _recover(self, pose: Pose2) -> NavOutput:
         before = self.recovery.step_now
