@@ -11,7 +11,7 @@ import time
 from typing import Any
 
 from fastapi import APIRouter
-from pydantic import BaseModel
+from pydantic import BaseModel, ConfigDict
 
 from hexapod.server.lease_api import SenderDep
 from hexapod.server.responses import errors
@@ -20,6 +20,13 @@ from hexapod.server.world_api import ConsoleDep, _ask, _nav, _online
 from robot_core.messages import GoalCommand
 
 router = APIRouter(prefix="/api")
+
+
+class ExploreRequest(BaseModel):
+    """No options yet: a body is optional, and one with any field is refused (422) rather
+    than ignored."""
+
+    model_config = ConfigDict(extra="forbid")
 
 
 class ExploreProgress(BaseModel):
@@ -46,7 +53,9 @@ def explore_command(seq: int) -> GoalCommand:
     response_model=ExploreProgress,
     responses=errors(404, 409, 422, 504),
 )
-def start_explore(robot_id: str, console: ConsoleDep, sender: SenderDep) -> dict[str, Any]:
+def start_explore(
+    robot_id: str, console: ConsoleDep, sender: SenderDep, body: ExploreRequest | None = None
+) -> dict[str, Any]:
     _online(console, robot_id)
     _ask(console, robot_id, explore_command(console.directory.next_seq()), sender)
     return {

@@ -198,9 +198,13 @@ def test_floor_hit_intersects_the_ray_with_z0() -> None:
 
 
 def test_explore_start_progress_and_stop(client: TestClient, robot) -> None:
+    wrong = client.post("/api/robots/hexapod/explore", json={"bogus": 1})
+    assert wrong.status_code == 422 and "bogus" in wrong.text  # refused, not ignored
+    assert robot[1].commands == []  # and nothing reached the robot
     started = client.post("/api/robots/hexapod/explore")
     assert started.status_code == 200, started.text
-    (command,) = robot[1].commands
+    assert client.post("/api/robots/hexapod/explore", json={}).status_code == 200
+    command = robot[1].commands[0]
     assert isinstance(command, GoalCommand) and command.explore and not command.cancel
     # robot-core's refusal (no depth camera) is relayed with its reason
     reason = "this robot has no depth camera, so no map to navigate in"
