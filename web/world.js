@@ -29,7 +29,8 @@ export class WorldPanels {
     this.initialBoxes = null;
     this.boxes = [];
     this.dirty = true;
-    window.hexapod.map = { frames: 0, clicks: 0, toCss: (x, y) => this.toPx(x, y).map((v) => v / (this.scalePx || 1)) };
+    this.shown = null; // the view of the picture on the canvas (the map's bounds may change before the next draw)
+    window.hexapod.map = { frames: 0, clicks: 0, toCss: (x, y) => this.shownPx(x, y).map((v) => v / (this.scalePx || 1)) };
     window.hexapod.depthFrames = 0;
     this.canvas.addEventListener("click", (e) => this.onClick(e));
     for (const b of document.querySelectorAll("[data-tool]")) {
@@ -299,13 +300,18 @@ export class WorldPanels {
 
   toPx(x, y) { const v = this.view(); return [(x - v.x0) * v.k, (v.y1 - y) * v.k]; }
 
+  /** Canvas pixels of a world point in the picture on the canvas: what a click lands on. */
+  shownPx(x, y) { const v = this.shown || this.view(); return [(x - v.x0) * v.k, (v.y1 - y) * v.k]; }
+
   toWorld(cssX, cssY) {
-    const v = this.view(), s = this.scalePx || 1;
+    // The point under the pointer in the picture on the canvas, not in a view not drawn yet.
+    const v = this.shown || this.view(), s = this.scalePx || 1;
     return [v.x0 + (cssX * s) / v.k, v.y1 - (cssY * s) / v.k];
   }
 
   draw() {
     this.dirty = false;
+    this.shown = this.view();
     const ctx = this.ctx, c = this.canvas, s = this.scalePx || 1;
     ctx.fillStyle = "#1e2942";
     ctx.fillRect(0, 0, c.width, c.height);

@@ -89,7 +89,10 @@ def test_map_the_room_through_the_client_then_stopped(robot: Robot) -> None:
     assert progress.active and progress.frontier_goals >= 1, progress
     assert robot.nav().goal_xy_m is not None
     handle.stop()
-    result = handle.wait(timeout_s=10.0)
+    # wait's timeout counts from the start (up to 40 s ago): 10 s more for the stop to show
+    # (CI failure on f61ef40: timeout_s=10 after 14 s of exploring timed out at once)
+    elapsed_s = robot.state().stamp_s - handle.tracker.accepted_robot_s
+    result = handle.wait(timeout_s=elapsed_s + 10.0)
     assert result.outcome is ExploreOutcome.STOPPED, result
     assert result.reason == "exploration ended: goal cancelled", result.reason
     assert robot.nav().goal_xy_m is None
