@@ -13,7 +13,14 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["ProcSample", "ProcessNotFound", "find_demo_processes", "sample"]
+__all__ = [
+    "ProcSample",
+    "ProcessNotFound",
+    "children",
+    "find_demo_processes",
+    "sample",
+    "sample_all",
+]
 
 PROC = Path("/proc")
 _PAGE_BYTES = os.sysconf("SC_PAGE_SIZE") if hasattr(os, "sysconf") else 4096
@@ -88,6 +95,40 @@ def find_demo_processes(http_port: int) -> dict[str, int]:
             f"no robot-core listening on the server's endpoint(s) {sorted(endpoints)}"
         )
     return {"server": server, "robot-core": cores[0]}
+
+
+def children(pid: int) -> list[int]:
+    """The live child processes of ``pid`` (robot-core's workers: mapping, planning, the sim's
+    camera renderer), from each process's parent in ``/proc/PID/stat``."""
+    found = []
+    for child in _all_pids():
+        try:
+            stat = (PROC / str(child) / "stat").read_text()
+        except OSError:
+            continue
+        # "pid (comm) state ppid ...": comm may hold spaces and parentheses; split after it.
+        fields = stat.rsplit(")", 1)[-1].split()
+        if len(fields) > 1 and fields[1] == str(pid):
+            found.append(child)
+    return found
+
+
+def sample_all(pids: list[int]) -> ProcSample | None:
+    """The sum of :func:`sample` over ``pids`` that still run (``pid`` 0); None: none does."""
+    samples = []
+    for pid in pids:
+        try:
+            samples.append(sample(pid))
+        except ProcessNotFound:
+            continue
+    if not samples:
+        return None
+    return ProcSample(
+        0,
+        sum(s.rss_bytes for s in samples),
+        sum(s.open_fds for s in samples),
+        sum(s.threads for s in samples),
+    )
 
 
 def sample(pid: int) -> ProcSample:

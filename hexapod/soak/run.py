@@ -26,7 +26,13 @@ import httpx
 
 from hexapod.client.protocol import KEEPALIVE_EXPIRY_S
 from hexapod.soak.crowd import Crowd, CrowdOptions, Tally
-from hexapod.soak.procstats import ProcessNotFound, find_demo_processes, sample
+from hexapod.soak.procstats import (
+    ProcessNotFound,
+    children,
+    find_demo_processes,
+    sample,
+    sample_all,
+)
 from hexapod.soak.record import (
     LogReader,
     MinuteRecord,
@@ -45,6 +51,8 @@ log = logging.getLogger(__name__)
 READY_TIMEOUT_S = 120.0
 DEMO_STOP_TIMEOUT_S = 15.0
 CROWD_STOP_TIMEOUT_S = 30.0
+WORKERS = "robot-core workers"
+"""robot-core's child processes together (mapping and planning workers, the camera renderer)."""
 
 
 @dataclass
@@ -66,7 +74,7 @@ class _Parts:
         if self.launcher is not None:
             found["launcher"] = self.launcher.pid
         for name, pid in self.pids.items():
-            if found.get(name) != pid:
+            if name != WORKERS and found.get(name) != pid:
                 restarts += 1
                 now = found.get(name)
                 messages.append(f"{name} (pid {pid}) " + (f"is now pid {now}" if now else "gone"))
@@ -77,6 +85,13 @@ class _Parts:
             except ProcessNotFound:
                 continue
             figures[name] = ProcessFigures(pid, s.rss_bytes / 1e6, s.open_fds, s.threads)
+        core = figures.get("robot-core")
+        workers = sample_all(children(core.pid)) if core is not None else None
+        if core is not None and workers is not None:
+            # Its worker processes together (they may be restarted: not a crash of the demo).
+            figures[WORKERS] = ProcessFigures(
+                core.pid, workers.rss_bytes / 1e6, workers.open_fds, workers.threads
+            )
         self.pids = {name: f.pid for name, f in figures.items()}
         return figures, restarts, messages
 

@@ -57,3 +57,28 @@ def test_rss_growth_is_measured_after_the_settling_minutes() -> None:
     assert verdict.rss_growth["server"] is not None
     assert abs(verdict.rss_growth["server"] - 0.10) < 1e-9
     assert judge(clean_short := [_minute(1, 100.0)]).rss_goal_met is None, clean_short
+
+
+def test_children_and_their_sum_are_found_in_proc() -> None:
+    """The soak's "robot-core workers": this test's own child processes, found by their parent
+    pid and summed; a process with no children has none (the control)."""
+    import os
+    import subprocess
+    import sys
+
+    from hexapod.soak.procstats import children, sample, sample_all
+
+    kids = [subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"]) for _ in "ab"]
+    try:
+        found = children(os.getpid())
+        assert {k.pid for k in kids} <= set(found)
+        total = sample_all([k.pid for k in kids])
+        assert total is not None
+        assert total.rss_bytes > 1.5 * sample(kids[0].pid).rss_bytes  # two alike: ≈ twice one
+        assert total.threads >= 2 and total.open_fds >= 6
+        assert children(kids[0].pid) == []
+    finally:
+        for k in kids:
+            k.kill()
+            k.wait()
+    assert sample_all([k.pid for k in kids]) is None
