@@ -33,6 +33,8 @@ class Recorder:
     truth_xyz: list[tuple[float, float, float]] = field(default_factory=list)
     truth_rpy: list[tuple[float, float, float]] = field(default_factory=list)
     odom_xy_yaw: list[tuple[float, float, float]] = field(default_factory=list)
+    translating: list[bool] = field(default_factory=list)
+    """Whether the gait was commanded to translate (not only to turn, or to stand)."""
     collisions: set[str] = field(default_factory=set)
     fallen: bool = False
 
@@ -44,6 +46,8 @@ class Recorder:
             self.truth_rpy.append((truth.roll_rad, truth.pitch_rad, truth.yaw_rad))
         o = state.pose_odom
         self.odom_xy_yaw.append((o.x_m, o.y_m, o.yaw_rad))
+        c = state.command
+        self.translating.append(max(abs(c.forward_m_s), abs(c.sideways_m_s)) > 1e-3)
         self.collisions.update(state.collisions)
         self.fallen = self.fallen or state.fallen
 

@@ -127,6 +127,10 @@ def _score(
     truth = np.array(run.rec.truth_xyz)[:, :2]
     steps = np.linalg.norm(np.diff(truth, axis=0), axis=1)
     walked = float(np.sum(steps))
+    # The walked length taken apart: while the gait translated, and while it only turned or
+    # stood (the body's sway in place, which the length counts too).
+    moving = np.asarray(run.rec.translating[1 : len(truth)], dtype=bool)
+    walked_translating = float(np.sum(steps[moving])) if moving.size == steps.size else math.nan
     start = (float(truth[0, 0]), float(truth[0, 1]))
     end = (float(truth[-1, 0]), float(truth[-1, 1]))
     clearance = body_clearance_m()
@@ -145,6 +149,8 @@ def _score(
         "reached": reached,
         "final_distance_to_goal_m": round(final_error, 3),
         "walked_length_m": round(walked, 3),
+        "walked_while_translating_m": round(walked_translating, 3),
+        "walked_in_place_m": round(walked - walked_translating, 3),
         "body_clearance_m": clearance,
         "lower_bound_to_end_m": round(to_end, 3),
         "lower_bound_to_goal_m": round(to_goal, 3),
