@@ -4,7 +4,9 @@
 map (a correlative search with a covariance), :mod:`~robot_core.localisation.fusion` fuses
 the match with odometry (a Kalman filter on ``T_map_odom``), and
 :mod:`~robot_core.localisation.localiser` runs both on each depth frame before the frame is
-integrated into the map on the corrected pose (in the perception worker).
+integrated into the map on the corrected pose (in the perception worker), and
+:mod:`~robot_core.localisation.scan_odometry` tracks the body from frame to keyframe for the
+stuck cue (:mod:`~robot_core.localisation.stuck`).
 """
 
 from robot_core.localisation.fusion import FusionConfig, PoseFilter, Update, compose, inverse
@@ -26,6 +28,7 @@ from robot_core.localisation.matcher import (
     scan_radius_m,
     thin_points,
 )
+from robot_core.localisation.scan_odometry import ScanOdometry, ScanOdometryConfig, TrackStep
 from robot_core.localisation.stuck import (
     Bump,
     BumpCause,
@@ -48,8 +51,11 @@ __all__ = [
     "NoMatch",
     "NoMatchReason",
     "PoseFilter",
+    "ScanOdometry",
+    "ScanOdometryConfig",
     "StuckConfig",
     "StuckDetector",
+    "TrackStep",
     "Update",
     "compose",
     "inverse",

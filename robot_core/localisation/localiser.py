@@ -35,6 +35,7 @@ from robot_core.localisation.matcher import (
     thin_points,
 )
 from robot_core.localisation.near_field import blocked_share, expected_floor_mask
+from robot_core.localisation.scan_odometry import ScanOdometry, ScanOdometryConfig
 from robot_core.localisation.stuck import StuckConfig
 from robot_core.mapping import DepthMapper, FrameReport
 from robot_core.odometry import Pose2
@@ -58,6 +59,8 @@ class LocalisationConfig:
     fusion: FusionConfig = field(default_factory=FusionConfig)
     stuck: StuckConfig = field(default_factory=StuckConfig)
     """Bump detection in the tick (needs matched frames: off with localisation off)."""
+    scan_odometry: ScanOdometryConfig = field(default_factory=ScanOdometryConfig)
+    """The frame-to-keyframe track the stuck cue compares odometry with."""
 
 
 class LocalisationStatus(Enum):
@@ -87,14 +90,19 @@ class LocalisationReport:
     frame_odom: Pose2 | None = None
     """The odometry pose this frame was taken at."""
     match_pose: Pose2 | None = None
-    """The frame's raw scan match (map frame), before any fusion — also when ``matching``
-    is off: the stuck cue compares how far it moved with how far odometry did."""
+    """The frame's raw scan match to the map (map frame), before fusion (None: not matched,
+    or ``matching`` off)."""
+    track_pose: Pose2 | None = None
+    """The frame's pose on the scan-odometry track (odometry's frame), when its match to
+    the keyframe placed it (:mod:`robot_core.localisation.scan_odometry`): the stuck cue
+    compares how far it moved with how far odometry did."""
     view_blocked_share: float = 0.0
     """Share of the floor the camera always sees ahead that returned no depth in this frame
     (:mod:`robot_core.localisation.near_field`): near 1 with a box in the blind zone."""
     match_s: float = 0.0
     """Wall time of the localisation step for this frame: thinning the scan, the likelihood
-    field, the search and the fusion (not the point cloud and floor fit the map needs anyway)."""
+    fields, the searches (map and keyframe) and the fusion (not the point cloud and floor fit
+    the map needs anyway)."""
     match_cpu_s: float = 0.0
     """The same step's CPU time (``time.process_time``: every thread of the process, so
     OpenCV's helpers count, and so does any other thread's work meanwhile — an upper bound):
@@ -124,6 +132,7 @@ class LocalisingMapper:
         self.mapper = mapper
         self.cfg = cfg if cfg is not None else LocalisationConfig()
         self.filter = PoseFilter(self.cfg.fusion)
+        self.track = ScanOdometry(self.cfg.matcher, self.cfg.scan_odometry)
         self.last: LocalisationReport = off_report()
         self._floor_mask: npt.NDArray[np.bool_] | None = None
         n = mapper.map.grid.size_cells
@@ -135,6 +144,7 @@ class LocalisingMapper:
     def reset(self) -> None:
         self.mapper.reset()
         self.filter.reset()
+        self.track.reset()
         self.last = off_report()
         self._hit_sum[:] = 0.0
         self._hit_count[:] = 0.0
@@ -184,21 +194,13 @@ class LocalisingMapper:
         obstacles = level.obstacle_xy(self.mapper.cfg.mapping)
         scan_world = thin_points(obstacles + np.array([pred.x_m, pred.y_m]), grid, cfg.max_points)
         scan_body = _to_body(scan_world - np.array([pred.x_m, pred.y_m]), pred.yaw_rad)
-        match: MatchResult | NoMatch
-        if scan_body.shape[0] < cfg.min_points:
-            match = NoMatch(NoMatchReason.FEW_POINTS, int(scan_body.shape[0]))
-        else:
-            field_ = likelihood_field(
-                self.mapper.map.occupied(),
-                grid,
-                cfg,
-                (pred.x_m, pred.y_m),
-                scan_radius_m(scan_body, cfg),
-                self.centroids(),
-            )
-            match = match_scan(field_, scan_body, pred, cfg)
-        # Without ``matching`` the match is only observed (the stuck cue), never fused.
-        outcome = self.filter.update(odom2, match) if self.cfg.matching else Update.PREDICTED
+        # The map match only when it is fused: unfused, a held robot's map walks with its
+        # odometry and the match follows (the stuck cue uses the keyframe track instead).
+        match: MatchResult | NoMatch | None = None
+        if self.cfg.matching:
+            match = self._match_map(scan_body, pred)
+        outcome = self.filter.update(odom2, match) if match is not None else Update.PREDICTED
+        track = self.track.update(scan_body, odom2) if self.cfg.stuck.enabled else None
         fused = self.filter.map_pose(odom2)
         match_s = time.perf_counter() - started
         match_cpu_s = time.process_time() - started_cpu
@@ -213,22 +215,42 @@ class LocalisingMapper:
         )
         if not self.cfg.matching:
             self.filter.reset()  # nothing fused: the pose is odometry, its σ not the filter's
-        report_ = self._report(match, outcome, match_s, match_cpu_s)
         self.last = dataclasses.replace(
-            report_,
-            status=report_.status if self.cfg.matching else LocalisationStatus.UNMATCHED,
+            self._report(match, outcome, int(scan_body.shape[0]), match_s, match_cpu_s),
             view_blocked_share=blocked,
             frame_odom=odom2,
             match_pose=match.pose if isinstance(match, MatchResult) else None,
+            track_pose=track.pose if track is not None and track.matched else None,
         )
         return report
 
+    def _match_map(self, scan_body: FloatArray, pred: Pose2) -> MatchResult | NoMatch:
+        cfg = self.cfg.matcher
+        if scan_body.shape[0] < cfg.min_points:
+            return NoMatch(NoMatchReason.FEW_POINTS, int(scan_body.shape[0]))
+        field_ = likelihood_field(
+            self.mapper.map.occupied(),
+            self.mapper.map.grid,
+            cfg,
+            (pred.x_m, pred.y_m),
+            scan_radius_m(scan_body, cfg),
+            self.centroids(),
+        )
+        return match_scan(field_, scan_body, pred, cfg)
+
     def _report(
-        self, match: MatchResult | NoMatch, outcome: Update, match_s: float, match_cpu_s: float
+        self,
+        match: MatchResult | NoMatch | None,
+        outcome: Update,
+        points: int,
+        match_s: float,
+        match_cpu_s: float,
     ) -> LocalisationReport:
-        if isinstance(match, NoMatch):
+        inliers = 0.0
+        if match is None:
+            status = LocalisationStatus.UNMATCHED
+        elif isinstance(match, NoMatch):
             status = _NO_MATCH_STATUS[match.reason]
-            inliers = 0.0
         else:
             status = (
                 LocalisationStatus.MATCHED
@@ -245,7 +267,7 @@ class LocalisingMapper:
             sigma_yaw_rad=f.sigma_yaw_rad,
             confidence=f.confidence,
             confident=sigma <= f.cfg.confident_sigma_xy_m,
-            points=match.points,
+            points=points,
             inlier_ratio=inliers,
             match_s=match_s,
             match_cpu_s=match_cpu_s,

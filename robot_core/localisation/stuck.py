@@ -77,7 +77,8 @@ class Bump:
     odom_moved_m: float
     map_moved_m: float
     heading_rad: float
-    """Direction of the commanded motion in the map frame (where the obstacle is)."""
+    """Direction of the commanded motion (where the obstacle is), in the frame of the poses
+    the detector was given."""
 
     def describe(self) -> str:
         if self.cause is not BumpCause.NOT_FOLLOWING:
@@ -154,7 +155,7 @@ class StuckDetector:
             return None
         if map_moved >= cfg.follow_ratio * odom_moved:
             return None
-        # The direction the feet pushed, turned into the map frame.
+        # The direction the feet pushed, turned into the frame of ``pose``.
         dx, dy = odom.x_m - first.odom.x_m, odom.y_m - first.odom.y_m
         heading = math.atan2(dy, dx) + (pose.yaw_rad - odom.yaw_rad)
         return self._bump(now_s, Bump(BumpCause.NOT_FOLLOWING, odom_moved, map_moved, heading))

@@ -478,12 +478,13 @@ class RobotCore:
             self.navigator.pose_note = ""
         twist = self.gait.twist
         walking = not self.modes.estop and math.hypot(twist.forward_m_s, twist.sideways_m_s) > 1e-3
-        # The stuck cue compares odometry with the raw scan matches of the same frames (also
-        # with matching not fused into the pose: the match still sees the walls stand still).
-        if report.match_pose is not None and report.frame_odom is not None:
-            cue_odom, cue_pose, matched = report.frame_odom, report.match_pose, True
+        # The stuck cue compares odometry with the scan-odometry track of the same frames
+        # (each frame matched to an earlier one: the walls a held robot sees stand still).
+        # Both are in odometry's frame.
+        if report.track_pose is not None and report.frame_odom is not None:
+            cue_odom, cue_pose, matched = report.frame_odom, report.track_pose, True
         else:
-            cue_odom, cue_pose, matched = self.odom, self.pose, False
+            cue_odom, cue_pose, matched = self.odom, self.odom, False
         # A blanked view ahead is news only if the map has nothing there to explain it (a
         # mapped box or wall the robot walks up to blanks it too).
         blocked = (
@@ -498,8 +499,9 @@ class RobotCore:
             return
         text = bump.describe()
         log.warning("%s", text)
+        heading = bump.heading_rad + (self.pose.yaw_rad - self.odom.yaw_rad)  # into the map
         self.world.mark_obstacle(
-            obstacle_ahead_xy(self.pose, bump.heading_rad, self.config.localisation.stuck)
+            obstacle_ahead_xy(self.pose, heading, self.config.localisation.stuck)
         )
         self.record_event("bump", text)
         if self.modes.mode is Mode.PLANNING:
