@@ -1,13 +1,16 @@
-"""Stuck and bump detection: the feet walk, the matched pose does not follow (issue 14).
+"""Stuck and bump detection: the feet walk, the tracked pose does not follow (issue 14).
 
 Odometry integrates what the feet were commanded to do; against a box in the camera's blind
-zone the feet keep stepping while the body stays (or slides). The scan match sees the walls
-beyond stand still, so the *map pose* stops while odometry walks on. :class:`StuckDetector`
-keeps the last ``window_s`` of both and reports a bump when, over that window, the gait was
-commanded to translate, odometry moved at least ``min_odom_m`` and the map pose moved less
-than ``follow_ratio`` of it — only while frames are being matched (without matches the map
-pose *is* odometry and cannot tell). A horizontal IMU jolt above ``jolt_m_s2`` (off by
-default: the walking gait's own accelerations reach it on the noisy sim IMU) also counts.
+zone the feet keep stepping while the body stays (or slides). Frames matched to earlier
+frames (the scan-odometry track, :mod:`robot_core.localisation.scan_odometry`) see the walls
+beyond stand still, so the *tracked pose* stops while odometry walks on.
+:class:`StuckDetector` keeps the last ``window_s`` of both and reports a bump when, over that
+window, the gait was commanded to translate, odometry moved at least ``min_odom_m`` and the
+tracked pose moved less than ``follow_ratio`` of it — only while frames are being matched
+(without matches there is nothing to compare odometry with, and it does not guess). The bump
+carries odometry's motion the track did not make, for robot-core to take back. A horizontal
+IMU jolt above ``jolt_m_s2`` (off by default: the walking gait's own accelerations reach it
+on the noisy sim IMU) also counts.
 
 The contract's ``SensorFrame`` carries joint positions and velocities but no servo load, so
 the servo position-error/load cue of the issue is not used (docs/localisation.md says so).
@@ -66,7 +69,7 @@ class StuckConfig:
 
 
 class BumpCause(Enum):
-    NOT_FOLLOWING = "the feet walked but the matched pose stayed"
+    NOT_FOLLOWING = "the feet walked but the walls in view stood still"
     BLIND_ZONE = "the view ahead is blocked by something too near to see"
     JOLT = "an IMU jolt"
 
@@ -79,13 +82,17 @@ class Bump:
     heading_rad: float
     """Direction of the commanded motion (where the obstacle is), in the frame of the poses
     the detector was given."""
+    slip_xy_m: tuple[float, float] = (0.0, 0.0)
+    """Odometry's motion over the window that the tracked pose did not make (odometry's
+    frame, when the poses given are in it): motion that did not happen, for the caller to
+    take back."""
 
     def describe(self) -> str:
         if self.cause is not BumpCause.NOT_FOLLOWING:
             return f"bumped into something: {self.cause.value}"
         return (
             f"bumped into something: {self.cause.value} "
-            f"(odometry {self.odom_moved_m:.2f} m, matched pose {self.map_moved_m:.2f} m)"
+            f"(odometry {self.odom_moved_m:.2f} m, tracked pose {self.map_moved_m:.2f} m)"
         )
 
 
@@ -158,7 +165,9 @@ class StuckDetector:
         # The direction the feet pushed, turned into the frame of ``pose``.
         dx, dy = odom.x_m - first.odom.x_m, odom.y_m - first.odom.y_m
         heading = math.atan2(dy, dx) + (pose.yaw_rad - odom.yaw_rad)
-        return self._bump(now_s, Bump(BumpCause.NOT_FOLLOWING, odom_moved, map_moved, heading))
+        slip = (dx - (pose.x_m - first.pose.x_m), dy - (pose.y_m - first.pose.y_m))
+        bump = Bump(BumpCause.NOT_FOLLOWING, odom_moved, map_moved, heading, slip)
+        return self._bump(now_s, bump)
 
 
 def obstacle_ahead_xy(

@@ -117,7 +117,7 @@ class RobotCore:
             )
         self.navigator = Navigator(config.navigation, _plan_port(config))
         self.stuck = StuckDetector(config.localisation.stuck)
-        """Bump detection: the feet walk, the matched pose does not follow (issue 14)."""
+        """Bump detection: the feet walk, the scan-odometry track does not follow (issue 14)."""
         self.mission: Mission | None = None
         """The waypoints mode 5 walks one after the other (a goal command with waypoints)."""
         self.explore = ExploreRunner(config.navigation.explore, WorkerMode(config.workers.planning))
@@ -498,6 +498,12 @@ class RobotCore:
         if bump is None:
             return
         text = bump.describe()
+        sx, sy = bump.slip_xy_m
+        if sx or sy:
+            # Odometry never keeps motion that did not happen: the walls stood still.
+            self.odom = Pose2(self.odom.x_m - sx, self.odom.y_m - sy, self.odom.yaw_rad)
+            self.pose = self.world.map_pose(self.odom)
+            text += f"; odometry set back {math.hypot(sx, sy):.2f} m"
         log.warning("%s", text)
         heading = bump.heading_rad + (self.pose.yaw_rad - self.odom.yaw_rad)  # into the map
         self.world.mark_obstacle(

@@ -73,3 +73,22 @@ def test_one_bump_then_quiet_for_the_refractory_time() -> None:
     gaps = [b - a for a, b in itertools.pairwise(bumps)]
     assert all(g >= StuckConfig().refractory_s - 1e-9 for g in gaps)
     assert bumps[0] == 2 * DT  # the third blocked tick (a one-frame dropout is not a box)
+
+
+def test_the_bump_carries_the_motion_that_did_not_happen() -> None:
+    """Held after 0.5 s of following: odometry's motion past the hold, in the window, is the
+    slip robot-core takes back (the tracked pose's own motion is not)."""
+    det = StuckDetector()
+    bump = None
+    for k in range(200):
+        t = k * DT
+        odom = Pose2(0.1 * t, 0.0, 0.0)
+        pose = Pose2(0.1 * min(t, 0.5), 0.0, 0.0)
+        bump = det.update(t, True, odom, pose, True)
+        if bump is not None:
+            break
+    assert bump is not None and bump.cause is BumpCause.NOT_FOLLOWING
+    sx, sy = bump.slip_xy_m
+    assert sy == 0.0
+    assert math.isclose(sx, bump.odom_moved_m - bump.map_moved_m, abs_tol=1e-9)
+    assert 0.04 <= sx <= 0.08 + 1e-9, sx
