@@ -24,8 +24,13 @@ from collections import deque
 from dataclasses import dataclass, field
 from enum import Enum
 
+import numpy as np
+
 from robot_core.errors import ConfigError
 from robot_core.odometry import Pose2
+
+MARK_STEP_M = 0.025
+"""Spacing of a marked obstacle's points (half an occupancy cell: every cell it covers)."""
 
 
 @dataclass(frozen=True)
@@ -173,18 +178,18 @@ class StuckDetector:
 def obstacle_ahead_xy(
     pose: Pose2, heading_rad: float, cfg: StuckConfig
 ) -> list[tuple[float, float]]:
-    """Points of a short wall ``mark_ahead_m`` ahead of ``pose`` across ``heading_rad``."""
+    """Points (every 2.5 cm) filling the ``mark_width_m`` × ``mark_depth_m`` rectangle that
+    begins ``mark_ahead_m`` ahead of ``pose`` along ``heading_rad``, across it (depth 0: one
+    short wall)."""
     c, s = math.cos(heading_rad), math.sin(heading_rad)
-    cx, cy = pose.x_m + c * cfg.mark_ahead_m, pose.y_m + s * cfg.mark_ahead_m
-    n = max(2, round(cfg.mark_width_m / 0.025) + 1)
-    half = cfg.mark_width_m / 2
-    return [
-        (
-            cx - s * (-half + k * cfg.mark_width_m / (n - 1)),
-            cy + c * (-half + k * cfg.mark_width_m / (n - 1)),
-        )
-        for k in range(n)
-    ]
+    across = np.linspace(-cfg.mark_width_m / 2, cfg.mark_width_m / 2,
+                         max(2, round(cfg.mark_width_m / MARK_STEP_M) + 1))  # fmt: skip
+    rows = max(1, round(cfg.mark_depth_m / MARK_STEP_M) + 1)
+    along = cfg.mark_ahead_m + np.linspace(0.0, cfg.mark_depth_m, rows)
+    a, b = np.meshgrid(along, across, indexing="ij")
+    xs = pose.x_m + c * a - s * b
+    ys = pose.y_m + s * a + c * b
+    return [(float(x), float(y)) for x, y in zip(xs.ravel(), ys.ravel(), strict=True)]
 
 
 __all__ = ["Bump", "BumpCause", "StuckConfig", "StuckDetector", "obstacle_ahead_xy"]

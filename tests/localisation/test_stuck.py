@@ -52,12 +52,17 @@ def test_off_switch() -> None:
 
 
 def test_the_obstacle_is_marked_across_the_way_ahead() -> None:
+    """The rectangle ahead: mark_width_m across the push, mark_depth_m along it, filled."""
     cfg = StuckConfig()
     pts = obstacle_ahead_xy(Pose2(1.0, 2.0, 0.0), math.pi / 2, cfg)  # pushing towards +y
-    ys = {round(y, 6) for _, y in pts}
-    assert ys == {round(2.0 + cfg.mark_ahead_m, 6)}
-    xs = [x for x, _ in pts]
+    xs, ys = [x for x, _ in pts], [y for _, y in pts]
+    assert math.isclose(min(ys), 2.0 + cfg.mark_ahead_m)
+    assert math.isclose(max(ys) - min(ys), cfg.mark_depth_m)
     assert math.isclose(max(xs) - min(xs), cfg.mark_width_m)
+    cells = {(math.floor(x / 0.05), math.floor(y / 0.05)) for x, y in pts}
+    assert len(cells) >= (cfg.mark_width_m / 0.05) * (cfg.mark_depth_m / 0.05)  # filled
+    line = obstacle_ahead_xy(Pose2(), 0.0, StuckConfig(mark_depth_m=0.0))
+    assert {round(x, 6) for x, _ in line} == {round(cfg.mark_ahead_m, 6)}
 
 
 def test_one_bump_then_quiet_for_the_refractory_time() -> None:
