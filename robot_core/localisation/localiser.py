@@ -93,9 +93,11 @@ class LocalisationReport:
     """The frame's raw scan match to the map (map frame), before fusion (None: not matched,
     or ``matching`` off)."""
     track_pose: Pose2 | None = None
-    """The frame's pose on the scan-odometry track (odometry's frame), when its match to
-    the keyframe placed it (:mod:`robot_core.localisation.scan_odometry`): the stuck cue
-    compares how far it moved with how far odometry did."""
+    """The frame's pose on the scan-odometry track (its own frame, which starts at
+    odometry's; :mod:`robot_core.localisation.scan_odometry`): placed by the frame's match to
+    the keyframe when ``track_matched``, else carried on by odometry. The stuck cue compares
+    how far it moved with how far odometry did (None: bump detection off)."""
+    track_matched: bool = False
     view_blocked_share: float = 0.0
     """Share of the floor the camera always sees ahead that returned no depth in this frame
     (:mod:`robot_core.localisation.near_field`): near 1 with a box in the blind zone."""
@@ -220,7 +222,8 @@ class LocalisingMapper:
             view_blocked_share=blocked,
             frame_odom=odom2,
             match_pose=match.pose if isinstance(match, MatchResult) else None,
-            track_pose=track.pose if track is not None and track.matched else None,
+            track_pose=track.pose if track is not None else None,
+            track_matched=track is not None and track.matched,
         )
         return report
 

@@ -88,9 +88,8 @@ class Bump:
     """Direction of the commanded motion (where the obstacle is), in the frame of the poses
     the detector was given."""
     slip_xy_m: tuple[float, float] = (0.0, 0.0)
-    """Odometry's motion over the window that the tracked pose did not make (odometry's
-    frame, when the poses given are in it): motion that did not happen, for the caller to
-    take back."""
+    """Odometry's motion over the window that the tracked pose did not make, in odometry's
+    frame: motion that did not happen, for the caller to take back."""
 
     def describe(self) -> str:
         if self.cause is not BumpCause.NOT_FOLLOWING:
@@ -170,7 +169,12 @@ class StuckDetector:
         # The direction the feet pushed, turned into the frame of ``pose``.
         dx, dy = odom.x_m - first.odom.x_m, odom.y_m - first.odom.y_m
         heading = math.atan2(dy, dx) + (pose.yaw_rad - odom.yaw_rad)
-        slip = (dx - (pose.x_m - first.pose.x_m), dy - (pose.y_m - first.pose.y_m))
+        # The tracked motion turned into odometry's frame; what odometry has on top of it
+        # did not happen.
+        off = odom.yaw_rad - pose.yaw_rad
+        px, py = pose.x_m - first.pose.x_m, pose.y_m - first.pose.y_m
+        c, s = math.cos(off), math.sin(off)
+        slip = (dx - (c * px - s * py), dy - (s * px + c * py))
         bump = Bump(BumpCause.NOT_FOLLOWING, odom_moved, map_moved, heading, slip)
         return self._bump(now_s, bump)
 

@@ -479,10 +479,11 @@ class RobotCore:
         twist = self.gait.twist
         walking = not self.modes.estop and math.hypot(twist.forward_m_s, twist.sideways_m_s) > 1e-3
         # The stuck cue compares odometry with the scan-odometry track of the same frames
-        # (each frame matched to an earlier one: the walls a held robot sees stand still).
-        # Both are in odometry's frame.
+        # (each frame matched to an earlier one: the walls a held robot sees stand still);
+        # every sample in the track's frame, matched or carried on by odometry.
         if report.track_pose is not None and report.frame_odom is not None:
-            cue_odom, cue_pose, matched = report.frame_odom, report.track_pose, True
+            cue_odom, cue_pose = report.frame_odom, report.track_pose
+            matched = report.track_matched
         else:
             cue_odom, cue_pose, matched = self.odom, self.odom, False
         # A blanked view ahead is news only if the map has nothing there to explain it (a

@@ -89,8 +89,8 @@ def _stuck_run(held_after: int) -> tuple[bool, float]:
         loc.process(_depth(truth), odom)
         report = loc.last
         assert report.frame_odom is not None
-        matched = report.track_pose is not None
-        pose = report.track_pose if report.track_pose is not None else report.frame_odom
+        assert report.track_pose is not None
+        matched, pose = report.track_matched, report.track_pose
         for tick in range(4):
             t = k * 0.1 + tick * 0.025
             if detector.update(t, True, report.frame_odom, pose, matched) is not None:
