@@ -1,13 +1,16 @@
-"""Stuck and bump detection: the feet walk, the matched pose does not follow (issue 14).
+"""Stuck and bump detection: the feet walk, the tracked pose does not follow (issue 14).
 
 Odometry integrates what the feet were commanded to do; against a box in the camera's blind
-zone the feet keep stepping while the body stays (or slides). The scan match sees the walls
-beyond stand still, so the *map pose* stops while odometry walks on. :class:`StuckDetector`
-keeps the last ``window_s`` of both and reports a bump when, over that window, the gait was
-commanded to translate, odometry moved at least ``min_odom_m`` and the map pose moved less
-than ``follow_ratio`` of it — only while frames are being matched (without matches the map
-pose *is* odometry and cannot tell). A horizontal IMU jolt above ``jolt_m_s2`` (off by
-default: the walking gait's own accelerations reach it on the noisy sim IMU) also counts.
+zone the feet keep stepping while the body stays (or slides). Frames matched to earlier
+frames (the scan-odometry track, :mod:`robot_core.localisation.scan_odometry`) see the walls
+beyond stand still, so the *tracked pose* stops while odometry walks on.
+:class:`StuckDetector` keeps the last ``window_s`` of both and reports a bump when, over that
+window, the gait was commanded to translate, odometry moved at least ``min_odom_m`` and the
+tracked pose moved less than ``follow_ratio`` of it — only while frames are being matched
+(without matches there is nothing to compare odometry with, and it does not guess). The bump
+carries odometry's motion the track did not make, for robot-core to take back. A horizontal
+IMU jolt above ``jolt_m_s2`` (off by default: the walking gait's own accelerations reach it
+on the noisy sim IMU) also counts.
 
 The contract's ``SensorFrame`` carries joint positions and velocities but no servo load, so
 the servo position-error/load cue of the issue is not used (docs/localisation.md says so).
@@ -21,8 +24,13 @@ from collections import deque
 from dataclasses import dataclass, field
 from enum import Enum
 
+import numpy as np
+
 from robot_core.errors import ConfigError
 from robot_core.odometry import Pose2
+
+MARK_STEP_M = 0.025
+"""Spacing of a marked obstacle's points (half an occupancy cell: every cell it covers)."""
 
 
 @dataclass(frozen=True)
@@ -66,7 +74,7 @@ class StuckConfig:
 
 
 class BumpCause(Enum):
-    NOT_FOLLOWING = "the feet walked but the matched pose stayed"
+    NOT_FOLLOWING = "the feet walked but the walls in view stood still"
     BLIND_ZONE = "the view ahead is blocked by something too near to see"
     JOLT = "an IMU jolt"
 
@@ -77,14 +85,18 @@ class Bump:
     odom_moved_m: float
     map_moved_m: float
     heading_rad: float
-    """Direction of the commanded motion in the map frame (where the obstacle is)."""
+    """Direction of the commanded motion (where the obstacle is), in the frame of the poses
+    the detector was given."""
+    slip_xy_m: tuple[float, float] = (0.0, 0.0)
+    """Odometry's motion over the window that the tracked pose did not make, in odometry's
+    frame: motion that did not happen, for the caller to take back."""
 
     def describe(self) -> str:
         if self.cause is not BumpCause.NOT_FOLLOWING:
             return f"bumped into something: {self.cause.value}"
         return (
             f"bumped into something: {self.cause.value} "
-            f"(odometry {self.odom_moved_m:.2f} m, matched pose {self.map_moved_m:.2f} m)"
+            f"(odometry {self.odom_moved_m:.2f} m, tracked pose {self.map_moved_m:.2f} m)"
         )
 
 
@@ -154,27 +166,34 @@ class StuckDetector:
             return None
         if map_moved >= cfg.follow_ratio * odom_moved:
             return None
-        # The direction the feet pushed, turned into the map frame.
+        # The direction the feet pushed, turned into the frame of ``pose``.
         dx, dy = odom.x_m - first.odom.x_m, odom.y_m - first.odom.y_m
         heading = math.atan2(dy, dx) + (pose.yaw_rad - odom.yaw_rad)
-        return self._bump(now_s, Bump(BumpCause.NOT_FOLLOWING, odom_moved, map_moved, heading))
+        # The tracked motion turned into odometry's frame; what odometry has on top of it
+        # did not happen.
+        off = odom.yaw_rad - pose.yaw_rad
+        px, py = pose.x_m - first.pose.x_m, pose.y_m - first.pose.y_m
+        c, s = math.cos(off), math.sin(off)
+        slip = (dx - (c * px - s * py), dy - (s * px + c * py))
+        bump = Bump(BumpCause.NOT_FOLLOWING, odom_moved, map_moved, heading, slip)
+        return self._bump(now_s, bump)
 
 
 def obstacle_ahead_xy(
     pose: Pose2, heading_rad: float, cfg: StuckConfig
 ) -> list[tuple[float, float]]:
-    """Points of a short wall ``mark_ahead_m`` ahead of ``pose`` across ``heading_rad``."""
+    """Points (every 2.5 cm) filling the ``mark_width_m`` × ``mark_depth_m`` rectangle that
+    begins ``mark_ahead_m`` ahead of ``pose`` along ``heading_rad``, across it (depth 0: one
+    short wall)."""
     c, s = math.cos(heading_rad), math.sin(heading_rad)
-    cx, cy = pose.x_m + c * cfg.mark_ahead_m, pose.y_m + s * cfg.mark_ahead_m
-    n = max(2, round(cfg.mark_width_m / 0.025) + 1)
-    half = cfg.mark_width_m / 2
-    return [
-        (
-            cx - s * (-half + k * cfg.mark_width_m / (n - 1)),
-            cy + c * (-half + k * cfg.mark_width_m / (n - 1)),
-        )
-        for k in range(n)
-    ]
+    across = np.linspace(-cfg.mark_width_m / 2, cfg.mark_width_m / 2,
+                         max(2, round(cfg.mark_width_m / MARK_STEP_M) + 1))  # fmt: skip
+    rows = max(1, round(cfg.mark_depth_m / MARK_STEP_M) + 1)
+    along = cfg.mark_ahead_m + np.linspace(0.0, cfg.mark_depth_m, rows)
+    a, b = np.meshgrid(along, across, indexing="ij")
+    xs = pose.x_m + c * a - s * b
+    ys = pose.y_m + s * a + c * b
+    return [(float(x), float(y)) for x, y in zip(xs.ravel(), ys.ravel(), strict=True)]
 
 
 __all__ = ["Bump", "BumpCause", "StuckConfig", "StuckDetector", "obstacle_ahead_xy"]

@@ -117,7 +117,7 @@ class RobotCore:
             )
         self.navigator = Navigator(config.navigation, _plan_port(config))
         self.stuck = StuckDetector(config.localisation.stuck)
-        """Bump detection: the feet walk, the matched pose does not follow (issue 14)."""
+        """Bump detection: the feet walk, the scan-odometry track does not follow (issue 14)."""
         self.mission: Mission | None = None
         """The waypoints mode 5 walks one after the other (a goal command with waypoints)."""
         self.explore = ExploreRunner(config.navigation.explore, WorkerMode(config.workers.planning))
@@ -478,12 +478,14 @@ class RobotCore:
             self.navigator.pose_note = ""
         twist = self.gait.twist
         walking = not self.modes.estop and math.hypot(twist.forward_m_s, twist.sideways_m_s) > 1e-3
-        # The stuck cue compares odometry with the raw scan matches of the same frames (also
-        # with matching not fused into the pose: the match still sees the walls stand still).
-        if report.match_pose is not None and report.frame_odom is not None:
-            cue_odom, cue_pose, matched = report.frame_odom, report.match_pose, True
+        # The stuck cue compares odometry with the scan-odometry track of the same frames
+        # (each frame matched to an earlier one: the walls a held robot sees stand still);
+        # every sample in the track's frame, matched or carried on by odometry.
+        if report.track_pose is not None and report.frame_odom is not None:
+            cue_odom, cue_pose = report.frame_odom, report.track_pose
+            matched = report.track_matched
         else:
-            cue_odom, cue_pose, matched = self.odom, self.pose, False
+            cue_odom, cue_pose, matched = self.odom, self.odom, False
         # A blanked view ahead is news only if the map has nothing there to explain it (a
         # mapped box or wall the robot walks up to blanks it too).
         blocked = (
@@ -497,9 +499,16 @@ class RobotCore:
         if bump is None:
             return
         text = bump.describe()
+        sx, sy = bump.slip_xy_m
+        if sx or sy:
+            # Odometry never keeps motion that did not happen: the walls stood still.
+            self.odom = Pose2(self.odom.x_m - sx, self.odom.y_m - sy, self.odom.yaw_rad)
+            self.pose = self.world.map_pose(self.odom)
+            text += f"; odometry set back {math.hypot(sx, sy):.2f} m"
         log.warning("%s", text)
+        heading = bump.heading_rad + (self.pose.yaw_rad - self.odom.yaw_rad)  # into the map
         self.world.mark_obstacle(
-            obstacle_ahead_xy(self.pose, bump.heading_rad, self.config.localisation.stuck)
+            obstacle_ahead_xy(self.pose, heading, self.config.localisation.stuck)
         )
         self.record_event("bump", text)
         if self.modes.mode is Mode.PLANNING:
