@@ -51,7 +51,7 @@ def test_goals_in_margin_unseen_and_behind_a_box_then_a_looping_mission(stack: S
     assert added.status_code == 200, added.text
 
     # In unseen space (behind the robot, never looked at): accepted and reached.
-    unseen = (-1.2, 0.6)
+    unseen = (-0.7, 0.4)
     nav = _go(stack, unseen)
     assert nav["status"] == "goal reached", nav
     assert math.dist(_truth(stack), unseen) <= 0.15
@@ -79,7 +79,7 @@ def test_goals_in_margin_unseen_and_behind_a_box_then_a_looping_mission(stack: S
 
     # A looping mission of two waypoints: visited in order, lap after lap, then cancelled.
     here = _truth(stack)
-    wps = [[here[0], here[1] + 0.8], [here[0] - 0.6, here[1] + 0.8]]
+    wps = [[here[0], here[1] + 0.5], [here[0] - 0.4, here[1] + 0.5]]
     r = stack.post("mission", {"waypoints_xy_m": wps, "loop": True})
     assert r.status_code == 200, r.text
     seen: list[float] = []

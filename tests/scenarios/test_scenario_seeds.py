@@ -40,11 +40,11 @@ pytestmark = pytest.mark.timeout(1500)
 #: (nav2, localise, yard, rt, fair, world), the figures given per seed range.
 KNOWN_FAILURES: dict[str, str] = {
     "blind-zone": (
-        "seeds 0-2: stops 0.15 s after the drop, before the touch, and backs off, but its legs "
-        "catch the box going round it: the stuck cue misses it (the map is built on the "
-        "walking odometry, so the match follows it), and the truth ends 0.67-1.94 m from the "
-        "goal (seeds 0-2, 2026-12-22, with route commitment), 'goal reached' said on 2 of 3 "
-        "(before route commitment: 0.71-0.76 m, on 3 of 3) (issue 14)"
+        "seed 0 (2026-12-25, seeds 0-2: 2 of 3 pass): stopped before touching (the blocked "
+        "view), marked the 0.3 x 0.3 m rectangle ahead, backed off and went round without a "
+        "contact, but said 'goal reached' with the truth 0.155 m from the goal against 0.15 m "
+        "(odometry's drift over 65 s of walking and backing off; scan matching is off); seeds "
+        "1-2 end 0.112-0.114 m away (issue 14)"
     ),
     "planning-dynamic": (
         "seeds 0-2: goal reached (true end 0.106-0.113 m), no contacts, one route change, but "
