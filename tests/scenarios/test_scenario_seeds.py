@@ -65,8 +65,10 @@ KNOWN_FAILURES: dict[str, str] = {
         "seeds 0-2 (figures of seed 0): 'no path' in 0.025 s and 1.2 mm of true displacement "
         "over the 5 s after it (recovery turns in place, no step back), goal reached 0.12 m off "
         "after the gate opens, but walked 1.124-1.125 × the lower bound against 1.05 × (not yet "
-        "taken apart: the walked length sums every truth sample, the two full turns in place "
-        "included, the look-around's and the recovery's)"
+        "taken apart on 2026-12-25, seed 0: of the 2.344 m walked, 2.107 m while the gait "
+        "translated (1.011 x the 2.085 m lower bound) and 0.238 m in place: the body's sway "
+        "while it turned in place (the look-around and the recovery) and stood, which the "
+        "length counts; the limit's ideal counts none)"
     ),
 }
 
