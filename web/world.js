@@ -30,7 +30,7 @@ export class WorldPanels {
     this.boxes = [];
     this.dirty = true;
     this.shown = null; // the view of the picture on the canvas (the map's bounds may change before the next draw)
-    window.hexapod.map = { frames: 0, clicks: 0, toCss: (x, y) => this.shownPx(x, y).map((v) => v / (this.scalePx || 1)) };
+    window.hexapod.map = { frames: 0, clicks: 0, toCss: (x, y) => this.toPx(x, y).map((v) => v / (this.scalePx || 1)) };
     window.hexapod.depthFrames = 0;
     this.canvas.addEventListener("click", (e) => this.onClick(e));
     for (const b of document.querySelectorAll("[data-tool]")) {
@@ -298,14 +298,14 @@ export class WorldPanels {
     return { x0: cx - c.width / (2 * k), y1: cy + c.height / (2 * k), k };
   }
 
-  toPx(x, y) { const v = this.view(); return [(x - v.x0) * v.k, (v.y1 - y) * v.k]; }
+  /** The view of the picture on the canvas (set at each draw): what a click lands on, not a
+   *  view not drawn yet. */
+  shownView() { return this.shown || this.view(); }
 
-  /** Canvas pixels of a world point in the picture on the canvas: what a click lands on. */
-  shownPx(x, y) { const v = this.shown || this.view(); return [(x - v.x0) * v.k, (v.y1 - y) * v.k]; }
+  toPx(x, y) { const v = this.shownView(); return [(x - v.x0) * v.k, (v.y1 - y) * v.k]; }
 
   toWorld(cssX, cssY) {
-    // The point under the pointer in the picture on the canvas, not in a view not drawn yet.
-    const v = this.shown || this.view(), s = this.scalePx || 1;
+    const v = this.shownView(), s = this.scalePx || 1;
     return [v.x0 + (cssX * s) / v.k, v.y1 - (cssY * s) / v.k];
   }
 
