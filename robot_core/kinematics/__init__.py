@@ -7,7 +7,14 @@ from robot_core.kinematics.body import (
     neutral_feet,
     standing_joint_angles,
 )
-from robot_core.kinematics.leg import leg_fk, leg_ik, leg_segment_points, within_limits
+from robot_core.kinematics.leg import (
+    leg_fk,
+    leg_ik,
+    leg_segment_points,
+    legs_fk,
+    legs_ik,
+    within_limits,
+)
 from robot_core.rotations import rotation_rpy
 
 __all__ = [
@@ -17,6 +24,8 @@ __all__ = [
     "leg_fk",
     "leg_ik",
     "leg_segment_points",
+    "legs_fk",
+    "legs_ik",
     "neutral_feet",
     "rotation_rpy",
     "standing_joint_angles",

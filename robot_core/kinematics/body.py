@@ -16,7 +16,7 @@ import numpy.typing as npt
 
 from robot_core.config import BodyGeometry, LegGeometry, RobotConfig, StanceConfig
 from robot_core.errors import UnreachableTarget
-from robot_core.kinematics.leg import leg_fk, leg_ik, leg_segment_points
+from robot_core.kinematics.leg import leg_segment_points, legs_fk, legs_ik
 from robot_core.model import N_LEGS
 from robot_core.rotations import rotation_rpy
 
@@ -77,22 +77,16 @@ class BodyKinematics:
         Raises :class:`UnreachableTarget` naming the first leg that cannot reach.
         """
         feet = self._apply_posture(p_body_feet, posture)
-        q = np.empty(3 * N_LEGS)
-        for leg in range(N_LEGS):
-            try:
-                q[3 * leg : 3 * leg + 3] = leg_ik(self.leg, self.body_to_leg(leg, feet[leg]))
-            except UnreachableTarget as exc:
-                raise UnreachableTarget(f"leg {leg}: {exc}", leg=leg) from exc
-        return q
+        p_leg = np.matmul(self.R_body_leg.transpose(0, 2, 1), (feet - self.t_body_leg)[:, :, None])
+        try:
+            return legs_ik(self.leg, p_leg[:, :, 0]).reshape(3 * N_LEGS)
+        except UnreachableTarget as exc:
+            raise UnreachableTarget(f"leg {exc.leg}: {exc}", leg=exc.leg) from exc
 
     def fk(self, q_rad: FloatArray, posture: BodyPosture = NEUTRAL_POSTURE) -> FloatArray:
         """Foot positions (6, 3) in the (posture-free) body frame for joint angles (18,)."""
-        feet = np.array(
-            [
-                self.leg_to_body(leg, leg_fk(self.leg, q_rad[3 * leg : 3 * leg + 3]))
-                for leg in range(N_LEGS)
-            ]
-        )
+        p_leg = legs_fk(self.leg, np.asarray(q_rad, dtype=np.float64).reshape(N_LEGS, 3))
+        feet = np.matmul(self.R_body_leg, p_leg[:, :, None])[:, :, 0] + self.t_body_leg
         return self._remove_posture(feet, posture)
 
     def segment_points(self, q_rad: FloatArray) -> FloatArray:

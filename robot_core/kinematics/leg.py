@@ -63,6 +63,29 @@ def leg_ik(geometry: LegGeometry, p_leg_foot: FloatArray, check_limits: bool = T
     ``check_limits``, when the solution violates a joint limit.
     """
     x, y, z = float(p_leg_foot[0]), float(p_leg_foot[1]), float(p_leg_foot[2])
+    return np.array(_solve_leg(geometry, x, y, z, check_limits))
+
+
+def legs_ik(geometry: LegGeometry, p_leg_feet: FloatArray, check_limits: bool = True) -> FloatArray:
+    """:func:`leg_ik` of every row of ``p_leg_feet`` (N, 3): (N, 3) joint angles.
+
+    One conversion in and one out around the scalar solver: the control tick runs it for all
+    six legs every 25 ms. Raises :class:`UnreachableTarget` with ``leg`` set to the first row
+    that cannot be solved.
+    """
+    rows = np.asarray(p_leg_feet, dtype=np.float64).reshape(-1, 3).tolist()
+    q = []
+    for leg, (x, y, z) in enumerate(rows):
+        try:
+            q.append(_solve_leg(geometry, x, y, z, check_limits))
+        except UnreachableTarget as exc:
+            raise UnreachableTarget(str(exc), leg=leg) from exc
+    return np.array(q, dtype=np.float64).reshape(-1, 3)
+
+
+def _solve_leg(
+    geometry: LegGeometry, x: float, y: float, z: float, check_limits: bool
+) -> tuple[float, float, float]:
     if not all(math.isfinite(v) for v in (x, y, z)):
         raise UnreachableTarget(f"foot target {(x, y, z)} is not finite")
     r_xy = math.hypot(x, y)
@@ -83,9 +106,7 @@ def leg_ik(geometry: LegGeometry, p_leg_foot: FloatArray, check_limits: bool = T
     knee = math.acos(cos_knee)
     cos_alpha = min(1.0, max(-1.0, (f * f + d2 - t * t) / (2.0 * f * d)))
     alpha = math.acos(cos_alpha)
-    q1 = math.atan2(z, r) + alpha
-    q2 = knee - math.pi / 2.0
-    q = np.array([q0, q1, q2])
+    q = (q0, math.atan2(z, r) + alpha, knee - math.pi / 2.0)
     if check_limits:
         for name, value, (lo, hi) in zip(
             ("coxa", "femur", "tibia"), q, geometry.limits_rad, strict=True
@@ -97,6 +118,18 @@ def leg_ik(geometry: LegGeometry, p_leg_foot: FloatArray, check_limits: bool = T
                     f"{math.degrees(hi):.1f}°]"
                 )
     return q
+
+
+def legs_fk(geometry: LegGeometry, q_rad: FloatArray) -> FloatArray:
+    """:func:`leg_fk` of every row of ``q_rad`` (N, 3) at once: (N, 3) foot positions (the
+    control tick runs it for all six legs). NumPy's vector sin/cos may round the last bit
+    differently from :mod:`math`'s on some CPUs."""
+    q = np.asarray(q_rad, dtype=np.float64).reshape(-1, 3)
+    q0, q1, q2 = q[:, 0], q[:, 1], q[:, 2]
+    tibia_dir = q1 - math.pi / 2.0 + q2
+    r = geometry.coxa_m + geometry.femur_m * np.cos(q1) + geometry.tibia_m * np.cos(tibia_dir)
+    z = geometry.femur_m * np.sin(q1) + geometry.tibia_m * np.sin(tibia_dir)
+    return np.stack([r * np.cos(q0), r * np.sin(q0), z], axis=1)
 
 
 def within_limits(geometry: LegGeometry, q_rad: FloatArray) -> bool:

@@ -9,7 +9,13 @@ from hypothesis import strategies as st
 
 from robot_core.config import RobotConfig
 from robot_core.errors import UnreachableTarget
-from robot_core.kinematics import BodyKinematics, BodyPosture, standing_joint_angles
+from robot_core.kinematics import (
+    BodyKinematics,
+    BodyPosture,
+    leg_fk,
+    leg_ik,
+    standing_joint_angles,
+)
 
 CONFIG = RobotConfig()
 KIN = BodyKinematics(CONFIG)
@@ -55,3 +61,35 @@ def test_unreachable_names_the_leg() -> None:
     with pytest.raises(UnreachableTarget) as info:
         KIN.ik(feet)
     assert info.value.leg == 4
+
+
+def test_ik_and_fk_are_the_per_leg_solutions() -> None:
+    """The whole-body solvers batch the six legs; each leg's angles are the ones its own frame
+    change and :func:`leg_ik` give, to the last bit (FK to rounding), and a refusal names the
+    first leg :func:`leg_ik` refuses, with its message."""
+    rng = np.random.default_rng(11)
+    solved = refused = 0
+    for _ in range(1500):
+        feet = KIN.neutral_feet + rng.normal(0.0, 0.03, (6, 3))
+        per_leg: list[np.ndarray | UnreachableTarget] = []
+        for leg in range(6):
+            try:
+                per_leg.append(leg_ik(KIN.leg, KIN.body_to_leg(leg, feet[leg])))
+            except UnreachableTarget as exc:
+                per_leg.append(exc)
+        first_bad = next((i for i, r in enumerate(per_leg) if isinstance(r, Exception)), None)
+        if first_bad is not None:
+            refused += 1
+            with pytest.raises(UnreachableTarget) as caught:
+                KIN.ik(feet)
+            assert caught.value.leg == first_bad
+            assert str(caught.value) == f"leg {first_bad}: {per_leg[first_bad]}"
+            continue
+        solved += 1
+        q = KIN.ik(feet)
+        assert np.array_equal(q, np.concatenate(per_leg))
+        expected_feet = [
+            KIN.leg_to_body(leg, leg_fk(KIN.leg, q[3 * leg : 3 * leg + 3])) for leg in range(6)
+        ]
+        np.testing.assert_allclose(KIN.fk(q), np.array(expected_feet), rtol=0.0, atol=1e-15)
+    assert solved > 100 and refused > 100  # both paths were exercised

@@ -11,7 +11,14 @@ from hypothesis import strategies as st
 
 from robot_core.config import LegGeometry
 from robot_core.errors import UnreachableTarget
-from robot_core.kinematics import leg_fk, leg_ik, leg_segment_points, within_limits
+from robot_core.kinematics import (
+    leg_fk,
+    leg_ik,
+    leg_segment_points,
+    legs_fk,
+    legs_ik,
+    within_limits,
+)
 
 GEOM = LegGeometry()
 L1, L2, L3 = GEOM.coxa_m, GEOM.femur_m, GEOM.tibia_m
@@ -109,3 +116,25 @@ def test_segment_points_end_at_foot() -> None:
     np.testing.assert_allclose(pts[-1], leg_fk(GEOM, q))
     lengths = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     np.testing.assert_allclose(lengths, [L1, L2, L3], atol=1e-12)
+
+
+def test_legs_ik_names_the_first_refused_leg_and_says_why() -> None:
+    feet = np.array([[0.15, 0.02 * i, -0.09] for i in range(6)])
+    assert np.array_equal(legs_ik(GEOM, feet), np.array([leg_ik(GEOM, p) for p in feet]))
+    feet[4] = [math.nan, 0.0, -0.1]
+    feet[5] = [0.5, 0.0, 0.0]
+    with pytest.raises(UnreachableTarget, match="not finite") as caught:
+        legs_ik(GEOM, feet)
+    assert caught.value.leg == 4
+    feet[4] = [0.0, 0.0, -0.1]
+    with pytest.raises(UnreachableTarget, match="coxa axis") as caught:
+        legs_ik(GEOM, feet)
+    assert caught.value.leg == 4
+
+
+def test_legs_fk_is_leg_fk_row_by_row() -> None:
+    rng = np.random.default_rng(3)
+    lo, hi = np.array(GEOM.limits_rad).T
+    q = rng.uniform(lo - 0.3, hi + 0.3, (3000, 3))
+    expected = np.array([leg_fk(GEOM, row) for row in q])
+    np.testing.assert_allclose(legs_fk(GEOM, q), expected, rtol=0.0, atol=1e-15)
