@@ -27,6 +27,7 @@ def foot_contacts(frame: SensorFrame, config: FsrConfig) -> tuple[bool, ...]:
     volts = fsr_voltages(frame)
     if volts is not None:
         threshold_v = config.contact_threshold_v
-        return tuple(bool(v > threshold_v) for v in np.nan_to_num(volts, nan=0.0))
-    force = np.nan_to_num(np.asarray(frame.foot_force_n, dtype=float), nan=0.0)
-    return tuple(bool(f > config.force_threshold_n) for f in force)
+        # NaN compares false: no contact (the thresholds are positive).
+        return tuple(v > threshold_v for v in volts.tolist())
+    force = np.asarray(frame.foot_force_n, dtype=float)
+    return tuple(f > config.force_threshold_n for f in force.tolist())

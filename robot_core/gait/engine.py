@@ -18,7 +18,7 @@ the standing pose.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
@@ -32,6 +32,9 @@ from robot_core.twist import ZERO_TWIST, Twist
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
+
+LEGS = tuple(Leg)
+"""The legs by index (``Leg(i)`` looked up once)."""
 
 
 @dataclass(frozen=True)
@@ -73,7 +76,7 @@ class GaitState:
     @property
     def probing(self) -> bool:
         """Some leg is feeling for the ground below its swing (moving states 1–3)."""
-        return bool(np.any((self.swing_tick >= 0) & (self.moving_state > 0)))
+        return _probing(self.swing_tick, self.moving_state)
 
     @property
     def swinging(self) -> BoolArray:
@@ -183,12 +186,12 @@ def gait_step(state: GaitState, request: GaitRequest, params: GaitParams) -> Gai
     targets = touchdown_targets(params, twist)
     ticks_since_touchdown = state.ticks_since_touchdown + 1
     no_ground: list[int] = []
-    for leg in np.flatnonzero(~stance):
-        landed = advance_swing(int(leg), feet, swing, targets, request.contacts, params)
+    for leg in np.flatnonzero(~stance).tolist():
+        landed = advance_swing(leg, feet, swing, targets, request.contacts, params)
         if landed:
             ticks_since_touchdown = 0
             if landed == "no ground":
-                no_ground.append(int(leg))
+                no_ground.append(leg)
     swing_tick, lift_off = swing.tick, swing.lift_off
 
     # 4. The leg queue: lift the legs farthest behind, as the pattern allows.
@@ -212,8 +215,7 @@ def gait_step(state: GaitState, request: GaitRequest, params: GaitParams) -> Gai
     if lifted:
         ticks_since_liftoff = 0
 
-    return replace(
-        state,
+    return GaitState(
         feet=feet,
         swing_tick=swing_tick,
         lift_off=lift_off,
@@ -241,13 +243,16 @@ def _leg_queue(
 ) -> list[Leg]:
     """The legs to lift this tick; ``target_twist`` is the request's, clamped."""
     moving = not twist.is_zero() or not target_twist.is_zero()
-    lag = np.linalg.norm(feet[:, :2] - targets[:, :2], axis=1)
+    # Python lists from here on: six legs, and numpy's per-call cost is the whole cost.
+    d = feet[:, :2] - targets[:, :2]
+    lag_m = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])  # np.linalg.norm(d, axis=1)
+    order = np.argsort(-lag_m, kind="stable").tolist()
+    lag = lag_m.tolist()
+    ticks = swing_tick.tolist()
     tolerance = params.config.settle_tolerance_m
-    swinging = {Leg(int(i)) for i in np.flatnonzero(swing_tick >= 0)}
-    queue = [Leg(int(i)) for i in np.argsort(-lag, kind="stable") if swing_tick[i] < 0]
-    queue = [leg for leg in queue if moving or lag[leg] > tolerance]
-    probing = bool(np.any((swing_tick >= 0) & (moving_state > 0)))
-    if not queue or probing:
+    swinging = {LEGS[i] for i, t in enumerate(ticks) if t >= 0}
+    queue = [LEGS[i] for i in order if ticks[i] < 0 and (moving or lag[i] > tolerance)]
+    if not queue or _probing(swing_tick, moving_state):
         return []
     pattern = params.pattern
     if pattern.groups:
@@ -263,6 +268,12 @@ def _leg_queue(
             swinging.add(leg)
             ticks_since_liftoff = 0
     return lifted
+
+
+def _probing(swing_tick: npt.NDArray[np.int64], moving_state: npt.NDArray[np.int64]) -> bool:
+    """Some swinging leg is in a moving state other than the plain swing (1–3)."""
+    pairs = zip(swing_tick.tolist(), moving_state.tolist(), strict=True)
+    return any(t >= 0 and m > 0 for t, m in pairs)
 
 
 def _clip(value: float, limit: float) -> float:

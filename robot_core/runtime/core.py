@@ -154,6 +154,8 @@ class RobotCore:
         """Robot-core's own attitude from the IMU's gyro and accelerometer (never the sim's)."""
         self._contacts_of: SensorFrame | None = None
         self._contacts_cache: tuple[bool, ...] = (True,) * 6
+        self._availability_key: tuple[tuple[Mode, bool, str], ...] = ()
+        self._availability: tuple[ModeAvailability, ...] = ()
         self.output = ModeOutput(Twist(), "starting")
         self._events: list[Event] = []
         self._seq = 0
@@ -640,16 +642,25 @@ class RobotCore:
         )
 
     def mode_availability(self) -> tuple[ModeAvailability, ...]:
-        return tuple(
-            ModeAvailability(
-                mode=int(mode),
-                button=MODE_BUTTONS[mode],
-                title=MODE_TITLES[mode],
-                available=behaviour.available,
-                reason=behaviour.reason,
-            )
+        """What each mode button shows; rebuilt only when a behaviour's availability changed
+        (every state message carries it, 40 times a second)."""
+        key = tuple(
+            (mode, behaviour.available, behaviour.reason)
             for mode, behaviour in sorted(self.modes.behaviours.items())
         )
+        if key != self._availability_key:
+            self._availability_key = key
+            self._availability = tuple(
+                ModeAvailability(
+                    mode=int(mode),
+                    button=MODE_BUTTONS[mode],
+                    title=MODE_TITLES[mode],
+                    available=available,
+                    reason=reason,
+                )
+                for mode, available, reason in key
+            )
+        return self._availability
 
     def _publish_state(self) -> RobotState:
         assert self.frame is not None

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 import numpy.typing as npt
@@ -32,7 +33,16 @@ def _twist(t: Twist) -> Twist2D:
 
 
 def _floats(a: npt.NDArray[np.float64]) -> tuple[float, ...]:
-    return tuple(float(v) for v in a)
+    return tuple(np.asarray(a, dtype=np.float64).tolist())
+
+
+def _finite(v: float) -> float:
+    """``np.nan_to_num`` of one value: NaN → 0, ±inf → ± the largest float."""
+    if v != v:
+        return 0.0
+    if math.isinf(v):
+        return math.copysign(sys.float_info.max, v)
+    return v
 
 
 def build_state(
@@ -58,7 +68,7 @@ def build_state(
     # The IMU block reports robot-core's estimate; only pose_truth is the simulator's truth.
     roll, pitch, yaw = attitude.rpy_rad
     volts = fsr_voltages(frame)
-    fsr = () if volts is None else tuple(round(float(v), 4) for v in np.nan_to_num(volts))
+    fsr = () if volts is None else tuple(round(_finite(v), 4) for v in volts.tolist())
     truth = frame.ground_truth
     pose_truth = None
     collisions: tuple[str, ...] = ()
@@ -83,7 +93,7 @@ def build_state(
         joint_targets_rad=_floats(joint_targets),
         foot_contacts=contacts,
         foot_force_n=_floats(frame.foot_force_n),
-        swinging_legs=tuple(int(i) for i in np.flatnonzero(gait.swinging)),
+        swinging_legs=tuple(np.flatnonzero(gait.swinging).tolist()),
         imu=ImuState(
             roll,
             pitch,
@@ -98,8 +108,8 @@ def build_state(
         tick=gait.tick,
         fsr_voltage_v=fsr,
         moving_state=tuple(
-            int(m) if s >= 0 else -1
-            for m, s in zip(gait.moving_state, gait.swing_tick, strict=True)
+            m if s >= 0 else -1
+            for m, s in zip(gait.moving_state.tolist(), gait.swing_tick.tolist(), strict=True)
         ),
         tilt_deg=round(tilt, 3),
         faults=guard.faults if guard is not None else (),
