@@ -243,25 +243,19 @@ class Navigator:
         goal = (int(cells[0, 0]), int(cells[0, 1]))
         if value_traversable(int(plan[goal]), unknown_is_traversable=True):
             return goal, ""
-        blocked = is_blocked(plan)
         reason = (
             "inside an obstacle seen after it was set"
             if plan[goal] == PlanCell.OBSTACLE
             else "inside the margin of an obstacle (or its unseen far side)"
         )
-        res = PLANNING_GRID.resolution_m
-        r = int(self.tolerance_m / res) + 1
+        r = int(self.tolerance_m / PLANNING_GRID.resolution_m) + 1
+        free = _free_cells_around(plan, goal, r)
         best: tuple[float, Cell] | None = None
         gx, gy = self.goal_xy
-        for dx in range(-r, r + 1):
-            for dy in range(-r, r + 1):
-                c = (goal[0] + dx, goal[1] + dy)
-                if not (0 <= c[0] < blocked.shape[0] and 0 <= c[1] < blocked.shape[1]):
-                    continue
-                if blocked[c]:
-                    continue
-                cx, cy = PLANNING_GRID.cell_to_world(np.array([c]))[0]
-                d = math.hypot(float(cx) - gx, float(cy) - gy)
+        if free:
+            centres = PLANNING_GRID.cell_to_world(np.array(free)).tolist()
+            for c, (cx, cy) in zip(free, centres, strict=True):
+                d = math.hypot(cx - gx, cy - gy)
                 if d <= self.tolerance_m + 1e-9 and (best is None or d < best[0]):
                     best = (d, c)
         if best is None:
@@ -419,16 +413,11 @@ class Navigator:
         self._start_blocked = not value_traversable(int(plan[start]), unknown_is_traversable=True)
         if not self._start_blocked:
             return start
-        blocked = is_blocked(plan)
-        r = self.config.start_search_cells
         best: tuple[float, Cell] | None = None
-        for dx in range(-r, r + 1):
-            for dy in range(-r, r + 1):
-                c = (start[0] + dx, start[1] + dy)
-                if 0 <= c[0] < blocked.shape[0] and 0 <= c[1] < blocked.shape[1] and not blocked[c]:
-                    d = math.hypot(dx, dy)
-                    if best is None or d < best[0]:
-                        best = (d, c)
+        for c in _free_cells_around(plan, start, self.config.start_search_cells):
+            d = math.hypot(c[0] - start[0], c[1] - start[1])
+            if best is None or d < best[0]:
+                best = (d, c)
         return best[1] if best is not None else start
 
     def _record_trail(self, pose: Pose2) -> None:
@@ -464,7 +453,18 @@ def _free_along(path: tuple[tuple[float, float], ...], plan: npt.NDArray[np.uint
     cells, inside = PLANNING_GRID.world_to_cell(samples)
     if not bool(np.all(inside)):
         return False
-    return not bool(np.any(is_blocked(plan)[cells[:, 0], cells[:, 1]]))
+    return not bool(np.any(is_blocked(plan[cells[:, 0], cells[:, 1]].reshape(1, -1))))
+
+
+def _free_cells_around(plan: npt.NDArray[np.uint8], centre: Cell, r: int) -> list[Cell]:
+    """The cells not blocked within ``r`` cells of ``centre`` (a square, clipped to the map),
+    in row-major order."""
+    x0, y0 = max(centre[0] - r, 0), max(centre[1] - r, 0)
+    x1, y1 = min(centre[0] + r + 1, plan.shape[0]), min(centre[1] + r + 1, plan.shape[1])
+    if x0 >= x1 or y0 >= y1:
+        return []
+    free = np.argwhere(~is_blocked(plan[x0:x1, y0:y1])) + np.array([x0, y0])
+    return [(x, y) for x, y in free.tolist()]
 
 
 def _departs(
