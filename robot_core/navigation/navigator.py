@@ -475,8 +475,12 @@ def _departs(
     ref = _resample(old, 0.05)
     if len(samples) == 0 or len(ref) == 0:
         return False
-    d = np.min(np.linalg.norm(samples[:, None, :] - ref[None, :, :], axis=2), axis=1)
-    return bool(d.max() > tol)
+    # Squared distances, one root at the end: the same numbers as np.linalg.norm (x² + y²,
+    # then a correctly rounded, monotonic sqrt), without its (N, M, 2) temporary.
+    dx = samples[:, 0, None] - ref[None, :, 0]
+    dy = samples[:, 1, None] - ref[None, :, 1]
+    nearest_sq = (dx * dx + dy * dy).min(axis=1)
+    return bool(math.sqrt(float(nearest_sq.max())) > tol)
 
 
 def _resample(path: tuple[tuple[float, float], ...], step: float) -> npt.NDArray[np.float64]:
