@@ -100,8 +100,11 @@ def test_shift_click_three_waypoints_draws_the_route_and_visits_them_in_order(
             page.wait_for_function(
                 "window.hexapod.map.waypoints === 3", timeout=30_000, polling=POLL_MS
             )
+            # (≥ 9 of 12, as for the mission's markers below: the robot's icon, drawn on top
+            # with a dark outline, can cover part of the ring of the marker next to it — 10 of
+            # 12 at (0.6, 0) once in CI; its amber alone never fills more than a few)
             for wp in WAYPOINTS:
-                assert page.evaluate(RING_MATCHES_JS, [*wp, DRAFT_RGB]) >= 11, wp
+                assert page.evaluate(RING_MATCHES_JS, [*wp, DRAFT_RGB]) >= 9, wp
                 assert page.evaluate(RING_MATCHES_JS, [*wp, MISSION_RGB]) <= 4, wp
             # control for the ring test: empty floor away from the markers and from the robot's
             # icon (drawn in the same amber, at a fixed size in pixels whatever the map's zoom)

@@ -19,9 +19,9 @@ import pytest
 from hexapod.scenarios.registry import scenario_names
 from hexapod.scenarios.seeds import run_jobs
 
-CI_SEEDS = (0, 1)
-"""Every scenario's table over seeds 0-4 and more is docs/scenarios.md's; CI runs two (three
-until 2026-12-24, when the suite had grown past its 20 minutes)."""
+CI_SEEDS = (0, 1, 2)
+"""Every scenario's table over seeds 0-19 is docs/scenarios.md's; CI runs three (issue 9: at
+least three; two on 2026-12-24, when the suite had grown past its 20 minutes)."""
 #: A scenario known to fail (below) runs on the first CI seed only: one failing seed shows it
 #: still fails, and its strict xfail turns red the day that seed passes. Its table over seeds
 #: 0-2 and more is docs/scenarios.md's. The four cost ≈ 130 s a seed on this machine, half the
