@@ -40,5 +40,16 @@ def add_soak_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--chromium", default="/usr/bin/chromium")
     parser.add_argument("--seed", type=int, default=0, help="the crowd's random seed")
     parser.add_argument(
+        "--pace", type=_positive, default=1.0, help="multiplies the crowd's pauses between actions "
+        "(0.5: twice as busy; the page reloads every 20-60 s times this)",
+    )  # fmt: skip
+    parser.add_argument(
         "--sample-s", type=float, default=60.0, help="seconds between two records (a minute)"
     )
+
+
+def _positive(text: str) -> float:
+    value = float(text)
+    if not value > 0:  # also refuses nan
+        raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}")
+    return value

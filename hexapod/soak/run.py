@@ -203,6 +203,7 @@ async def _soak(args: argparse.Namespace, out_dir: Path) -> int:
                 browser_3d=args.browser_3d,
                 chromium=args.chromium,
                 seed=args.seed,
+                pace=args.pace,
             ),
             tally,
         )

@@ -68,8 +68,13 @@ def test_children_and_their_sum_are_found_in_proc() -> None:
 
     from hexapod.soak.procstats import children, sample, sample_all
 
-    kids = [subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"]) for _ in "ab"]
+    # Each child says when it is up: sampled while the interpreter is still starting, the two
+    # differ (5.0 MB for both against 3.6 MB for the first, once in a full-suite run).
+    code = "import time; print('up', flush=True); time.sleep(30)"
+    kids = [subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE) for _ in "ab"]
     try:
+        for k in kids:
+            assert k.stdout is not None and k.stdout.readline() == b"up\n"
         found = children(os.getpid())
         assert {k.pid for k in kids} <= set(found)
         total = sample_all([k.pid for k in kids])
@@ -81,4 +86,6 @@ def test_children_and_their_sum_are_found_in_proc() -> None:
         for k in kids:
             k.kill()
             k.wait()
+            if k.stdout is not None:
+                k.stdout.close()
     assert sample_all([k.pid for k in kids]) is None

@@ -1,4 +1,4 @@
-"""``hexapod soak`` for real: the 2-minute CI variant of the 2-hour soak (docs/soak.md), and a
+"""``hexapod soak`` for real: the 1-minute CI variant of the 2-hour soak (docs/soak.md), and a
 control in which robot-core is killed mid-soak and the soak fails."""
 
 from __future__ import annotations
@@ -42,9 +42,12 @@ def _finish(process: subprocess.Popen[bytes], timeout_s: float) -> int:
 @pytest.mark.browser
 @pytest.mark.timeout(480)
 @pytest.mark.skipif(shutil.which(CHROMIUM) is None, reason="Debian chromium is not installed")
-def test_two_minute_soak_passes_and_records_every_minute(tmp_path: Path) -> None:
+def test_one_minute_soak_passes_and_records_every_half_minute(tmp_path: Path) -> None:
+    # Two records, as the 2-minute variant gave until 2026-12-25, in half its time: a record
+    # every 30 s, and a crowd twice as busy (pace 0.5: the page reloads every 10-30 s).
     out = tmp_path / "soak"
-    code = _finish(_soak(out, "--minutes", "2", "--watchers", "3"), timeout_s=420)
+    extra = ("--minutes", "1", "--sample-s", "30", "--pace", "0.5", "--watchers", "3")
+    code = _finish(_soak(out, *extra), timeout_s=360)
     output = (tmp_path / "soak.log").read_text(errors="replace")
     minutes = json.loads((out / "soak.json").read_text())["minutes"]
     assert code == 0, (output[-2000:], [m["messages"] for m in minutes])
