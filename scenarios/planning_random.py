@@ -22,6 +22,7 @@ fail.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import statistics
 from dataclasses import dataclass
@@ -119,6 +120,9 @@ class GoalRun:
     walked_m: float
     shortest_m: float
     status: str
+    pose_error_m: float | None = None
+    """How far the robot's own pose (the map pose it navigates by) was from the truth at the
+    goal's end; None where not measured."""
 
     @property
     def error_m(self) -> float:
@@ -153,6 +157,7 @@ def score_goals(name: str, runs: list[GoalRun], contacts: set[str]) -> ScenarioR
                 "walked_m": round(r.walked_m, 3),
                 "shortest_m": round(r.shortest_m, 3),
                 "status": r.status,
+                "pose_error_m": None if r.pose_error_m is None else round(r.pose_error_m, 3),
             }
             for r in runs
         ],
@@ -223,7 +228,9 @@ def run_goals(
             if core.navigator.detail:
                 status += f": {core.navigator.detail}"
             bound = lower_bound_length_m(boxes, body_clearance_m(), start, goal)
-            runs.append(GoalRun(goal, start, last, walked, bound, status))
+            estimate = core.state.pose_odom  # the map pose everything navigates by
+            pose_error = math.dist((estimate.x_m, estimate.y_m), last)
+            runs.append(GoalRun(goal, start, last, walked, bound, status, pose_error))
     result = score_goals(name, runs, contacts)
     # Control: the same goals scored for a robot that stays where each goal found it (it must
     # fail the reach criterion; it shows the score reads the truth, not the robot's word).
@@ -231,6 +238,7 @@ def run_goals(
     control = score_goals(name, still, set())
     result.metrics["scene"] = scene.name
     result.metrics["seed"] = seed
+    result.metrics["localisation_matching"] = core.config.localisation.matching
     return ScenarioResult(
         result.name,
         result.metrics,
@@ -261,3 +269,51 @@ def planning_random_short(options: ScenarioOptions) -> ScenarioResult:
         options.ideal_sensors,
         "planning-random-short",
     )
+
+
+def _drift_run(job: tuple[int, bool, int]) -> dict[str, object]:
+    seed, matching, n_goals = job
+    config = RobotConfig()
+    config = dataclasses.replace(
+        config, localisation=dataclasses.replace(config.localisation, matching=matching)
+    )
+    result = run_goals(scene_for_seed(seed), seed, n_goals, ideal_sensors=False, config=config)
+    return {**result.metrics, "passed": result.passed}
+
+
+def drift_table(seeds: tuple[int, ...], n_goals: int = DEFAULT_GOALS, workers: int = 2) -> str:
+    """Issue 14's measured drift after goals in a row: the robot's pose error (its own pose
+    against the truth) after the 8th and the last goal, and how many goals ended within
+    ``REACH_M`` in truth, scan matching off and on, on the same seeds (``python -m
+    hexapod.scenarios.planning_random 0-1 [goals]``); a Markdown table."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    jobs = [(s, m, n_goals) for s in seeds for m in (False, True)]
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        runs = dict(zip(jobs, pool.map(_drift_run, jobs), strict=True))
+    lines = [
+        "| seed | scene | matching | reached (truth ≤ 0.15 m) | truth error median / worst "
+        "| pose error after goal 8 | pose error at the end | contacts |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for (seed, matching, _), m in runs.items():
+        per_goal: list[dict[str, object]] = m["per_goal"]  # type: ignore[assignment]
+        after_8 = per_goal[7]["pose_error_m"] if len(per_goal) >= 8 else None
+        lines.append(
+            f"| {seed} | {m['scene']} | {'on' if matching else 'off'} "
+            f"| {m['reached_within_0.15_m']} / {m['goals']} "
+            f"| {m['truth_error_median_m']} / {m['truth_error_worst_m']} m "
+            f"| {after_8} m | {per_goal[-1]['pose_error_m']} m "
+            f"| {len(m['box_contacts'])} |"  # type: ignore[arg-type]
+        )
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    import sys
+
+    from hexapod.scenarios.seeds import parse_seeds
+
+    seeds = parse_seeds(sys.argv[1] if len(sys.argv) > 1 else "0-1")
+    print(drift_table(seeds, int(sys.argv[2]) if len(sys.argv) > 2 else DEFAULT_GOALS))
