@@ -24,13 +24,13 @@ has after the same standing time at the start): it must fail the known share.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import cv2
 import numpy as np
 import numpy.typing as npt
 
+from hexapod.scenarios.drift import matching_off_and_on
 from hexapod.scenarios.ground_truth_map import rasterise, true_planning_map
 from hexapod.scenarios.harness import Driver, Recorder, simulated_robot
 from hexapod.scenarios.planning_random import _box_contacts, random_field
@@ -236,12 +236,7 @@ def explore_short(options: ScenarioOptions) -> ScenarioResult:
 __all__ = ["faces_iou", "obstacle_faces", "reachable_floor", "run_explore", "scene_for_seed"]
 
 
-def _drift_run(job: tuple[int, bool]) -> dict[str, object]:
-    seed, matching = job
-    config = RobotConfig()
-    config = dataclasses.replace(
-        config, localisation=dataclasses.replace(config.localisation, matching=matching)
-    )
+def _drift_run(seed: int, config: RobotConfig) -> dict[str, object]:
     result = run_explore(seed, ideal_sensors=False, config=config)
     return {**result.metrics, "passed": result.passed}
 
@@ -250,12 +245,7 @@ def drift_table(seeds: tuple[int, ...], workers: int = 2) -> str:
     """Issue 14's measured drift after an exploration: the truth error of the map pose at the
     end, scan matching on and off, on the same seeds (``python -m hexapod.scenarios.explore
     0-4``); a Markdown table."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
-    jobs = [(s, m) for s in seeds for m in (False, True)]
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        runs = dict(zip(jobs, pool.map(_drift_run, jobs), strict=True))
+    runs = matching_off_and_on(_drift_run, seeds, workers)
     lines = [
         "| seed | scene | matching | known | 90 % after | ended after | goals | contacts "
         "| faces IoU | pose error at the end |",

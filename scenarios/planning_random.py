@@ -22,7 +22,7 @@ fail.
 
 from __future__ import annotations
 
-import dataclasses
+import functools
 import math
 import statistics
 from dataclasses import dataclass
@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as p
 
+from hexapod.scenarios.drift import matching_off_and_on
 from hexapod.scenarios.ground_truth_map import shortest_length_m, true_planning_map
 from hexapod.scenarios.harness import Driver, Recorder, simulated_robot
 from hexapod.scenarios.planning import body_clearance_m
@@ -271,12 +272,7 @@ def planning_random_short(options: ScenarioOptions) -> ScenarioResult:
     )
 
 
-def _drift_run(job: tuple[int, bool, int]) -> dict[str, object]:
-    seed, matching, n_goals = job
-    config = RobotConfig()
-    config = dataclasses.replace(
-        config, localisation=dataclasses.replace(config.localisation, matching=matching)
-    )
+def _drift_run(seed: int, config: RobotConfig, n_goals: int) -> dict[str, object]:
     result = run_goals(scene_for_seed(seed), seed, n_goals, ideal_sensors=False, config=config)
     return {**result.metrics, "passed": result.passed}
 
@@ -286,25 +282,20 @@ def drift_table(seeds: tuple[int, ...], n_goals: int = DEFAULT_GOALS, workers: i
     against the truth) after the 8th and the last goal, and how many goals ended within
     ``REACH_M`` in truth, scan matching off and on, on the same seeds (``python -m
     hexapod.scenarios.planning_random 0-1 [goals]``); a Markdown table."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
-    jobs = [(s, m, n_goals) for s in seeds for m in (False, True)]
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        runs = dict(zip(jobs, pool.map(_drift_run, jobs), strict=True))
+    runs = matching_off_and_on(functools.partial(_drift_run, n_goals=n_goals), seeds, workers)
     lines = [
         "| seed | scene | matching | reached (truth ≤ 0.15 m) | truth error median / worst "
         "| pose error after goal 8 | pose error at the end | contacts |",
         "|---|---|---|---|---|---|---|---|",
     ]
-    for (seed, matching, _), m in runs.items():
+    for (seed, matching), m in runs.items():
         per_goal: list[dict[str, object]] = m["per_goal"]  # type: ignore[assignment]
-        after_8 = per_goal[7]["pose_error_m"] if len(per_goal) >= 8 else None
+        after_8 = f"{per_goal[7]['pose_error_m']} m" if len(per_goal) >= 8 else "–"
         lines.append(
             f"| {seed} | {m['scene']} | {'on' if matching else 'off'} "
             f"| {m['reached_within_0.15_m']} / {m['goals']} "
             f"| {m['truth_error_median_m']} / {m['truth_error_worst_m']} m "
-            f"| {after_8} m | {per_goal[-1]['pose_error_m']} m "
+            f"| {after_8} | {per_goal[-1]['pose_error_m']} m "
             f"| {len(m['box_contacts'])} |"  # type: ignore[arg-type]
         )
     return "\n".join(lines)
