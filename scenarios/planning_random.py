@@ -124,6 +124,9 @@ class GoalRun:
     pose_error_m: float | None = None
     """How far the robot's own pose (the map pose it navigates by) was from the truth at the
     goal's end; None where not measured."""
+    heading_error_deg: float | None = None
+    """The robot's heading minus the true heading at the goal's end (degrees, wrapped); the
+    position error of the goals after it grows with it (docs/localisation.md)."""
 
     @property
     def error_m(self) -> float:
@@ -159,6 +162,9 @@ def score_goals(name: str, runs: list[GoalRun], contacts: set[str]) -> ScenarioR
                 "shortest_m": round(r.shortest_m, 3),
                 "status": r.status,
                 "pose_error_m": None if r.pose_error_m is None else round(r.pose_error_m, 3),
+                "heading_error_deg": (
+                    None if r.heading_error_deg is None else round(r.heading_error_deg, 2)
+                ),
             }
             for r in runs
         ],
@@ -231,7 +237,14 @@ def run_goals(
             bound = lower_bound_length_m(boxes, body_clearance_m(), start, goal)
             estimate = core.state.pose_odom  # the map pose everything navigates by
             pose_error = math.dist((estimate.x_m, estimate.y_m), last)
-            runs.append(GoalRun(goal, start, last, walked, bound, status, pose_error))
+            truth = core.state.pose_truth
+            assert truth is not None
+            heading_error = math.degrees(
+                math.remainder(estimate.yaw_rad - truth.yaw_rad, 2 * math.pi)
+            )
+            runs.append(
+                GoalRun(goal, start, last, walked, bound, status, pose_error, heading_error)
+            )
     result = score_goals(name, runs, contacts)
     # Control: the same goals scored for a robot that stays where each goal found it (it must
     # fail the reach criterion; it shows the score reads the truth, not the robot's word).
@@ -285,17 +298,20 @@ def drift_table(seeds: tuple[int, ...], n_goals: int = DEFAULT_GOALS, workers: i
     runs = matching_off_and_on(functools.partial(_drift_run, n_goals=n_goals), seeds, workers)
     lines = [
         "| seed | scene | matching | reached (truth ≤ 0.15 m) | truth error median / worst "
-        "| pose error after goal 8 | pose error at the end | contacts |",
-        "|---|---|---|---|---|---|---|---|",
+        "| pose error after goal 8 | pose error at the end | heading error after goal 8 / "
+        "at the end | contacts |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for (seed, matching), m in runs.items():
         per_goal: list[dict[str, object]] = m["per_goal"]  # type: ignore[assignment]
         after_8 = f"{per_goal[7]['pose_error_m']} m" if len(per_goal) >= 8 else "–"
+        heading_8 = f"{per_goal[7]['heading_error_deg']}°" if len(per_goal) >= 8 else "–"
         lines.append(
             f"| {seed} | {m['scene']} | {'on' if matching else 'off'} "
             f"| {m['reached_within_0.15_m']} / {m['goals']} "
             f"| {m['truth_error_median_m']} / {m['truth_error_worst_m']} m "
             f"| {after_8} | {per_goal[-1]['pose_error_m']} m "
+            f"| {heading_8} / {per_goal[-1]['heading_error_deg']}° "
             f"| {len(m['box_contacts'])} |"  # type: ignore[arg-type]
         )
     return "\n".join(lines)

@@ -42,6 +42,16 @@ def test_control_runs_fail_each_criterion() -> None:
     assert not detour.criteria[2].passed
 
 
+def test_each_goal_reports_the_robots_own_pose_and_heading_error() -> None:
+    runs = [
+        GoalRun((1.0, 0.0), (0.0, 0.0), (1.0, 0.0), 1.0, 1.0, "goal reached", 0.0123, -2.3456),
+        _run((2.0, 0.0), (2.0, 0.0)),
+    ]
+    per_goal = score_goals("x", runs, set()).metrics["per_goal"]
+    assert (per_goal[0]["pose_error_m"], per_goal[0]["heading_error_deg"]) == (0.012, -2.35)
+    assert (per_goal[1]["pose_error_m"], per_goal[1]["heading_error_deg"]) == (None, None)
+
+
 def test_goals_lie_on_free_reachable_floor_in_range() -> None:
     rng = np.random.default_rng(3)
     boxes = random_field(rng)
