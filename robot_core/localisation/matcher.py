@@ -35,11 +35,12 @@ class MatcherConfig:
 
     window_xy_m: float = 0.20
     """Half width of the translation window around the prediction (m)."""
-    window_yaw_rad: float = 0.0
-    """Half width of the yaw window (rad). 0 (the default): the heading is not matched and
-    stays the gyro's — in the simulated room the matched heading lagged the true turn by
-    ≈ 2 % of the angle turned (cause not found), while the gyro's heading stayed within 0.5°;
-    a match then corrects x and y only and says nothing about the heading."""
+    window_yaw_rad: float = 0.05
+    """Half width of the yaw window (rad, ≈ 2.9°). 0: the heading is not matched and stays
+    the gyro's; a match then corrects x and y only and says nothing about the heading. The
+    gyro's heading drifts by degrees over a few minutes, from its z-bias estimate (docs/
+    localisation.md, "Why the pose drifts"). Until the scan was thinned to cell means, the
+    matched heading lagged the true turn by ≈ 2 % of the angle turned, so this was 0."""
     yaw_step_rad: float = math.radians(1.0)
     """Coarse yaw step; the translation's coarse step is one map cell."""
     fine_steps: int = 2
@@ -233,14 +234,28 @@ def likelihood_field(
 
 
 def thin_points(points_xy: FloatArray, grid: GridSpec, max_points: int) -> FloatArray:
-    """One point per map cell (the first), then evenly thinned to at most ``max_points``."""
+    """One point per map cell, the mean of the cell's points (in the order the cells were
+    first hit), then evenly thinned to at most ``max_points``.
+
+    The mean, like the map's hit centroids the scan is matched to. The first point of each
+    cell in pixel order was the earlier choice, and it sits to one side of its cell: the
+    leftmost column that hit it. Matched to centroids, that pulled every match's heading
+    clockwise by 0.3-0.5° (docs/localisation.md, "Why the pose drifts")."""
     pts = np.asarray(points_xy, dtype=np.float64).reshape(-1, 2)
     pts = pts[np.isfinite(pts).all(axis=1)]
     if pts.shape[0] == 0:
         return pts
     keys = np.floor(pts / grid.resolution_m).astype(np.int64)
-    _, first = np.unique(keys[:, 0] * 1_000_003 + keys[:, 1], return_index=True)
-    pts = pts[np.sort(first)]
+    _, first, inverse = np.unique(
+        keys[:, 0] * 1_000_003 + keys[:, 1], return_index=True, return_inverse=True
+    )
+    inverse = inverse.ravel()
+    count = np.bincount(inverse)
+    means = np.stack(
+        [np.bincount(inverse, pts[:, 0]) / count, np.bincount(inverse, pts[:, 1]) / count],
+        axis=1,
+    )
+    pts = means[np.argsort(first)]
     if pts.shape[0] > max_points:
         pts = pts[np.linspace(0, pts.shape[0] - 1, max_points).astype(np.intp)]
     return pts

@@ -22,6 +22,7 @@ keyframe's age counts frames).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -58,10 +59,16 @@ class ScanOdometryConfig:
     """… or has turned this much from it."""
     resolution_m: float = 0.05
     """Cell size of a keyframe's likelihood field (the occupancy map's)."""
+    window_yaw_rad: float = 0.0
+    """The track's own yaw window, in place of the matcher's (0: the track keeps the gyro's
+    heading, exact to a fraction of a degree over its 0.8 s window; the map match searches
+    the heading, ``localisation.matcher.window_yaw_rad``)."""
 
     def __post_init__(self) -> None:
         if min(self.keyframe_frames, self.keyframe_m, self.keyframe_rad, self.resolution_m) <= 0:
             raise ConfigError("localisation.scan_odometry: every value must be > 0")
+        if not self.window_yaw_rad >= 0:
+            raise ConfigError("localisation.scan_odometry.window_yaw_rad must be >= 0")
 
 
 @dataclass(frozen=True)
@@ -112,8 +119,8 @@ class ScanOdometry:
     """The track of frames matched to keyframes (see the module's docstring)."""
 
     def __init__(self, matcher: MatcherConfig, cfg: ScanOdometryConfig | None = None) -> None:
-        self.matcher = matcher
         self.cfg = cfg if cfg is not None else ScanOdometryConfig()
+        self.matcher = dataclasses.replace(matcher, window_yaw_rad=self.cfg.window_yaw_rad)
         self._key: _Keyframe | None = None
 
     def reset(self) -> None:

@@ -93,11 +93,27 @@ def test_control_a_window_too_small_cannot_recover_the_offset() -> None:
     assert math.hypot(result.pose.x_m - truth.x_m, result.pose.y_m - truth.y_m) > 0.08
 
 
-def test_the_default_matches_x_and_y_only_and_says_nothing_of_the_heading() -> None:
+def test_the_default_matches_the_heading_too() -> None:
+    truth = Pose2(0.1, -0.1, 0.3)
+    scan = _scan(_room(), truth, fov_rad=1.6)
+    prior = Pose2(truth.x_m + 0.1, truth.y_m + 0.08, truth.yaw_rad + math.radians(2.0))
+    result = _match(_occupied(_room()), scan, prior, MatcherConfig())
+    assert isinstance(result, MatchResult)
+    # Toward the truth, as far as the window's likelihood is sharp (the rest is the fusion's:
+    # the covariance says how well the heading is known).
+    assert abs(math.degrees(result.pose.yaw_rad - truth.yaw_rad)) < 0.6 * 2.0
+    assert result.covariance[2, 2] < math.radians(3.0) ** 2
+    # Control: with the yaw window shut the heading stays the prior's, 2° off.
+    shut = _match(_occupied(_room()), scan, prior, MatcherConfig(window_yaw_rad=0.0))
+    assert isinstance(shut, MatchResult)
+    assert math.isclose(shut.pose.yaw_rad, prior.yaw_rad, abs_tol=1e-6)
+
+
+def test_a_shut_yaw_window_matches_x_and_y_only_and_says_nothing_of_the_heading() -> None:
     truth = Pose2(0.1, -0.1, 0.3)
     scan = _scan(_room(), truth, fov_rad=1.6)
     prior = Pose2(truth.x_m + 0.1, truth.y_m + 0.08, truth.yaw_rad)
-    result = _match(_occupied(_room()), scan, prior, MatcherConfig())
+    result = _match(_occupied(_room()), scan, prior, MatcherConfig(window_yaw_rad=0.0))
     assert isinstance(result, MatchResult)
     assert math.hypot(result.pose.x_m - truth.x_m, result.pose.y_m - truth.y_m) < 0.045
     assert math.isclose(result.pose.yaw_rad, prior.yaw_rad, abs_tol=1e-6)
@@ -149,3 +165,29 @@ def test_field_crop_matches_the_whole_grid_field() -> None:
         np.ravel_multi_index(np.floor(crop.to_cells(pts)).astype(int).T, crop.log_likelihood.shape)
     ]
     np.testing.assert_allclose(a, b, atol=0.05)
+
+
+def test_thinning_keeps_each_cells_mean_in_the_order_the_cells_were_first_hit() -> None:
+    res = GRID.resolution_m
+    # Two cells: the first hit at its left edge, then its right; the second cell in between.
+    pts = np.array(
+        [
+            [0.2 * res, 0.5 * res],
+            [1.5 * res, 0.5 * res],
+            [0.8 * res, 0.5 * res],
+            [1.5 * res, 0.7 * res],
+        ]
+    )
+    thinned = thin_points(pts, GRID, 300)
+    np.testing.assert_allclose(thinned, [[0.5 * res, 0.5 * res], [1.5 * res, 0.6 * res]])
+    # Control: the first point of each cell is what it kept before, a fifth of a cell off.
+    assert abs(thinned[0, 0] - pts[0, 0]) > 0.25 * res
+
+
+def test_thinning_to_at_most_max_points_drops_nan_and_keeps_empty_empty() -> None:
+    rng = np.random.default_rng(0)
+    pts = rng.uniform(-2.0, 2.0, (5000, 2))
+    pts[::7] = np.nan
+    thinned = thin_points(pts, GRID, 300)
+    assert thinned.shape == (300, 2) and np.isfinite(thinned).all()
+    assert thin_points(np.zeros((0, 2)), GRID, 300).shape == (0, 2)
