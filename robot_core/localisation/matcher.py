@@ -35,8 +35,11 @@ class MatcherConfig:
 
     window_xy_m: float = 0.20
     """Half width of the translation window around the prediction (m)."""
-    window_yaw_rad: float = 0.05
-    """Half width of the yaw window (rad, ≈ 2.9°). 0: the heading is not matched and stays
+    window_yaw_rad: float = 0.035
+    """Half width of the yaw window (rad, ≈ 2°: five 1° steps, then the quarter-step search
+    around the best; matched at every frame, the heading is rarely off by more than a
+    degree, and each step costs as much as the whole x-y search). 0: the heading is not
+    matched and stays
     the gyro's; a match then corrects x and y only and says nothing about the heading. The
     gyro's heading drifts by degrees over a few minutes, from its z-bias estimate (docs/
     localisation.md, "Why the pose drifts"). Until the scan was thinned to cell means, the
