@@ -194,15 +194,20 @@ class LocalisingMapper:
         cfg = self.cfg.matcher
         grid = self.mapper.map.grid
         obstacles = level.obstacle_xy(self.mapper.cfg.mapping)
-        scan_world = thin_points(obstacles + np.array([pred.x_m, pred.y_m]), grid, cfg.max_points)
-        scan_body = _to_body(scan_world - np.array([pred.x_m, pred.y_m]), pred.yaw_rad)
+        origin = np.array([pred.x_m, pred.y_m])
+        scan_world = thin_points(obstacles + origin, grid, cfg.max_points)
+        scan_body = _to_body(scan_world - origin, pred.yaw_rad)
+        # The track matches points to points; it keeps each cell's first point, as it was
+        # measured with (thin_points says why the map match takes the mean).
+        track_world = thin_points(obstacles + origin, grid, cfg.max_points, keep="first")
+        track_body = _to_body(track_world - origin, pred.yaw_rad)
         # The map match only when it is fused: unfused, a held robot's map walks with its
         # odometry and the match follows (the stuck cue uses the keyframe track instead).
         match: MatchResult | NoMatch | None = None
         if self.cfg.matching:
             match = self._match_map(scan_body, pred)
         outcome = self.filter.update(odom2, match) if match is not None else Update.PREDICTED
-        track = self.track.update(scan_body, odom2) if self.cfg.stuck.enabled else None
+        track = self.track.update(track_body, odom2) if self.cfg.stuck.enabled else None
         fused = self.filter.map_pose(odom2)
         match_s = time.perf_counter() - started
         match_cpu_s = time.process_time() - started_cpu

@@ -236,14 +236,21 @@ def likelihood_field(
     )
 
 
-def thin_points(points_xy: FloatArray, grid: GridSpec, max_points: int) -> FloatArray:
-    """One point per map cell, the mean of the cell's points (in the order the cells were
-    first hit), then evenly thinned to at most ``max_points``.
+def thin_points(
+    points_xy: FloatArray, grid: GridSpec, max_points: int, keep: str = "mean"
+) -> FloatArray:
+    """One point per map cell, in the order the cells were first hit, then evenly thinned
+    to at most ``max_points``. ``keep="mean"``: the mean of the cell's points; ``"first"``:
+    its first point.
 
-    The mean, like the map's hit centroids the scan is matched to. The first point of each
-    cell in pixel order was the earlier choice, and it sits to one side of its cell: the
-    leftmost column that hit it. Matched to centroids, that pulled every match's heading
-    clockwise by 0.3-0.5° (docs/localisation.md, "Why the pose drifts")."""
+    The mean is what the map match needs, like the map's hit centroids the scan is matched
+    to. The first point of a cell in pixel order sits to one side of it (the leftmost column
+    that hit it): matched to centroids, it pulled every match's heading clockwise by
+    0.3-0.5° (docs/localisation.md, "Why the pose drifts"). The stuck cue's frame-to-keyframe
+    track, which matches points to points, keeps the first: with the mean its cue fired
+    three times as often in ``explore`` (docs/localisation.md)."""
+    if keep not in ("mean", "first"):
+        raise ValueError(f"thin_points: keep must be 'mean' or 'first', not {keep!r}")
     pts = np.asarray(points_xy, dtype=np.float64).reshape(-1, 2)
     pts = pts[np.isfinite(pts).all(axis=1)]
     if pts.shape[0] == 0:
@@ -252,13 +259,17 @@ def thin_points(points_xy: FloatArray, grid: GridSpec, max_points: int) -> Float
     _, first, inverse = np.unique(
         keys[:, 0] * 1_000_003 + keys[:, 1], return_index=True, return_inverse=True
     )
-    inverse = inverse.ravel()
-    count = np.bincount(inverse)
-    means = np.stack(
-        [np.bincount(inverse, pts[:, 0]) / count, np.bincount(inverse, pts[:, 1]) / count],
-        axis=1,
-    )
-    pts = means[np.argsort(first)]
+    order = np.argsort(first)
+    if keep == "first":
+        pts = pts[first[order]]
+    else:
+        inverse = inverse.ravel()
+        count = np.bincount(inverse)
+        means = np.stack(
+            [np.bincount(inverse, pts[:, 0]) / count, np.bincount(inverse, pts[:, 1]) / count],
+            axis=1,
+        )
+        pts = means[order]
     if pts.shape[0] > max_points:
         pts = pts[np.linspace(0, pts.shape[0] - 1, max_points).astype(np.intp)]
     return pts

@@ -191,3 +191,11 @@ def test_thinning_to_at_most_max_points_drops_nan_and_keeps_empty_empty() -> Non
     thinned = thin_points(pts, GRID, 300)
     assert thinned.shape == (300, 2) and np.isfinite(thinned).all()
     assert thin_points(np.zeros((0, 2)), GRID, 300).shape == (0, 2)
+
+
+def test_thinning_can_keep_each_cells_first_point_and_refuses_other_choices() -> None:
+    res = GRID.resolution_m
+    pts = np.array([[0.2 * res, 0.5 * res], [1.5 * res, 0.5 * res], [0.8 * res, 0.5 * res]])
+    np.testing.assert_allclose(thin_points(pts, GRID, 300, keep="first"), pts[:2])
+    with pytest.raises(ValueError, match="keep"):
+        thin_points(pts, GRID, 300, keep="median")
