@@ -195,17 +195,17 @@ class LocalisingMapper:
         grid = self.mapper.map.grid
         obstacles = level.obstacle_xy(self.mapper.cfg.mapping)
         origin = np.array([pred.x_m, pred.y_m])
-        scan_world = thin_points(obstacles + origin, grid, cfg.max_points)
-        scan_body = _to_body(scan_world - origin, pred.yaw_rad)
         # The track matches points to points; it keeps each cell's first point, as it was
-        # measured with (thin_points says why the map match takes the mean).
+        # measured with (thin_points says why the map match takes the mean). Both keep one
+        # point per cell, so either one's count is the frame's scan points.
         track_world = thin_points(obstacles + origin, grid, cfg.max_points, keep="first")
         track_body = _to_body(track_world - origin, pred.yaw_rad)
         # The map match only when it is fused: unfused, a held robot's map walks with its
         # odometry and the match follows (the stuck cue uses the keyframe track instead).
         match: MatchResult | NoMatch | None = None
         if self.cfg.matching:
-            match = self._match_map(scan_body, pred)
+            scan_world = thin_points(obstacles + origin, grid, cfg.max_points)
+            match = self._match_map(_to_body(scan_world - origin, pred.yaw_rad), pred)
         outcome = self.filter.update(odom2, match) if match is not None else Update.PREDICTED
         track = self.track.update(track_body, odom2) if self.cfg.stuck.enabled else None
         fused = self.filter.map_pose(odom2)
@@ -223,7 +223,7 @@ class LocalisingMapper:
         if not self.cfg.matching:
             self.filter.reset()  # nothing fused: the pose is odometry, its σ not the filter's
         self.last = dataclasses.replace(
-            self._report(match, outcome, int(scan_body.shape[0]), match_s, match_cpu_s),
+            self._report(match, outcome, int(track_body.shape[0]), match_s, match_cpu_s),
             view_blocked_share=blocked,
             frame_odom=odom2,
             match_pose=match.pose if isinstance(match, MatchResult) else None,

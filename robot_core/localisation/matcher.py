@@ -39,8 +39,8 @@ class MatcherConfig:
     """Half width of the yaw window (rad, ≈ 2°: five 1° steps, then the quarter-step search
     around the best; matched at every frame, the heading is rarely off by more than a
     degree, and each step costs as much as the whole x-y search). 0: the heading is not
-    matched and stays
-    the gyro's; a match then corrects x and y only and says nothing about the heading. The
+    matched and stays the gyro's; a match then corrects x and y only and says nothing about
+    the heading. The
     gyro's heading drifts by degrees over a few minutes, from its z-bias estimate (docs/
     localisation.md, "Why the pose drifts"). Until the scan was thinned to cell means, the
     matched heading lagged the true turn by ≈ 2 % of the angle turned, so this was 0."""
