@@ -52,8 +52,11 @@ class FusionConfig:
 
     xy_var_per_m: float = 0.05**2
     """Variance (m²) the position gains per metre walked (5 cm standard deviation per m)."""
-    yaw_var_per_rad: float = 0.03**2
-    """Variance (rad²) the heading gains per radian turned."""
+    yaw_var_per_rad: float = 0.005**2
+    """Variance (rad²) the heading gains per radian turned: the gyro's scale-factor error,
+    0.5 % for a calibrated MEMS part (the MPU-6050's datasheet allows ±3 % untrimmed; the
+    simulated gyro has none). At 3 % the heading followed the matcher through every turn,
+    and a turn in place in the box field took its lag (docs/localisation.md)."""
     yaw_var_per_m: float = math.radians(1.0) ** 2
     """Variance (rad²) the heading gains per metre walked (gyro drift while walking)."""
     gate_chi2: float = 16.3

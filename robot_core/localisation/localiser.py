@@ -30,6 +30,7 @@ from robot_core.localisation.matcher import (
     NoMatch,
     NoMatchReason,
     likelihood_field,
+    mapped_points,
     match_scan,
     scan_radius_m,
     thin_points,
@@ -71,6 +72,7 @@ class LocalisationStatus(Enum):
     MATCHED = "matched to the map"
     NO_STRUCTURE = "too little structure in view: odometry only"
     NO_MAP = "too little map yet: odometry only"
+    NEW_VIEW = "view mostly unmapped yet: odometry only"
     POOR_FIT = "scan does not fit the map: odometry only"
     REFUSED = "match refused (too far from odometry): odometry only"
 
@@ -124,6 +126,7 @@ _NO_MATCH_STATUS = {
     NoMatchReason.FEW_POINTS: LocalisationStatus.NO_STRUCTURE,
     NoMatchReason.FEW_MAP_CELLS: LocalisationStatus.NO_MAP,
     NoMatchReason.POOR_FIT: LocalisationStatus.POOR_FIT,
+    NoMatchReason.NEW_VIEW: LocalisationStatus.NEW_VIEW,
 }
 
 
@@ -236,6 +239,11 @@ class LocalisingMapper:
         cfg = self.cfg.matcher
         if scan_body.shape[0] < cfg.min_points:
             return NoMatch(NoMatchReason.FEW_POINTS, int(scan_body.shape[0]))
+        if cfg.mapped_points_only:
+            observed = self.mapper.map.log_odds != 0.0
+            scan_body = mapped_points(scan_body, pred, observed, self.mapper.map.grid)
+            if scan_body.shape[0] < cfg.min_points:
+                return NoMatch(NoMatchReason.NEW_VIEW, int(scan_body.shape[0]))
         field_ = likelihood_field(
             self.mapper.map.occupied(),
             self.mapper.map.grid,

@@ -68,6 +68,9 @@ class MatcherConfig:
     match moves the pose much only where odometry is far off (a slip, a bump)."""
     min_inlier_ratio: float = 0.35
     """A best match with fewer points within 2σ of an occupied cell is refused."""
+    mapped_points_only: bool = True
+    """Match only the points that fall in cells earlier frames observed
+    (:func:`mapped_points`); fewer than ``min_points`` of them: no match (the view is new)."""
 
     def __post_init__(self) -> None:
         if self.window_xy_m <= 0 or self.window_yaw_rad < 0 or self.yaw_step_rad <= 0:
@@ -94,6 +97,7 @@ class NoMatchReason(Enum):
     FEW_POINTS = "too little structure in view"
     FEW_MAP_CELLS = "too little map near the robot yet"
     POOR_FIT = "the scan does not fit the map"
+    NEW_VIEW = "too little of the view was mapped before"
 
 
 @dataclass(frozen=True)
@@ -275,6 +279,29 @@ def thin_points(
     return pts
 
 
+def mapped_points(
+    points_body_xy: FloatArray,
+    prior: Pose2,
+    observed: npt.NDArray[np.bool_],
+    grid: GridSpec,
+) -> FloatArray:
+    """The scan's points (body frame) that fall, at the prior pose, in map cells some earlier
+    frame observed (``observed[ix, iy]``: hit or crossed by a ray, whatever the verdict).
+
+    A point where the map knows nothing cannot tell a good pose from a bad one, but matched
+    it does harm: it scores the outlier floor wherever it lands except on the mapped end of
+    the structure it continues, so a view that sweeps onto new ground is pulled back onto the
+    old. Turning in place in a sparse box field that lagged the matched heading 17° behind
+    the gyro in one turn (docs/localisation.md, "The map's edge pulls the heading back")."""
+    pts = np.asarray(points_body_xy, dtype=np.float64).reshape(-1, 2)
+    if pts.shape[0] == 0:
+        return pts
+    world = _rotate(pts, prior.yaw_rad) + np.array([prior.x_m, prior.y_m])
+    cells, inside = grid.world_to_cell(world)
+    keep = inside & observed[cells[:, 0], cells[:, 1]]
+    return pts[keep]
+
+
 def _rotate(points: FloatArray, yaw: float) -> FloatArray:
     c, s = math.cos(yaw), math.sin(yaw)
     return np.asarray(points @ np.array([[c, s], [-s, c]]))
@@ -427,6 +454,7 @@ __all__ = [
     "NoMatch",
     "NoMatchReason",
     "likelihood_field",
+    "mapped_points",
     "match_scan",
     "scan_radius_m",
     "thin_points",

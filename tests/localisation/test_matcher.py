@@ -13,6 +13,7 @@ from robot_core.localisation import (
     NoMatch,
     NoMatchReason,
     likelihood_field,
+    mapped_points,
     match_scan,
     scan_radius_m,
     thin_points,
@@ -199,3 +200,53 @@ def test_thinning_can_keep_each_cells_first_point_and_refuses_other_choices() ->
     np.testing.assert_allclose(thin_points(pts, GRID, 300, keep="first"), pts[:2])
     with pytest.raises(ValueError, match="keep"):
         thin_points(pts, GRID, 300, keep="median")
+
+
+def _square(cx: float, cy: float, side: float) -> np.ndarray:
+    h = side / 2.0
+    corners = [(cx - h, cy - h), (cx + h, cy - h), (cx + h, cy + h), (cx - h, cy + h)]
+    return np.concatenate([_wall(corners[i], corners[(i + 1) % 4]) for i in range(4)])
+
+
+def _seen_cells(pose: Pose2, fov_rad: float) -> np.ndarray:
+    """The cells a frame at ``pose`` observed (its rays' wedge, 0.3–3.5 m)."""
+    n = GRID.size_cells
+    centres = GRID.min_m + (np.indices((n, n)).reshape(2, -1).T + 0.5) * GRID.resolution_m
+    rel = centres - np.array([pose.x_m, pose.y_m])
+    bearing = np.arctan2(rel[:, 1], rel[:, 0]) - pose.yaw_rad
+    bearing = np.arctan2(np.sin(bearing), np.cos(bearing))
+    r = np.linalg.norm(rel, axis=1)
+    return np.asarray(((r > 0.3) & (r < 3.5) & (np.abs(bearing) < fov_rad / 2)).reshape(n, n))
+
+
+def test_points_beyond_the_mapped_view_do_not_pull_the_heading_back() -> None:
+    """Turned 30° in place in a sparse box field, a frame half on new ground: matched with its
+    unmapped points, the heading lags (the map's edge pulls them back: the control); matched
+    with the mapped ones only, it does not. Twenty noisy frames, the prior the true pose."""
+    boxes = [_square(2.2, 0.9, 0.4), _square(1.6, -0.5, 0.3), _square(1.2, 1.6, 0.3)]
+    scene = np.concatenate([*boxes, _wall((3.0, -2.0), (3.0, 3.0))])
+    fov, start, turned = 1.0, Pose2(0.0, 0.0, 0.0), Pose2(0.0, 0.0, math.radians(30.0))
+    seen = _seen_cells(start, fov)
+    cfg = MatcherConfig()  # the default window: ±2°
+    lag_all, lag_mapped = [], []
+    for seed in range(20):
+        occ = _occupied(_scan(scene, start, seed, fov))
+        scan = _scan(scene, turned, seed + 100, fov)
+        mapped = mapped_points(scan, turned, seen, GRID)
+        assert 0.5 * len(scan) < len(mapped) < 0.9 * len(scan)  # half on new ground
+        for points, lags in ((scan, lag_all), (mapped, lag_mapped)):
+            result = _match(occ, points, turned, cfg)
+            assert isinstance(result, MatchResult)
+            lags.append(math.degrees(result.pose.yaw_rad - turned.yaw_rad))
+    assert np.mean(lag_all) < -0.4  # control: −0.57° measured
+    assert abs(np.mean(lag_mapped)) < 0.3  # +0.17° measured
+
+
+def test_mapped_points_keeps_those_in_observed_cells_at_the_prior() -> None:
+    observed = np.zeros(GRID.shape, dtype=bool)
+    (cell,), _ = GRID.world_to_cell([(1.0, 1.0)])
+    observed[cell[0], cell[1]] = True
+    prior = Pose2(1.0, 0.0, math.pi / 2)  # body x is world y
+    pts = np.array([[1.0, 0.0], [0.0, 1.0], [50.0, 0.0]])  # → (1, 1) kept; (0, 0); off grid
+    kept = mapped_points(pts, prior, observed, GRID)
+    assert kept.tolist() == [[1.0, 0.0]]
