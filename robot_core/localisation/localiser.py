@@ -97,9 +97,11 @@ class LocalisationReport:
     track_pose: Pose2 | None = None
     """The frame's pose on the scan-odometry track (its own frame, which starts at
     odometry's; :mod:`robot_core.localisation.scan_odometry`): placed by the frame's match to
-    the keyframe when ``track_matched``, else carried on by odometry. The stuck cue compares
+    the keyframe when there was one, else carried on by odometry. The stuck cue compares
     how far it moved with how far odometry did (None: bump detection off)."""
     track_matched: bool = False
+    """The frame's match to the keyframe pins the body along odometry's motion
+    (``TrackStep.informative``): only such frames count for the stuck cue."""
     view_blocked_share: float = 0.0
     """Share of the floor the camera always sees ahead that returned no depth in this frame
     (:mod:`robot_core.localisation.near_field`): near 1 with a box in the blind zone."""
@@ -231,7 +233,7 @@ class LocalisingMapper:
             frame_odom=odom2,
             match_pose=match.pose if isinstance(match, MatchResult) else None,
             track_pose=track.pose if track is not None else None,
-            track_matched=track is not None and track.matched,
+            track_matched=track is not None and track.informative,
         )
         return report
 

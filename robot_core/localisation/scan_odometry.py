@@ -63,10 +63,19 @@ class ScanOdometryConfig:
     """The track's own yaw window, in place of the matcher's (0: the track keeps the gyro's
     heading, exact to a fraction of a degree over its 0.8 s window; the map match searches
     the heading, ``localisation.matcher.window_yaw_rad``)."""
+    max_sigma_along_m: float = 0.07
+    """A match to the keyframe says whether the body moved only if its standard deviation
+    along odometry's motion since the keyframe is at most this (m; the matcher's 4 cm floor
+    included). Walking beside a wall seen at a grazing angle, the view's ends are the edge
+    of the field of view and the camera's range, which move with the body: such a match
+    holds the track still while the body walks on (σ along the motion 0.08-0.13 m, against
+    0.045-0.06 m in ``blind-zone``'s room; docs/localisation.md)."""
 
     def __post_init__(self) -> None:
         if min(self.keyframe_frames, self.keyframe_m, self.keyframe_rad, self.resolution_m) <= 0:
             raise ConfigError("localisation.scan_odometry: every value must be > 0")
+        if not self.max_sigma_along_m > 0:
+            raise ConfigError("localisation.scan_odometry.max_sigma_along_m must be > 0")
         if not self.window_yaw_rad >= 0:
             raise ConfigError("localisation.scan_odometry.window_yaw_rad must be >= 0")
 
@@ -79,6 +88,10 @@ class TrackStep:
     matched: bool
     match: MatchResult | NoMatch | None
     """The match to the keyframe (None: this frame started the track)."""
+    informative: bool = False
+    """Matched, and the match pins the body along the way odometry says it moved (its
+    standard deviation there at most ``max_sigma_along_m``): only then may the stuck cue
+    read the track's standing still as the body's."""
 
 
 @dataclass(eq=False)
@@ -146,7 +159,21 @@ class ScanOdometry:
             or abs(rel.yaw_rad) >= cfg.keyframe_rad
         ):
             self._new_key(points_body_xy, pose, odom)
-        return TrackStep(pose, isinstance(match, MatchResult), match)
+        matched = isinstance(match, MatchResult)
+        informative = matched and self._sigma_along_m(match, prior) <= cfg.max_sigma_along_m
+        return TrackStep(pose, matched, match, informative)
+
+    @staticmethod
+    def _sigma_along_m(match: MatchResult | NoMatch, prior: Pose2) -> float:
+        """The match's position standard deviation along the prior's translation (its worst
+        direction while the prior has hardly moved)."""
+        assert isinstance(match, MatchResult)
+        cov = match.covariance[:2, :2]
+        moved = math.hypot(prior.x_m, prior.y_m)
+        if moved < 0.01:
+            return float(math.sqrt(max(float(np.linalg.eigvalsh(cov).max()), 0.0)))
+        u = np.array([prior.x_m, prior.y_m]) / moved
+        return float(math.sqrt(max(float(u @ cov @ u), 0.0)))
 
     def _new_key(self, points: FloatArray, pose: Pose2, odom: Pose2) -> None:
         field = keyframe_field(points, self.matcher, self.cfg.resolution_m)

@@ -106,3 +106,23 @@ def test_held_in_the_rendered_room_the_stuck_cue_fires_within_a_second() -> None
 def test_control_walking_in_the_rendered_room_never_bumps() -> None:
     bumped, _ = _stuck_run(held_after=30)
     assert not bumped
+
+
+def test_walking_beside_a_wall_the_track_says_it_cannot_tell() -> None:
+    """One long wall beside the path: the view's ends are the field of view's edge and the
+    camera's range, which move with the body, so the track stands still while the body walks
+    (the false bumps of explore seed 2); its steps say they are not informative. Control:
+    the same walk in the room (corners in view) is informative and followed."""
+    wall = np.stack([np.linspace(-5.0, 10.0, 751), np.full(751, -0.9)], axis=1)
+    for scene, expect_informative in ((wall, False), (_room(), True)):
+        track = ScanOdometry(MATCHER)
+        pose = Pose2(-0.5, -0.2, 0.0) if scene is not wall else Pose2(0.0, 0.0, 0.0)
+        steps = []
+        for k in range(9):
+            steps.append(track.update(_scan(scene, pose, seed=k, fov_rad=1.0), pose))
+            pose = _forward(pose, 0.01)
+        walked = steps[3:]  # ≥ 2 cm from the keyframe
+        assert all(s.matched for s in walked)
+        assert all(s.informative == expect_informative for s in walked), expect_informative
+        if not expect_informative:  # what it guards against: the track lags the body
+            assert _moved(steps[0].pose, steps[-1].pose) < 0.75 * 0.08  # 0.048 m of 0.08
