@@ -50,12 +50,15 @@ class LocalisationConfig:
     """Issue 14's machinery: ``enabled`` gates all of it (off: the robot as before — map and
     pose on odometry, no bump detection); ``matching`` gates the scan matching.
 
-    Matching is off by default: measured in the simulated room it made the pose *worse* than
-    this sim's odometry (docs/localisation.md, "Measured"); the blocked-view and bump cues do
+    Matching is on by default since 2026-12-25: with the scan matched only where the map
+    observed something and the fusion's heading noise the gyro's, it ends ``explore`` within
+    5 cm of the truth on seeds 0, 2, 4 and 6 (odometry alone: 0.04-0.23 m) and
+    ``planning-random``'s 25 goals in the room within 4 cm (docs/localisation.md,
+    "Measured"). Off, the pose and the map are odometry's; the blocked-view and bump cues do
     not need it."""
 
     enabled: bool = True
-    matching: bool = False
+    matching: bool = True
     matcher: MatcherConfig = field(default_factory=MatcherConfig)
     fusion: FusionConfig = field(default_factory=FusionConfig)
     stuck: StuckConfig = field(default_factory=StuckConfig)

@@ -39,13 +39,6 @@ pytestmark = pytest.mark.timeout(1500)
 #: Every entry below was re-measured on seeds 0-2 on main after the merges of 2026-12-15
 #: (nav2, localise, yard, rt, fair, world), the figures given per seed range.
 KNOWN_FAILURES: dict[str, str] = {
-    "blind-zone": (
-        "seed 0 (2026-12-25, seeds 0-2: 2 of 3 pass): stopped before touching (the blocked "
-        "view), marked the 0.3 x 0.3 m rectangle ahead, backed off and went round without a "
-        "contact, but said 'goal reached' with the truth 0.155 m from the goal against 0.15 m "
-        "(odometry's drift over 65 s of walking and backing off; scan matching is off); seeds "
-        "1-2 end 0.112-0.114 m away (issue 14)"
-    ),
     "planning-dynamic": (
         "seeds 0-2: goal reached (true end 0.106-0.113 m), no contacts, one route change, but "
         "walked 1.168-1.174 × the true lower bound against 1.117-1.119 × (2026-12-22, with "
