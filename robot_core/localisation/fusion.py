@@ -140,7 +140,7 @@ class PoseFilter:
             return Update.REFUSED
         self.refusals = 0
         K = self.covariance @ np.linalg.inv(S)
-        dx = K @ nu
+        dx = [float(v) for v in K @ nu]  # plain floats: the pose goes into messages
         fused = Pose2(pred.x_m + dx[0], pred.y_m + dx[1], _wrap(pred.yaw_rad + dx[2]))
         I_K = np.eye(3) - K
         # Joseph form: stays symmetric and positive definite.

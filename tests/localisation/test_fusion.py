@@ -73,6 +73,10 @@ def test_a_confident_match_corrects_the_pose_and_the_correction_carries_on() -> 
     later = f.map_pose(Pose2(2.5, 0.0, 0.0))
     assert abs(later.x_m - 2.4) < 0.01
     assert f.sigma_xy_m < 0.015
+    # Plain floats: the pose goes into the state message, whose encoder refuses numpy's
+    # (robot-core died on its first matched frame when matching became the default).
+    assert all(type(v) is float for v in (pose.x_m, pose.y_m, pose.yaw_rad))
+    assert all(type(v) is float for v in (later.x_m, later.y_m, later.yaw_rad))
 
 
 def test_a_match_that_knows_only_x_keeps_odometry_s_y() -> None:
