@@ -2,9 +2,9 @@
 
 The stuck cue (:mod:`robot_core.localisation.stuck`) needs a pose that does not walk on with
 the feet. A match against the map cannot give it while the frames are integrated on odometry
-(scan matching not fused, the default): the walls of a held robot's map walk with its
-odometry, frame after frame, and a match against them follows (``blind-zone``,
-docs/localisation.md). A frame matched to an *earlier frame* sees the walls stand still.
+(scan matching off): the walls of a held robot's map walk with its odometry, frame after
+frame, and a match against them follows (``blind-zone``, docs/localisation.md). A frame
+matched to an *earlier frame* sees the walls stand still, with matching on or off.
 
 :class:`ScanOdometry` chains such matches. The newest *keyframe* is one frame's obstacle
 points in its own body frame, turned once into a likelihood field; each later frame is
