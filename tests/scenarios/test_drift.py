@@ -9,6 +9,8 @@ import os
 from hexapod.scenarios.drift import matching_off_and_on, with_matching
 from robot_core.config import RobotConfig
 
+DEFAULT_MATCHING = RobotConfig().localisation.matching
+
 
 def _report(seed: int, config: RobotConfig, tag: str) -> dict[str, object]:
     return {
@@ -16,16 +18,17 @@ def _report(seed: int, config: RobotConfig, tag: str) -> dict[str, object]:
         "matching": config.localisation.matching,
         "tag": tag,
         "pid": os.getpid(),
-        "default_otherwise": with_matching(False, config) == RobotConfig(),
+        "default_otherwise": with_matching(DEFAULT_MATCHING, config) == RobotConfig(),
     }
 
 
 def test_with_matching_changes_only_the_matching_flag() -> None:
     base = RobotConfig()
-    on = with_matching(True, base)
-    assert on.localisation.matching is True
-    assert with_matching(False, on) == base
-    assert with_matching(not base.localisation.matching) != base  # control: it does change
+    for matching in (False, True):
+        changed = with_matching(matching, base)
+        assert changed.localisation.matching is matching
+        assert with_matching(DEFAULT_MATCHING, changed) == base
+    assert with_matching(not DEFAULT_MATCHING) != base  # control: it does change
 
 
 def test_every_seed_runs_off_then_on_in_worker_processes() -> None:
