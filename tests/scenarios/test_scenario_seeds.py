@@ -24,8 +24,8 @@ CI_SEEDS = (0, 1, 2)
 least three; two on 2026-12-24, when the suite had grown past its 20 minutes)."""
 #: A scenario known to fail (below) runs on the first CI seed only: one failing seed shows it
 #: still fails, and its strict xfail turns red the day that seed passes. Its table over seeds
-#: 0-2 and more is docs/scenarios.md's. The four cost ≈ 130 s a seed on this machine, half the
-#: module's runs.
+#: 0-2 and more is docs/scenarios.md's. The three cost ≈ 90 s a seed on this machine
+#: (planning-static 23 s, -dynamic 27 s, -unreachable 42 s on 2026-12-25).
 KNOWN_FAILURE_SEEDS = CI_SEEDS[:1]
 
 #: All the runs go into one process pool in the first test's setup: 431 s with every scenario
