@@ -159,22 +159,23 @@ class ScanOdometry:
             or abs(rel.yaw_rad) >= cfg.keyframe_rad
         ):
             self._new_key(points_body_xy, pose, odom)
-        matched = isinstance(match, MatchResult)
-        informative = matched and self._sigma_along_m(match, prior) <= cfg.max_sigma_along_m
-        return TrackStep(pose, matched, match, informative)
-
-    @staticmethod
-    def _sigma_along_m(match: MatchResult | NoMatch, prior: Pose2) -> float:
-        """The match's position standard deviation along the prior's translation (its worst
-        direction while the prior has hardly moved)."""
-        assert isinstance(match, MatchResult)
-        cov = match.covariance[:2, :2]
-        moved = math.hypot(prior.x_m, prior.y_m)
-        if moved < 0.01:
-            return float(math.sqrt(max(float(np.linalg.eigvalsh(cov).max()), 0.0)))
-        u = np.array([prior.x_m, prior.y_m]) / moved
-        return float(math.sqrt(max(float(u @ cov @ u), 0.0)))
+        informative = (
+            isinstance(match, MatchResult)
+            and _sigma_along_m(match.covariance, prior) <= cfg.max_sigma_along_m
+        )
+        return TrackStep(pose, isinstance(match, MatchResult), match, informative)
 
     def _new_key(self, points: FloatArray, pose: Pose2, odom: Pose2) -> None:
         field = keyframe_field(points, self.matcher, self.cfg.resolution_m)
         self._key = _Keyframe(field, pose, odom)
+
+
+def _sigma_along_m(covariance: FloatArray, prior: Pose2) -> float:
+    """A match's position standard deviation along the prior's translation (its worst
+    direction while the prior has hardly moved)."""
+    cov = covariance[:2, :2]
+    moved = math.hypot(prior.x_m, prior.y_m)
+    if moved < 0.01:
+        return float(math.sqrt(max(float(np.linalg.eigvalsh(cov).max()), 0.0)))
+    u = np.array([prior.x_m, prior.y_m]) / moved
+    return float(math.sqrt(max(float(u @ cov @ u), 0.0)))

@@ -114,9 +114,11 @@ def test_walking_beside_a_wall_the_track_says_it_cannot_tell() -> None:
     (the false bumps of explore seed 2); its steps say they are not informative. Control:
     the same walk in the room (corners in view) is informative and followed."""
     wall = np.stack([np.linspace(-5.0, 10.0, 751), np.full(751, -0.9)], axis=1)
-    for scene, expect_informative in ((wall, False), (_room(), True)):
+    for scene, pose, expect_informative in (
+        (wall, Pose2(0.0, 0.0, 0.0), False),
+        (_room(), Pose2(-0.5, -0.2, 0.0), True),
+    ):
         track = ScanOdometry(MATCHER)
-        pose = Pose2(-0.5, -0.2, 0.0) if scene is not wall else Pose2(0.0, 0.0, 0.0)
         steps = []
         for k in range(9):
             steps.append(track.update(_scan(scene, pose, seed=k, fov_rad=1.0), pose))
