@@ -10,11 +10,13 @@ The criteria, all on truth:
 * the robot stops (a "bump" event) within ``STOP_WITHIN_S`` of the first contact and its body
   moved at most ``STOP_WITHIN_M`` from where the contact began — or stops before touching
   it (robot-core notices the blanked view ahead: docs/localisation.md);
-* it backs off (the body ``BACK_OFF_MIN_M`` from where it stopped, within 6 s);
+* it backs off: within ``BACK_OFF_WITHIN_S`` of the bump the body moves at least
+  ``BACK_OFF_MIN_M`` backwards, along the heading it had at the bump (a robot that turns away
+  and walks round without stepping back does not pass; nor does one that walks on);
 * it goes round and reaches the goal (truth within ``REACH_M``) within the timeout;
 * "goal reached" is never reported while the truth is more than ``REACH_M`` from the goal.
 
-The own run uses the default configuration (bump detection on, scan matching off: see
+The own run uses the default configuration (bump detection and scan matching on: see
 docs/localisation.md). Control: the same run with ``localisation.enabled = false`` — issue 14
 off as a whole: no scan matching and no bump detection, the pose is odometry alone. Nothing
 notices the body standing still while the feet walk, and the estimate walks on to the goal.
@@ -50,7 +52,12 @@ DROP_AHEAD_M = 0.5
 BOX_SIZE_M = (0.3, 0.3, 0.2)
 STOP_WITHIN_S = 1.0
 STOP_WITHIN_M = 0.05
-BACK_OFF_MIN_M = 0.05
+BACK_OFF_MIN_M = 0.10
+"""Two thirds of robot-core's configured step back (``recovery.back_off_m`` = 0.15 m): the
+step is walked on odometry, and truth may fall short of it, but not by more than a third
+(seeds 0-2 on 2026-12-25: 0.154-0.178 m backwards)."""
+BACK_OFF_WITHIN_S = 6.0
+"""The step back is 0.15 m at 0.05 m/s, 3 s, after the stop."""
 REACH_M = 0.15
 TIMEOUT_S = 75.0
 
@@ -63,7 +70,10 @@ class BlindRun:
     contact_xy: tuple[float, float] | None = None
     bump_s: float | None = None
     bump_xy: tuple[float, float] | None = None
-    max_back_off_m: float = 0.0
+    bump_yaw_rad: float = 0.0
+    backed_off_m: float = 0.0
+    """The most the body moved backwards (truth, along its heading at the bump) within
+    ``BACK_OFF_WITHIN_S`` of the bump."""
     reached_s: float | None = None
     end_error_m: float = math.inf
     false_reached: list[float] = field(default_factory=list)
@@ -110,7 +120,7 @@ def run_blind_zone(config: RobotConfig, seed: int) -> BlindRun:
                 if run.box_xy is None:
                     run.bumps_before_drop += 1
                 elif run.bump_s is None:
-                    run.bump_s, run.bump_xy = now, (x, y)
+                    run.bump_s, run.bump_xy, run.bump_yaw_rad = now, (x, y), yaw
             if run.box_xy is None and math.hypot(x - x0, y - y0) >= DROP_AFTER_M:
                 bx, by = x + DROP_AHEAD_M * math.cos(yaw), y + DROP_AHEAD_M * math.sin(yaw)
                 box = block("blind", bx, by, BOX_SIZE_M, yaw)
@@ -123,9 +133,10 @@ def run_blind_zone(config: RobotConfig, seed: int) -> BlindRun:
                 run.drop_s = now
             if run.contact_s is None and run.box_xy is not None and _touching(core, "blind"):
                 run.contact_s, run.contact_xy = now, (x, y)
-            if run.bump_xy is not None:
-                run.max_back_off_m = max(
-                    run.max_back_off_m, math.hypot(x - run.bump_xy[0], y - run.bump_xy[1])
+            stepping_back = run.bump_s is not None and now - run.bump_s <= BACK_OFF_WITHIN_S
+            if stepping_back and run.bump_xy is not None:
+                run.backed_off_m = max(
+                    run.backed_off_m, backward_m(run.bump_xy, run.bump_yaw_rad, (x, y))
                 )
             error = math.hypot(x - GOAL_XY_M[0], y - GOAL_XY_M[1])
             if core.navigator.state is NavState.GOAL_REACHED:
@@ -136,6 +147,15 @@ def run_blind_zone(config: RobotConfig, seed: int) -> BlindRun:
                 break
         run.end_error_m = math.hypot(x - GOAL_XY_M[0], y - GOAL_XY_M[1])
     return run
+
+
+def backward_m(
+    from_xy: tuple[float, float], heading_rad: float, to_xy: tuple[float, float]
+) -> float:
+    """How far ``to_xy`` lies behind ``from_xy`` for a body heading ``heading_rad`` (negative
+    when it lies ahead); motion sideways counts nothing."""
+    dx, dy = to_xy[0] - from_xy[0], to_xy[1] - from_xy[1]
+    return -(dx * math.cos(heading_rad) + dy * math.sin(heading_rad))
 
 
 def score(run: BlindRun) -> tuple[dict[str, object], tuple[Criterion, ...]]:
@@ -156,7 +176,7 @@ def score(run: BlindRun) -> tuple[dict[str, object], tuple[Criterion, ...]]:
         "bump_s": run.bump_s,
         "stop_delay_s": round(delay, 3) if math.isfinite(delay) else None,
         "pushed_after_contact_m": round(pushed, 3) if math.isfinite(pushed) else None,
-        "backed_off_m": round(run.max_back_off_m, 3),
+        "backed_off_m": round(run.backed_off_m, 3),
         "reached_s": run.reached_s,
         "end_truth_error_m": round(run.end_error_m, 3),
         "false_goal_reached_truth_m": [round(e, 3) for e in run.false_reached[:3]],
@@ -173,9 +193,11 @@ def score(run: BlindRun) -> tuple[dict[str, object], tuple[Criterion, ...]]:
         ),
         at_most("body moved ≤ 5 cm after contact before stopping", pushed, STOP_WITHIN_M, "m"),
         Criterion(
-            "backed off",
-            run.max_back_off_m >= BACK_OFF_MIN_M,
-            f"{run.max_back_off_m:.3f} m (limit ≥ {BACK_OFF_MIN_M} m)",
+            f"backed off within {BACK_OFF_WITHIN_S:.0f} s of the bump",
+            run.bump_s is not None and run.backed_off_m >= BACK_OFF_MIN_M,
+            f"{run.backed_off_m:.3f} m backwards (limit ≥ {BACK_OFF_MIN_M} m)"
+            if run.bump_s is not None
+            else "no bump",
         ),
         at_most("reached the goal (truth)", run.end_error_m, REACH_M, "m"),
         Criterion(
