@@ -11,15 +11,20 @@ many seeds it failed on (it must fail on all of them).
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import json
 import math
 import multiprocessing
 import os
 import re
+import signal
+import sys
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -27,6 +32,7 @@ import numpy as np
 from hexapod.scenarios.registry import ScenarioOptions, Sense, run_scenario
 
 _RANGE = re.compile(r"^(\d+)(?:-(\d+))?$")
+_PR_SET_PDEATHSIG = 1
 
 
 def parse_seeds(text: str) -> tuple[int, ...]:
@@ -52,6 +58,28 @@ def _run_one(job: tuple[str, int, bool]) -> dict[str, Any]:
     out["ideal_sensors"] = ideal
     out["wall_s"] = round(time.perf_counter() - t0, 2)
     return out
+
+
+def _lower_priority(niceness: int) -> None:
+    """A pool worker's initializer: die with the process that started it, and with
+    ``niceness`` > 0 run at that lower priority, so that the scheduler gives the cores to any
+    other process that wants them first.
+
+    With Linux's autogroup scheduling (``/proc/sys/kernel/sched_autogroup_enabled``) a nice
+    value counts only against the processes of the same session: the worker's own niceness
+    would leave its session's share of the cores as large as that of any other session (a
+    robot-core started by a test in a session of its own). So the worker starts a session of
+    its own and lowers that session's autogroup too."""
+    if sys.platform == "linux":
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+    if niceness <= 0:
+        return
+    os.nice(niceness)
+    if sys.platform == "linux":
+        os.setsid()
+        with contextlib.suppress(OSError):
+            Path("/proc/self/autogroup").write_text(f"{niceness}\n")
 
 
 def job_order(names: Sequence[str], seeds: Sequence[int]) -> list[tuple[str, int]]:
@@ -96,10 +124,13 @@ def run_jobs(
     ideal_sensors: bool = False,
     on_result: Callable[[dict[str, Any]], None] | None = None,
     done: Sequence[dict[str, Any]] = (),
+    niceness: int = 0,
 ) -> dict[str, list[dict[str, Any]]]:
     """Run these (scenario, seed) jobs, handed to the workers in the order given; scenario →
     its runs' JSON, in seed order (as :func:`run_seeds`, for jobs that are not a full
-    scenarios × seeds product)."""
+    scenarios × seeds product). ``niceness`` > 0 runs the workers (always processes then) at
+    that lower priority, on the cores' idle time: the results do not depend on it, since a
+    scenario runs on simulated time."""
     names = list(dict.fromkeys(n for n, _ in jobs))
     wanted = set(jobs)
     kept = {
@@ -111,7 +142,7 @@ def run_jobs(
     todo = [(n, s, ideal_sensors) for n, s in jobs if (n, s) not in kept]
     n_workers = max(1, min(workers or os.cpu_count() or 1, len(todo)))
     results: list[dict[str, Any]] = list(kept.values())
-    if n_workers == 1:
+    if n_workers == 1 and niceness <= 0:
         for job in todo:
             results.append(_run_one(job))
             if on_result is not None:
@@ -120,7 +151,9 @@ def run_jobs(
         # The workers live for the whole run (each imports the simulator once) and take the
         # next job as they finish one.
         ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(n_workers, mp_context=ctx) as pool:
+        with ProcessPoolExecutor(
+            n_workers, mp_context=ctx, initializer=_lower_priority, initargs=(niceness,)
+        ) as pool:
             for future in as_completed([pool.submit(_run_one, job) for job in todo]):
                 out = future.result()
                 results.append(out)

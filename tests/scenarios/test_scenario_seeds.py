@@ -3,7 +3,9 @@
 These are the slow tests of the suite: each scenario runs the whole robot in the simulator
 (most with the depth camera rendering at 10 Hz), once per seed and once per control. All the
 (scenario, seed) runs the selected tests need go into one process pool (up to the core count)
-at the first test, so that both cores work; every test then reads its runs.
+as soon as the session is collected, at the lowest priority, so that they take the cores'
+idle time while the rest of the suite waits on real time (tests/scenarios/background.py);
+these tests run last, and every one reads its runs.
 
 A scenario that fails honestly — a limit set from what the behaviour should achieve that the
 robot does not meet, or a control that does not fail — is marked ``xfail(strict=True)`` with
@@ -12,12 +14,14 @@ the reason, so that it shows here and turns red the day it starts to pass.
 
 from __future__ import annotations
 
+import sys
 from typing import Any
 
 import pytest
 
 from hexapod.scenarios.registry import scenario_names
 from hexapod.scenarios.seeds import run_jobs
+from tests.scenarios.background import BACKGROUND_RUNS
 
 CI_SEEDS = (0, 1, 2)
 """Every scenario's table over seeds 0-19 is docs/scenarios.md's; CI runs three (issue 9: at
@@ -28,8 +32,8 @@ least three; two on 2026-12-24, when the suite had grown past its 20 minutes).""
 #: (planning-static 23 s, -dynamic 27 s, -unreachable 42 s on 2026-12-25).
 KNOWN_FAILURE_SEEDS = CI_SEEDS[:1]
 
-#: All the runs go into one process pool in the first test's setup: 431 s with every scenario
-#: on seeds 0-2 on this 2-core machine, beyond the suite's 300 s per test.
+#: The first test waits for whatever of the runs is not done yet: 431 s with every scenario on
+#: seeds 0-2 on this 2-core machine when nothing else runs, beyond the suite's 300 s a test.
 pytestmark = pytest.mark.timeout(1500)
 
 #: Scenarios that do not pass on the CI seeds, and why (measured on seeds 0-2; docs/scenarios.md
@@ -101,20 +105,30 @@ def _param(name: str, known: dict[str, str]) -> Any:
     return name
 
 
-@pytest.fixture(scope="module")
-def runs(request: pytest.FixtureRequest) -> dict[str, list[dict[str, Any]]]:
+def jobs_for(items: list[pytest.Item]) -> list[tuple[str, int]]:
+    """The (scenario, seed) runs that these collected tests of this module need, the known
+    failures first: they are the slow runs, and the pool then ends on short ones."""
     wanted: set[str] = set()
-    for item in request.session.items:
+    for item in items:
         spec = getattr(item, "callspec", None)
-        if spec is None or getattr(item, "module", None) is not request.module:
+        if spec is None or getattr(item, "module", None) is not sys.modules[__name__]:
             continue
         if "name" in spec.params:
             wanted.add(spec.params["name"])
         if "regression" in spec.params:
             wanted.add(REGRESSIONS[spec.params["regression"]][0])
-    # The known failures first: they are the slow runs, and the pool then ends on short ones.
     names = sorted(wanted, key=lambda n: (n not in KNOWN_FAILURES, n))
-    return run_jobs([(n, s) for s in CI_SEEDS for n in names if s in ci_seeds(n)])
+    return [(n, s) for s in CI_SEEDS for n in names if s in ci_seeds(n)]
+
+
+@pytest.fixture(scope="module")
+def runs(request: pytest.FixtureRequest) -> dict[str, list[dict[str, Any]]]:
+    """The runs, started at the lowest priority when the session was collected
+    (tests/scenarios/conftest.py), or here when nothing started them."""
+    started = request.config.stash.get(BACKGROUND_RUNS, None)
+    if started is not None:
+        return started.wait()
+    return run_jobs(jobs_for(request.session.items))
 
 
 @pytest.mark.parametrize(
