@@ -1,8 +1,9 @@
 """``blind-zone`` (issue 14): a box dropped 0.5 m ahead of the walking robot, inside the
 camera's 0.8 m near limit, in mode 5; scored on the simulator's truth.
 
-The room scene (its walls give the scan matcher structure); the goal is 1.6 m away across
-open floor. Once the robot has walked ``DROP_AFTER_M`` (truth) a box is dropped
+The room scene (its walls give the scan matcher structure); the goal is 1.5 m away across
+open floor, on truly free floor as ``planning-random`` draws its goals (≥ 0.6 m from every
+wall and box). Once the robot has walked ``DROP_AFTER_M`` (truth) a box is dropped
 ``DROP_AHEAD_M`` ahead of it, on its way: the camera never sees it before the legs touch it.
 The criteria, all on truth:
 
@@ -46,7 +47,12 @@ from robot_core.messages import GoalCommand, ModeCommand, SimBoxCommand
 from robot_core.navigation import NavState
 from robot_core.runtime.core import RobotCore
 
-GOAL_XY_M = (1.6, -0.6)
+GOAL_XY_M = (1.4, -0.6)
+"""0.6 m from the room's front wall. At (1.6, -0.6), 0.4 m from it, 4 of 20 seeds said "goal
+reached" with the truth 0.18 m away. Seed 3 taken apart: the goal's cell lay within the
+planner's 0.28 m margin of the wall as mapped, and the robot stopped, as designed, at the
+nearest free cell ("stopped 0.16 m from the goal: the goal is inside the margin of an
+obstacle"), its own pose 0.03 m from the truth."""
 DROP_AFTER_M = 0.35
 DROP_AHEAD_M = 0.5
 BOX_SIZE_M = (0.3, 0.3, 0.2)
@@ -75,6 +81,8 @@ class BlindRun:
     """The most the body moved backwards (truth, along its heading at the bump) within
     ``BACK_OFF_WITHIN_S`` of the bump."""
     reached_s: float | None = None
+    reached_detail: str = ""
+    """What the navigator said when it reached the goal."""
     end_error_m: float = math.inf
     false_reached: list[float] = field(default_factory=list)
     """Truth distances to the goal at ticks the navigator said "goal reached" beyond REACH_M."""
@@ -143,6 +151,7 @@ def run_blind_zone(config: RobotConfig, seed: int) -> BlindRun:
                 if error > REACH_M:
                     run.false_reached.append(error)
                 run.reached_s = now
+                run.reached_detail = core.navigator.detail
                 run.end_error_m = error
                 break
         run.end_error_m = math.hypot(x - GOAL_XY_M[0], y - GOAL_XY_M[1])
@@ -178,6 +187,7 @@ def score(run: BlindRun) -> tuple[dict[str, object], tuple[Criterion, ...]]:
         "pushed_after_contact_m": round(pushed, 3) if math.isfinite(pushed) else None,
         "backed_off_m": round(run.backed_off_m, 3),
         "reached_s": run.reached_s,
+        "reached_detail": run.reached_detail,
         "end_truth_error_m": round(run.end_error_m, 3),
         "false_goal_reached_truth_m": [round(e, 3) for e in run.false_reached[:3]],
         "events": run.events[-12:],

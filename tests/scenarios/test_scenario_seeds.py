@@ -28,8 +28,8 @@ CI_SEEDS = (0, 1, 2)
 least three; two on 2026-12-24, when the suite had grown past its 20 minutes)."""
 #: A scenario known to fail (below) runs on the first CI seed only: one failing seed shows it
 #: still fails, and its strict xfail turns red the day that seed passes. Its table over seeds
-#: 0-2 and more is docs/scenarios.md's. The three cost ≈ 90 s a seed on this machine
-#: (planning-static 23 s, -dynamic 27 s, -unreachable 42 s on 2026-12-25).
+#: 0-2 and more is docs/scenarios.md's. The four cost ≈ 150 s a seed on this machine
+#: (planning-static 23 s, -dynamic 27 s, -unreachable 42 s, blind-zone 61 s on 2026-12-25).
 KNOWN_FAILURE_SEEDS = CI_SEEDS[:1]
 
 #: The first test waits for whatever of the runs is not done yet: 431 s with every scenario on
@@ -43,6 +43,14 @@ pytestmark = pytest.mark.timeout(1500)
 #: Every entry below was re-measured on seeds 0-2 on main after the merges of 2026-12-15
 #: (nav2, localise, yard, rt, fair, world), the figures given per seed range.
 KNOWN_FAILURES: dict[str, str] = {
+    "blind-zone": (
+        "seeds 0-19 on 2026-12-25 with the goal at (1.4, -0.6), on truly free floor (it was "
+        "(1.6, -0.6), inside the wall's margin as mapped on some seeds): 1/20 pass. The robot "
+        "stops before the box (blocked view), backs off 0.15-0.19 m and turns to look, but "
+        "going round it a leg catches the box at t = 30 s on 19 seeds; the stuck cue fires "
+        "later (4.4 s on seed 0) and again every ~5 s while the robot stays caught; it ends "
+        "0.34-0.74 m from the goal (median 0.45 m), 12 of 20 saying 'goal reached' there"
+    ),
     "planning-dynamic": (
         "seeds 0-2: goal reached (true end 0.106-0.113 m), no contacts, one route change, but "
         "walked 1.168-1.174 × the true lower bound against 1.117-1.119 × (2026-12-22, with "
