@@ -55,10 +55,15 @@ class StuckConfig:
     """Ticks in a row the blocked view must last (a dropout of one frame is not a box)."""
     mark_ahead_m: float = 0.3
     """Where the marked obstacle begins, ahead of the body centre (past the front feet)."""
-    mark_depth_m: float = 0.3
-    """How deep the marked obstacle is along the direction of travel."""
-    mark_width_m: float = 0.3
-    """Width of the marked obstacle across the direction of travel."""
+    mark_depth_m: float = 0.5
+    """How deep the marked obstacle is along the direction of travel: what is bumped into is
+    of unknown size, so the mark fills what the camera cannot see ahead, from the front feet
+    to its 0.8 m near limit, where it sees the floor again."""
+    mark_width_m: float = 0.4
+    """Width of the marked obstacle across the direction of travel: the width of the view
+    whose blanking is a blocked view, the central half of the 58° field of view, at the
+    0.8 m near limit (2 × 0.8 m × tan 14.5° = 0.41 m). It was 0.3 m, the width of the box
+    ``blind-zone`` drops, and going round that box a leg caught its side on 19 of 20 seeds."""
 
     def __post_init__(self) -> None:
         if self.window_s <= 0 or self.min_odom_m <= 0 or not 0 < self.follow_ratio < 1:

@@ -28,8 +28,8 @@ CI_SEEDS = (0, 1, 2)
 least three; two on 2026-12-24, when the suite had grown past its 20 minutes)."""
 #: A scenario known to fail (below) runs on the first CI seed only: one failing seed shows it
 #: still fails, and its strict xfail turns red the day that seed passes. Its table over seeds
-#: 0-2 and more is docs/scenarios.md's. The four cost ≈ 150 s a seed on this machine
-#: (planning-static 23 s, -dynamic 27 s, -unreachable 42 s, blind-zone 61 s on 2026-12-25).
+#: 0-2 and more is docs/scenarios.md's. The three planning ones cost ≈ 90 s a seed on this
+#: machine (planning-static 23 s, -dynamic 27 s, -unreachable 42 s on 2026-12-25).
 KNOWN_FAILURE_SEEDS = CI_SEEDS[:1]
 
 #: The first test waits for whatever of the runs is not done yet: 431 s with every scenario on
@@ -44,12 +44,10 @@ pytestmark = pytest.mark.timeout(1500)
 #: (nav2, localise, yard, rt, fair, world), the figures given per seed range.
 KNOWN_FAILURES: dict[str, str] = {
     "blind-zone": (
-        "seeds 0-19 on 2026-12-25 with the goal at (1.4, -0.6), on truly free floor (it was "
-        "(1.6, -0.6), inside the wall's margin as mapped on some seeds): 1/20 pass. The robot "
-        "stops before the box (blocked view), backs off 0.15-0.19 m and turns to look, but "
-        "going round it a leg catches the box at t = 30 s on 19 seeds; the stuck cue fires "
-        "later (4.4 s on seed 0) and again every ~5 s while the robot stays caught; it ends "
-        "0.34-0.74 m from the goal (median 0.45 m), 12 of 20 saying 'goal reached' there"
+        "seed 2 of 0-2 (19/20 of seeds 0-19 pass on 2026-12-25, no contact on any): it stops "
+        "before the box, backs off 0.16 m, turns to look, then goes round the 0.4 x 0.5 m it "
+        "marks by a route too long for the 75 s and ends 1.41 m from the goal, never saying "
+        "'goal reached'. Runs on seeds 0-2 (KNOWN_FAILURE_RUN_SEEDS), since seeds 0-1 pass"
     ),
     "planning-dynamic": (
         "seeds 0-2: goal reached (true end 0.106-0.113 m), no contacts, one route change, but "
@@ -103,7 +101,13 @@ LONG_RUNS: dict[str, str] = {
 }
 
 
+#: A known failure that fails on a later CI seed, not the first: the seeds it runs on.
+KNOWN_FAILURE_RUN_SEEDS: dict[str, tuple[int, ...]] = {"blind-zone": CI_SEEDS}
+
+
 def ci_seeds(name: str) -> tuple[int, ...]:
+    if name in KNOWN_FAILURE_RUN_SEEDS:
+        return KNOWN_FAILURE_RUN_SEEDS[name]
     return KNOWN_FAILURE_SEEDS if name in KNOWN_FAILURES else CI_SEEDS
 
 
